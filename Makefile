@@ -1,0 +1,43 @@
+# The two commands of the README: `make demo` and `make test`.
+# Each sets up what it needs (system libraries, .venv, npm packages) and is
+# fast when run again.
+PY      ?= python3
+VENV    := .venv
+VPY     := $(VENV)/bin/python
+STAMPS  := .stamps
+DEMO_OUT ?= out/demo.png
+
+.PHONY: demo test system-runtime system-test clean
+
+demo: $(STAMPS)/system-runtime $(STAMPS)/venv
+	@$(VENV)/bin/toonshade render --example monkey -o $(DEMO_OUT)
+
+test: $(STAMPS)/system-test $(STAMPS)/venv-test $(STAMPS)/npm
+	@$(VPY) -m pytest -q
+
+$(STAMPS)/system-runtime: scripts/system-deps.sh
+	@scripts/system-deps.sh runtime
+	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/system-test: scripts/system-deps.sh
+	@scripts/system-deps.sh test
+	@mkdir -p $(STAMPS) && touch $@
+
+$(VPY):
+	@$(PY) -m venv $(VENV)
+	@$(VPY) -m pip install -q --upgrade pip
+
+$(STAMPS)/venv: pyproject.toml | $(VPY)
+	@$(VPY) -m pip install -q -e .
+	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/venv-test: pyproject.toml | $(VPY)
+	@$(VPY) -m pip install -q -e '.[test]'
+	@mkdir -p $(STAMPS) $(STAMPS) && touch $@ $(STAMPS)/venv
+
+$(STAMPS)/npm: tests/js/package.json
+	@cd tests/js && npm install --no-audit --no-fund --silent
+	@mkdir -p $(STAMPS) && touch $@
+
+clean:
+	rm -rf $(VENV) $(STAMPS) tests/js/node_modules

@@ -1,0 +1,117 @@
+"""`toonshade.load`: one entry point for every model format.
+
+Dispatch only: the three.js reader lives in ``threejs3.py``/``threejs4.py``,
+everything trimesh reads in ``trimesh_io.py``.
+"""
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+from typing import Any, BinaryIO, Union
+
+from .errors import ModelError
+from .mesh import Mesh
+
+Source = Union[str, os.PathLike, bytes, bytearray, memoryview, BinaryIO, dict]
+
+#: format name -> file extensions that select it
+FORMATS: dict[str, tuple[str, ...]] = {
+    "threejs": (".json", ".js"),
+    "obj": (".obj",),
+    "ply": (".ply",),
+    "stl": (".stl",),
+    "off": (".off",),
+    "gltf": (".gltf",),
+    "glb": (".glb",),
+    "3mf": (".3mf",),
+}
+_BY_EXT = {ext: name for name, exts in FORMATS.items() for ext in exts}
+
+
+def _read_source(source: Source) -> tuple[Any, str, Path | None]:
+    """Return (bytes or dict, display name, path or None)."""
+    if isinstance(source, dict):
+        return source, "<dict>", None
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        return bytes(source), "<bytes>", None
+    if isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        try:
+            return path.read_bytes(), path.name, path
+        except FileNotFoundError:
+            raise ModelError(str(path), None, "no such file") from None
+        except IsADirectoryError:
+            raise ModelError(str(path), None, "is a directory, not a model file") from None
+        except OSError as exc:
+            raise ModelError(str(path), None, f"cannot read: {exc.strerror or exc}") from None
+    if hasattr(source, "read"):
+        name = getattr(source, "name", None)
+        data = source.read()
+        if isinstance(data, str):
+            data = data.encode("utf-8")
+        path = Path(name) if isinstance(name, str) and name else None
+        return data, (path.name if path else "<stream>"), path
+    raise TypeError(f"load() takes a path, a file object, bytes or a dict, not {type(source).__name__}")
+
+
+def detect_format(data: Any, path: Path | None, name: str) -> str:
+    """Pick a format by extension, then by content."""
+    if isinstance(data, dict):
+        return "gltf" if "asset" in data and "meshes" in data else "threejs"
+    if path is not None and path.suffix.lower() in _BY_EXT:
+        return _BY_EXT[path.suffix.lower()]
+    head = data[:512].lstrip()
+    if head[:4] == b"glTF":
+        return "glb"
+    if head[:1] in (b"{", b"["):
+        return "gltf" if b'"asset"' in data[:4096] and b'"meshes"' in data else "threejs"
+    if head[:3] == b"ply":
+        return "ply"
+    if head[:3] == b"OFF" or head[:4] in (b"COFF", b"NOFF"):
+        return "off"
+    if head[:5] == b"solid":
+        return "stl"
+    if head[:2] == b"PK":
+        return "3mf"
+    if any(line.startswith((b"v ", b"f ", b"o ", b"g ", b"mtllib")) for line in head.splitlines()):
+        return "obj"
+    if len(data) >= 84:
+        import struct
+        (count,) = struct.unpack_from("<I", data, 80)
+        if 84 + 50 * count == len(data):
+            return "stl"
+    raise ModelError(name, None, "unknown model format (expected three.js JSON, OBJ, PLY, STL, OFF, glTF/GLB or 3MF)")
+
+
+def load(source: Source, format: str | None = None, *, crease_angle: float | None = None) -> Mesh:
+    """Load a model into a :class:`Mesh`.
+
+    ``source``: a path, a binary file object, bytes, or an already parsed
+    JSON dict (three.js JSON 3 or 4). ``format`` forces a reader
+    (see :data:`FORMATS`); by default it follows the extension, then the
+    content. ``crease_angle`` (degrees) replaces the normals with smooth
+    normals that stay sharp across edges sharper than that angle.
+
+    Raises :class:`ModelError` naming the file and the place on bad input.
+    """
+    data, name, path = _read_source(source)
+    if format is not None:
+        format = format.lower().lstrip(".")
+        if format not in FORMATS:
+            raise ModelError(name, None, f"unknown format {format!r} (known: {', '.join(FORMATS)})")
+    else:
+        format = detect_format(data, path, name)
+
+    if format == "threejs":
+        from .threejs import read_threejs
+        mesh = read_threejs(data, name)
+    else:
+        from .trimesh_io import read_trimesh
+        mesh = read_trimesh(data, format, name, path)
+    if not mesh.name:
+        mesh.name = path.stem if path is not None else format
+    if crease_angle is not None:
+        from .normals import with_smooth_normals
+        mesh = with_smooth_normals(mesh, crease_angle)
+    return mesh

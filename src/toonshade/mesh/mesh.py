@@ -1,0 +1,109 @@
+"""The indexed triangle mesh every loader produces and every renderer draws."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class Material:
+    """A material as the file gives it.
+
+    ``color`` is the diffuse colour (RGB, 0..1); ``texture`` is an optional
+    base-colour image as an (H, W, 4) uint8 array; ``extras`` keeps every other
+    field of the file (three.js ``DbgName``, ``colorSpecular``, ...).
+    """
+
+    name: str = ""
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    texture: np.ndarray | None = None
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(eq=False)
+class Mesh:
+    """An indexed triangle mesh whose every attribute is per vertex.
+
+    Vertices are split wherever face corners differ in any attribute, so
+    ``positions[indices]`` gives each triangle's corners and
+    ``normals[indices]`` their normals.
+    """
+
+    positions: np.ndarray                      # (V, 3) float32
+    indices: np.ndarray                        # (F, 3) uint32
+    normals: np.ndarray | None = None          # (V, 3) float32
+    uv_layers: list[np.ndarray] = field(default_factory=list)   # each (V, 2) float32
+    colors: np.ndarray | None = None           # (V, 3) float32 in 0..1
+    material_ids: np.ndarray | None = None     # (F,) int32
+    materials: list[Material] = field(default_factory=list)
+    name: str = ""
+    source_format: str = ""
+    extras: dict[str, Any] = field(default_factory=dict)   # morphTargets, bones, skin...
+
+    def __post_init__(self) -> None:
+        self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)
+        self.indices = np.ascontiguousarray(self.indices, dtype=np.uint32).reshape(-1, 3)
+        if self.normals is not None:
+            self.normals = np.ascontiguousarray(self.normals, dtype=np.float32).reshape(-1, 3)
+        self.uv_layers = [np.ascontiguousarray(u, dtype=np.float32).reshape(-1, 2) for u in self.uv_layers]
+        if self.colors is not None:
+            self.colors = np.ascontiguousarray(self.colors, dtype=np.float32).reshape(-1, 3)
+        if self.material_ids is None:
+            self.material_ids = np.zeros(len(self.indices), dtype=np.int32)
+        else:
+            self.material_ids = np.ascontiguousarray(self.material_ids, dtype=np.int32).reshape(-1)
+
+    # -- sizes -------------------------------------------------------------
+    @property
+    def vertex_count(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0])
+
+    @property
+    def uvs(self) -> np.ndarray | None:
+        """The first UV layer, or None."""
+        return self.uv_layers[0] if self.uv_layers else None
+
+    # -- geometry ------------------------------------------------------------
+    def bounds(self) -> np.ndarray:
+        """(2, 3) array: minimum and maximum corner of the axis-aligned box."""
+        if self.vertex_count == 0:
+            return np.zeros((2, 3), dtype=np.float32)
+        used = self.positions[np.unique(self.indices)] if self.triangle_count else self.positions
+        return np.stack([used.min(axis=0), used.max(axis=0)])
+
+    def bounding_sphere(self) -> tuple[np.ndarray, float]:
+        """Centre and radius of a sphere enclosing every vertex (box centre)."""
+        lo, hi = self.bounds()
+        centre = (lo + hi) / 2.0
+        if self.vertex_count == 0:
+            return centre, 1.0
+        radius = float(np.sqrt(((self.positions - centre) ** 2).sum(axis=1).max()))
+        return centre, radius if radius > 0 else 1.0
+
+    def face_normals(self) -> np.ndarray:
+        """(F, 3) unit normals of the triangles (counter-clockwise = front)."""
+        from .normals import face_normals
+        return face_normals(self.positions, self.indices)
+
+    def attributes(self) -> list[str]:
+        """Names of the attributes present, for `toonshade info`."""
+        names = ["position"]
+        if self.normals is not None:
+            names.append("normal")
+        names += [f"uv{i}" if i else "uv" for i in range(len(self.uv_layers))]
+        if self.colors is not None:
+            names.append("color")
+        if len(self.materials) > 1 or (self.material_ids is not None and self.material_ids.any()):
+            names.append("material_id")
+        return names
+
+    def __repr__(self) -> str:
+        return (f"Mesh(name={self.name!r}, format={self.source_format!r}, "
+                f"vertices={self.vertex_count}, triangles={self.triangle_count}, "
+                f"attributes={self.attributes()})")
