@@ -10,7 +10,7 @@ DEMO_OUT ?= out/demo.png
 .PHONY: demo test system-runtime system-test clean
 
 demo: $(STAMPS)/system-runtime $(STAMPS)/venv
-	@$(VENV)/bin/toonshade render --example monkey -o $(DEMO_OUT)
+	@$(VENV)/bin/toonshade render --example spot -o $(DEMO_OUT)
 
 test: $(STAMPS)/system-test $(STAMPS)/venv-test $(STAMPS)/npm
 	@$(VPY) -m pytest -q
