@@ -1,0 +1,211 @@
+"""What every frame writer shares: argument checks, frame checks, and writing
+to a temporary file next to the target that is renamed only when complete."""
+from __future__ import annotations
+
+import math
+import os
+import queue
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..mesh.errors import ToonshadeError
+
+
+class ExportError(ToonshadeError, ValueError):
+    """An animation could not be written (bad target, bad frames, encoder failure)."""
+
+
+def check_fps(fps: float) -> float:
+    try:
+        value = float(fps)
+    except (TypeError, ValueError):
+        raise ExportError(f"fps must be a number, not {fps!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise ExportError(f"fps must be a positive number, not {fps}")
+    return value
+
+
+def check_parent(target: Path) -> Path:
+    """The directory the target goes in, which must exist and be writable."""
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.exists():
+        raise ExportError(f"cannot write {target}: directory {parent} does not exist")
+    if not parent.is_dir():
+        raise ExportError(f"cannot write {target}: {parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ExportError(f"cannot write {target}: directory {parent} is not writable")
+    return parent
+
+
+class Writer:
+    """Base of the frame writers. ``write`` one (H, W, 3|4) uint8 frame at a
+    time; ``close`` finishes the file and moves it into place; ``abort``
+    removes every trace. Subclasses implement ``_start``, ``_encode``,
+    ``_finish`` and ``_discard``."""
+
+    suffix = ""
+
+    def __init__(self, target: Path, fps: float, transparent: bool = False):
+        self.target = Path(target)
+        self.fps = check_fps(fps)
+        self.transparent = bool(transparent)
+        self.count = 0
+        self.size: tuple[int, int] | None = None        # (width, height)
+        self.encode_seconds = 0.0                         # time spent encoding, for benchmarks
+        self._parent = check_parent(self.target)
+        self._temp: Path | None = None
+        self._done = False
+
+    # -- temporary files ----------------------------------------------------
+    def _make_temp(self) -> Path:
+        try:
+            fd, name = tempfile.mkstemp(dir=self._parent, prefix=f".{self.target.name}.",
+                                        suffix=f".part{self.suffix}")
+        except OSError as exc:
+            raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
+        os.close(fd)
+        self._temp = Path(name)
+        return self._temp
+
+    def _move_into_place(self) -> None:
+        try:
+            os.replace(self._temp, self.target)
+        except OSError as exc:
+            raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
+
+    def _remove_temp(self) -> None:
+        if self._temp is not None and self._temp.exists():
+            self._temp.unlink()
+
+    # -- frames ---------------------------------------------------------------
+    def _check_frame(self, frame) -> np.ndarray:
+        array = np.asarray(frame)
+        if array.dtype != np.uint8:
+            raise ExportError(f"frame {self.count}: expected uint8 pixels, got {array.dtype}")
+        if array.ndim != 3 or array.shape[2] not in (3, 4):
+            raise ExportError(f"frame {self.count}: expected an (H, W, 3) or (H, W, 4) array, "
+                              f"got shape {array.shape}")
+        height, width = array.shape[:2]
+        if width == 0 or height == 0:
+            raise ExportError(f"frame {self.count}: empty frame {width}x{height}")
+        if self.size is None:
+            self.size = (width, height)
+        elif self.size != (width, height):
+            raise ExportError(f"frame {self.count} is {width}x{height}, earlier frames were "
+                              f"{self.size[0]}x{self.size[1]}")
+        channels = 4 if self.transparent else 3
+        if array.shape[2] == channels:
+            return np.ascontiguousarray(array)
+        if channels == 3:
+            return np.ascontiguousarray(array[..., :3])
+        out = np.empty((height, width, 4), np.uint8)
+        out[..., :3] = array
+        out[..., 3] = 255
+        return out
+
+    def write(self, frame) -> None:
+        if self._done:
+            raise ExportError(f"{self.target}: writer already closed")
+        array = self._check_frame(frame)
+        start = time.perf_counter()
+        if self.count == 0:
+            self._start(array)
+        self._encode(array)
+        self.encode_seconds += time.perf_counter() - start
+        self.count += 1
+
+    def close(self) -> None:
+        if self._done:
+            return
+        if self.count == 0:
+            self.abort()
+            raise ExportError(f"{self.target}: no frames to write")
+        start = time.perf_counter()
+        try:
+            self._finish()
+            self._move_into_place()
+        except BaseException:
+            self.abort()
+            raise
+        self.encode_seconds += time.perf_counter() - start
+        self._done = True
+
+    def abort(self) -> None:
+        if self._done:
+            return
+        self._done = True
+        try:
+            self._discard()
+        finally:
+            self._remove_temp()
+
+    # -- for subclasses -----------------------------------------------------
+    def _start(self, frame: np.ndarray) -> None:
+        self._make_temp()
+
+    def _encode(self, frame: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def _finish(self) -> None:
+        pass
+
+    def _discard(self) -> None:
+        pass
+
+
+class BackgroundWriter:
+    """Runs another writer in a thread fed by a bounded queue, so that encoding
+    overlaps rendering while at most ``queue_size`` frames wait in memory."""
+
+    _STOP = object()
+
+    def __init__(self, writer: Writer, queue_size: int = 4):
+        self.writer = writer
+        self._queue: queue.Queue = queue.Queue(maxsize=max(1, int(queue_size)))
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="toonshade-encoder", daemon=True)
+        self._thread.start()
+
+    def __getattr__(self, name):            # target, fps, count, size, encode_seconds...
+        return getattr(self.writer, name)
+
+    def _run(self) -> None:
+        while True:
+            frame = self._queue.get()
+            if frame is self._STOP:
+                return
+            if self._error is None:
+                try:
+                    self.writer.write(frame)
+                except BaseException as exc:       # reported to the producer on its next call
+                    self._error = exc
+
+    def _raise_error(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+    def write(self, frame) -> None:
+        self._raise_error()
+        # the renderer may reuse its buffer: keep a copy of what it gave us
+        self._queue.put(np.array(frame, copy=True))
+
+    def _stop(self) -> None:
+        if self._thread.is_alive():
+            self._queue.put(self._STOP)
+            self._thread.join()
+
+    def close(self) -> None:
+        self._stop()
+        if self._error is not None:
+            self.writer.abort()
+            self._raise_error()
+        self.writer.close()
+
+    def abort(self) -> None:
+        self._error = self._error or ExportError("aborted")
+        self._stop()
+        self.writer.abort()

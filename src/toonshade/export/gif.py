@@ -1,0 +1,87 @@
+"""Looping GIF, written one frame at a time (Pillow's own GIF writer keeps
+every frame until the end). Each frame gets its own adaptive palette
+without dithering: toon images have few colours, which it keeps exact."""
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+from PIL import GifImagePlugin, Image
+
+from .base import ExportError, Writer
+
+MAX_FPS = 50.0      # GIF delays are whole 1/100 s; browsers slow down delays under 2/100 s
+
+
+def delays_cs(fps: float, count: int) -> list[int]:
+    """Frame delays in 1/100 s whose running sum stays within 1/200 s of k/fps."""
+    return [round(100 * (k + 1) / fps) - round(100 * k / fps) for k in range(count)]
+
+
+def palettize(frame: np.ndarray, transparent: bool) -> tuple[Image.Image, int | None]:
+    """A "P" image of the frame and its transparent index (alpha < 128), if any."""
+    if not transparent:
+        return Image.fromarray(frame, "RGB").quantize(
+            256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE), None
+    rgb = frame[..., :3]
+    clear = frame[..., 3] < 128
+    if clear.all():
+        image = Image.new("P", (frame.shape[1], frame.shape[0]), 0)
+        image.putpalette(bytes(3))
+        return image, 0
+    if clear.any():
+        # give the clear pixels a colour already present, so they take no palette entry
+        rgb = rgb.copy()
+        rgb[clear] = rgb[~clear][0]
+    image = Image.fromarray(rgb, "RGB").quantize(
+        255, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+    palette = image.getpalette()[: 255 * 3]
+    palette += [0] * (255 * 3 - len(palette))
+    indices = np.asarray(image).copy()
+    indices[clear] = 255
+    out = Image.fromarray(indices, "P")
+    out.putpalette(palette + [0, 0, 0])
+    return out, 255
+
+
+class GifWriter(Writer):
+    suffix = ".gif"
+
+    def __init__(self, target, fps, transparent=False, loop: int = 0):
+        super().__init__(target, fps, transparent)
+        if self.fps > MAX_FPS:
+            raise ExportError(f"{self.target}: GIF plays at most {MAX_FPS:g} fps "
+                              f"(delays are whole 1/100 s); got {self.fps:g}")
+        self.loop = int(loop)
+        self._file = None
+        self._elapsed_cs = 0
+
+    def _start(self, frame):
+        path = self._make_temp()
+        self._file = open(path, "wb")
+        width, height = self.size
+        self._file.write(b"GIF89a" + struct.pack("<HHBBB", width, height, 0, 0, 0))
+        # NETSCAPE2.0 application extension: loop count (0 = forever)
+        self._file.write(b"!\xff\x0bNETSCAPE2.0\x03\x01" + struct.pack("<H", self.loop) + b"\x00")
+
+    def _encode(self, frame):
+        image, clear_index = palettize(frame, self.transparent)
+        end_cs = round(100 * (self.count + 1) / self.fps)
+        delay = end_cs - self._elapsed_cs
+        self._elapsed_cs = end_cs
+        params = {"duration": delay * 10, "include_color_table": True, "interlace": 0,
+                  "disposal": 2 if self.transparent else 1}
+        if clear_index is not None:
+            params["transparency"] = clear_index
+        for chunk in GifImagePlugin.getdata(image, **params):
+            self._file.write(chunk)
+
+    def _finish(self):
+        self._file.write(b";")
+        self._file.close()
+        self._file = None
+
+    def _discard(self):
+        if self._file is not None:
+            self._file.close()
+            self._file = None

@@ -1,0 +1,48 @@
+"""A directory of numbered PNG frames (frame_00000.png, ...), written into a
+hidden temporary directory beside the target and renamed when complete."""
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+
+from PIL import Image
+
+from .base import ExportError, Writer
+
+
+def frame_name(index: int) -> str:
+    return f"frame_{index:05d}.png"
+
+
+class PngDirWriter(Writer):
+    suffix = ""
+
+    def __init__(self, target, fps, transparent=False, compress_level: int = 6):
+        super().__init__(target, fps, transparent)
+        self.compress_level = int(compress_level)
+        if self.target.exists():
+            if not self.target.is_dir():
+                raise ExportError(f"cannot write frames to {self.target}: it is a file")
+            if any(self.target.iterdir()):
+                raise ExportError(f"cannot write frames to {self.target}: directory is not empty")
+
+    def _start(self, frame):
+        try:
+            self._temp = Path(tempfile.mkdtemp(dir=self._parent, prefix=f".{self.target.name}.part-"))
+        except OSError as exc:
+            raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
+
+    def _encode(self, frame):
+        Image.fromarray(frame, "RGBA" if self.transparent else "RGB").save(
+            self._temp / frame_name(self.count), "PNG", compress_level=self.compress_level)
+
+    def _finish(self):
+        if self.target.is_dir():
+            if any(self.target.iterdir()):
+                raise ExportError(f"cannot write frames to {self.target}: directory is not empty")
+            self.target.rmdir()
+
+    def _remove_temp(self):
+        if self._temp is not None and self._temp.exists():
+            shutil.rmtree(self._temp)
