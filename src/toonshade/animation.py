@@ -1,0 +1,124 @@
+"""The thesis's "Animate" mode as a generator of frames: the model turns
+about its own axis at ``speed`` rad/s (1 rad/s in the thesis) independent of
+the frame rate, or exactly ``turns`` full turns spread over the frames so
+that the animation loops seamlessly.
+
+Frame k shows the model turned by ``speed * k / fps`` radians, or, with
+``turns``, by ``2π * turns * k / N`` (N frames), so frame N would be frame 0.
+"""
+from __future__ import annotations
+
+import math
+from typing import Iterator
+
+import numpy as np
+
+from .mesh.errors import ToonshadeError
+
+# which render() angle turns the model about each of its axes
+AXES = {"y": "yaw", "x": "pitch", "z": "roll"}
+
+
+class AnimationError(ToonshadeError, ValueError):
+    """Bad animation arguments (frame count, duration, fps, speed, turns, axis)."""
+
+
+def _finite(name: str, value) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise AnimationError(f"{name} must be a number, not {value!r}") from None
+    if not math.isfinite(number):
+        raise AnimationError(f"{name} must be finite, not {value}")
+    return number
+
+
+def angle_key(axis: str) -> str:
+    """The render() keyword that turns the model about ``axis``."""
+    key = AXES.get(str(axis).lower())
+    if key is None:
+        raise AnimationError(f"axis must be one of {', '.join(AXES)}, not {axis!r}")
+    return key
+
+
+def frame_count(fps: float = 30, seconds: float | None = None, speed: float = 1.0,
+                turns: float | None = None, count: int | None = None) -> int:
+    """How many frames an animation has: ``count``, or ``seconds * fps``, or
+    (``turns`` alone) the frames that ``turns`` turns take at ``speed`` rad/s.
+    With none of them: one turn."""
+    fps = _finite("fps", fps)
+    if fps <= 0:
+        raise AnimationError(f"fps must be positive, not {fps:g}")
+    speed = _finite("speed", speed)
+    if count is not None and seconds is not None:
+        raise AnimationError("give either a frame count or a duration in seconds, not both")
+    if count is not None:
+        if isinstance(count, bool) or not float(count).is_integer():
+            raise AnimationError(f"frame count must be a whole number, not {count!r}")
+        if int(count) < 1:
+            raise AnimationError(f"frame count must be at least 1, not {int(count)}")
+        return int(count)
+    if seconds is not None:
+        seconds = _finite("seconds", seconds)
+        n = round(seconds * fps)
+        if n < 1:
+            raise AnimationError(f"{seconds:g} s at {fps:g} fps is less than one frame")
+        return n
+    turns = 1.0 if turns is None else _finite("turns", turns)
+    if turns == 0:
+        raise AnimationError("turns must not be 0")
+    if speed == 0:
+        raise AnimationError("speed must not be 0 when the length comes from the number of turns")
+    return max(1, round(fps * 2 * math.pi * abs(turns) / abs(speed)))
+
+
+def angles(fps: float = 30, seconds: float | None = None, speed: float = 1.0,
+           turns: float | None = None, count: int | None = None) -> np.ndarray:
+    """The angle of every frame, in radians (float64)."""
+    n = frame_count(fps, seconds, speed, turns, count)
+    return np.array([frame_angle(k, n, fps, speed, _turns_mode(turns, seconds, count))
+                     for k in range(n)])
+
+
+def _turns_mode(turns, seconds, count):
+    """Turns spread over the frames, or None for the constant speed of the thesis."""
+    if turns is not None:
+        turns = _finite("turns", turns)
+        if turns == 0:
+            raise AnimationError("turns must not be 0")
+        return turns
+    if seconds is None and count is None:
+        return 1.0
+    return None
+
+
+def frame_angle(k: int, n: int, fps: float, speed: float, turns: float | None) -> float:
+    if turns is None:
+        return speed * k / fps
+    return math.copysign(1.0, speed) * (2 * math.pi * turns * k / n)
+
+
+def frames(renderer, mesh, style=None, seconds: float | None = None, fps: float = 30,
+           speed: float = 1.0, axis: str = "y", turns: float | None = None,
+           count: int | None = None, **render_kwargs) -> Iterator[np.ndarray]:
+    """Render the frames of a turntable one at a time (each an (H, W, 4) uint8
+    RGBA array, as ``renderer.render`` gives). Arguments are checked now, not
+    at the first frame. A ``yaw`` / ``pitch`` / ``roll`` in ``render_kwargs``
+    for the turning axis is the starting angle; the others stay fixed."""
+    n = frame_count(fps, seconds, speed, turns, count)
+    mode = _turns_mode(turns, seconds, count)
+    key = angle_key(axis)
+    start = _finite(key, render_kwargs.pop(key, 0.0) or 0.0)
+    fps, speed = float(fps), float(speed)
+    if style is not None:
+        render_kwargs["style"] = style
+
+    def generate() -> Iterator[np.ndarray]:
+        for k in range(n):
+            render_kwargs[key] = start + frame_angle(k, n, fps, speed, mode)
+            yield renderer.render(mesh, **render_kwargs)
+
+    return generate()
+
+
+__all__ = ["AXES", "AnimationError", "angle_key", "angles", "frame_angle", "frame_count", "frames"]
