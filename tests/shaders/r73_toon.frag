@@ -11,6 +11,14 @@
 //         is an edge and writes vec4(0.0) (black on the opaque canvas, as the
 //         shipped shader did); any other pixel takes the pass-2 colour.
 // Passes 1 and 2 see 1x1 dummies in tNormal/tToon and never read them.
+//
+// SHOW_PASS (a #define put in front of this text by the test) makes pass 3
+// show the pass-1 (1) or pass-2 (2) texture as it samples it at vUv instead
+// of merging, so that the cross-check can tell which pass disagrees.
+
+#ifndef SHOW_PASS
+#define SHOW_PASS 0
+#endif
 
 uniform int pass;
 uniform sampler2D tNormal;   // pass 3: the pass-1 image (depth)
@@ -60,6 +68,11 @@ void main() {
         float t = dot(normalize(vNormal), light);
         gl_FragColor = vec4(min(tone(t) * BASE_COLOR, vec3(1.0)), 1.0);
     } else {
+#if SHOW_PASS == 1
+        gl_FragColor = texture2D(tNormal, vUv);
+#elif SHOW_PASS == 2
+        gl_FragColor = texture2D(tToon, vUv);
+#else
         float tl = depthAt(vUv, -1.0, 1.0), t = depthAt(vUv, 0.0, 1.0), tr = depthAt(vUv, 1.0, 1.0);
         float l = depthAt(vUv, -1.0, 0.0), r = depthAt(vUv, 1.0, 0.0);
         float bl = depthAt(vUv, -1.0, -1.0), b = depthAt(vUv, 0.0, -1.0), br = depthAt(vUv, 1.0, -1.0);
@@ -71,5 +84,6 @@ void main() {
         } else {
             gl_FragColor = texture2D(tToon, vUv);
         }
+#endif
     }
 }
