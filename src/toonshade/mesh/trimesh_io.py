@@ -1,0 +1,243 @@
+"""Every model format but three.js JSON: OBJ, PLY, STL, OFF, glTF/GLB, 3MF.
+
+OBJ and OFF have their own small readers (trimesh regroups their faces),
+PLY's body and STL, glTF/GLB and 3MF are parsed by trimesh with
+``process=False``; every exception trimesh raises on a bad file comes out as a
+:class:`ModelError` naming the file and the most precise place known.
+"""
+from __future__ import annotations
+
+import io
+import json
+import struct
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .build import check_finite, check_indices, color_to_unit, corner_mesh_arrays, image_to_rgba
+from .errors import ModelError
+from .mesh import Material, Mesh
+
+
+def read_trimesh(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
+    """Read ``data`` (the bytes of a file called ``name``, at ``path`` when it
+    is a file, so that textures, MTL and .bin files next to it are found)."""
+    if not isinstance(data, (bytes, bytearray)):
+        raise ModelError(name, None, f"{format} data must be bytes, not {type(data).__name__}")
+    if not data.strip():
+        raise ModelError(name, None, "empty file")
+    if format == "obj":
+        from .obj import read_obj
+        mesh = read_obj(bytes(data), name, path)
+    elif format == "off":
+        from .off import read_off
+        mesh = read_off(bytes(data), name)
+    elif format == "ply":
+        from .ply import read_ply
+        mesh = read_ply(bytes(data), name)
+    elif format == "stl":
+        mesh = _read_stl(bytes(data), name)
+    elif format in ("gltf", "glb", "3mf"):
+        mesh = _read_scene(bytes(data), format, name, path)
+    else:
+        raise ModelError(name, None, f"format {format!r} is not read by trimesh_io")
+    mesh.source_format = format
+    return mesh
+
+
+# -- STL ------------------------------------------------------------------------
+
+def _is_ascii_stl(data: bytes) -> bool:
+    if data.lstrip()[:5].lower() != b"solid":
+        return False
+    if len(data) >= 84:          # binary files may start with "solid" too: trust a matching size
+        (count,) = struct.unpack_from("<I", data, 80)
+        if 84 + 50 * count == len(data):
+            return False
+    return b"facet" in data[:4096] or b"endsolid" in data[-4096:]
+
+
+def _read_stl(data: bytes, name: str) -> Mesh:
+    from trimesh.exchange import stl
+    if _is_ascii_stl(data):
+        try:
+            loaded = stl.load_stl_ascii(io.BytesIO(data))
+        except Exception as exc:
+            raise ModelError(name, "ASCII STL", f"cannot be read ({type(exc).__name__}: {exc})") from None
+    else:
+        if len(data) < 84:
+            raise ModelError(name, "header", f"binary STL needs an 84-byte header, the file has {len(data)} bytes")
+        (count,) = struct.unpack_from("<I", data, 80)
+        expected = 84 + 50 * count
+        if len(data) < expected:
+            whole = (len(data) - 84) // 50
+            raise ModelError(name, f"triangle {whole} (byte {84 + 50 * whole})",
+                             f"truncated binary STL: the header says {count:,} triangles "
+                             f"({expected:,} bytes), the file has {len(data):,} bytes")
+        try:
+            loaded = stl.load_stl_binary(io.BytesIO(data[:expected]))
+        except Exception as exc:
+            raise ModelError(name, "binary STL", f"cannot be read ({type(exc).__name__}: {exc})") from None
+    positions = np.asarray(loaded["vertices"], dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(loaded["faces"], dtype=np.int64).reshape(-1, 3)
+    if len(faces) == 0:
+        raise ModelError(name, None, "no triangles (empty model)")
+    check_finite(name, positions, "vertex", lambda r: f"triangle {r // 3}")
+    check_indices(name, faces, len(positions))
+    # STL's facet normals are often wrong or zero: shade with the geometry's
+    return Mesh(**corner_mesh_arrays(positions, faces), source_format="stl")
+
+
+# -- glTF / GLB / 3MF -------------------------------------------------------
+
+def _check_glb(data: bytes, name: str) -> None:
+    if len(data) < 20:
+        raise ModelError(name, "GLB header", f"file too short ({len(data)} bytes) for a GLB header")
+    magic, version, length = struct.unpack_from("<4sII", data, 0)
+    if magic != b"glTF":
+        raise ModelError(name, "GLB header", "missing the 'glTF' magic")
+    if version != 2:
+        raise ModelError(name, "GLB header", f"GLB version {version} (only glTF 2.0 is read)")
+    if length > len(data):
+        raise ModelError(name, "GLB header", f"truncated: the header says {length:,} bytes, the file has {len(data):,}")
+    chunk_length, chunk_type = struct.unpack_from("<I4s", data, 12)
+    if chunk_type != b"JSON" or 20 + chunk_length > len(data):
+        raise ModelError(name, "GLB chunk 0", "the first chunk is not a complete JSON chunk")
+    _check_json(data[20:20 + chunk_length], name, "GLB JSON chunk")
+
+
+def _check_json(text: bytes, name: str, where: str) -> None:
+    try:
+        doc = json.loads(text.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ModelError(name, where, f"not UTF-8 text (byte {exc.start})") from None
+    except json.JSONDecodeError as exc:
+        raise ModelError(name, f"{where} line {exc.lineno} column {exc.colno}", f"invalid JSON: {exc.msg}") from None
+    if not isinstance(doc, dict) or "asset" not in doc:
+        raise ModelError(name, where, "not a glTF document (no 'asset')")
+    version = str(doc["asset"].get("version", "")) if isinstance(doc["asset"], dict) else ""
+    if not version.startswith("2"):
+        raise ModelError(name, f"{where} asset.version", f"glTF version {version!r} (only 2.0 is read)")
+    if not doc.get("meshes"):
+        raise ModelError(name, where, "no meshes (empty model)")
+
+
+def _load_scene(data: bytes, format: str, name: str, path: Path | None):
+    import trimesh
+    from trimesh.resolvers import FilePathResolver
+    if format == "glb":
+        _check_glb(data, name)
+    elif format == "gltf":
+        _check_json(data, name, "glTF JSON")
+    elif data[:2] != b"PK":
+        raise ModelError(name, None, "not a 3MF file (3MF is a ZIP archive; this file is not one)")
+    resolver = FilePathResolver(path) if path is not None else None
+    kwargs = {"merge_primitives": False} if format in ("gltf", "glb") else {}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return trimesh.load(io.BytesIO(data), file_type=format, resolver=resolver,
+                                process=False, force="scene", **kwargs)
+    except Exception as exc:   # trimesh raises anything from KeyError to zipfile.BadZipFile
+        raise ModelError(name, format.upper() if format != "3mf" else "3MF archive",
+                         f"cannot be read ({type(exc).__name__}: {exc})") from None
+
+
+def _material_of(visual) -> Material | None:
+    material = getattr(visual, "material", None)
+    if material is None:
+        return None
+    color = getattr(material, "baseColorFactor", None)
+    image = getattr(material, "baseColorTexture", None)
+    if color is None and hasattr(material, "diffuse"):
+        color = material.diffuse
+    if image is None:
+        image = getattr(material, "image", None)
+    rgb = (1.0, 1.0, 1.0)
+    extras = {"kind": type(material).__name__}
+    if color is not None:
+        c = np.asarray(color, dtype=np.float64).reshape(-1)
+        if c.max(initial=0) > 1.0 or np.issubdtype(np.asarray(color).dtype, np.integer):
+            c = c / 255.0
+        rgb = tuple(float(x) for x in np.clip(c[:3], 0.0, 1.0))
+        if len(c) > 3:
+            extras["alpha"] = float(c[3])
+    for key in ("metallicFactor", "roughnessFactor", "alphaMode", "doubleSided"):
+        value = getattr(material, key, None)
+        if value is not None:
+            extras[key] = value
+    return Material(name=getattr(material, "name", None) or "", color=rgb,
+                    texture=image_to_rgba(image), extras=extras)
+
+
+def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
+    import trimesh
+    scene = _load_scene(data, format, name, path)
+    parts = []
+    materials: list[Material] = []
+    seen: dict[int, int] = {}
+    for node in scene.graph.nodes_geometry:
+        transform, geometry_name = scene.graph[node]
+        geom = scene.geometry.get(geometry_name)
+        if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
+            continue                      # point clouds and lines are not drawn
+        place = f"node {node!r} (mesh {geometry_name!r})"
+        positions = np.asarray(geom.vertices, dtype=np.float64)
+        faces = np.asarray(geom.faces, dtype=np.int64)
+        check_finite(name, positions, "vertex", lambda r: f"{place} vertex {r}")
+        check_indices(name, faces, len(positions), lambda r: f"{place} triangle {r}")
+        matrix = np.asarray(transform, dtype=np.float64)
+        positions = positions @ matrix[:3, :3].T + matrix[:3, 3]
+        normals = geom._cache.cache.get("vertex_normals")     # only when the file gave them
+        if normals is not None:
+            normals = np.asarray(normals, dtype=np.float64)
+            normals = normals @ np.linalg.inv(matrix[:3, :3])   # inverse-transpose, row vectors
+            length = np.linalg.norm(normals, axis=1, keepdims=True)
+            normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+        if np.linalg.det(matrix[:3, :3]) < 0:
+            faces = faces[:, ::-1]        # a mirroring transform turns the winding over
+        visual = geom.visual
+        uvs = getattr(visual, "uv", None)
+        uvs = np.asarray(uvs, dtype=np.float64) if uvs is not None and len(uvs) == len(positions) else None
+        colors = None
+        if getattr(visual, "kind", None) == "vertex":
+            colors = color_to_unit(np.asarray(visual.vertex_colors))
+        elif hasattr(visual, "vertex_attributes") and "color" in visual.vertex_attributes:
+            colors = color_to_unit(np.asarray(visual.vertex_attributes["color"]))
+        if colors is not None and len(colors) != len(positions):
+            colors = None
+        material = _material_of(visual)
+        mid = 0
+        if material is not None:
+            key = id(visual.material)
+            if key not in seen:
+                seen[key] = len(materials)
+                materials.append(material)
+            mid = seen[key]
+        parts.append((corner_mesh_arrays(positions, faces, normals, uvs, colors), mid))
+    if not parts:
+        raise ModelError(name, None, "no triangle meshes in the scene (empty model)")
+    return _concatenate(parts, materials, format)
+
+
+def _concatenate(parts, materials, format) -> Mesh:
+    any_uv = any(p["uv_layers"] for p, _ in parts)
+    any_color = any(p["colors"] is not None for p, _ in parts)
+    pos, idx, nrm, uv, col, mids = [], [], [], [], [], []
+    offset = 0
+    for p, mid in parts:
+        n = len(p["positions"])
+        pos.append(p["positions"])
+        idx.append(np.asarray(p["indices"], dtype=np.int64) + offset)
+        nrm.append(p["normals"])
+        if any_uv:
+            uv.append(p["uv_layers"][0] if p["uv_layers"] else np.zeros((n, 2)))
+        if any_color:
+            col.append(p["colors"] if p["colors"] is not None else np.ones((n, 3)))
+        mids.append(np.full(len(p["indices"]), mid, dtype=np.int32))
+        offset += n
+    return Mesh(positions=np.concatenate(pos), indices=np.concatenate(idx),
+                normals=np.concatenate(nrm), uv_layers=[np.concatenate(uv)] if any_uv else [],
+                colors=np.concatenate(col) if any_color else None,
+                material_ids=np.concatenate(mids), materials=materials, source_format=format)
