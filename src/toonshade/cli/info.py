@@ -1,0 +1,100 @@
+"""`toonshade info`: what a model file holds."""
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ..mesh.load import FORMATS
+
+
+def describe(mesh, file: str) -> dict:
+    """The facts `info` prints, as plain JSON-able data."""
+    lo, hi = (np.asarray(b, dtype=float) for b in mesh.bounds())
+    counts = np.bincount(mesh.material_ids, minlength=len(mesh.materials)) if mesh.triangle_count else []
+    materials = []
+    for i, m in enumerate(mesh.materials):
+        materials.append({
+            "name": m.name,
+            "color": [round(float(c), 4) for c in m.color],
+            "texture": None if m.texture is None else [int(m.texture.shape[1]), int(m.texture.shape[0])],
+            "triangles": int(counts[i]) if i < len(counts) else 0,
+        })
+    return {
+        "file": file,
+        "name": mesh.name,
+        "format": mesh.source_format,
+        "triangles": mesh.triangle_count,
+        "vertices": mesh.vertex_count,
+        "attributes": mesh.attributes(),
+        "uv_layers": len(mesh.uv_layers),
+        "materials": materials,
+        "bounds": {"min": [round(float(x), 6) for x in lo], "max": [round(float(x), 6) for x in hi],
+                   "size": [round(float(x), 6) for x in hi - lo]},
+        "extras": sorted(mesh.extras),
+    }
+
+
+def _vec(values) -> str:
+    return "(" + ", ".join(f"{v:.4g}" for v in values) + ")"
+
+
+def _text(facts: dict) -> str:
+    lines = [facts["file"],
+             f"  format      {facts['format']}",
+             f"  triangles   {facts['triangles']:,}",
+             f"  vertices    {facts['vertices']:,}",
+             f"  attributes  {', '.join(facts['attributes'])}",
+             f"  uv layers   {facts['uv_layers']}"]
+    if facts["materials"]:
+        lines.append(f"  materials   {len(facts['materials'])}")
+        for i, m in enumerate(facts["materials"]):
+            texture = f", texture {m['texture'][0]}x{m['texture'][1]}" if m["texture"] else ""
+            lines.append(f"    [{i}] {m['name'] or '(unnamed)'}: colour {_vec(m['color'])}{texture}, "
+                         f"{m['triangles']:,} triangles")
+    else:
+        lines.append("  materials   none")
+    b = facts["bounds"]
+    lines.append(f"  bounds      min {_vec(b['min'])}  max {_vec(b['max'])}  size {_vec(b['size'])}")
+    if facts["extras"]:
+        lines.append(f"  extras      {', '.join(facts['extras'])}")
+    return "\n".join(lines)
+
+
+@click.command("info")
+@click.argument("model", required=False, type=click.Path(dir_okay=True, path_type=Path))
+@click.option("--example", "example", metavar="NAME", help="a model shipped with toonshade (see --list-examples)")
+@click.option("--list-examples", is_flag=True, help="print the names of the shipped example models")
+@click.option("--format", "format", type=click.Choice(sorted(FORMATS)), help="read as this format (default: by extension, then content)")
+@click.option("--json", "as_json", is_flag=True, help="print machine-readable JSON")
+def command(model: Path | None, example: str | None, list_examples: bool, format: str | None, as_json: bool) -> None:
+    """Print what MODEL holds: format, triangle and vertex counts, attributes,
+    UV layers, materials and bounds."""
+    from .. import examples
+    from ..mesh.load import load
+
+    if list_examples:
+        names = examples.names()
+        if as_json:
+            click.echo(json.dumps({n: examples.info(n).description for n in names}, indent=2))
+        else:
+            for n in names:
+                click.echo(f"{n:<12} {examples.info(n).description}")
+        return
+    if (model is None) == (example is None):
+        raise click.UsageError("give either MODEL or --example NAME")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if example is not None:
+            mesh = examples.load(example) if format is None else load(examples.path(example), format)
+            file = f"example {example} ({examples.path(example).name})"
+        else:
+            mesh = load(model, format)
+            file = str(model)
+    for w in caught:
+        click.echo(f"toonshade: warning: {w.message}", err=True)
+    facts = describe(mesh, file)
+    click.echo(json.dumps(facts, indent=2) if as_json else _text(facts))
