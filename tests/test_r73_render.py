@@ -10,9 +10,11 @@ must agree on >= 98% of the pixels within 8/255 per channel (RGBA: the r73
 canvas has no alpha channel, so what it shows is opaque). Both images and a
 diff image go to tests/_artifacts/r73_*.png.
 
-Shaders: tests/shaders/r73_toon.{vert,frag} (written for this test from
-../shared/docs/thesis.md) and the project's own src/toonshade/shaders/
-thesis.{vert,frag}. The pass probes (SHOW_PASS) tell which pass disagrees.
+Shaders: tests/shaders/r73_toon.{vert,frag} (a toon shader written for this
+test from ../shared/docs/thesis.md), tests/shaders/r73_probe.{vert,frag}
+(every three.js built-in uniform/attribute reaches the pixels) and the
+project's own src/toonshade/shaders/thesis.{vert,frag}. The pass probes
+(SHOW_PASS) tell which pass disagrees.
 """
 from __future__ import annotations
 
@@ -35,6 +37,7 @@ MODELS = {
 }
 SHADERS = {
     "own": (ROOT / "tests" / "shaders" / "r73_toon.vert", ROOT / "tests" / "shaders" / "r73_toon.frag"),
+    "probe": (ROOT / "tests" / "shaders" / "r73_probe.vert", ROOT / "tests" / "shaders" / "r73_probe.frag"),
     "project": (ROOT / "src" / "toonshade" / "shaders" / "thesis.vert",
                 ROOT / "src" / "toonshade" / "shaders" / "thesis.frag"),
 }
@@ -156,17 +159,26 @@ def test_agreement_measure_discriminates(r73):
 
 
 # -- toonshade against three.js r73 ------------------------------------------------
-@pytest.mark.parametrize("shaders", list(SHADERS))
-@pytest.mark.parametrize("model", list(MODELS))
-def test_toonshade_matches_r73(r73, renderer, model, shaders, artifacts):
+CASES = [  # (model, shaders, yaw in radians: the Animate mode turns the model about its own vertical axis)
+    ("monkey", "own", 0.0), ("suzanne", "own", 0.0),
+    ("monkey", "project", 0.0), ("suzanne", "project", 0.0),
+    ("monkey", "own", 0.6), ("monkey", "probe", 0.6), ("suzanne", "probe", 0.0),
+]
+
+
+@pytest.mark.parametrize("model,shaders,yaw", CASES, ids=[f"{m}-{s}-yaw{y}" for m, s, y in CASES])
+def test_toonshade_matches_r73(r73, renderer, model, shaders, yaw, artifacts):
     import toonshade
     path, text = model_text(model)
     vs, fs = shader_texts(shaders)
-    reference = r73.render(text, vs, fs, W, H).image
+    reference = r73.render(text, vs, fs, W, H, yaw=yaw).image
     mesh = toonshade.load(path)
-    image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs)
+    if yaw:
+        image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, yaw=yaw)
+    else:
+        image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs)
     assert image.shape == (H, W, 4) and image.dtype == np.uint8
-    stem = f"r73_{model}_{shaders}"
+    stem = f"r73_{model}_{shaders}" + (f"_yaw{yaw}" if yaw else "")
     save(artifacts / f"{stem}_r73.png", reference)
     save(artifacts / f"{stem}_toonshade.png", image)
     save(artifacts / f"{stem}_diff.png", diff_image(reference, image))
