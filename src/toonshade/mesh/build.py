@@ -44,7 +44,7 @@ def check_finite(source: str, array: np.ndarray, what: str, place_of=None) -> No
         raise ModelError(source, place, f"non-finite {what} coordinate ({', '.join(f'{x:g}' for x in value)})")
 
 
-def check_indices(source: str, faces: np.ndarray, count: int, place_of=None, what: str = "vertex") -> None:
+def check_indices(source: str, faces: np.ndarray, count: int, place_of=None) -> None:
     """Refuse indices outside 0..count-1, naming the first offending face."""
     faces = np.asarray(faces)
     if faces.size == 0:
@@ -54,7 +54,7 @@ def check_indices(source: str, faces: np.ndarray, count: int, place_of=None, wha
         row = int(np.flatnonzero(bad.any(axis=1))[0])
         value = int(faces[row][bad[row]][0])
         place = place_of(row) if place_of else f"face {row}"
-        raise ModelError(source, place, f"{what} index {value} out of range ({count} {what}s)")
+        raise ModelError(source, place, f"vertex index {value} out of range ({count} vertices)")
 
 
 def corner_mesh_arrays(positions: np.ndarray, faces: np.ndarray,

@@ -114,17 +114,17 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     lengths = np.asarray(face_len, dtype=np.int64)
     corner_face = np.repeat(np.arange(len(lengths)), lengths)
 
-    def _check(index: np.ndarray, count: int, what: str, optional: bool) -> None:
+    def _check(index: np.ndarray, count: int, what: str, plural: str, optional: bool) -> None:
         bad = (index >= count) | ((index < -1) if optional else (index < 0))
         if bad.any():
             first = int(np.flatnonzero(bad)[0])
             value = int(index[first]) + 1
             raise ModelError(name, f"line {face_line[corner_face[first]]}",
-                             f"{what} index {value if value > 0 else value - 1} out of range ({count} {what}s)")
+                             f"{what} index {value if value > 0 else value - 1} out of range ({count} {plural})")
 
-    _check(cv, len(pos), "vertex", False)
-    _check(ct, len(texcoords), "texture coordinate", True)
-    _check(cn, len(normals), "normal", True)
+    _check(cv, len(pos), "vertex", "vertices", False)
+    _check(ct, len(texcoords), "texture coordinate", "texture coordinates", True)
+    _check(cn, len(normals), "normal", "normals", True)
 
     tri, tri_face = triangulate(lengths)
     tv, tt, tn = cv[tri], ct[tri], cn[tri]                     # (T, 3) each

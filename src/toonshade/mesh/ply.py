@@ -76,6 +76,14 @@ def check_header(data: bytes, name: str) -> None:
                          f"{available:,} {unit} (needs at least {need:,})")
 
 
+def _fields(data) -> dict:
+    """Element data as a dict of columns (trimesh gives ASCII data as a dict,
+    binary data as a structured array)."""
+    if isinstance(data, np.ndarray) and data.dtype.names:
+        return {n: data[n] for n in data.dtype.names}
+    return dict(data) if isinstance(data, dict) else {}
+
+
 def _column(data: dict, names) -> np.ndarray | None:
     for group in names:
         if all(n in data for n in group):
@@ -93,17 +101,19 @@ def read_ply(data: bytes, name: str) -> Mesh:
     except Exception as exc:   # trimesh raises ValueError, IndexError, KeyError, struct errors...
         raise ModelError(name, "body", f"PLY data cannot be read ({type(exc).__name__}: {exc})") from None
     raw = loaded.get("metadata", {}).get("_ply_raw", {})
-    vertex = raw.get("vertex", {}).get("data", {})
+    vertex = _fields(raw.get("vertex", {}).get("data", {}))
     if not all(k in vertex for k in "xyz"):
         raise ModelError(name, "element vertex", "no x, y, z properties")
     positions = _column(vertex, [("x", "y", "z")])
     check_finite(name, positions, "vertex", lambda r: f"vertex {r}")
-    face = raw.get("face", {}).get("data", {})
+    face = _fields(raw.get("face", {}).get("data", {}))
     key = next((k for k in ("vertex_indices", "vertex_index") if k in face), None)
     if key is None or len(face[key]) == 0:
         raise ModelError(name, "element face", "no faces (a point cloud is not a mesh)")
     lists = face[key]
-    if lists.dtype == object:
+    if isinstance(lists, np.ndarray) and lists.dtype.names and "f1" in lists.dtype.names:
+        lists = lists["f1"]                          # binary: (count, indices) records
+    if isinstance(lists, list) or lists.dtype == object:
         polys = [np.asarray(p, dtype=np.int64).reshape(-1) for p in lists]
         lengths = np.array([len(p) for p in polys], dtype=np.int64)
         flat = np.concatenate(polys) if polys else np.zeros(0, np.int64)

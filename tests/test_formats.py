@@ -1,0 +1,386 @@
+"""Every non-three.js format: the shared fixtures, generated files, bad input."""
+from __future__ import annotations
+
+import io
+import json
+import re
+import struct
+import time
+import warnings
+
+import numpy as np
+import pytest
+
+import toonshade
+from toonshade import ModelError
+from toonshade.mesh.build import triangulate
+from conftest import shared_path
+
+
+def _face_normals(mesh):
+    return mesh.face_normals()
+
+
+def _assert_sane(mesh):
+    assert mesh.positions.dtype == np.float32 and mesh.indices.dtype == np.uint32
+    assert mesh.indices.max() < mesh.vertex_count
+    assert mesh.normals is not None and mesh.normals.shape == mesh.positions.shape
+    lengths = np.linalg.norm(mesh.normals, axis=1)
+    assert np.all((np.abs(lengths - 1) < 1e-3) | (lengths == 0))
+    assert len(mesh.material_ids) == mesh.triangle_count
+    for uv in mesh.uv_layers:
+        assert uv.shape == (mesh.vertex_count, 2)
+    assert np.isfinite(mesh.positions).all()
+
+
+# -- the shared fixtures ----------------------------------------------------------
+
+def test_bunny_ply():
+    mesh = toonshade.load(shared_path("models", "classic", "bunny.ply"))
+    _assert_sane(mesh)
+    assert mesh.source_format == "ply" and mesh.name == "bunny"
+    assert mesh.triangle_count == 16301
+    # no normals in the file: flat face normals, one vertex per corner
+    assert mesh.vertex_count == 3 * 16301
+    np.testing.assert_allclose(mesh.normals[mesh.indices[:, 0]], _face_normals(mesh), atol=1e-5)
+    # the file's first face, in the file's order
+    lines = shared_path("models", "classic", "bunny.ply").read_text().splitlines()
+    start = lines.index("end_header") + 1
+    vertex = [float(x) for x in lines[start].split()[:3]]
+    first_face = [int(x) for x in lines[start + 8171].split()[1:]]
+    corner0 = np.array([float(x) for x in lines[start + first_face[0]].split()[:3]])
+    np.testing.assert_allclose(mesh.positions[mesh.indices[0, 0]], corner0, rtol=1e-6)
+    assert len(vertex) == 3
+
+
+def test_suzanne_ply_normals_uvs_and_quad_split():
+    path = shared_path("models", "classic", "suzanne.ply")
+    mesh = toonshade.load(path)
+    _assert_sane(mesh)
+    assert mesh.attributes() == ["position", "normal", "uv"]
+    assert mesh.vertex_count == 1966 and mesh.triangle_count == 968
+    lines = path.read_text().splitlines()
+    start = lines.index("end_header") + 1
+    x, y, z, nx, ny, nz, s, t = (float(v) for v in lines[start].split())
+    np.testing.assert_allclose(mesh.positions[0], [x, y, z], rtol=1e-6)
+    np.testing.assert_allclose(mesh.normals[0], [nx, ny, nz], rtol=1e-5)
+    np.testing.assert_allclose(mesh.uvs[0], [s, t], rtol=1e-6)
+    # first face "4 0 1 2 3" -> (0, 1, 3) then (1, 2, 3), in file order
+    assert lines[start + 1966].split() == ["4", "0", "1", "2", "3"]
+    assert mesh.indices[:2].tolist() == [[0, 1, 3], [1, 2, 3]]
+
+
+def test_spot_obj_has_uvs_and_its_texture():
+    mesh = toonshade.load(shared_path("models", "classic", "spot.obj"))
+    _assert_sane(mesh)
+    assert mesh.triangle_count == 5856
+    assert mesh.uvs is not None and -0.1 < mesh.uvs.min() and mesh.uvs.max() < 1.1 and mesh.uvs.std() > 0.1
+    assert len(mesh.materials) == 1
+    texture = mesh.materials[0].texture
+    assert texture is not None and texture.shape == (1024, 1024, 4) and texture.dtype == np.uint8
+    assert texture[..., :3].std() > 10                   # a real picture, not a blank
+    # corners with different uvs at the same position are split
+    assert mesh.vertex_count > len(np.unique(mesh.positions, axis=0))
+
+
+def test_fandisk_obj_uses_the_file_normals():
+    path = shared_path("models", "classic", "fandisk.obj")
+    mesh = toonshade.load(path)
+    _assert_sane(mesh)
+    assert mesh.triangle_count == 5750 and mesh.vertex_count == 2877
+    text = path.read_text()
+    first_vn = [float(v) for v in re.search(r"^vn (.*)$", text, re.M).group(1).split()]
+    np.testing.assert_allclose(mesh.normals[np.where(np.all(
+        np.isclose(mesh.normals, first_vn, atol=1e-6), axis=1))[0][0]], first_vn, atol=1e-6)
+    # smooth file normals differ from the flat face normals somewhere
+    corner_n = mesh.normals[mesh.indices[:, 0]]
+    assert (np.einsum("ij,ij->i", corner_n, _face_normals(mesh)) < 0.999).any()
+
+
+def test_teapot_stl_is_flat_shaded():
+    mesh = toonshade.load(shared_path("models", "classic", "teapot.stl"))
+    _assert_sane(mesh)
+    assert mesh.source_format == "stl" and mesh.triangle_count == 894
+    for k in range(3):
+        np.testing.assert_allclose(mesh.normals[mesh.indices[:, k]], _face_normals(mesh), atol=1e-5)
+
+
+def _glb_json(path):
+    data = path.read_bytes()
+    (length,) = struct.unpack_from("<I", data, 12)
+    return json.loads(data[20:20 + length])
+
+
+def test_duck_glb_node_transform_uvs_texture():
+    path = shared_path("models", "classic", "Duck.glb")
+    mesh = toonshade.load(path)
+    _assert_sane(mesh)
+    assert mesh.source_format == "glb" and mesh.triangle_count == 4212
+    assert mesh.uvs is not None
+    assert mesh.materials[0].texture is not None and mesh.materials[0].texture.shape[2] == 4
+    doc = _glb_json(path)
+    accessor = doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"]]
+    scale = doc["nodes"][0]["matrix"][0]                 # the root node scales by 0.01
+    np.testing.assert_allclose(mesh.bounds(), np.array([accessor["min"], accessor["max"]]) * scale, rtol=1e-4)
+
+
+def test_box_textured_glb_rotation_turns_normals_too():
+    path = shared_path("models", "classic", "BoxTextured.glb")
+    mesh = toonshade.load(path)
+    _assert_sane(mesh)
+    assert (mesh.triangle_count, mesh.vertex_count) == (12, 24)
+    assert mesh.materials[0].texture is not None
+    # a box's vertex normals are its face normals, after the node's rotation as well
+    corner_n = mesh.normals[mesh.indices].mean(axis=1)
+    np.testing.assert_allclose(corner_n, _face_normals(mesh), atol=1e-5)
+
+
+# -- generated files -------------------------------------------------------------
+
+def test_triangulate_keeps_order_and_splits_quads_like_threejs():
+    corners, polygon = triangulate(np.array([3, 4, 5]))
+    assert corners.tolist() == [[0, 1, 2], [3, 4, 6], [4, 5, 6], [7, 8, 9], [7, 9, 10], [7, 10, 11]]
+    assert polygon.tolist() == [0, 1, 1, 2, 2, 2]
+
+
+def _png(path, rgb):
+    from PIL import Image
+    Image.fromarray(np.full((4, 8, 3), rgb, np.uint8)).save(path)
+
+
+def test_obj_materials_in_face_order(tmp_path):
+    (tmp_path / "m.mtl").write_text("newmtl red\nKd 1 0 0\nNs 10\nnewmtl blue\nKd 0 0 1\nmap_Kd -s 1 1 1 tex.png\n")
+    _png(tmp_path / "tex.png", (0, 0, 255))
+    (tmp_path / "m.obj").write_text(
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 1\n"
+        "usemtl red\nf 1 2 3 4\nusemtl blue\nf 1/1 2/2 5/1\nusemtl red\nf -4 -3 -1\n")
+    mesh = toonshade.load(tmp_path / "m.obj")
+    assert mesh.triangle_count == 4
+    assert mesh.material_ids.tolist() == [0, 0, 1, 0]
+    assert [m.name for m in mesh.materials] == ["red", "blue"]
+    assert mesh.materials[0].color == (1.0, 0.0, 0.0) and mesh.materials[0].extras["Ns"] == 10.0
+    assert mesh.materials[1].texture.shape == (4, 8, 4)
+    assert mesh.materials[1].texture[0, 0].tolist() == [0, 0, 255, 255]
+    tri = mesh.positions[mesh.indices]
+    # quad 1 2 3 4 -> (1, 2, 4), (2, 3, 4); negative indices count back: -4 -3 -1 = 2 3 5
+    np.testing.assert_array_equal(tri[0], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(tri[1], [[1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(tri[3], [[1, 0, 0], [1, 1, 0], [0, 0, 1]])
+    np.testing.assert_allclose(mesh.uvs[mesh.indices[2]], [[0, 0], [1, 1], [0, 0]])
+    assert "material_id" in mesh.attributes()
+
+
+def test_obj_vertex_colours_and_bytes_source():
+    data = b"v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\n"
+    mesh = toonshade.load(data)
+    assert mesh.source_format == "obj" and mesh.name == "obj"
+    np.testing.assert_allclose(mesh.colors[mesh.indices[0]], np.eye(3))
+    np.testing.assert_allclose(mesh.normals, [[0, 0, 1]] * 3)
+
+
+def test_obj_missing_material_library_warns(tmp_path):
+    (tmp_path / "a.obj").write_text("mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n")
+    with pytest.warns(UserWarning, match="nowhere.mtl"):
+        mesh = toonshade.load(tmp_path / "a.obj")
+    assert [m.name for m in mesh.materials] == ["x"]
+
+
+def _ply_binary(colors=True, count=None, face=(0, 1, 2)):
+    header = ["ply", "format binary_little_endian 1.0", f"element vertex {count or 3}",
+              "property float x", "property float y", "property float z"]
+    if colors:
+        header += ["property uchar red", "property uchar green", "property uchar blue"]
+    header += ["element face 1", "property list uchar int vertex_indices", "end_header"]
+    body = b""
+    for i, p in enumerate([(0, 0, 0), (1, 0, 0), (0, 1, 0)]):
+        body += struct.pack("<3f", *p) + (bytes([255 * (i == 0), 255 * (i == 1), 255 * (i == 2)]) if colors else b"")
+    body += struct.pack("<B3i", 3, *face)
+    return ("\n".join(header) + "\n").encode() + body
+
+
+def test_ply_binary_vertex_colours():
+    mesh = toonshade.load(_ply_binary(), format="ply")
+    assert mesh.colors is not None and mesh.attributes() == ["position", "normal", "color"]
+    np.testing.assert_allclose(mesh.colors[mesh.indices[0]], np.eye(3))
+    np.testing.assert_allclose(mesh.normals, [[0, 0, 1]] * 3, atol=1e-6)
+
+
+def test_stl_ascii_and_binary_with_solid_header():
+    import trimesh
+    box = trimesh.creation.box()
+    ascii_stl = trimesh.exchange.stl.export_stl_ascii(box).encode()
+    a = toonshade.load(ascii_stl)
+    assert a.source_format == "stl" and a.triangle_count == 12
+    binary = bytearray(trimesh.exchange.stl.export_stl(box))
+    binary[:5] = b"solid"                       # some exporters do this; the size decides
+    b = toonshade.load(bytes(binary), format="stl")
+    np.testing.assert_allclose(a.positions, b.positions, atol=1e-5)
+    np.testing.assert_allclose(b.positions[b.indices], box.vertices[box.faces], atol=1e-6)
+
+
+def test_off_polygons_colours_and_order(tmp_path):
+    (tmp_path / "q.off").write_text("COFF\n# a quad and a triangle\n5 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n"
+                                    "1 1 0 0 0 255\n0 1 0 255 255 255\n0 0 1 0 0 0\n4 0 1 2 3\n3 0 1 4\n")
+    mesh = toonshade.load(tmp_path / "q.off")
+    assert mesh.triangle_count == 3 and mesh.source_format == "off"
+    np.testing.assert_array_equal(mesh.positions[mesh.indices[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_allclose(mesh.colors[mesh.indices[0]], [[1, 0, 0], [0, 1, 0], [1, 1, 1]])
+
+
+def _two_box_scene():
+    import trimesh
+    from trimesh.visual.material import PBRMaterial
+    scene = trimesh.Scene()
+    for i, (colour, offset) in enumerate([((255, 0, 0, 255), 0.0), ((0, 0, 255, 255), 5.0)]):
+        box = trimesh.creation.box()
+        box.visual = trimesh.visual.TextureVisuals(material=PBRMaterial(name=f"m{i}", baseColorFactor=colour))
+        scene.add_geometry(box, node_name=f"box{i}", geom_name=f"box{i}",
+                           transform=trimesh.transformations.translation_matrix([offset, 0, 0]))
+    return scene
+
+
+def test_glb_scene_flattened_with_materials():
+    import trimesh
+    data = trimesh.exchange.gltf.export_glb(_two_box_scene())
+    mesh = toonshade.load(data)
+    assert mesh.source_format == "glb" and mesh.triangle_count == 24
+    np.testing.assert_allclose(mesh.bounds(), [[-0.5, -0.5, -0.5], [5.5, 0.5, 0.5]], atol=1e-6)
+    assert sorted(m.name for m in mesh.materials) == ["m0", "m1"]
+    assert sorted(np.bincount(mesh.material_ids).tolist()) == [12, 12]
+    colours = {m.name: m.color for m in mesh.materials}
+    assert colours["m0"] == pytest.approx((1, 0, 0)) and colours["m1"] == pytest.approx((0, 0, 1))
+    # each box's triangles sit where its node put it, with its own material
+    centre_x = mesh.positions[mesh.indices].mean(axis=1)[:, 0]
+    for mid, m in enumerate(mesh.materials):
+        expected = 0.0 if m.name == "m0" else 5.0
+        np.testing.assert_allclose(centre_x[mesh.material_ids == mid].mean(), expected, atol=1e-6)
+
+
+def test_gltf_with_external_buffer(tmp_path):
+    import trimesh
+    files = trimesh.exchange.gltf.export_gltf(_two_box_scene())
+    for file, data in files.items():
+        (tmp_path / file).write_bytes(data)
+    mesh = toonshade.load(tmp_path / "model.gltf")
+    assert mesh.source_format == "gltf" and mesh.triangle_count == 24
+
+
+def test_3mf(tmp_path):
+    import trimesh
+    box = trimesh.creation.box(extents=(1, 2, 3))
+    (tmp_path / "box.3mf").write_bytes(trimesh.exchange.threemf.export_3MF(box))
+    mesh = toonshade.load(tmp_path / "box.3mf")
+    assert mesh.source_format == "3mf" and mesh.triangle_count == 12
+    np.testing.assert_allclose(mesh.bounds()[1] - mesh.bounds()[0], [1, 2, 3], atol=1e-6)
+
+
+# -- bad input -------------------------------------------------------------------
+
+FORMATS = ["obj", "ply", "stl", "off", "gltf", "glb", "3mf"]
+GARBAGE = bytes(np.random.default_rng(7).integers(0, 256, 2000, dtype=np.uint8))
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_empty_file(tmp_path, fmt):
+    (tmp_path / f"e.{fmt}").write_bytes(b"")
+    with pytest.raises(ModelError, match=rf"^e\.{fmt}: empty file"):
+        toonshade.load(tmp_path / f"e.{fmt}")
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_garbage(tmp_path, fmt):
+    (tmp_path / f"g.{fmt}").write_bytes(GARBAGE)
+    with pytest.raises(ModelError, match=rf"^g\.{fmt}: "):
+        toonshade.load(tmp_path / f"g.{fmt}")
+
+
+def test_unknown_format(tmp_path):
+    (tmp_path / "thing.xyz").write_bytes(GARBAGE)
+    with pytest.raises(ModelError, match="thing.xyz: unknown model format"):
+        toonshade.load(tmp_path / "thing.xyz")
+    with pytest.raises(ModelError, match="unknown format 'fbx'"):
+        toonshade.load(b"v 0 0 0", format="fbx")
+
+
+def test_truncated_binary_stl(tmp_path):
+    data = shared_path("models", "classic", "teapot.stl").read_bytes()
+    (tmp_path / "t.stl").write_bytes(data[:5000])
+    with pytest.raises(ModelError, match=r"^t\.stl: triangle 98 \(byte 4984\): truncated binary STL: "
+                                         r"the header says 894 triangles"):
+        toonshade.load(tmp_path / "t.stl")
+    with pytest.raises(ModelError, match="84-byte header"):
+        toonshade.load(data[:60], format="stl")
+
+
+def test_obj_face_index_out_of_range(tmp_path):
+    (tmp_path / "bad.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n")
+    with pytest.raises(ModelError, match=r"^bad\.obj: line 5: vertex index 9 out of range \(3 vertices\)"):
+        toonshade.load(tmp_path / "bad.obj")
+    (tmp_path / "bad.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n")
+    with pytest.raises(ModelError, match=r"line 5: texture coordinate index 2 out of range"):
+        toonshade.load(tmp_path / "bad.obj")
+    with pytest.raises(ModelError, match=r"line 2: vertex index 0"):
+        toonshade.load(b"v 0 0 0\nf 0 1 1\n", format="obj")
+    with pytest.raises(ModelError, match=r"line 1: bad number 'x'"):
+        toonshade.load(b"v 0 x 0\n", format="obj")
+    with pytest.raises(ModelError, match=r"no faces"):
+        toonshade.load(b"v 0 0 0\nv 1 1 1\n", format="obj")
+
+
+def test_nan_coordinates(tmp_path):
+    (tmp_path / "n.obj").write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(ModelError, match=r"^n\.obj: line 2: non-finite vertex coordinate"):
+        toonshade.load(tmp_path / "n.obj")
+    (tmp_path / "n.off").write_text("OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n")
+    with pytest.raises(ModelError, match=r"^n\.off: line 4: non-finite"):
+        toonshade.load(tmp_path / "n.off")
+    data = bytearray(_ply_binary(colors=False))
+    start = data.index(b"end_header\n") + len(b"end_header\n")
+    data[start + 12:start + 16] = struct.pack("<f", float("nan"))
+    with pytest.raises(ModelError, match=r"vertex 1: non-finite"):
+        toonshade.load(bytes(data), format="ply")
+    import trimesh
+    stl = bytearray(trimesh.exchange.stl.export_stl(trimesh.creation.box()))
+    stl[84 + 12:84 + 16] = struct.pack("<f", float("inf"))
+    with pytest.raises(ModelError, match=r"triangle 0: non-finite"):
+        toonshade.load(bytes(stl), format="stl")
+
+
+@pytest.mark.parametrize("binary", [True, False])
+def test_ply_header_lying_about_counts_is_refused_before_allocating(binary):
+    if binary:
+        data = _ply_binary(count=2_000_000_000)
+    else:
+        data = b"ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\nproperty float y\n" \
+               b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" \
+               b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+    start = time.perf_counter()
+    with pytest.raises(ModelError, match=r"^<bytes>: header line 3 \(element vertex\): declares 2,000,000,000 records"):
+        toonshade.load(data, format="ply")
+    assert time.perf_counter() - start < 1.0
+
+
+def test_ply_face_index_out_of_range():
+    with pytest.raises(ModelError, match=r"face 0: vertex index 7 out of range \(3 vertices\)"):
+        toonshade.load(_ply_binary(face=(0, 1, 7)), format="ply")
+
+
+def test_off_header_lying_and_bad_index():
+    with pytest.raises(ModelError, match="declares 1,000,000 vertices"):
+        toonshade.load(b"OFF\n1000000 1 0\n0 0 0\n", format="off")
+    with pytest.raises(ModelError, match=r"line 6: vertex index 3 out of range"):
+        toonshade.load(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", format="off")
+
+
+def test_glb_truncated_and_bad_json():
+    import trimesh
+    data = trimesh.exchange.gltf.export_glb(_two_box_scene())
+    with pytest.raises(ModelError, match=r"GLB header: truncated"):
+        toonshade.load(data[:len(data) // 2], format="glb")
+    with pytest.raises(ModelError, match=r"glTF JSON line 2 column 1: invalid JSON"):
+        toonshade.load(b'{"asset": {"version": "2.0"},\n]', format="gltf")
+
+
+def test_3mf_not_a_zip():
+    with pytest.raises(ModelError, match="not a 3MF file"):
+        toonshade.load(b"<model/>", format="3mf")
