@@ -1,6 +1,10 @@
 """toonshade: hand-drawn (toon / cel) rendering of 3D models from Python."""
 from .mesh import FORMATS, Material, Mesh, ModelError, ToonshadeError, load
+from .gl.errors import GLUnavailableError, ShaderError
+from .image import save_png
+from .render import Renderer
 
 __version__ = "0.1.0"
 
-__all__ = ["FORMATS", "Material", "Mesh", "ModelError", "ToonshadeError", "load", "__version__"]
+__all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError",
+           "load", "save_png", "__version__"]

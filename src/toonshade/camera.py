@@ -1,0 +1,167 @@
+"""Transformations and cameras (thesis section 1), as pure numpy functions.
+
+Every matrix is 4x4 ``float64``, for column vectors (``p' = M @ p``),
+right-handed, exactly as written in ``thesis.md``. Upload with
+``matrix.T.astype('f4')`` (OpenGL wants column-major).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",
+    "look_at", "frustum", "perspective", "orthographic", "normal_matrix",
+    "Camera", "thesis_camera", "fit_camera", "CAMERAS",
+]
+
+
+def translation(tx: float, ty: float, tz: float) -> np.ndarray:
+    """T = [[1,0,0,Tx],[0,1,0,Ty],[0,0,1,Tz],[0,0,0,1]]."""
+    m = np.eye(4)
+    m[:3, 3] = (tx, ty, tz)
+    return m
+
+
+def rotation_x(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]], dtype=np.float64)
+
+
+def rotation_y(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1]], dtype=np.float64)
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=np.float64)
+
+
+def scale(sx: float, sy: float | None = None, sz: float | None = None) -> np.ndarray:
+    """S = diag(Sx, Sy, Sz, 1); one argument scales uniformly."""
+    sy = sx if sy is None else sy
+    sz = sx if sz is None else sz
+    return np.diag([sx, sy, sz, 1.0])
+
+
+def model_matrix(translate=(0.0, 0.0, 0.0), rotate=(0.0, 0.0, 0.0), scale_by=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """T · Rx · Ry · Rz · S: three.js's object matrix with its default Euler
+    order 'XYZ' (``rotation.x`` = pitch, ``rotation.y`` = yaw)."""
+    rx, ry, rz = rotate
+    return translation(*translate) @ rotation_x(rx) @ rotation_y(ry) @ rotation_z(rz) @ scale(*scale_by)
+
+
+def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    """View matrix of a camera at ``eye`` looking at ``target``: the inverse of
+    the camera's placement, so the world moves around a fixed camera."""
+    eye = np.asarray(eye, dtype=np.float64)
+    target = np.asarray(target, dtype=np.float64)
+    up = np.asarray(up, dtype=np.float64)
+    z = eye - target
+    norm = np.linalg.norm(z)
+    if norm == 0:
+        raise ValueError("look_at: eye and target are the same point")
+    z /= norm
+    x = np.cross(up, z)
+    if np.linalg.norm(x) < 1e-12:                 # looking straight along `up`
+        x = np.cross((0.0, 0.0, 1.0) if abs(z[2]) < 0.9 else (1.0, 0.0, 0.0), z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = x, y, z
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def frustum(l: float, r: float, b: float, t: float, n: float, f: float) -> np.ndarray:
+    """The thesis's perspective projection of the frustum (l, r, b, t, n, f)."""
+    return np.array([
+        [2 * n / (r - l), 0, (r + l) / (r - l), 0],
+        [0, 2 * n / (t - b), (t + b) / (t - b), 0],
+        [0, 0, -(f + n) / (f - n), -2 * f * n / (f - n)],
+        [0, 0, -1, 0],
+    ], dtype=np.float64)
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """Symmetric frustum of a vertical field of view in degrees (three.js's
+    ``PerspectiveCamera(fov, aspect, near, far)``)."""
+    top = near * math.tan(math.radians(fov_y_deg) / 2.0)
+    right = top * aspect
+    return frustum(-right, right, -top, top, near, far)
+
+
+def orthographic(l: float, r: float, b: float, t: float, n: float, f: float) -> np.ndarray:
+    """The thesis's orthographic projection."""
+    return np.array([
+        [2 / (r - l), 0, 0, -(r + l) / (r - l)],
+        [0, 2 / (t - b), 0, -(t + b) / (t - b)],
+        [0, 0, -2 / (f - n), -(f + n) / (f - n)],
+        [0, 0, 0, 1],
+    ], dtype=np.float64)
+
+
+def normal_matrix(model_view: np.ndarray) -> np.ndarray:
+    """3x3 inverse transpose of the model-view matrix's upper-left block
+    (three.js ``normalMatrix``); normals stay perpendicular under any scale."""
+    return np.linalg.inv(np.asarray(model_view, dtype=np.float64)[:3, :3]).T
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A perspective camera; ``view`` and ``projection(aspect)`` give its matrices."""
+
+    position: tuple[float, float, float]
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 45.0                     # vertical, degrees
+    near: float = 1.0
+    far: float = 10000.0
+
+    @property
+    def view(self) -> np.ndarray:
+        return look_at(self.position, self.target, self.up)
+
+    def projection(self, aspect: float) -> np.ndarray:
+        return perspective(self.fov, aspect, self.near, self.far)
+
+
+#: The thesis application's camera: 45°, near 1, far 10000, at (0, 1, 2.5) looking at the origin.
+THESIS_CAMERA = Camera(position=(0.0, 1.0, 2.5))
+
+
+def thesis_camera(mesh=None, aspect: float = 1.0) -> Camera:
+    """The thesis's scene camera; the model is drawn as stored (no re-centring)."""
+    return THESIS_CAMERA
+
+
+def fit_camera(mesh, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
+               margin: float = 1.02) -> Camera:
+    """A camera whose view the mesh's bounding sphere fills.
+
+    It looks at the sphere's centre from ``direction`` (by default the thesis
+    camera's direction, so both framings show the model from the same side);
+    the distance makes the sphere touch the narrower side of the view; near
+    and far hug the sphere for depth precision. The model turns about the
+    vertical axis through the sphere's centre, so it stays framed while turning.
+    """
+    centre, radius = mesh.bounding_sphere()
+    centre = np.asarray(centre, dtype=np.float64)
+    radius = float(radius) * margin
+    half_v = math.radians(fov) / 2.0
+    half_h = math.atan(math.tan(half_v) * aspect)
+    half = min(half_v, half_h)
+    distance = radius / math.sin(half)
+    d = np.asarray(direction, dtype=np.float64)
+    d /= np.linalg.norm(d)
+    eye = centre + d * distance
+    near = max(distance - radius * 1.05, distance * 1e-3)
+    far = distance + radius * 1.05
+    return Camera(position=tuple(eye), target=tuple(centre), fov=fov, near=near, far=far)
+
+
+#: camera name -> factory(mesh, aspect) -> Camera
+CAMERAS = {"thesis": thesis_camera, "fit": fit_camera}

@@ -1,0 +1,188 @@
+"""The thesis application's shader protocol (thesis.md, "The user shader
+protocol of the original").
+
+One vertex and one fragment shader, GLSL ES 1.00 as three.js r73's
+``ShaderMaterial`` sees it, serve three passes:
+
+1. ``pass = 1``: the model into an RGBA8 target the size of the output
+   (linear filtering, clamp to edge), cleared to the background;
+2. ``pass = 2``: the same into a second target;
+3. ``pass = 3``: a plane of the output's size (uv 0..1 across it) seen by an
+   orthographic camera (left/right = -w/2, w/2, top/bottom = h/2, -h/2, near 1,
+   far 10000, at z = 1), onto the output; ``tNormal`` is pass 1's image,
+   ``tToon`` pass 2's.
+
+Uniforms: ``pass`` (int), ``tNormal``/``tToon`` (sampler2D; in passes 1 and
+2 a 1x1 transparent black dummy), ``aspect`` (vec2, target size in pixels),
+and three.js's built-ins (:data:`VERTEX_PREFIX`, :data:`FRAGMENT_PREFIX`).
+Drawn like a default r73 ShaderMaterial: back faces culled (counter-clockwise
+is front), depth test less-or-equal with writes, no blending. An attribute the
+mesh lacks reads 0, as in WebGL.
+
+The plane of pass 3 lies exactly on the orthographic camera's near plane
+(z = -1 in view space), where float rounding can clip it; depth clamping is
+on for that pass so it is never lost (the matrices stay the original's).
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+from importlib import resources
+
+import moderngl
+import numpy as np
+
+from ..camera import orthographic, translation
+from ..gl.dialect import translate
+from ..gl.program import compile_program, set_uniform, write_matrix
+from ..mesh.mesh import Mesh
+from ..styles.base import GPU, Scene, Target
+
+#: What three.js r73 puts in front of a ShaderMaterial's vertex shader.
+VERTEX_PREFIX = "\n".join([
+    "precision highp float;",
+    "precision highp int;",
+    "uniform mat4 modelMatrix;",
+    "uniform mat4 modelViewMatrix;",
+    "uniform mat4 projectionMatrix;",
+    "uniform mat4 viewMatrix;",
+    "uniform mat3 normalMatrix;",
+    "uniform vec3 cameraPosition;",
+    "attribute vec3 position;",
+    "attribute vec3 normal;",
+    "attribute vec2 uv;",
+]) + "\n"
+
+#: ... and in front of its fragment shader.
+FRAGMENT_PREFIX = "\n".join([
+    "precision highp float;",
+    "precision highp int;",
+    "uniform mat4 viewMatrix;",
+    "uniform vec3 cameraPosition;",
+]) + "\n"
+
+GL_DEPTH_CLAMP = 0x864F
+CACHE_SIZE = 8
+
+
+def default_shaders() -> tuple[str, str]:
+    """toonshade's own thesis-protocol shaders (``toonshade/shaders/thesis.vert``
+    and ``thesis.frag``), written from thesis.md: the studio's first contents."""
+    base = resources.files("toonshade") / "shaders"
+    return (base / "thesis.vert").read_text(), (base / "thesis.frag").read_text()
+
+
+def compile_user_program(ctx: moderngl.Context, vertex_shader: str, fragment_shader: str,
+                         vertex_name: str | None = None, fragment_name: str | None = None) -> moderngl.Program:
+    """Compile user shaders in the r73 dialect; errors are :class:`ShaderError`
+    with lines in the user's text."""
+    if not isinstance(vertex_shader, str) or not isinstance(fragment_shader, str):
+        raise TypeError("vertex_shader and fragment_shader are GLSL source text (str)")
+    vs, v_off = translate(vertex_shader, "vertex", VERTEX_PREFIX)
+    fs, f_off = translate(fragment_shader, "fragment", FRAGMENT_PREFIX)
+    return compile_program(ctx, vs, fs, vertex_offset=v_off, fragment_offset=f_off,
+                           vertex_lines=vertex_shader.count("\n") + 1,
+                           fragment_lines=fragment_shader.count("\n") + 1,
+                           vertex_name=vertex_name, fragment_name=fragment_name)
+
+
+def plane_mesh(width: int, height: int) -> Mesh:
+    """three.js r73 ``PlaneGeometry(width, height)``: four vertices, uv 0..1,
+    normal +z, triangles (0, 2, 1) and (2, 3, 1), counter-clockwise."""
+    hw, hh = width / 2.0, height / 2.0
+    positions = [(-hw, hh, 0.0), (hw, hh, 0.0), (-hw, -hh, 0.0), (hw, -hh, 0.0)]
+    uvs = [(0.0, 1.0), (1.0, 1.0), (0.0, 0.0), (1.0, 0.0)]
+    return Mesh(positions=np.array(positions), indices=np.array([[0, 2, 1], [2, 3, 1]]),
+                normals=np.tile([0.0, 0.0, 1.0], (4, 1)), uv_layers=[np.array(uvs)], name="pass-3 plane")
+
+
+def plane_matrices(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """(view, projection) of pass 3's orthographic camera."""
+    view = translation(0.0, 0.0, -1.0)
+    projection = orthographic(-width / 2.0, width / 2.0, -height / 2.0, height / 2.0, 1.0, 10000.0)
+    return view, projection
+
+
+class ProtocolRunner:
+    """Runs user programs through the three passes, for one Renderer."""
+
+    def __init__(self, gpu: GPU, meshes):
+        self.gpu = gpu
+        self.ctx = gpu.ctx
+        self.meshes = meshes                 # the Renderer's MeshCache
+        self._programs: OrderedDict[tuple[str, str], moderngl.Program] = OrderedDict()
+        self._plane: tuple[tuple[int, int], Mesh] | None = None
+        self.dummy = self.ctx.texture((1, 1), 4, bytes(4))
+
+    def program(self, vertex_shader: str, fragment_shader: str) -> moderngl.Program:
+        key = (vertex_shader, fragment_shader)
+        prog = self._programs.get(key)
+        if prog is not None:
+            self._programs.move_to_end(key)
+            return prog
+        prog = compile_user_program(self.ctx, vertex_shader, fragment_shader)
+        self._programs[key] = prog
+        while len(self._programs) > CACHE_SIZE:
+            _, old = self._programs.popitem(last=False)
+            self.meshes.forget_program(old)
+            old.release()
+        return prog
+
+    def _plane_for(self, size: tuple[int, int]) -> Mesh:
+        if self._plane is None or self._plane[0] != size:
+            self._plane = (size, plane_mesh(*size))
+        return self._plane[1]
+
+    def _state(self) -> None:
+        ctx = self.ctx
+        ctx.disable(moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.depth_func = "<="
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+
+    def _uniforms(self, prog, pass_no: int, size, t_normal, t_toon) -> None:
+        set_uniform(prog, "pass", pass_no)
+        t_normal.use(0)
+        t_toon.use(1)
+        set_uniform(prog, "tNormal", 0)
+        set_uniform(prog, "tToon", 1)
+        set_uniform(prog, "aspect", (float(size[0]), float(size[1])))
+
+    def draw(self, scene: Scene, target: Target, prog: moderngl.Program) -> None:
+        ctx = self.ctx
+        size = target.size
+        images = []
+        for pass_no in (1, 2):
+            tex, _, fbo = self.gpu.scratch(f"protocol.pass{pass_no}", size, 4, "f1", depth=True, filter_linear=True)
+            fbo.use()
+            fbo.viewport = (0, 0, *size)
+            ctx.clear(*scene.background, depth=1.0)
+            self._state()
+            scene.set_matrices(prog)
+            self._uniforms(prog, pass_no, size, self.dummy, self.dummy)
+            scene.mesh.draw(prog)
+            images.append(tex)
+        # pass 3: the plane through the orthographic camera, onto the output
+        target.use()
+        ctx.clear(*scene.background, depth=1.0)
+        self._state()
+        view, projection = plane_matrices(*size)
+        write_matrix(prog, "modelMatrix", np.eye(4))
+        write_matrix(prog, "viewMatrix", view)
+        write_matrix(prog, "projectionMatrix", projection)
+        write_matrix(prog, "modelViewMatrix", view)
+        write_matrix(prog, "normalMatrix", np.eye(3))
+        set_uniform(prog, "cameraPosition", (0.0, 0.0, 1.0))
+        self._uniforms(prog, 3, size, images[0], images[1])
+        ctx.enable_direct(GL_DEPTH_CLAMP)
+        try:
+            self.meshes.get(self._plane_for(size)).draw(prog)
+        finally:
+            ctx.disable_direct(GL_DEPTH_CLAMP)
+
+    def release(self) -> None:
+        for prog in self._programs.values():
+            self.meshes.forget_program(prog)
+            prog.release()
+        self._programs.clear()
+        self.dummy.release()

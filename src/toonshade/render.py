@@ -1,0 +1,252 @@
+"""The Renderer: one headless GL context, its resources reused across frames.
+
+>>> r = Renderer(800, 700)
+>>> img = r.render(mesh, style="thesis", yaw=0.5)      # (700, 800, 4) uint8, row 0 = top
+
+Threads: a Renderer belongs to one thread at a time. It makes its context
+current for each call, so it may be created in one thread and then used only
+from another (the studio owns one in a worker thread); never call it from two
+threads at once.
+"""
+from __future__ import annotations
+
+from dataclasses import replace as _replace
+from importlib import resources
+from typing import Any
+
+import numpy as np
+
+from .camera import CAMERAS, Camera, rotation_x, rotation_y, translation
+from .gl.context import create_context, current, describe, max_size
+from .gl.meshbuffers import MeshCache
+from .gl.program import ShaderLibrary
+from .image import downsample
+from .mesh.errors import ToonshadeError
+from .mesh.mesh import Mesh
+from .styles import GPU, Scene, Style, StyleError, Target, parse_color, parse_vector, resolve_style
+
+
+class RenderError(ToonshadeError, ValueError):
+    """A render option is out of range (size beyond the GL limit, bad ssaa...)."""
+
+
+SSAA = (1, 2, 3, 4)
+
+
+def parse_size(value: Any) -> tuple[int, int]:
+    """'800x700' or (800, 700) -> (800, 700)."""
+    if isinstance(value, str):
+        parts = value.lower().replace(",", "x").split("x")
+        try:
+            w, h = (int(p) for p in parts)
+        except ValueError:
+            raise RenderError(f"size {value!r} is not WIDTHxHEIGHT (e.g. 800x700)") from None
+    else:
+        try:
+            w, h = (int(v) for v in value)
+        except (TypeError, ValueError):
+            raise RenderError(f"size {value!r} is not (width, height)") from None
+    if w < 1 or h < 1:
+        raise RenderError(f"size {w}x{h}: width and height must be at least 1 pixel")
+    return w, h
+
+
+class Renderer:
+    """Renders meshes headlessly into RGBA numpy arrays.
+
+    ``width``/``height`` are the default output size (``size=`` overrides it
+    per call). GPU resources (programs, targets, each Mesh's buffers) are
+    created once and reused; a mesh is uploaded once however often it is
+    drawn (see :class:`toonshade.gl.meshbuffers.MeshCache`).
+    """
+
+    def __init__(self, width: int = 800, height: int = 700, *, context=None):
+        self.ctx = context if context is not None else create_context()
+        self._owns_context = context is None
+        self.max_size = max_size(self.ctx)
+        self._size = self._check_size((width, height), 1)
+        glsl = resources.files("toonshade") / "styles" / "glsl"
+        self.gpu = GPU(self.ctx, ShaderLibrary([str(glsl)]))
+        self.meshes = MeshCache(self.ctx)
+        self._pipelines: dict[Any, Any] = {}
+        self._target: Target | None = None
+        self._protocol = None
+        self._closed = False
+
+    # -- size -------------------------------------------------------------
+    @property
+    def width(self) -> int:
+        return self._size[0]
+
+    @property
+    def height(self) -> int:
+        return self._size[1]
+
+    @property
+    def device(self) -> str:
+        """The GL renderer and version, e.g. 'llvmpipe (...), OpenGL 4.5 ...'."""
+        return describe(self.ctx)
+
+    def resize(self, width: int, height: int) -> None:
+        """Change the default output size."""
+        self._size = self._check_size((width, height), 1)
+
+    def _check_size(self, size, ssaa: int) -> tuple[int, int]:
+        w, h = parse_size(size)
+        if w * ssaa > self.max_size or h * ssaa > self.max_size:
+            scaled = f" (x ssaa {ssaa} = {w * ssaa}x{h * ssaa})" if ssaa > 1 else ""
+            raise RenderError(f"size {w}x{h}{scaled} exceeds this GL driver's limit of "
+                              f"{self.max_size} pixels per side")
+        return w, h
+
+    # -- rendering --------------------------------------------------------
+    def render(self, mesh: Mesh, style: str | Style = "thesis", *, vertex_shader: str | None = None,
+               fragment_shader: str | None = None, yaw: float = 0.0, pitch: float = 0.0,
+               camera: str | Camera | None = None, light=None, color=None, background=None,
+               transparent: bool = False, ssaa: int = 1, size=None) -> np.ndarray:
+        """Render ``mesh``; returns an (H, W, 4) uint8 RGBA array, row 0 = top.
+
+        ``style``: a preset name, a style file or a :class:`Style`.
+        ``vertex_shader``/``fragment_shader``: GLSL ES 1.00 text in the
+        thesis's three-pass protocol (both or neither); they replace the style.
+        ``yaw``/``pitch`` (radians) turn the model about its own vertical axis
+        and then about x. ``camera``: ``"fit"`` (the bounding sphere fills the
+        view), ``"thesis"`` (the thesis's camera, model as stored), a
+        :class:`Camera`, or None for the style's default (thesis for user
+        shaders). ``light`` (x, y, z towards the light, world space),
+        ``color`` and ``background`` ((r, g, b) in 0..1 or '#rrggbb') override
+        the style's. ``transparent``: background alpha 0. ``ssaa`` 1-4:
+        supersampling factor. ``size``: (w, h) for this call only.
+        """
+        if self._closed:
+            raise RenderError("this Renderer is closed")
+        if (vertex_shader is None) != (fragment_shader is None):
+            raise RenderError("user shaders need both vertex_shader and fragment_shader")
+        if not isinstance(mesh, Mesh):
+            raise TypeError(f"render() draws a toonshade Mesh, not {type(mesh).__name__}")
+        try:
+            ssaa = int(ssaa)
+        except (TypeError, ValueError):
+            raise RenderError(f"ssaa must be one of {SSAA}, not {ssaa!r}") from None
+        if ssaa not in SSAA:
+            raise RenderError(f"ssaa must be one of {SSAA}, not {ssaa}")
+        out_size = self._check_size(size if size is not None else self._size, ssaa)
+        user = vertex_shader is not None
+        style_obj = resolve_style("thesis" if user else style)
+        changes = {}
+        if light is not None:
+            changes["light"] = parse_vector(light, "light")
+        if color is not None:
+            changes["color"] = parse_color(color, "color")
+        if background is not None:
+            changes["background"] = parse_color(background, "background")
+        if changes:
+            style_obj = _replace(style_obj, **changes)
+        target_size = (out_size[0] * ssaa, out_size[1] * ssaa)
+
+        with current(self.ctx):
+            buffers = self.meshes.get(mesh)
+            scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa)
+            target = self._target_for(target_size)
+            target.use()
+            self.ctx.scissor = None
+            if user:
+                runner = self._runner()
+                runner.draw(scene, target, runner.program(vertex_shader, fragment_shader))
+            else:
+                self._pipeline(style_obj).draw(scene, target, style_obj)
+            data = target.fbo.read(components=4, alignment=1)
+        img = np.frombuffer(data, dtype=np.uint8).reshape(target_size[1], target_size[0], 4)[::-1]
+        if user and not transparent:
+            img = img.copy()
+            img[..., 3] = 255           # the thesis's canvas had no alpha channel
+        img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
+        return img
+
+    def _scene(self, mesh, buffers, style: Style, camera, yaw, pitch, transparent, size, ssaa) -> Scene:
+        aspect = size[0] / size[1]
+        if camera is None:
+            camera = style.default_camera
+        if isinstance(camera, str):
+            if camera not in CAMERAS:
+                raise RenderError(f"unknown camera {camera!r} (use one of: {', '.join(CAMERAS)})")
+            name = camera
+            cam = CAMERAS[camera](mesh, aspect)
+        elif isinstance(camera, Camera):
+            name, cam = "custom", camera
+        else:
+            raise RenderError(f"camera must be 'fit', 'thesis' or a Camera, not {camera!r}")
+        turn = rotation_x(float(pitch)) @ rotation_y(float(yaw))
+        if name == "thesis":
+            model = turn                                       # as stored, about its own origin
+        else:
+            c = buffers.centre
+            model = translation(*c) @ turn @ translation(*(-c))   # about the vertical through its centre
+        light = np.asarray(style.light, dtype=np.float64)
+        light = light / np.linalg.norm(light)
+        background = (*style.background, 0.0 if transparent else 1.0)
+        return Scene(mesh=buffers, model=model, view=cam.view, projection=cam.projection(aspect), camera=cam,
+                     light=light, color=style.color, background=background, transparent=bool(transparent),
+                     size=size, ssaa=ssaa)
+
+    def _target_for(self, size) -> Target:
+        if self._target is None or self._target.size != size:
+            if self._target is not None:
+                self._target.release()
+            self._target = Target(self.ctx, size)
+        return self._target
+
+    def _pipeline(self, style: Style):
+        key = style.pipeline_key()
+        pipe = self._pipelines.get(key)
+        if pipe is None:
+            if not isinstance(style, Style):
+                raise StyleError(f"{style!r} is not a Style")
+            pipe = style.pipeline(self.gpu, style)
+            self._pipelines[key] = pipe
+        return pipe
+
+    def _runner(self):
+        if self._protocol is None:
+            from .protocol import ProtocolRunner
+            self._protocol = ProtocolRunner(self.gpu, self.meshes)
+        return self._protocol
+
+    def compile(self, vertex_shader: str, fragment_shader: str) -> None:
+        """Compile user shaders without drawing (raises ShaderError); the
+        program is kept for the next render with them."""
+        with current(self.ctx):
+            self._runner().program(vertex_shader, fragment_shader)
+
+    def invalidate(self, mesh: Mesh) -> None:
+        """Forget a mesh's GPU buffers (call after changing its arrays in place)."""
+        with current(self.ctx):
+            self.meshes.invalidate(mesh)
+
+    # -- lifetime ---------------------------------------------------------
+    def close(self) -> None:
+        """Free every GPU resource and the context. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        with current(self.ctx):
+            for pipe in self._pipelines.values():
+                pipe.release()
+            self._pipelines.clear()
+            if self._protocol is not None:
+                self._protocol.release()
+            self.meshes.release()
+            if self._target is not None:
+                self._target.release()
+            self.gpu.release()
+        if self._owns_context:
+            self.ctx.release()
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Renderer({self.width}x{self.height}, {'closed' if self._closed else self.device})"

@@ -1,0 +1,371 @@
+"""The style plug-in interface: how a look is described and drawn.
+
+How to add a style
+==================
+
+A style is two things:
+
+1. a **dataclass of typed parameters**, subclass of :class:`Style`
+   (``color``, ``background`` and ``light`` are inherited; add your own typed,
+   documented fields). Class attributes ``name``, ``description``,
+   ``default_camera`` (``"fit"`` unless you mimic the thesis) and ``pipeline``
+   (the class below) complete it. Override :meth:`Style.pipeline_key` when a
+   parameter changes the *compiled* program (e.g. a ``#define``); the default
+   key is the class, so one pipeline serves every parameter value.
+2. a **pipeline**, subclass of :class:`Pipeline`: built once per Renderer and
+   key (compile programs, allocate scratch targets there, through ``self.gpu``),
+   then ``draw(scene, target, style)`` is called for every frame. It draws into
+   ``target`` (already bound, viewport set, NOT cleared: clear it to
+   ``scene.background``). Use ``scene.mesh.draw(program)`` for the geometry
+   (attributes ``position normal uv color material_id``, see
+   :mod:`toonshade.gl.meshbuffers`), ``scene.set_matrices(program)`` for the
+   three.js-named matrix uniforms and the light, ``self.gpu.fullscreen(program)``
+   for a full-screen pass, ``self.gpu.scratch(name, size, ...)`` for
+   intermediate render targets (kept between frames, resized as needed),
+   ``bind_base_color(program, scene, unit)`` for the model's own colours.
+
+Shaders live in ``.glsl`` files in ``toonshade/styles/glsl`` (or a folder you
+add to ``gpu.library.dirs``): ``self.gpu.program("mesh.vert.glsl",
+"my.frag.glsl", defines={"LINES": 1})`` composes ``#include "x.glsl"`` and
+``#define``\\s (see :mod:`toonshade.gl.program`). ``common.glsl`` and
+``material.glsl`` hold helpers.
+
+Then register it: ``toonshade.styles.register(MyStyle())``; the registry is a
+dict name -> Style (:data:`toonshade.styles.STYLES`), ``resolve_style`` turns
+a name, a Style or a style file (loaders per suffix in ``FILE_LOADERS``) into a
+fresh Style. Example, the whole ``diffuse`` style: ``styles/diffuse.py``.
+
+A Renderer (and so every pipeline) is used from one thread; the GL context is
+current while ``draw`` runs.
+"""
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar, Hashable
+
+import numpy as np
+
+from ..mesh.errors import ToonshadeError
+
+if TYPE_CHECKING:                         # pragma: no cover
+    import moderngl
+
+    from ..camera import Camera
+    from ..gl.meshbuffers import MeshBuffers
+    from ..gl.program import ShaderLibrary
+
+Color = tuple[float, float, float]
+
+#: The thesis application's clear colour #eeeefa.
+THESIS_BACKGROUND: Color = (0xEE / 255, 0xEE / 255, 0xFA / 255)
+#: The base colour of the thesis's shader.
+THESIS_COLOR: Color = (0.0, 0.6, 0.5)
+#: Default light direction (towards the light, world space): upper left, in
+#: front of the model, so the model reads well. The thesis used (6, 4, -7),
+#: which lights the model from behind.
+DEFAULT_LIGHT: tuple[float, float, float] = (-1.0, 1.5, 2.0)
+
+
+class StyleError(ToonshadeError, ValueError):
+    """A style name, file or parameter value is not valid."""
+
+
+_HEX = re.compile(r"^#?([0-9a-fA-F]{6}|[0-9a-fA-F]{3})$")
+
+
+def parse_color(value: Any, what: str = "colour") -> Color:
+    """'#rrggbb', '#rgb', 'r,g,b' or a sequence of 3 floats in 0..1 -> (r, g, b)."""
+    if isinstance(value, str):
+        text = value.strip()
+        m = _HEX.match(text)
+        if m:
+            h = m.group(1)
+            if len(h) == 3:
+                h = "".join(c * 2 for c in h)
+            return tuple(int(h[i:i + 2], 16) / 255.0 for i in (0, 2, 4))  # type: ignore[return-value]
+        parts = text.split(",")
+        if len(parts) == 3:
+            try:
+                value = [float(p) for p in parts]
+            except ValueError:
+                pass
+        if isinstance(value, str):
+            raise StyleError(f"{what} {text!r} is not a colour (use '#rrggbb' or r,g,b in 0..1)")
+    try:
+        rgb = tuple(float(c) for c in value)
+    except (TypeError, ValueError):
+        raise StyleError(f"{what} {value!r} is not a colour (use '#rrggbb' or (r, g, b) in 0..1)") from None
+    if len(rgb) != 3 or not all(np.isfinite(rgb)) or min(rgb) < 0 or max(rgb) > 1:
+        raise StyleError(f"{what} {value!r} must be three numbers in 0..1 (or '#rrggbb')")
+    return rgb  # type: ignore[return-value]
+
+
+def parse_vector(value: Any, what: str = "light") -> tuple[float, float, float]:
+    """'x,y,z' or a sequence of 3 finite numbers, not all zero."""
+    if isinstance(value, str):
+        value = value.split(",")
+    try:
+        v = tuple(float(c) for c in value)
+    except (TypeError, ValueError):
+        raise StyleError(f"{what} {value!r} is not a direction (use x,y,z)") from None
+    if len(v) != 3 or not all(np.isfinite(v)) or not any(v):
+        raise StyleError(f"{what} {value!r} must be three finite numbers, not all zero")
+    return v  # type: ignore[return-value]
+
+
+class Target:
+    """The framebuffer a style draws its final image into: an RGBA8 colour
+    texture and a depth texture of ``size`` pixels (width, height)."""
+
+    def __init__(self, ctx: "moderngl.Context", size: tuple[int, int]):
+        self.size = size
+        self.color = ctx.texture(size, 4)
+        self.depth = ctx.depth_texture(size)
+        self.fbo = ctx.framebuffer(color_attachments=[self.color], depth_attachment=self.depth)
+
+    def use(self) -> None:
+        self.fbo.use()
+        self.fbo.viewport = (0, 0, *self.size)
+
+    def release(self) -> None:
+        self.fbo.release()
+        self.color.release()
+        self.depth.release()
+
+
+@dataclass
+class Scene:
+    """Everything a pipeline needs to draw one frame. Matrices are numpy
+    float64 for column vectors (see :mod:`toonshade.camera`)."""
+
+    mesh: "MeshBuffers"
+    model: np.ndarray
+    view: np.ndarray
+    projection: np.ndarray
+    camera: "Camera"
+    light: np.ndarray                       # unit, towards the light, world space
+    color: Color | None                     # base colour; None = the model's own
+    background: tuple[float, float, float, float]   # alpha 0 when transparent
+    transparent: bool
+    size: tuple[int, int]                   # target pixels (after supersampling)
+    ssaa: int = 1
+
+    @property
+    def model_view(self) -> np.ndarray:
+        return self.view @ self.model
+
+    @property
+    def normal_matrix(self) -> np.ndarray:
+        from ..camera import normal_matrix
+        return normal_matrix(self.model_view)
+
+    @property
+    def light_view(self) -> np.ndarray:
+        """The light direction in view space (unit)."""
+        v = self.view[:3, :3] @ self.light
+        return v / np.linalg.norm(v)
+
+    @property
+    def camera_position(self) -> np.ndarray:
+        return np.asarray(self.camera.position, dtype=np.float64)
+
+    def set_matrices(self, program: "moderngl.Program") -> None:
+        """Set the uniforms a program declares among: modelMatrix, viewMatrix,
+        projectionMatrix, modelViewMatrix, normalMatrix, cameraPosition (the
+        three.js names), lightDirection (view space, unit), viewport (pixels)."""
+        from ..gl.program import set_uniform, write_matrix
+        write_matrix(program, "modelMatrix", self.model)
+        write_matrix(program, "viewMatrix", self.view)
+        write_matrix(program, "projectionMatrix", self.projection)
+        write_matrix(program, "modelViewMatrix", self.model_view)
+        write_matrix(program, "normalMatrix", self.normal_matrix)
+        set_uniform(program, "cameraPosition", tuple(self.camera_position))
+        set_uniform(program, "lightDirection", tuple(self.light_view))
+        set_uniform(program, "viewport", tuple(float(s) for s in self.size))
+
+
+def bind_base_color(program: "moderngl.Program", scene: Scene, texture_unit: int, gpu: "GPU") -> None:
+    """Set the uniforms of ``material.glsl``: a fixed colour when
+    ``scene.color`` is set, else the model's own (material colours, the base
+    colour texture, vertex colours). Uses texture units ``texture_unit`` and
+    ``texture_unit + 1``."""
+    from ..gl.program import set_uniform
+    mesh = scene.mesh
+    if scene.color is not None:
+        set_uniform(program, "uColorMode", 0)
+        set_uniform(program, "uBaseColor", tuple(scene.color))
+        return
+    set_uniform(program, "uColorMode", 1)
+    set_uniform(program, "uHasVertexColor", bool(mesh.has_color))
+    gpu.material_colors(mesh).use(texture_unit)
+    set_uniform(program, "uMaterialColors", texture_unit)
+    textured = next((i for i in range(len(mesh.materials)) if mesh.materials[i].texture is not None), -1)
+    if textured >= 0 and mesh.has_uv:
+        mesh.texture(textured).use(texture_unit + 1)
+        set_uniform(program, "uMaterialTexture", texture_unit + 1)
+        set_uniform(program, "uTexturedMaterial", textured)
+    else:
+        gpu.white.use(texture_unit + 1)
+        set_uniform(program, "uMaterialTexture", texture_unit + 1)
+        set_uniform(program, "uTexturedMaterial", -1)
+
+
+class GPU:
+    """Resources one Renderer shares between its pipelines: the context, the
+    shader library, compiled programs, scratch targets, a full-screen draw."""
+
+    def __init__(self, ctx: "moderngl.Context", library: "ShaderLibrary"):
+        self.ctx = ctx
+        self.library = library
+        self._programs: dict[Hashable, "moderngl.Program"] = {}
+        self._scratch: dict[str, Any] = {}
+        self._empty_vaos: dict[int, Any] = {}
+        self._material_colors: dict[int, Any] = {}
+        self.white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
+
+    def program(self, vertex: str, fragment: str, defines: dict | None = None) -> "moderngl.Program":
+        """A program composed from library files, compiled once per (files, defines)."""
+        key = (vertex, fragment, tuple(sorted((defines or {}).items())))
+        prog = self._programs.get(key)
+        if prog is None:
+            prog = self.library.program(self.ctx, vertex, fragment, defines)
+            self._programs[key] = prog
+        return prog
+
+    def fullscreen(self, program: "moderngl.Program") -> None:
+        """Draw one triangle covering the viewport; the vertex shader places
+        it from ``gl_VertexID`` (see ``fullscreen.vert.glsl``)."""
+        import moderngl
+        vao = self._empty_vaos.get(program.glo)
+        if vao is None:
+            vao = self.ctx.vertex_array(program, [])
+            self._empty_vaos[program.glo] = vao
+        vao.render(moderngl.TRIANGLES, vertices=3)
+
+    def scratch(self, name: str, size: tuple[int, int], components: int = 4, dtype: str = "f1",
+                depth: bool = False, filter_linear: bool = False):
+        """A named (texture, depth texture or None, framebuffer), kept between
+        frames and reallocated when the size or format changes."""
+        import moderngl
+        entry = self._scratch.get(name)
+        spec = (tuple(size), components, dtype, depth, filter_linear)
+        if entry is not None and entry[0] == spec:
+            return entry[1]
+        if entry is not None:
+            for obj in entry[1]:
+                if obj is not None:
+                    obj.release()
+        tex = self.ctx.texture(size, components, dtype=dtype)
+        f = moderngl.LINEAR if filter_linear else moderngl.NEAREST
+        tex.filter = (f, f)
+        tex.repeat_x = tex.repeat_y = False
+        dep = self.ctx.depth_texture(size) if depth else None
+        fbo = self.ctx.framebuffer(color_attachments=[tex], depth_attachment=dep)
+        self._scratch[name] = (spec, (tex, dep, fbo))
+        return tex, dep, fbo
+
+    def material_colors(self, mesh: "MeshBuffers"):
+        """(M x 1) RGBA float texture of a mesh's material colours."""
+        tex = self._material_colors.get(id(mesh))
+        if tex is None or tex.width != len(mesh.material_colors):
+            colors = np.concatenate([mesh.material_colors, np.ones((len(mesh.material_colors), 1), np.float32)],
+                                    axis=1).astype(np.float32)
+            tex = self.ctx.texture((len(colors), 1), 4, colors.tobytes(), dtype="f4")
+            tex.filter = (0x2600, 0x2600)      # GL_NEAREST
+            old = self._material_colors.pop(id(mesh), None)
+            if old is not None:
+                old.release()
+            self._material_colors[id(mesh)] = tex
+        return tex
+
+    def forget_mesh(self, mesh: "MeshBuffers") -> None:
+        tex = self._material_colors.pop(id(mesh), None)
+        if tex is not None:
+            tex.release()
+
+    def release(self) -> None:
+        for vao in self._empty_vaos.values():
+            vao.release()
+        for prog in self._programs.values():
+            prog.release()
+        for _, objs in self._scratch.values():
+            for obj in objs:
+                if obj is not None:
+                    obj.release()
+        for tex in self._material_colors.values():
+            tex.release()
+        self.white.release()
+        self._programs.clear()
+        self._scratch.clear()
+        self._empty_vaos.clear()
+        self._material_colors.clear()
+
+
+class Pipeline:
+    """Draws a style. Built once per Renderer and ``style.pipeline_key()``."""
+
+    def __init__(self, gpu: GPU, style: "Style"):
+        self.gpu = gpu
+        self.ctx = gpu.ctx
+
+    def draw(self, scene: Scene, target: Target, style: "Style") -> None:   # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def clear(self, scene: Scene) -> None:
+        """Clear the bound framebuffer to the background, depth to 1."""
+        self.ctx.clear(*scene.background, depth=1.0)
+
+    def release(self) -> None:
+        """Free what the pipeline allocated itself (programs and scratch
+        targets from ``gpu`` are freed with the Renderer)."""
+
+
+@dataclass
+class Style:
+    """Parameters every style has. Subclasses add their own fields."""
+
+    name: ClassVar[str] = ""
+    description: ClassVar[str] = ""
+    default_camera: ClassVar[str] = "fit"
+    pipeline: ClassVar[type[Pipeline]] = Pipeline
+
+    #: base colour, or None for the model's own colours (materials, texture, vertex colours)
+    color: Color | None = None
+    #: background colour (the image is opaque unless rendered with transparent=True)
+    background: Color = THESIS_BACKGROUND
+    #: direction towards the light, world space (need not be unit)
+    light: tuple[float, float, float] = DEFAULT_LIGHT
+
+    def __post_init__(self) -> None:
+        if self.color is not None:
+            self.color = parse_color(self.color, f"{self.name or 'style'}.color")
+        self.background = parse_color(self.background, f"{self.name or 'style'}.background")
+        self.light = parse_vector(self.light, f"{self.name or 'style'}.light")
+
+    def pipeline_key(self) -> Hashable:
+        """Styles with equal keys share one compiled pipeline."""
+        return type(self)
+
+    def replace(self, **changes: Any) -> "Style":
+        """A copy with some parameters changed (values are validated)."""
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise StyleError(f"style {self.name!r} has no parameter {unknown[0]!r} "
+                             f"(it has: {', '.join(sorted(names))})")
+        return dataclasses.replace(self, **changes)
+
+    def parameters(self) -> dict[str, Any]:
+        """Field name -> value."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+def field_doc(default: Any, doc: str, **kwargs: Any):
+    """A dataclass field carrying its documentation in ``metadata['doc']``."""
+    return field(default=default, metadata={"doc": doc, **kwargs.pop("metadata", {})}, **kwargs)
+
+
+__all__ = ["Color", "DEFAULT_LIGHT", "GPU", "Pipeline", "Scene", "Style", "StyleError", "Target",
+           "THESIS_BACKGROUND", "THESIS_COLOR", "bind_base_color", "field_doc", "parse_color", "parse_vector"]

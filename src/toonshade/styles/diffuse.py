@@ -1,0 +1,41 @@
+"""`diffuse`: plain one-pass Lambert shading C = (N . L) B, the thesis's
+"simpler shader" and the cost baseline of every other style."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from ..gl.program import set_uniform
+from .base import Pipeline, Scene, Style, Target, bind_base_color, field_doc
+
+
+class DiffusePipeline(Pipeline):
+    def __init__(self, gpu, style):
+        super().__init__(gpu, style)
+        self.program = gpu.program("mesh.vert.glsl", "diffuse.frag.glsl")
+
+    def draw(self, scene: Scene, target: Target, style: "Diffuse") -> None:
+        ctx = self.ctx
+        self.clear(scene)
+        ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        ctx.depth_func = "<="
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+        prog = self.program
+        scene.set_matrices(prog)
+        bind_base_color(prog, scene, 0, self.gpu)
+        set_uniform(prog, "uAmbient", float(style.ambient))
+        scene.mesh.draw(prog)
+
+
+@dataclass
+class Diffuse(Style):
+    name: ClassVar[str] = "diffuse"
+    description: ClassVar[str] = "plain one-pass Lambert shading C = (N.L)B (the thesis's simpler shader)"
+    pipeline: ClassVar[type[Pipeline]] = DiffusePipeline
+
+    ambient: float = field_doc(0.0, "added to N.L before it multiplies the base colour (0 = the thesis's formula)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.ambient = float(self.ambient)

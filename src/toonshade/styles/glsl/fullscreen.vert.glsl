@@ -1,0 +1,6 @@
+// One triangle covering the viewport, placed from gl_VertexID (no buffers).
+// Fragment shaders address texels with ivec2(gl_FragCoord.xy).
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}

@@ -1,0 +1,99 @@
+"""`thesis`: the thesis's toon shader (thesis.md section 2), its three steps:
+
+1. depth of the model into a texture (here: the depth attachment of the
+   geometry pass, quantised to ``depth_bits`` when read: 8 is the thesis's
+   RGBA8 texture);
+2. four tones f(t) of the base colour, t = N . L (N through the normal
+   matrix, L a parameter): 0.5 / 0.7 / 1.0 / 3.0 at t <= -0.6 / <= 0.1 /
+   <= 0.97 / above, clamped;
+3. Sobel on the depth image, t > 0.02 is an edge, black over the tones.
+
+Passes 1 and 2 are fused into one geometry pass (the depth buffer is pass 1's
+image), so a frame costs one geometry pass and one full-screen pass. Its scene
+is the thesis application's: the thesis camera, background #eeeefa, the model
+as stored. User shaders in the original three-pass protocol run through
+:mod:`toonshade.protocol` instead.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from ..gl.program import set_uniform
+from .base import (THESIS_BACKGROUND, THESIS_COLOR, Color, Pipeline, Scene, Style, StyleError, Target,
+                   bind_base_color, field_doc, parse_color)
+
+DEPTH_BITS = (8, 16, 24)
+
+
+class ThesisPipeline(Pipeline):
+    def __init__(self, gpu, style):
+        super().__init__(gpu, style)
+        self.geometry = gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl")
+        self.merge = gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl")
+
+    def draw(self, scene: Scene, target: Target, style: "Thesis") -> None:
+        ctx = self.ctx
+        w, h = target.size
+        tone, depth, fbo = self.gpu.scratch("thesis.tone", (w, h), 4, "f1", depth=True)
+        # passes 1 + 2: depth and tones of the model
+        fbo.use()
+        fbo.viewport = (0, 0, w, h)
+        self.clear(scene)
+        ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        ctx.depth_func = "<="
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+        prog = self.geometry
+        scene.set_matrices(prog)
+        bind_base_color(prog, scene, 0, self.gpu)
+        set_uniform(prog, "uBands", tuple(style.bands))
+        set_uniform(prog, "uFactors", tuple(style.factors))
+        scene.mesh.draw(prog)
+        # pass 3: Sobel on the depth, edges over the tones
+        target.use()
+        ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        merge = self.merge
+        tone.use(2)
+        depth.compare_func = ""
+        depth.use(3)
+        set_uniform(merge, "uTone", 2)
+        set_uniform(merge, "uDepth", 3)
+        set_uniform(merge, "uDepthLevels", float(2 ** style.depth_bits - 1) if style.depth_bits < 24 else 0.0)
+        set_uniform(merge, "uThreshold", float(style.threshold))
+        set_uniform(merge, "uEdgeColor", (*style.edge_color, 1.0))
+        self.gpu.fullscreen(merge)
+
+
+@dataclass
+class Thesis(Style):
+    name: ClassVar[str] = "thesis"
+    description: ClassVar[str] = "the thesis's toon shader: depth Sobel edges over four tones, its camera and colours"
+    default_camera: ClassVar[str] = "thesis"
+    pipeline: ClassVar[type[Pipeline]] = ThesisPipeline
+
+    color: Color | None = THESIS_COLOR
+    background: Color = THESIS_BACKGROUND
+    bands: tuple[float, float, float] = field_doc((-0.6, 0.1, 0.97), "upper bounds of t = N.L of the first three tones")
+    factors: tuple[float, float, float, float] = field_doc((0.5, 0.7, 1.0, 3.0),
+                                                          "factor of the base colour in each tone (clamped to 1)")
+    threshold: float = field_doc(0.02, "Sobel magnitude of the depth image above which a pixel is an edge")
+    depth_bits: int = field_doc(8, "precision of the depth image the edges are found in: 8 (the thesis), 16 or 24")
+    edge_color: Color = field_doc((0.0, 0.0, 0.0), "colour of the edges")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        try:
+            self.bands = tuple(float(b) for b in self.bands)
+            self.factors = tuple(float(f) for f in self.factors)
+            self.threshold = float(self.threshold)
+        except (TypeError, ValueError):
+            raise StyleError("thesis: bands, factors and threshold must be numbers") from None
+        if len(self.bands) != 3 or list(self.bands) != sorted(self.bands):
+            raise StyleError(f"thesis.bands must be three increasing numbers, not {self.bands!r}")
+        if len(self.factors) != 4 or min(self.factors) < 0:
+            raise StyleError(f"thesis.factors must be four numbers >= 0, not {self.factors!r}")
+        if int(self.depth_bits) not in DEPTH_BITS:
+            raise StyleError(f"thesis.depth_bits must be one of {DEPTH_BITS}, not {self.depth_bits!r}")
+        self.depth_bits = int(self.depth_bits)
+        self.edge_color = parse_color(self.edge_color, "thesis.edge_color")
