@@ -1,0 +1,49 @@
+"""`toonshade studio`: the thesis's shader application in the browser."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..studio.config import DEFAULT_HOST, DEFAULT_PORT, StudioConfig
+from ..studio.upload_limit import parse_size
+
+
+def _size(ctx, param, value):
+    try:
+        return parse_size(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+@click.command("studio")
+@click.argument("model", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--host", default=DEFAULT_HOST, show_default=True,
+              help="Address to listen on. Anything but a loopback address lets others run shaders here.")
+@click.option("--port", default=DEFAULT_PORT, show_default=True, type=click.IntRange(1, 65535))
+@click.option("--no-browser", is_flag=True, help="Do not open a browser.")
+@click.option("--workspace", "workspace", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("~/.toonshade/studio"), show_default=True,
+              help="Directory where Save writes the workspace (created if missing).")
+@click.option("--watch", nargs=2, type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              metavar="VERT FRAG", help="Reload these shader files when they change on disk.")
+@click.option("--max-upload", default="200MB", show_default=True, callback=_size,
+              help="Largest model upload accepted (e.g. 50MB, 1GB).")
+@click.option("--frame-format", type=click.Choice(["jpeg", "png"]), default="jpeg", hidden=True)
+@click.option("--transport", type=click.Choice(["data", "route"]), default="data", hidden=True)
+@click.option("--watchdog", type=click.FloatRange(0.1), default=5.0, show_default=True,
+              help="Seconds a frame may take before the shader is stopped.")
+def command(model, host, port, no_browser, workspace, watch, max_upload, frame_format, transport, watchdog):
+    """Open the studio: edit shaders, model and style, see the render live.
+
+    MODEL (any format `toonshade info` reads) is shown first; by default a
+    shipped example. Frames are rendered by the same renderer as
+    `toonshade render`.
+    """
+    from ..studio import run
+    config = StudioConfig(workspace=workspace.expanduser(), model=model, host=host, port=port,
+                          show=not no_browser, watch=tuple(watch) if watch else None, max_upload=max_upload,
+                          frame_format=frame_format, transport=transport, watchdog_s=watchdog)
+    click.echo(f"toonshade studio on http://{host if ':' not in host else '[' + host + ']'}:{port}/ "
+               f"(workspace {config.workspace}; Ctrl+C stops)")
+    run(config)

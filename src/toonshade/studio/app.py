@@ -1,0 +1,225 @@
+"""The studio server: one render worker, the workspace directory, the page, the routes.
+
+``install(config)`` sets everything up on NiceGUI's app (routes, middleware,
+start-up and shut-down hooks) and returns the :class:`Studio`; ``run(config)``
+also starts the server. Tests call ``install`` inside NiceGUI's simulation.
+"""
+from __future__ import annotations
+
+import asyncio
+import logging
+import re
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..mesh.errors import ModelError, ToonshadeError
+from .config import StudioConfig, exposure_warning
+from .frames import ROUTE, FrameStore
+from .models import LoadedModel, load_model
+from .upload_limit import UploadLimit
+from .worker import RenderWorker
+from .workspace import Workspace, WorkspaceError, WorkspaceStore
+
+log = logging.getLogger("toonshade.studio")
+WATCH_INTERVAL_S = 0.25
+
+
+class StudioError(ToonshadeError):
+    """The studio cannot start (missing shaders, unreadable model or workspace...)."""
+
+
+def default_shaders() -> tuple[str, str]:
+    """The project's own thesis-protocol shaders (issue 3), as shipped in the package."""
+    base = resources.files("toonshade") / "shaders"
+    try:
+        return (base / "thesis.vert").read_text("utf-8"), (base / "thesis.frag").read_text("utf-8")
+    except (FileNotFoundError, OSError) as exc:
+        raise StudioError(f"the thesis-protocol shaders are missing from the package ({exc})") from None
+
+
+def style_object(name: str) -> Any:
+    """The style's parameter dataclass (defaults), or None for a style without parameters."""
+    try:
+        from .. import styles
+    except ImportError:
+        return None
+    getter = getattr(styles, "get", None) or getattr(styles, "get_style", None)
+    if getter is None:
+        return None
+    try:
+        obj = getter(name)
+    except (ToonshadeError, KeyError, LookupError, ValueError):
+        return None
+    import dataclasses
+    return obj if dataclasses.is_dataclass(obj) and not isinstance(obj, type) else None
+
+
+class Studio:
+    def __init__(self, config: StudioConfig):
+        self.config = config
+        self.store = WorkspaceStore(config.workspace)
+        self.worker = RenderWorker(watchdog_s=config.watchdog_s)
+        self.frames = FrameStore()
+        self.sessions: set = set()
+        self.default_shaders = default_shaders()
+        self._watch_task: asyncio.Task | None = None
+        self._watched: tuple[str, str] | None = None
+        if config.watch:
+            self._watched = self._read_watched()
+        self.default_model = self._default_model()
+
+    def style_object(self, name: str) -> Any:
+        return style_object(name)
+
+    # -- models
+    def _default_model(self) -> tuple[LoadedModel, str | None]:
+        if self.config.model is not None:
+            path = Path(self.config.model)
+            try:
+                data = path.read_bytes()
+            except OSError as exc:
+                raise StudioError(f"{path}: cannot read the model: {exc.strerror or exc}") from None
+            model = load_model(data, path.name)
+            return model, (self.store.store_model(data, path.name) if model.text is None else None)
+        return self.example(self.config.default_example)
+
+    def example(self, name: str) -> tuple[LoadedModel, str | None]:
+        from .. import examples
+        path = examples.path(name)
+        data = path.read_bytes()
+        model = load_model(data, path.name)
+        return model, (self.store.store_model(data, path.name) if model.text is None else None)
+
+    def example_names(self) -> list[str]:
+        from .. import examples
+        return examples.names()
+
+    def initial_workspace(self, browser_id: str | None) -> tuple[Workspace, LoadedModel, str | None, str | None]:
+        """(workspace, its model, stored model hash, problem) for a new tab.
+
+        A saved workspace that no longer reads (a model gone, a file edited by
+        hand) is reported and the defaults are used; the tab still renders.
+        """
+        problem = None
+        try:
+            saved = self.store.load(browser_id)
+        except WorkspaceError as exc:
+            saved, problem = None, str(exc)
+        if saved is not None:
+            try:
+                model, digest = self.model_of(saved)
+                return self._watch_override(saved), model, digest, None
+            except (ModelError, WorkspaceError) as exc:
+                problem = f"the saved workspace's model does not read: {exc}"
+        return self._watch_override(self.default_workspace()), self.default_model[0], self.default_model[1], problem
+
+    def default_workspace(self) -> Workspace:
+        model, digest = self.default_model
+        vertex, fragment = self.default_shaders
+        return Workspace(vertex=vertex, fragment=fragment, model_name=model.name, model_text=model.text,
+                         model_hash=digest if model.text is None else None)
+
+    def model_of(self, ws: Workspace) -> tuple[LoadedModel, str | None]:
+        if ws.model_text is not None:
+            return load_model(ws.model_text.encode("utf-8"), ws.model_name), None
+        data = self.store.read_model(ws.model_hash, ws.model_name)
+        return load_model(data, ws.model_name), ws.model_hash
+
+    # -- --watch
+    def _read_watched(self) -> tuple[str, str]:
+        texts = []
+        for path in self.config.watch:
+            try:
+                texts.append(Path(path).read_text("utf-8"))
+            except (OSError, UnicodeDecodeError) as exc:
+                raise StudioError(f"{path}: cannot read the watched shader: {exc}") from None
+        return texts[0], texts[1]
+
+    def _watch_override(self, ws: Workspace) -> Workspace:
+        if self._watched is not None:
+            ws.vertex, ws.fragment = self._watched
+        return ws
+
+    async def _watch(self) -> None:
+        paths = [Path(p) for p in self.config.watch]
+
+        def stamp():
+            out = []
+            for p in paths:
+                try:
+                    st = p.stat()
+                    out.append((st.st_mtime_ns, st.st_size))
+                except OSError:
+                    out.append(None)
+            return tuple(out)
+
+        last = stamp()
+        while True:
+            await asyncio.sleep(WATCH_INTERVAL_S)
+            now = stamp()
+            if now == last or None in now:
+                continue
+            last = now
+            try:
+                texts = self._read_watched()
+            except StudioError as exc:
+                log.warning("%s", exc)
+                continue
+            if texts == self._watched:
+                continue
+            self._watched = texts
+            log.info("shader files changed: reloading %s", ", ".join(map(str, paths)))
+            for session in list(self.sessions):
+                session.external_shaders(*texts)
+
+    # -- life cycle
+    def startup(self) -> None:
+        self.worker.start()
+        if self.config.watch:
+            self._watch_task = asyncio.get_running_loop().create_task(self._watch())
+
+    def shutdown(self) -> None:
+        if self._watch_task is not None:
+            self._watch_task.cancel()
+        for session in list(self.sessions):
+            session.close()
+        self.worker.close()
+
+
+def install(config: StudioConfig) -> Studio:
+    """Set the studio up on NiceGUI's app; the page is ``/``."""
+    from nicegui import app
+
+    from . import page
+
+    studio = Studio(config)
+    app.on_startup(studio.startup)
+    app.on_shutdown(studio.shutdown)
+    app.add_middleware(UploadLimit, max_bytes=config.max_upload)
+
+    token_ok = re.compile(r"^[A-Za-z0-9_-]{10,64}$")
+
+    @app.get(ROUTE, include_in_schema=False)
+    def frame(token: str, name: str):
+        from fastapi import HTTPException
+        if not token_ok.match(token):
+            raise HTTPException(status_code=404, detail="no such frame")
+        return studio.frames.response(token)
+
+    page.register(studio)
+    return studio
+
+
+def run(config: StudioConfig) -> None:
+    """Start the studio server (blocks until it stops)."""
+    from nicegui import ui
+
+    warning = exposure_warning(config.host, config.port)
+    if warning:
+        import click
+        click.echo(warning, err=True)
+    studio = install(config)
+    ui.run(host=config.host, port=config.port, show=config.show, reload=False, title="toonshade studio",
+           storage_secret=studio.store.secret(), show_welcome_message=False, favicon="🎨",
+           reconnect_timeout=10.0)

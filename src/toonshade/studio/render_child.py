@@ -1,0 +1,153 @@
+"""The render process: owns the one headless GL context and draws what it is sent.
+
+It runs in a child process so that a shader that never finishes (a draw of an
+infinite loop cannot be interrupted inside the GL driver) can be stopped by
+killing the process; the parent (``worker.py``) then starts a fresh one.
+
+Messages (dicts over a ``multiprocessing`` pipe):
+
+* ``{"op": "mesh", "key": k, "mesh": Mesh}``: keep a mesh under a key (a few are cached);
+* ``{"op": "render", ...}``: draw a frame (see :class:`~toonshade.studio.worker.FrameRequest`);
+* ``{"op": "quit"}``.
+
+Each render answers ``{"ok": bool, "image": bytes | None, "error": dict | None, ...}``.
+"""
+from __future__ import annotations
+
+import io
+import time
+import traceback
+from collections import OrderedDict
+from typing import Any
+
+MESH_CACHE = 4
+
+
+def encode(img, fmt: str, quality: int = 85) -> bytes:
+    """(H, W, 4) uint8 RGBA -> JPEG (opaque) or PNG bytes."""
+    from PIL import Image
+    buf = io.BytesIO()
+    if fmt == "jpeg":
+        Image.fromarray(img[..., :3]).save(buf, "JPEG", quality=quality)
+    else:
+        Image.fromarray(img).save(buf, "PNG", compress_level=1)
+    return buf.getvalue()
+
+
+def shader_error_info(exc: Exception) -> dict[str, Any]:
+    return {
+        "kind": "shader",
+        "stage": getattr(exc, "stage", None),
+        "line": getattr(exc, "line", None),
+        "column": getattr(exc, "column", None),
+        "message": getattr(exc, "message", None) or str(exc),
+        "text": str(exc),
+    }
+
+
+class Painter:
+    """The render loop's state: one Renderer, cached meshes."""
+
+    def __init__(self) -> None:
+        self.renderer = None
+        self.meshes: OrderedDict[str, Any] = OrderedDict()
+
+    def _renderer(self, width: int, height: int):
+        import toonshade
+        if self.renderer is None:
+            self.renderer = toonshade.Renderer(width=width, height=height)
+        elif (self.renderer.width, self.renderer.height) != (width, height):
+            self.renderer.resize(width, height)
+        return self.renderer
+
+    def keep_mesh(self, key: str, mesh: Any) -> None:
+        self.meshes[key] = mesh
+        self.meshes.move_to_end(key)
+        while len(self.meshes) > MESH_CACHE:
+            self.meshes.popitem(last=False)
+
+    def _draw(self, req: dict, shaders: tuple[str, str] | None) -> Any:
+        r = self._renderer(req["width"], req["height"])
+        vertex, fragment = shaders if shaders else (None, None)
+        return r.render(self.meshes[req["mesh_key"]], style=req["style"],
+                        yaw=req["yaw"], pitch=req["pitch"], camera=req.get("camera"),
+                        vertex_shader=vertex, fragment_shader=fragment,
+                        **req.get("options", {}))
+
+    def render(self, req: dict) -> dict:
+        import toonshade
+        if req["mesh_key"] not in self.meshes:
+            return {"ok": False, "need_mesh": True, "image": None, "error": None}
+        t0 = time.perf_counter()
+        error = None
+        try:
+            img = self._draw(req, req.get("shaders"))
+            used = "requested"
+        except toonshade.ShaderError as exc:
+            error = shader_error_info(exc)
+            if req.get("fallback") is None:
+                return {"ok": False, "image": None, "error": error, "render_ms": 0.0}
+            img = self._draw(req, req["fallback"])
+            used = "fallback"
+        t1 = time.perf_counter()
+        data = encode(img, req.get("format", "jpeg"), req.get("quality", 85))
+        t2 = time.perf_counter()
+        return {"ok": error is None, "image": data, "error": error, "used": used,
+                "width": int(img.shape[1]), "height": int(img.shape[0]),
+                "render_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3}
+
+
+    def turntable(self, req: dict) -> dict:
+        """One full turn (2 pi about the model's axis), written by toonshade.export, as bytes."""
+        import math
+        import os
+        import tempfile
+        from ..export import write_frames
+        if req["mesh_key"] not in self.meshes:
+            return {"ok": False, "need_mesh": True, "image": None, "error": None}
+        spec = req["export"]
+        n = int(spec["frames"])
+        shaders = req.get("fallback") or req.get("shaders")
+        t0 = time.perf_counter()
+        frames = (self._draw(dict(req, yaw=req["yaw"] + 2 * math.pi * k / n), shaders) for k in range(n))
+        fd, tmp = tempfile.mkstemp(suffix=spec["suffix"])
+        os.close(fd)
+        try:
+            write_frames(tmp, frames, fps=float(spec["fps"]))
+            with open(tmp, "rb") as fh:
+                data = fh.read()
+        finally:
+            os.unlink(tmp)
+        return {"ok": True, "image": data, "error": None, "used": "fallback" if req.get("fallback") else "requested",
+                "width": req["width"], "height": req["height"], "render_ms": (time.perf_counter() - t0) * 1e3}
+
+
+def main(conn) -> None:
+    """Child process entry point: serve requests until told to quit or the pipe closes."""
+    painter = Painter()
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            return
+        op = msg.get("op")
+        if op == "quit":
+            return
+        try:
+            if op == "mesh":
+                painter.keep_mesh(msg["key"], msg["mesh"])
+                continue                      # no answer: the render that follows answers
+            if op == "render":
+                reply = painter.render(msg)
+            elif op == "turntable":
+                reply = painter.turntable(msg)
+            else:
+                reply = {"ok": False, "image": None, "error": {"kind": "internal", "text": f"unknown op {op!r}"}}
+        except Exception as exc:           # noqa: BLE001 - the studio shows it; the process keeps serving
+            reply = {"ok": False, "image": None,
+                     "error": {"kind": "render", "text": f"{type(exc).__name__}: {exc}",
+                               "trace": traceback.format_exc(limit=5)}}
+        try:
+            conn.send(reply)
+        except (EOFError, OSError, BrokenPipeError):
+            return

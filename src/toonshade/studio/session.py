@@ -1,0 +1,320 @@
+"""One browser tab's studio: what it edits, what it shows, and its render loop.
+
+Nothing here knows about widgets: the page (``page.py``) hands in callbacks
+(``show_frame``, ``show_status``) and calls the methods below from its events,
+which keeps this testable and the page a layout.
+"""
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import json
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from ..mesh.errors import ModelError
+from .frames import data_url
+from .models import LoadedModel, load_model
+from .params import SceneOptions, values_of, with_params
+from .view import View
+from .worker import FrameRequest, FrameResult
+from .workspace import Workspace
+
+log = logging.getLogger("toonshade.studio")
+
+MAX_SIDE = 2048                 # the preview is rendered at its on-page size, up to this
+MIN_SIDE = 16
+FLOW_FRAMES = 2                 # frames sent to the browser and not yet shown, at most
+FLOW_WAIT_S = 0.25
+
+
+def program_key(shaders: tuple[str, str]) -> str:
+    return hashlib.sha256("\0".join(shaders).encode("utf-8")).hexdigest()
+
+
+@dataclass
+class Stats:
+    frames: int = 0
+    loaded: int = 0
+    last_render_ms: float = 0.0
+    last_total_ms: float = 0.0
+    started: float = field(default_factory=time.monotonic)
+
+
+class Session:
+    def __init__(self, studio, browser_id: str, workspace: Workspace, model: LoadedModel,
+                 model_bytes_hash: str | None = None):
+        self.studio = studio
+        self.browser_id = browser_id
+        self.vertex, self.fragment = workspace.vertex, workspace.fragment
+        self.applied: tuple[str, str] = (workspace.vertex, workspace.fragment)
+        self.model = model
+        self.model_text: str | None = workspace.model_text if workspace.model_text is not None else model.text
+        self.model_hash = workspace.model_hash if workspace.model_text is None else model_bytes_hash
+        self.style_name = workspace.style
+        self.restore_params(workspace.params)
+        self.saved = self._snapshot()
+        self.good: tuple[str, str] | None = None
+        self.hung: set[str] = set()
+        self.shader_error: dict[str, Any] | None = None
+        self.model_error: str | None = None
+        self.notice: str | None = None          # watchdog / render failures, shown with the errors
+        self.view = View()
+        self.size = (640, 480)
+        self.live = True
+        self.format = studio.config.frame_format
+        self.transport = studio.config.transport
+        self.token = studio.frames.new_token()
+        self.seq = 0
+        self.last_image: bytes | None = None
+        self.stats = Stats()
+        self.show_frame: Callable[[str], None] = lambda src: None
+        self.show_status: Callable[[], None] = lambda: None
+        self.notify: Callable[[str, str], None] = lambda text, kind: None
+        self._dirty = True
+        self._wake = asyncio.Event()
+        self._loaded = asyncio.Event()
+        self._model_task: asyncio.Task | None = None
+        self._task: asyncio.Task | None = None
+        self.closed = False
+
+    # -- life cycle
+    def start(self) -> None:
+        self._task = asyncio.get_running_loop().create_task(self._loop())
+        self.studio.sessions.add(self)
+
+    def close(self) -> None:
+        self.closed = True
+        self.studio.sessions.discard(self)
+        self.studio.frames.drop(self.token)
+        for task in (self._task, self._model_task):
+            if task is not None:
+                task.cancel()
+        self._wake.set()
+
+    # -- what the user edits
+    def _snapshot(self) -> tuple:
+        return (self.vertex, self.fragment, self.model.name, self.model_text, self.model_hash,
+                self.style_name, json.dumps(self.params(), sort_keys=True))
+
+    @property
+    def unsaved(self) -> bool:
+        return self._snapshot() != self.saved
+
+    def restore_params(self, params: dict[str, Any]) -> None:
+        """Style and scene values from a saved workspace (untrusted: checked field by field)."""
+        style = self.studio.style_object(self.style_name)
+        scene_values = params.get("scene") if isinstance(params.get("scene"), dict) else {}
+        style_values = params.get("style") if isinstance(params.get("style"), dict) else {}
+        self.style_obj = with_params(style, style_values) if style is not None else None
+        self.scene = with_params(SceneOptions(), scene_values)
+
+    def params(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"scene": values_of(self.scene)}
+        if self.style_obj is not None:
+            out["style"] = values_of(self.style_obj)
+        return out
+
+    def workspace(self) -> Workspace:
+        return Workspace(vertex=self.vertex, fragment=self.fragment, model_name=self.model.name,
+                         model_text=self.model_text, model_hash=None if self.model_text is not None else self.model_hash,
+                         style=self.style_name, params=self.params())
+
+    def mark_saved(self) -> None:
+        self.saved = self._snapshot()
+        self.show_status()
+
+    def set_shader(self, stage: str, text: str) -> None:
+        if stage == "vertex":
+            self.vertex = text
+        else:
+            self.fragment = text
+        if self.live:
+            self.apply()
+        self.show_status()
+
+    def apply(self) -> None:
+        """Take the editors' shaders into use (live mode does this on every edit)."""
+        self.applied = (self.vertex, self.fragment)
+        self.request()
+
+    def set_live(self, live: bool) -> None:
+        self.live = live
+        if live:
+            self.apply()
+
+    def set_model_text(self, text: str, debounce: float = 0.3) -> None:
+        """The Model tab changed: parse it (after a pause in typing) and draw it when it reads."""
+        self.model_text = text
+        if self._model_task is not None:
+            self._model_task.cancel()
+        self._model_task = asyncio.get_running_loop().create_task(
+            self._parse_model(text.encode("utf-8"), self.model.name, debounce))
+        self.show_status()
+
+    async def _parse_model(self, data: bytes, name: str, debounce: float) -> None:
+        await asyncio.sleep(debounce)
+        try:
+            model = await asyncio.to_thread(load_model, data, name)
+        except ModelError as exc:
+            self.model_error = str(exc)
+        else:
+            self.model, self.model_error = model, None
+            if self.live:
+                self.request()
+        self.show_status()
+
+    def use_model(self, model: LoadedModel, stored_hash: str | None) -> None:
+        """A model picked or uploaded (already read)."""
+        self.model = model
+        self.model_text = model.text
+        self.model_hash = stored_hash if model.text is None else None
+        self.model_error = None
+        self.view.reset()
+        self.request()
+        self.show_status()
+
+    def set_param(self, group: str, name: str, value: Any) -> None:
+        if group == "scene":
+            self.scene = with_params(self.scene, {name: value})
+        elif self.style_obj is not None:
+            self.style_obj = with_params(self.style_obj, {name: value})
+        self.request()
+        self.show_status()
+
+    # -- view
+    def render_still(self) -> None:
+        """Render: a still image, the model facing the camera, with the editors' shaders."""
+        self.view.stop()
+        self.view.yaw = self.view.pitch = 0.0
+        self.apply()
+
+    def animate(self) -> None:
+        self.view.start()
+        self.apply()
+
+    def stop(self) -> None:
+        self.view.stop()
+        self.request()
+
+    def resize(self, width: float, height: float) -> None:
+        w = int(max(MIN_SIDE, min(MAX_SIDE, width)))
+        h = int(max(MIN_SIDE, min(MAX_SIDE, height)))
+        if (w, h) != self.size:
+            self.size = (w, h)
+            self.request()
+
+    def frame_loaded(self) -> None:
+        self.stats.loaded += 1
+        self._loaded.set()
+
+    # -- rendering
+    def request(self) -> None:
+        self._dirty = True
+        self._wake.set()
+
+    def frame_request(self, **overrides: Any) -> FrameRequest:
+        applied = self.applied
+        good = self.good or self.studio.default_shaders
+        shaders: tuple[str, str] | None = applied
+        if program_key(applied) in self.hung:
+            shaders = good
+        fallback = good if shaders != good else None
+        w, h = self.size
+        options = {"color": self.scene.color, "background": self.scene.background, "light": self.scene.light}
+        style = self.style_obj if self.style_obj is not None else self.style_name
+        req = FrameRequest(session=self.token, mesh_key=self.model.key, mesh=self.model.mesh, width=w, height=h,
+                           shaders=shaders, fallback=fallback, style=style, yaw=self.view.current_yaw(),
+                           pitch=self.view.pitch, camera=self.view.camera(self.model.mesh, w / h),
+                           options=options, format=self.format)
+        for key, value in overrides.items():
+            setattr(req, key, value)
+        return req
+
+    async def _loop(self) -> None:
+        while not self.closed:
+            if not (self._dirty or self.view.animating):
+                self._wake.clear()
+                await self._wake.wait()
+                continue
+            self._dirty = False
+            if self.seq - self.stats.loaded >= FLOW_FRAMES:      # the browser is behind: let it catch up
+                self._loaded.clear()
+                try:
+                    await asyncio.wait_for(self._loaded.wait(), FLOW_WAIT_S)
+                except asyncio.TimeoutError:
+                    self.stats.loaded = self.seq - FLOW_FRAMES + 1   # a lost "loaded" must not stall us
+            req = self.frame_request()
+            try:
+                result = await self.studio.worker.render(req)
+            except asyncio.CancelledError:
+                raise
+            except Exception:                # noqa: BLE001 - the loop must survive anything
+                log.exception("render failed")
+                await asyncio.sleep(0.5)
+                continue
+            if not result.superseded:
+                self._take(req, result)
+
+    def _take(self, req: FrameRequest, result: FrameResult) -> None:
+        changed = False
+        error = result.error
+        if error is not None and error.get("kind") == "shader":
+            changed = self.shader_error != error or self.notice is not None
+            self.shader_error, self.notice = error, None
+        elif error is not None and error.get("kind") == "watchdog":
+            if req.shaders is not None:
+                self.hung.add(program_key(req.shaders))
+            self.shader_error, self.notice = None, error["text"]
+            self.notify(error["text"], "warning")
+            self._dirty = True                     # draw again now, with the last good program
+            changed = True
+        elif error is not None:
+            self.notice = error.get("text", "render failed")
+            changed = True
+        elif result.ok and result.used == "requested":
+            if req.shaders == self.applied:
+                changed = self.shader_error is not None or self.notice is not None
+                self.shader_error = self.notice = None
+            self.good = req.shaders
+        if result.image is not None:
+            self.seq += 1
+            self.last_image = result.image
+            self.stats.frames += 1
+            self.stats.last_render_ms, self.stats.last_total_ms = result.render_ms, result.total_ms
+            if self.transport == "route":
+                src = self.studio.frames.put(self.token, result.image, req.format, self.seq)
+            else:
+                src = data_url(result.image, req.format)
+            self.show_frame(src)
+        if changed:
+            self.show_status()
+
+    def external_shaders(self, vertex: str, fragment: str) -> None:
+        """--watch: the shader files changed on disk."""
+        self.vertex, self.fragment = vertex, fragment
+        self.apply()
+        self.show_status()
+
+    def error_lines(self) -> tuple[str | None, int | None, str]:
+        """(stage, line, message) of the current shader error, for marking the editor."""
+        e = self.shader_error
+        if not e:
+            return None, None, ""
+        return e.get("stage"), e.get("line"), e.get("message") or e.get("text", "")
+
+    def status_text(self) -> list[str]:
+        out = []
+        if self.shader_error:
+            e = self.shader_error
+            where = f"{e.get('stage') or 'shader'} shader" if e.get("stage") != "link" else "program link"
+            if e.get("line"):
+                where += f", line {e['line']}"
+            out.append(f"{where}: {e.get('message') or e.get('text')} (showing the last good program)")
+        if self.model_error:
+            out.append(f"model: {self.model_error} (showing the last good model)")
+        if self.notice:
+            out.append(self.notice)
+        return out

@@ -1,0 +1,208 @@
+"""The render worker: one render process, requests from every tab, a watchdog.
+
+* One child process (``render_child.py``) owns the headless GL context; a
+  dispatcher thread here feeds it one request at a time.
+* Latest request wins: each tab has at most one request waiting; a newer one
+  replaces it (the replaced caller gets ``superseded``).
+* Watchdog: a frame that takes longer than ``watchdog_s`` (a shader that never
+  finishes) gets the process killed and a fresh one started; the caller gets
+  ``error.kind == "watchdog"`` and renders on with its last good program.
+"""
+from __future__ import annotations
+
+import asyncio
+import logging
+import multiprocessing as mp
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+log = logging.getLogger("toonshade.studio")
+
+
+@dataclass
+class FrameRequest:
+    session: str
+    mesh_key: str
+    mesh: Any                                    # toonshade.Mesh; sent to the process once per key
+    width: int
+    height: int
+    shaders: tuple[str, str] | None = None       # (vertex, fragment) to try
+    fallback: tuple[str, str] | None = None      # the last good program, drawn when `shaders` fail
+    style: Any = "thesis"
+    yaw: float = 0.0
+    pitch: float = 0.0
+    camera: Any = None
+    options: dict[str, Any] = field(default_factory=dict)   # light, color, background, ...
+    format: str = "jpeg"
+    quality: int = 85
+    op: str = "render"                           # or "turntable": a whole turn, written by toonshade.export
+    export: dict[str, Any] | None = None         # turntable: {"suffix": ".gif", "frames": n, "fps": f}
+    timeout: float | None = None                 # watchdog limit for this request (None: the worker's)
+
+    def message(self) -> dict[str, Any]:
+        return {"op": self.op, "export": self.export, "mesh_key": self.mesh_key, "width": int(self.width), "height": int(self.height),
+                "shaders": self.shaders, "fallback": self.fallback, "style": self.style,
+                "yaw": float(self.yaw), "pitch": float(self.pitch), "camera": self.camera,
+                "options": self.options, "format": self.format, "quality": int(self.quality)}
+
+
+@dataclass
+class FrameResult:
+    ok: bool
+    image: bytes | None = None
+    error: dict[str, Any] | None = None
+    superseded: bool = False
+    used: str = ""                    # "requested" or "fallback"
+    width: int = 0
+    height: int = 0
+    render_ms: float = 0.0
+    encode_ms: float = 0.0
+    total_ms: float = 0.0
+
+
+class RenderWorker:
+    def __init__(self, *, watchdog_s: float = 5.0, first_frame_s: float = 60.0):
+        self.watchdog_s = watchdog_s
+        self.first_frame_s = first_frame_s      # a fresh process also creates its GL context
+        self._ctx = mp.get_context("spawn")
+        self._cond = threading.Condition()
+        self._pending: OrderedDict[str, tuple[FrameRequest, asyncio.AbstractEventLoop, asyncio.Future]] = OrderedDict()
+        self._proc = None
+        self._conn = None
+        self._meshes: set[str] = set()
+        self._fresh = True
+        self._closed = False
+        self._thread: threading.Thread | None = None
+        self.restarts = 0
+
+    # -- life cycle
+    def start(self) -> "RenderWorker":
+        if self._thread is None:
+            self._spawn()
+            self._thread = threading.Thread(target=self._run, name="toonshade-render", daemon=True)
+            self._thread.start()
+        return self
+
+    def _spawn(self) -> None:
+        from . import render_child
+        parent, child = self._ctx.Pipe()
+        proc = self._ctx.Process(target=render_child.main, args=(child,), name="toonshade-render", daemon=True)
+        proc.start()
+        child.close()
+        self._proc, self._conn = proc, parent
+        self._meshes = set()
+        self._fresh = True
+
+    def _kill(self) -> None:
+        proc, conn = self._proc, self._conn
+        self._proc = self._conn = None
+        if conn is not None:
+            conn.close()
+        if proc is not None and proc.is_alive():
+            proc.kill()
+        if proc is not None:
+            proc.join(5)
+
+    def close(self) -> None:
+        with self._cond:
+            self._closed = True
+            pending = list(self._pending.values())
+            self._pending.clear()
+            self._cond.notify_all()
+        for _, loop, fut in pending:
+            _resolve(loop, fut, FrameResult(ok=False, superseded=True))
+        if self._conn is not None:
+            try:
+                self._conn.send({"op": "quit"})
+            except (OSError, BrokenPipeError):
+                pass
+        if self._proc is not None:
+            self._proc.join(2)
+        self._kill()
+        if self._thread is not None:
+            self._thread.join(5)
+
+    @property
+    def pid(self) -> int | None:
+        return self._proc.pid if self._proc is not None else None
+
+    # -- requests
+    async def render(self, req: FrameRequest) -> FrameResult:
+        loop = asyncio.get_running_loop()
+        fut: asyncio.Future = loop.create_future()
+        with self._cond:
+            if self._closed:
+                return FrameResult(ok=False, superseded=True)
+            old = self._pending.pop(req.session, None)
+            self._pending[req.session] = (req, loop, fut)
+            self._cond.notify()
+        if old is not None:
+            _resolve(old[1], old[2], FrameResult(ok=False, superseded=True))
+        return await fut
+
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                while not self._pending and not self._closed:
+                    self._cond.wait()
+                if self._closed:
+                    return
+                _, (req, loop, fut) = self._pending.popitem(last=False)
+            try:
+                result = self._serve(req)
+            except Exception as exc:        # noqa: BLE001 - keep the dispatcher alive whatever happens
+                log.exception("render worker failed")
+                result = FrameResult(ok=False, error={"kind": "render", "text": f"{type(exc).__name__}: {exc}"})
+            _resolve(loop, fut, result)
+
+    def _serve(self, req: FrameRequest) -> FrameResult:
+        t0 = time.perf_counter()
+        if self._proc is None or not self._proc.is_alive():
+            self._kill()
+            self._spawn()
+            self.restarts += 1
+        for _attempt in range(2):
+            try:
+                if req.mesh_key not in self._meshes:
+                    self._conn.send({"op": "mesh", "key": req.mesh_key, "mesh": req.mesh})
+                    self._meshes.add(req.mesh_key)
+                self._conn.send(req.message())
+                limit = self.first_frame_s if self._fresh else (req.timeout or self.watchdog_s)
+                if not self._conn.poll(limit):
+                    self._kill()
+                    self._spawn()
+                    self.restarts += 1
+                    return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={
+                        "kind": "watchdog",
+                        "text": f"the shader did not finish a frame within {limit:g} s and was stopped "
+                                f"(render process restarted); showing the last good program"})
+                reply = self._conn.recv()
+            except (EOFError, OSError, BrokenPipeError):
+                self._kill()
+                self._spawn()
+                self.restarts += 1
+                return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={
+                    "kind": "crash", "text": "the render process stopped unexpectedly and was restarted"})
+            self._fresh = False
+            if reply.get("need_mesh"):            # the process lost it (cache eviction)
+                self._meshes.discard(req.mesh_key)
+                continue
+            return FrameResult(ok=bool(reply.get("ok")), image=reply.get("image"), error=reply.get("error"),
+                               used=reply.get("used", ""), width=reply.get("width", 0),
+                               height=reply.get("height", 0), render_ms=reply.get("render_ms", 0.0),
+                               encode_ms=reply.get("encode_ms", 0.0),
+                               total_ms=(time.perf_counter() - t0) * 1e3)
+        return FrameResult(ok=False, error={"kind": "render", "text": "the render process could not keep the model"})
+
+
+def _resolve(loop: asyncio.AbstractEventLoop, fut: asyncio.Future, result: FrameResult) -> None:
+    def setter() -> None:
+        if not fut.done():
+            fut.set_result(result)
+    try:
+        loop.call_soon_threadsafe(setter)
+    except RuntimeError:               # the loop is closed: nobody waits any more
+        pass
