@@ -63,7 +63,8 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray,
             out[members.reshape(-1)] = summed.reshape(-1, 3)
     norm = np.linalg.norm(out, axis=1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(norm > 0, out / norm, 0.0)
+        # where the faces around a corner cancel out (a fin), keep its face normal
+        out = np.where(norm > 0, out / norm, unit[corner_face])
     return out.reshape(f, 3, 3).astype(np.float32)
 
 
@@ -74,3 +75,61 @@ def split_flat(positions: np.ndarray, indices: np.ndarray):
     n = np.repeat(face_normals(positions, indices), 3, axis=0)
     new_idx = np.arange(len(corner), dtype=np.uint32).reshape(-1, 3)
     return positions[corner], new_idx, n, corner
+
+
+def with_smooth_normals(mesh, crease_angle_deg: float):
+    """A copy of ``mesh`` whose normals are smooth across edges whose faces
+    meet at less than ``crease_angle_deg`` degrees and sharp elsewhere
+    (180 smooths everything, 0 gives flat shading).
+
+    Vertices are split (or welded) where corners' new normals differ; the
+    other attributes, materials and per-vertex extras are carried over.
+    """
+    from .corners import combine_keys, weld
+    from .errors import ModelError
+    from .mesh import Mesh
+
+    angle = float(crease_angle_deg)
+    if not np.isfinite(angle) or angle < 0:
+        raise ModelError(mesh.name or "<mesh>", "crease_angle",
+                         f"expected an angle in degrees >= 0, got {crease_angle_deg!r}")
+    corner_normals = smooth_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)))
+    corner_normals = corner_normals.reshape(-1, 3)
+    corner_vertex = mesh.indices.reshape(-1).astype(np.int64)
+    # Corners become one vertex where position, UVs, colour and the new
+    # normal are equal. Equal normals are bit-identical (same sums in the same
+    # order), so bit patterns serve as exact integer keys.
+    _, position_id = np.unique(mesh.positions, axis=0, return_inverse=True)
+    position_id = position_id.reshape(-1)
+    columns = []
+    for values in [corner_normals, *(u[corner_vertex] for u in mesh.uv_layers),
+                   *([] if mesh.colors is None else [mesh.colors[corner_vertex]])]:
+        bits = np.ascontiguousarray(values, dtype=np.float32).view(np.uint32).astype(np.int64)
+        columns += [(bits[:, k], 2 ** 32) for k in range(bits.shape[1])]
+    primary = position_id[corner_vertex]
+    vertex, rep = weld(primary, int(primary.max()) + 1 if len(primary) else 0, combine_keys(columns))
+    source = corner_vertex[rep]
+    old_count = mesh.vertex_count
+
+    def per_vertex(value):
+        if isinstance(value, np.ndarray) and value.ndim >= 1 and len(value) == old_count:
+            return value[source]
+        return value
+
+    extras = {}
+    for key, value in mesh.extras.items():
+        if key == "morph_targets":
+            value = [dict(t, positions=per_vertex(t.get("positions"))) for t in value]
+        extras[key] = per_vertex(value)
+    return Mesh(
+        positions=mesh.positions[source],
+        indices=vertex.reshape(-1, 3),
+        normals=corner_normals[rep],
+        uv_layers=[u[source] for u in mesh.uv_layers],
+        colors=None if mesh.colors is None else mesh.colors[source],
+        material_ids=mesh.material_ids,
+        materials=mesh.materials,
+        name=mesh.name,
+        source_format=mesh.source_format,
+        extras=extras,
+    )
