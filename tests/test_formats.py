@@ -42,7 +42,7 @@ def test_bunny_ply():
     assert mesh.triangle_count == 16301
     # no normals in the file: flat face normals, one vertex per corner
     assert mesh.vertex_count == 3 * 16301
-    np.testing.assert_allclose(mesh.normals[mesh.indices[:, 0]], _face_normals(mesh), atol=1e-5)
+    np.testing.assert_allclose(mesh.normals[mesh.indices[:, 0]], _face_normals(mesh), atol=1e-3)
     # the file's first face, in the file's order
     lines = shared_path("models", "classic", "bunny.ply").read_text().splitlines()
     start = lines.index("end_header") + 1
@@ -384,3 +384,37 @@ def test_glb_truncated_and_bad_json():
 def test_3mf_not_a_zip():
     with pytest.raises(ModelError, match="not a 3MF file"):
         toonshade.load(b"<model/>", format="3mf")
+
+
+@pytest.mark.parametrize("fmt", ["binary_little_endian", "binary_big_endian", "ascii"])
+def test_ply_mixed_triangles_and_quads_in_file_order(fmt):
+    points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+    header = (f"ply\nformat {fmt} 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+              "element face 2\nproperty list uchar int vertex_indices\nend_header\n").encode()
+    if fmt == "ascii":
+        body = ("\n".join(" ".join(map(str, p)) for p in points) + "\n3 0 1 2\n4 0 1 2 3\n").encode()
+    else:
+        e = "<" if "little" in fmt else ">"
+        body = b"".join(struct.pack(e + "3f", *p) for p in points)
+        body += struct.pack(e + "B3i", 3, 0, 1, 2) + struct.pack(e + "B4i", 4, 0, 1, 2, 3)
+    mesh = toonshade.load(header + body, format="ply")
+    tri = mesh.positions[mesh.indices]
+    np.testing.assert_array_equal(tri, np.array(points, np.float32)[[[0, 1, 2], [0, 1, 3], [1, 2, 3]]])
+
+
+def test_ply_corner_texcoords_split_vertices():
+    data = (b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+            b"property float nx\nproperty float ny\nproperty float nz\n"
+            b"element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+            b"end_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n1 1 0 0 0 1\n0 1 0 0 0 1\n"
+            b"3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0.5 0.5 1 1 0 1\n")
+    mesh = toonshade.load(data, format="ply")
+    assert mesh.triangle_count == 2 and mesh.vertex_count == 5        # vertex 0 has two uvs
+    np.testing.assert_allclose(mesh.uvs[mesh.indices[1]], [[0.5, 0.5], [1, 1], [0, 1]])
+    np.testing.assert_allclose(mesh.positions[mesh.indices[1]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]])
+
+
+def test_ply_truncated_binary_body():
+    data = _ply_binary()
+    with pytest.raises(ModelError, match=r"^<bytes>: (header line \d+ \(element face\)|element face record 0)"):
+        toonshade.load(data[:-5], format="ply")

@@ -1,137 +1,291 @@
-"""PLY reader: the header is checked here (counts are refused before anything
-is allocated), the body is parsed by trimesh, and the raw element data is
-turned into a :class:`Mesh` in file order (trimesh itself regroups faces)."""
+"""PLY reader (ASCII, binary little and big endian).
+
+The header is checked first, so counts that would need more data than the
+file holds are refused before anything is allocated. The body is read with
+numpy, vectorised when every list of an element has the same length (the
+usual all-triangles or all-quads file) and record by record otherwise;
+trimesh's PLY loader is not used because it regroups faces and cannot read
+binary files mixing triangles and quads. Polygons are triangulated in file
+order, a quad a,b,c,d as (a,b,d), (b,c,d).
+"""
 from __future__ import annotations
 
-import io
-import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .build import check_finite, check_indices, corner_mesh_arrays, triangulate
+from .build import check_finite, corner_mesh_arrays, triangulate
 from .errors import ModelError
 from .mesh import Mesh
+from .normals import face_normals
 
-_SIZES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
-          "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4,
-          "double": 8, "float64": 8}
+_TYPES = {"char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "i2", "ushort": "u2",
+          "int16": "i2", "uint16": "u2", "int": "i4", "uint": "u4", "int32": "i4", "uint32": "u4",
+          "float": "f4", "float32": "f4", "double": "f8", "float64": "f8"}
 _UV_NAMES = [("s", "t"), ("u", "v"), ("texture_u", "texture_v"), ("texture_s", "texture_t")]
 _COLOR_NAMES = [("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue")]
 
 
-def check_header(data: bytes, name: str) -> None:
-    """Refuse a PLY header that is malformed or declares more records than
-    the file could hold."""
+@dataclass
+class _Property:
+    name: str
+    type: str                      # numpy code of the value (of the items, for a list)
+    count_type: str | None = None  # numpy code of a list's length; None for a scalar
+
+
+@dataclass
+class _Element:
+    name: str
+    count: int
+    line: int
+    properties: list[_Property] = field(default_factory=list)
+
+    def min_bytes(self) -> int:
+        return sum(np.dtype(p.count_type or p.type).itemsize for p in self.properties)
+
+
+def parse_header(data: bytes, name: str) -> tuple[str, list[_Element], int]:
+    """(format, elements, offset of the body); refuses a malformed header or
+    one that declares more records than the file could hold."""
+    if not data.startswith(b"ply"):
+        raise ModelError(name, "header", "not a PLY file (no 'ply' magic)")
     end = data.find(b"end_header")
     if end < 0:
         raise ModelError(name, "header", "no 'end_header' line")
-    lines = data[:end].decode("ascii", errors="replace").splitlines()
-    body_start = data.find(b"\n", end)
-    body = len(data) - (body_start + 1 if body_start >= 0 else len(data))
+    newline = data.find(b"\n", end)
+    body = newline + 1 if newline >= 0 else len(data)
     fmt = None
-    elements: list[tuple[str, int, int, int]] = []   # name, count, min bytes per record, header line
-    for lineno, line in enumerate(lines, 1):
+    elements: list[_Element] = []
+    for lineno, line in enumerate(data[:end].decode("ascii", errors="replace").splitlines(), 1):
         parts = line.split()
         if not parts or parts[0] in ("comment", "obj_info", "ply"):
             continue
+        where = f"header line {lineno}"
         if parts[0] == "format":
             if len(parts) < 2 or parts[1] not in ("ascii", "binary_little_endian", "binary_big_endian"):
-                raise ModelError(name, f"header line {lineno}", f"unknown PLY format {' '.join(parts[1:])!r}")
+                raise ModelError(name, where, f"unknown PLY format {' '.join(parts[1:])!r}")
             fmt = parts[1]
         elif parts[0] == "element":
             if len(parts) != 3 or not parts[2].isdigit():
-                raise ModelError(name, f"header line {lineno}", f"bad element line {line.strip()!r}")
-            elements.append((parts[1], int(parts[2]), 0, lineno))
+                raise ModelError(name, where, f"bad element line {line.strip()!r}")
+            elements.append(_Element(parts[1], int(parts[2]), lineno))
         elif parts[0] == "property":
             if not elements:
-                raise ModelError(name, f"header line {lineno}", "property before any element")
-            if len(parts) >= 5 and parts[1] == "list":
-                size = _SIZES.get(parts[2])
-                if size is None or parts[3] not in _SIZES:
-                    raise ModelError(name, f"header line {lineno}", f"unknown list type in {line.strip()!r}")
-            elif len(parts) == 3:
-                size = _SIZES.get(parts[1])
-                if size is None:
-                    raise ModelError(name, f"header line {lineno}", f"unknown property type {parts[1]!r}")
+                raise ModelError(name, where, "property before any element")
+            if len(parts) == 5 and parts[1] == "list":
+                if parts[2] not in _TYPES or parts[3] not in _TYPES:
+                    raise ModelError(name, where, f"unknown list type in {line.strip()!r}")
+                elements[-1].properties.append(_Property(parts[4], _TYPES[parts[3]], _TYPES[parts[2]]))
+            elif len(parts) == 3 and parts[1] in _TYPES:
+                elements[-1].properties.append(_Property(parts[2], _TYPES[parts[1]]))
             else:
-                raise ModelError(name, f"header line {lineno}", f"bad property line {line.strip()!r}")
-            e = elements[-1]
-            elements[-1] = (e[0], e[1], e[2] + size, e[3])
+                raise ModelError(name, where, f"bad property line {line.strip()!r}")
         else:
-            raise ModelError(name, f"header line {lineno}", f"unknown header keyword {parts[0]!r}")
+            raise ModelError(name, where, f"unknown header keyword {parts[0]!r}")
     if fmt is None:
         raise ModelError(name, "header", "no 'format' line")
+    for element in elements:
+        if not element.properties and element.count:
+            raise ModelError(name, f"header line {element.line} (element {element.name})", "element without properties")
+    size = len(data) - body
     if fmt == "ascii":
-        available = data.count(b"\n", body_start) + 1 if body_start >= 0 else 0
-        need = sum(count for _, count, _, _ in elements)
-        unit = "lines"
+        available, unit = data.count(b"\n", body) + 1, "lines"
+        need = sum(e.count for e in elements)
     else:
-        available = body
-        need = sum(count * size for _, count, size, _ in elements)
-        unit = "bytes"
+        available, unit = size, "bytes"
+        need = sum(e.count * e.min_bytes() for e in elements)
     if need > available:
-        element, count, _, lineno = max(elements, key=lambda e: e[1] * max(e[2], 1))
-        raise ModelError(name, f"header line {lineno} (element {element})",
-                         f"declares {count:,} records but the data after the header has only "
+        worst = max(elements, key=lambda e: e.count * max(e.min_bytes(), 1))
+        raise ModelError(name, f"header line {worst.line} (element {worst.name})",
+                         f"declares {worst.count:,} records but the data after the header has only "
                          f"{available:,} {unit} (needs at least {need:,})")
+    return fmt, elements, body
 
 
-def _fields(data) -> dict:
-    """Element data as a dict of columns (trimesh gives ASCII data as a dict,
-    binary data as a structured array)."""
-    if isinstance(data, np.ndarray) and data.dtype.names:
-        return {n: data[n] for n in data.dtype.names}
-    return dict(data) if isinstance(data, dict) else {}
+# -- body ------------------------------------------------------------------------
 
+def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str, name: str) -> dict:
+    out = {}
+    for el in elements:
+        where = f"element {el.name}"
+        if all(p.count_type is None for p in el.properties):
+            dtype = np.dtype([(p.name, endian + p.type) for p in el.properties])
+            if offset + el.count * dtype.itemsize > len(data):
+                raise ModelError(name, f"{where} record {(len(data) - offset) // dtype.itemsize}", "file truncated")
+            arr = np.frombuffer(data, dtype, el.count, offset)
+            offset += el.count * dtype.itemsize
+            out[el.name] = {p.name: arr[p.name] for p in el.properties}
+            continue
+        # lists: try "every record like the first", fall back to record by record
+        fixed, fields, pos = [], {}, offset
+        for p in el.properties:
+            if p.count_type is None:
+                fixed.append((p.name, endian + p.type))
+                pos += np.dtype(p.type).itemsize
+            else:
+                if pos + np.dtype(p.count_type).itemsize > len(data):
+                    raise ModelError(name, f"{where} record 0", "file truncated")
+                n = int(np.frombuffer(data, endian + p.count_type, 1, pos)[0]) if el.count else 0
+                fixed += [(p.name + "#n", endian + p.count_type), (p.name, endian + p.type, (n,))]
+                pos += np.dtype(p.count_type).itemsize + n * np.dtype(p.type).itemsize
+        dtype = np.dtype(fixed)
+        if el.count and offset + el.count * dtype.itemsize <= len(data):
+            arr = np.frombuffer(data, dtype, el.count, offset)
+            lengths = {p.name: dtype[p.name].shape[0] for p in el.properties if p.count_type}
+            if all((arr[n + "#n"] == lengths[n]).all() for n in lengths):
+                out[el.name] = {p.name: arr[p.name] for p in el.properties}
+                offset += el.count * dtype.itemsize
+                continue
+        columns = {p.name: [] for p in el.properties}
+        for record in range(el.count):
+            for p in el.properties:
+                try:
+                    if p.count_type is None:
+                        value = np.frombuffer(data, endian + p.type, 1, offset)[0]
+                        offset += np.dtype(p.type).itemsize
+                    else:
+                        n = int(np.frombuffer(data, endian + p.count_type, 1, offset)[0])
+                        offset += np.dtype(p.count_type).itemsize
+                        value = np.frombuffer(data, endian + p.type, n, offset)
+                        offset += n * np.dtype(p.type).itemsize
+                except ValueError:
+                    raise ModelError(name, f"{where} record {record}", "file truncated") from None
+                columns[p.name].append(value)
+        out[el.name] = {k: (np.asarray(v) if not any(pp.count_type for pp in el.properties if pp.name == k)
+                            else v) for k, v in columns.items()}
+    return out
+
+
+def _read_ascii(data: bytes, offset: int, elements: list[_Element], name: str) -> dict:
+    tokens = data[offset:].split()
+    pos = 0
+    out = {}
+    for el in elements:
+        where = f"element {el.name}"
+        scalars = [p for p in el.properties if p.count_type is None]
+        if len(scalars) == len(el.properties):
+            width = len(scalars)
+            block = tokens[pos:pos + el.count * width]
+            if len(block) < el.count * width:
+                raise ModelError(name, f"{where} record {len(block) // max(width, 1)}", "file truncated")
+            values = _to_float(block, name, where, width).reshape(el.count, width)
+            out[el.name] = {p.name: values[:, i] for i, p in enumerate(el.properties)}
+            pos += el.count * width
+            continue
+        # list elements: vectorised when all records have the first one's lengths
+        layout, probe = [], pos
+        try:
+            for p in el.properties:
+                if p.count_type is None:
+                    layout.append((p, None))
+                    probe += 1
+                else:
+                    n = int(float(tokens[probe]))
+                    layout.append((p, n))
+                    probe += 1 + n
+        except (IndexError, ValueError):
+            raise ModelError(name, f"{where} record 0", "bad or missing list length") from None
+        stride = probe - pos
+        block = tokens[pos:pos + el.count * stride]
+        if el.count and len(block) == el.count * stride:
+            arr = _to_float(block, name, where, stride, strict=False)
+            if arr is not None:
+                arr = arr.reshape(el.count, stride)
+                columns, col, ok = {}, 0, True
+                for p, n in layout:
+                    if n is None:
+                        columns[p.name] = arr[:, col]
+                        col += 1
+                    else:
+                        ok &= bool((arr[:, col] == n).all())
+                        columns[p.name] = arr[:, col + 1:col + 1 + n]
+                        col += 1 + n
+                if ok:
+                    out[el.name] = columns
+                    pos += el.count * stride
+                    continue
+        columns = {p.name: [] for p in el.properties}
+        for record in range(el.count):
+            try:
+                for p in el.properties:
+                    if p.count_type is None:
+                        columns[p.name].append(float(tokens[pos]))
+                        pos += 1
+                    else:
+                        n = int(float(tokens[pos]))
+                        if n < 0:
+                            raise ValueError
+                        columns[p.name].append(np.array([float(t) for t in tokens[pos + 1:pos + 1 + n]]))
+                        if len(columns[p.name][-1]) != n:
+                            raise IndexError
+                        pos += 1 + n
+            except IndexError:
+                raise ModelError(name, f"{where} record {record}", "file truncated") from None
+            except ValueError:
+                raise ModelError(name, f"{where} record {record}", "bad number") from None
+        out[el.name] = {p.name: (np.asarray(v) if p.count_type is None else v)
+                        for p, v in ((p, columns[p.name]) for p in el.properties)}
+    return out
+
+
+def _to_float(block, name, where, width, strict=True):
+    try:
+        return np.array(block, dtype=object).astype(np.float64)
+    except ValueError:
+        if not strict:
+            return None
+        for i, token in enumerate(block):
+            try:
+                float(token)
+            except ValueError:
+                raise ModelError(name, f"{where} record {i // width}",
+                                 f"bad number {token.decode(errors='replace')!r}") from None
+        raise
+
+
+# -- mesh --------------------------------------------------------------------------
 
 def _column(data: dict, names) -> np.ndarray | None:
     for group in names:
         if all(n in data for n in group):
-            return np.concatenate([np.asarray(data[n], dtype=np.float64).reshape(-1, 1) for n in group], axis=1)
+            return np.stack([np.asarray(data[n], dtype=np.float64).reshape(-1) for n in group], axis=1)
     return None
 
 
 def read_ply(data: bytes, name: str) -> Mesh:
-    check_header(data, name)
-    from trimesh.exchange.ply import load_ply
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            loaded = load_ply(io.BytesIO(data), prefer_color="vertex", fix_texture=False)
-    except Exception as exc:   # trimesh raises ValueError, IndexError, KeyError, struct errors...
-        raise ModelError(name, "body", f"PLY data cannot be read ({type(exc).__name__}: {exc})") from None
-    raw = loaded.get("metadata", {}).get("_ply_raw", {})
-    vertex = _fields(raw.get("vertex", {}).get("data", {}))
-    if not all(k in vertex for k in "xyz"):
-        raise ModelError(name, "element vertex", "no x, y, z properties")
+    fmt, elements, body = parse_header(data, name)
+    if fmt == "ascii":
+        raw = _read_ascii(data, body, elements, name)
+    else:
+        raw = _read_binary(data, body, elements, "<" if fmt == "binary_little_endian" else ">", name)
+    vertex = raw.get("vertex", {})
     positions = _column(vertex, [("x", "y", "z")])
+    if positions is None:
+        raise ModelError(name, "element vertex", "no x, y, z properties")
     check_finite(name, positions, "vertex", lambda r: f"vertex {r}")
-    face = _fields(raw.get("face", {}).get("data", {}))
+    face = raw.get("face", {})
     key = next((k for k in ("vertex_indices", "vertex_index") if k in face), None)
     if key is None or len(face[key]) == 0:
         raise ModelError(name, "element face", "no faces (a point cloud is not a mesh)")
     lists = face[key]
-    if isinstance(lists, np.ndarray) and lists.dtype.names and "f1" in lists.dtype.names:
-        lists = lists["f1"]                          # binary: (count, indices) records
-    if isinstance(lists, list) or lists.dtype == object:
-        polys = [np.asarray(p, dtype=np.int64).reshape(-1) for p in lists]
-        lengths = np.array([len(p) for p in polys], dtype=np.int64)
-        flat = np.concatenate(polys) if polys else np.zeros(0, np.int64)
+    if isinstance(lists, list):
+        lengths = np.array([len(p) for p in lists], dtype=np.int64)
+        flat = np.concatenate([np.asarray(p).reshape(-1) for p in lists])
     else:
-        lists = np.asarray(lists, dtype=np.int64).reshape(len(lists), -1)
+        lists = np.asarray(lists).reshape(len(lists), -1)
         lengths = np.full(len(lists), lists.shape[1], dtype=np.int64)
         flat = lists.reshape(-1)
     short = np.flatnonzero(lengths < 3)
     if len(short):
         raise ModelError(name, f"face {int(short[0])}", f"face with {int(lengths[short[0]])} corners (needs at least 3)")
     corner_face = np.repeat(np.arange(len(lengths)), lengths)
-    bad = np.flatnonzero((flat < 0) | (flat >= len(positions)))
+    bad = np.flatnonzero((flat < 0) | (flat >= len(positions)) | (flat != np.floor(flat)))
     if len(bad):
         raise ModelError(name, f"face {int(corner_face[bad[0]])}",
-                         f"vertex index {int(flat[bad[0]])} out of range ({len(positions)} vertices)")
-    tri, _ = triangulate(lengths)
+                         f"vertex index {flat[bad[0]]:g} out of range ({len(positions)} vertices)")
+    flat = flat.astype(np.int64)
+    tri, tri_face = triangulate(lengths)
     faces = flat[tri]
-    check_indices(name, faces, len(positions))
 
     normals = _column(vertex, [("nx", "ny", "nz")])
     if normals is not None:
@@ -143,4 +297,39 @@ def read_ply(data: bytes, name: str) -> Mesh:
         if np.issubdtype(np.asarray(vertex[first]).dtype, np.integer) or colors.max(initial=0) > 1.0:
             colors = colors / 255.0
         colors = np.clip(colors, 0.0, 1.0)
+    corner_uv = face.get("texcoord")
+    if corner_uv is not None and uvs is None:
+        return _with_corner_uvs(name, positions, faces, tri, normals, colors, corner_uv, lengths)
     return Mesh(**corner_mesh_arrays(positions, faces, normals, uvs, colors), source_format="ply")
+
+
+def _with_corner_uvs(name, positions, faces, tri, normals, colors, corner_uv, lengths) -> Mesh:
+    """Faces with a ``texcoord`` list (u, v per corner, as MeshLab writes):
+    vertices are split where corners differ in uv."""
+    if isinstance(corner_uv, list):
+        uv_lengths = np.array([len(c) for c in corner_uv])
+        flat_uv = np.concatenate([np.asarray(c, dtype=np.float64).reshape(-1) for c in corner_uv])
+    else:
+        corner_uv = np.asarray(corner_uv, dtype=np.float64).reshape(len(corner_uv), -1)
+        uv_lengths = np.full(len(corner_uv), corner_uv.shape[1])
+        flat_uv = corner_uv.reshape(-1)
+    wrong = np.flatnonzero(uv_lengths != 2 * lengths)
+    if len(wrong):
+        raise ModelError(name, f"face {int(wrong[0])}", f"texcoord has {int(uv_lengths[wrong[0]])} values for "
+                                                         f"{int(lengths[wrong[0]])} corners")
+    uv = flat_uv.reshape(-1, 2)[tri].reshape(-1, 2)               # per triangle corner
+    check_finite(name, uv, "texture", lambda r: f"face corner {r}")
+    corner = faces.reshape(-1)
+    if normals is None:
+        n = np.repeat(face_normals(positions, faces), 3, axis=0)
+        return Mesh(positions=positions[corner], indices=np.arange(len(corner)).reshape(-1, 3), normals=n,
+                    uv_layers=[uv], colors=colors[corner] if colors is not None else None, source_format="ply")
+    keys = np.concatenate([corner[:, None].astype(np.float64), uv], axis=1)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    src = first[order]
+    return Mesh(positions=positions[corner[src]], indices=rank[inverse.reshape(-1)].reshape(-1, 3),
+                normals=normals[corner[src]], uv_layers=[uv[src]],
+                colors=colors[corner[src]] if colors is not None else None, source_format="ply")
