@@ -10,8 +10,9 @@ varying vec3 vNormal;
 varying vec2 vUv;
 
 const vec3 baseColor = vec3(0.0, 0.6, 0.5);
-// Towards the light, world space: upper left, in front of the model.
-const vec3 lightWorld = vec3(-1.0, 1.5, 2.0);
+// Towards the light, world space: upper left, to the side and in front (the
+// default light of toonshade's thesis style; the original's (6, 4, -7) lit from behind).
+const vec3 lightWorld = vec3(-2.0, 1.5, 1.0);
 
 float depthAt(float dx, float dy) {
     return texture2D(tNormal, vUv + vec2(dx, dy) / aspect).r;

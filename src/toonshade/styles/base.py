@@ -62,10 +62,10 @@ Color = tuple[float, float, float]
 THESIS_BACKGROUND: Color = (0xEE / 255, 0xEE / 255, 0xFA / 255)
 #: The base colour of the thesis's shader.
 THESIS_COLOR: Color = (0.0, 0.6, 0.5)
-#: Default light direction (towards the light, world space): upper left, in
+#: Default light direction (towards the light, world space): upper left, to the side and
 #: front of the model, so the model reads well. The thesis used (6, 4, -7),
 #: which lights the model from behind.
-DEFAULT_LIGHT: tuple[float, float, float] = (-1.0, 1.5, 2.0)
+DEFAULT_LIGHT: tuple[float, float, float] = (-2.0, 1.5, 1.0)
 
 
 class StyleError(ToonshadeError, ValueError):

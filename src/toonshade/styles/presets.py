@@ -47,3 +47,66 @@ def resolve_style(style: "str | Style | Path") -> Style:
             raise StyleError(f"{key}: not a style file toonshade reads (style files: {formats}; presets: {known})")
         raise StyleError(f"unknown style {key!r} (presets: {known})")
     raise TypeError(f"style must be a name, a path or a Style, not {type(style).__name__}")
+
+
+_TRUE = {"1", "true", "yes", "on"}
+_FALSE = {"0", "false", "no", "off"}
+
+
+def _parse_like(current, text: str, key: str):
+    """Parse ``text`` as a value of the same kind as ``current``."""
+    from .base import parse_color
+    text = text.strip()
+    try:
+        if isinstance(current, bool):
+            low = text.lower()
+            if low in _TRUE | _FALSE:
+                return low in _TRUE
+            raise ValueError
+        if isinstance(current, int):
+            return int(text)
+        if isinstance(current, float):
+            return float(text)
+        if isinstance(current, tuple) or current is None and ("," in text or text.startswith("#")):
+            if text.startswith("#"):
+                return parse_color(text, key)
+            values = tuple(float(v) for v in text.strip("()[] ").split(","))
+            if isinstance(current, tuple) and len(values) != len(current):
+                raise ValueError
+            return values
+        if current is None and text.lower() in ("none", "model"):
+            return None
+        return text
+    except ValueError:
+        kind = "true/false" if isinstance(current, bool) else type(current).__name__
+        if isinstance(current, tuple):
+            kind = f"{len(current)} comma-separated numbers"
+        raise StyleError(f"--set {key}={text}: not a valid value (expected {kind})") from None
+
+
+def apply_overrides(style: Style, settings) -> Style:
+    """Apply ``key=value`` strings (``--set``): ``key`` names a parameter of
+    the style, dotted for nested dataclass parameters (``lines.width=3``)."""
+    import dataclasses
+    for item in settings or ():
+        key, sep, text = str(item).partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise StyleError(f"--set {item!r}: expected key=value")
+        path = key.split(".")
+        chain = [style]
+        for part in path[:-1]:
+            parent = chain[-1]
+            if not dataclasses.is_dataclass(parent) or part not in {f.name for f in dataclasses.fields(parent)}:
+                raise StyleError(f"--set {key}: style {style.name!r} has no parameter {part!r}")
+            chain.append(getattr(parent, part))
+        leaf = chain[-1]
+        names = {f.name for f in dataclasses.fields(leaf)} if dataclasses.is_dataclass(leaf) else set()
+        if path[-1] not in names:
+            raise StyleError(f"--set {key}: style {style.name!r} has no parameter {key!r} "
+                             f"(it has: {', '.join(sorted(names))})")
+        value = _parse_like(getattr(leaf, path[-1]), text, key)
+        for obj, part in zip(reversed(chain), reversed(path)):
+            value = dataclasses.replace(obj, **{part: value})
+        style = value
+    return style

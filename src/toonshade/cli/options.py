@@ -1,0 +1,151 @@
+"""Every option of `toonshade render`, reusable by other commands
+(`toonshade turntable`): ``@render_options`` adds them to a click command,
+``render_kwargs(options)`` turns the parsed values into ``Renderer.render``
+keyword arguments, ``load_model(options)`` loads MODEL or ``--example``.
+
+    @click.command()
+    @click.argument("model", required=False)
+    @render_options
+    def command(model, **options):
+        mesh = load_model(model, options)
+        kwargs = render_kwargs(options)          # style, shaders, size, yaw, ...
+        with Renderer(*kwargs.pop("size")) as r:
+            img = r.render(mesh, **kwargs)
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+
+OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera", "vertex_shader",
+                "fragment_shader", "light", "color", "background", "transparent", "ssaa")
+
+
+def _size(ctx, param, value):
+    if value is None:
+        return None
+    from ..render import RenderError, parse_size
+    try:
+        return parse_size(value)
+    except RenderError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+def _vector(ctx, param, value):
+    if value is None:
+        return None
+    from ..styles.base import StyleError, parse_vector
+    try:
+        return parse_vector(value, param.name)
+    except StyleError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+def _color(ctx, param, value):
+    if value is None:
+        return None
+    from ..styles.base import StyleError, parse_color
+    try:
+        return parse_color(value, param.name)
+    except StyleError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+_OPTIONS = [
+    click.option("--example", metavar="NAME", help="Render a shipped example model instead of MODEL "
+                 "(see `toonshade info --list-examples`)."),
+    click.option("--style", "-s", default="thesis", show_default=True, metavar="NAME|FILE",
+                 help="A style preset (`toonshade styles`) or a style file."),
+    click.option("--set", "settings", multiple=True, metavar="KEY=VALUE",
+                 help="Override a style parameter, e.g. --set threshold=0.05 (repeatable)."),
+    click.option("--size", default="800x700", show_default=True, callback=_size, metavar="WxH",
+                 help="Output size in pixels."),
+    click.option("--yaw", type=float, default=0.0, show_default=True, metavar="DEG",
+                 help="Turn the model about its own vertical axis (degrees)."),
+    click.option("--pitch", type=float, default=0.0, show_default=True, metavar="DEG",
+                 help="Then tilt it about the x axis (degrees)."),
+    click.option("--camera", type=click.Choice(["fit", "thesis"]), default=None,
+                 help="fit: the model fills the view; thesis: the thesis's camera, model as stored. "
+                      "[default: the style's]"),
+    click.option("--vertex-shader", type=click.Path(exists=True, dir_okay=False, path_type=Path), default=None,
+                 help="Vertex shader in the thesis protocol (three.js r73 GLSL); needs --fragment-shader."),
+    click.option("--fragment-shader", type=click.Path(exists=True, dir_okay=False, path_type=Path), default=None,
+                 help="Fragment shader in the thesis protocol; needs --vertex-shader."),
+    click.option("--light", callback=_vector, default=None, metavar="X,Y,Z",
+                 help="Direction towards the light, world space. [default: the style's]"),
+    click.option("--color", callback=_color, default=None, metavar="'#RRGGBB'",
+                 help="Base colour of the model. [default: the style's]"),
+    click.option("--background", callback=_color, default=None, metavar="'#RRGGBB'",
+                 help="Background colour. [default: the style's, #eeeefa]"),
+    click.option("--transparent", is_flag=True, help="Transparent background (PNG alpha)."),
+    click.option("--ssaa", type=click.IntRange(1, 4), default=1, show_default=True, metavar="N",
+                 help="Supersampling anti-aliasing factor, 1-4."),
+]
+
+
+def render_options(command):
+    """Add every render option to a click command (keyword names: OPTION_NAMES)."""
+    for option in reversed(_OPTIONS):
+        command = option(command)
+    return command
+
+
+def _read_shader(path: Path) -> str:
+    from ..gl.errors import ShaderError
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        stage = "vertex" if "vert" in path.name else "fragment"
+        raise ShaderError(stage, None, None, f"{path}: not UTF-8 text") from None
+    except OSError as exc:
+        raise click.BadParameter(f"{path}: {exc.strerror or exc}") from None
+
+
+def render_kwargs(options: dict) -> dict:
+    """Parsed options -> keyword arguments of ``Renderer.render`` (with
+    ``size`` as (w, h); the style already resolved, ``--set`` applied)."""
+    from ..styles import apply_overrides, resolve_style
+    vs_path, fs_path = options.get("vertex_shader"), options.get("fragment_shader")
+    if (vs_path is None) != (fs_path is None):
+        raise click.UsageError("--vertex-shader and --fragment-shader go together")
+    kwargs: dict = {
+        "size": options.get("size") or (800, 700),
+        "yaw": math.radians(options.get("yaw") or 0.0),
+        "pitch": math.radians(options.get("pitch") or 0.0),
+        "camera": options.get("camera"),
+        "light": options.get("light"),
+        "color": options.get("color"),
+        "background": options.get("background"),
+        "transparent": bool(options.get("transparent")),
+        "ssaa": int(options.get("ssaa") or 1),
+    }
+    if vs_path is not None:
+        kwargs["vertex_shader"] = _read_shader(vs_path)
+        kwargs["fragment_shader"] = _read_shader(fs_path)
+    else:
+        style = resolve_style(options.get("style") or "thesis")
+        kwargs["style"] = apply_overrides(style, options.get("settings"))
+    return kwargs
+
+
+def load_model(model: str | None, options: dict):
+    """MODEL path or ``--example NAME`` (exactly one) -> Mesh."""
+    example = options.get("example")
+    if (model is None) == (example is None):
+        raise click.UsageError("give a MODEL file or --example NAME (one of the two)")
+    if example is not None:
+        from .. import examples
+        return examples.load(example)
+    from ..mesh.load import load
+    return load(model)
+
+
+def model_stem(model: str | None, options: dict) -> str:
+    """The default output name's stem: the model file's, or the example's."""
+    return Path(model).stem if model is not None else str(options.get("example"))
+
+
+__all__ = ["OPTION_NAMES", "load_model", "model_stem", "render_kwargs", "render_options"]
