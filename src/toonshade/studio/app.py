@@ -38,21 +38,23 @@ def default_shaders() -> tuple[str, str]:
         raise StudioError(f"the thesis-protocol shaders are missing from the package ({exc})") from None
 
 
+EDITOR = "editor"          # Workspace.style of "draw with the editors' shaders"
+
+
+def style_names() -> list[str]:
+    from ..styles import names
+    return names()
+
+
 def style_object(name: str) -> Any:
-    """The style's parameter dataclass (defaults), or None for a style without parameters."""
+    """A preset style (a dataclass of its parameters), or None for the editors' shaders."""
+    if name == EDITOR:
+        return None
+    from ..styles import StyleError, resolve_style
     try:
-        from .. import styles
-    except ImportError:
+        return resolve_style(name) if name in style_names() else None
+    except StyleError:
         return None
-    getter = getattr(styles, "get", None) or getattr(styles, "get_style", None)
-    if getter is None:
-        return None
-    try:
-        obj = getter(name)
-    except (ToonshadeError, KeyError, LookupError, ValueError):
-        return None
-    import dataclasses
-    return obj if dataclasses.is_dataclass(obj) and not isinstance(obj, type) else None
 
 
 class Studio:

@@ -14,19 +14,12 @@ import typing
 from dataclasses import dataclass
 from typing import Any
 
-THESIS_LIGHT = tuple(v / math.sqrt(6 * 6 + 4 * 4 + 7 * 7) for v in (6.0, 4.0, -7.0))
-
-
 @dataclass
 class SceneOptions:
-    """What every style draws with: the model's base colour, the background, the light."""
+    """What the editor's shaders are drawn with besides themselves (they set their own colours and light)."""
 
-    color: tuple[float, float, float] = dataclasses.field(
-        default=(0.0, 0.6, 0.5), metadata={"label": "Base colour"})
     background: tuple[float, float, float] = dataclasses.field(
         default=(0xEE / 255, 0xEE / 255, 0xFA / 255), metadata={"label": "Background"})
-    light: tuple[float, float, float] = dataclasses.field(
-        default=THESIS_LIGHT, metadata={"label": "Light direction", "kind": "direction"})
 
 
 @dataclass
@@ -59,6 +52,9 @@ def _kind(name: str, value: Any, hint: Any, meta: dict) -> str:
             return "color"
         if "light" in lowered or "dir" in lowered:
             return "direction"
+    if isinstance(value, (tuple, list)) and value and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                          for v in value):
+        return "vector"
     if isinstance(value, str):
         return "text"
     return "unsupported"
@@ -82,7 +78,13 @@ def params_of(obj: Any) -> list[Param]:
         if kind == "unsupported":
             continue
         label = meta.get("label") or f.name.replace("_", " ").capitalize()
-        p = Param(f.name, label, kind, value, help=meta.get("help", ""), choices=tuple(meta.get("choices", ())))
+        p = Param(f.name, label, kind, value, help=meta.get("help") or meta.get("doc", ""),
+                  choices=tuple(meta.get("choices", ())))
+        if kind == "vector":
+            reach = max([1.0] + [2 * abs(float(v)) for v in value])
+            p.min = float(meta.get("min", 0.0 if all(0 <= v <= 1 for v in value) else -reach))
+            p.max = float(meta.get("max", 1.0 if all(0 <= v <= 1 for v in value) else reach))
+            p.step = float(meta.get("step", (p.max - p.min) / 200))
         if kind in ("float", "int"):
             default = float(value)
             p.min = float(meta.get("min", 0.0 if default >= 0 else -2 * abs(default)))
@@ -120,6 +122,9 @@ def coerce(p: Param, v: Any) -> Any:
         if p.kind == "float":
             x = float(v)
             return float(min(max(x, p.min), p.max)) if math.isfinite(x) else None
+        if p.kind == "vector":
+            t = tuple(min(max(float(c), p.min), p.max) for c in v)
+            return t if len(t) == len(p.value) and all(math.isfinite(c) for c in t) else None
         if p.kind in ("color", "direction"):
             t = tuple(float(c) for c in v)
             if len(t) != len(p.value) or not all(math.isfinite(c) for c in t):

@@ -151,3 +151,20 @@ def main(conn) -> None:
             conn.send(reply)
         except (EOFError, OSError, BrokenPipeError):
             return
+
+
+if __name__ == "__main__":                 # python -m toonshade.studio.render_child READ_FD WRITE_FD
+    import sys
+    from multiprocessing.connection import Connection
+
+    class _Pipes:
+        def __init__(self, r: int, w: int):
+            self.r, self.w = Connection(r, writable=False), Connection(w, readable=False)
+
+        def recv(self):
+            return self.r.recv()
+
+        def send(self, obj) -> None:
+            self.w.send(obj)
+
+    main(_Pipes(int(sys.argv[1]), int(sys.argv[2])))

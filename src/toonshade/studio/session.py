@@ -176,6 +176,13 @@ class Session:
         self.request()
         self.show_status()
 
+    def set_style(self, name: str) -> None:
+        """Draw with the editors' shaders ("editor") or a preset style."""
+        self.style_name = name
+        self.restore_params({"scene": values_of(self.scene)})
+        self.request()
+        self.show_status()
+
     def set_param(self, group: str, name: str, value: Any) -> None:
         if group == "scene":
             self.scene = with_params(self.scene, {name: value})
@@ -223,8 +230,11 @@ class Session:
             shaders = good
         fallback = good if shaders != good else None
         w, h = self.size
-        options = {"color": self.scene.color, "background": self.scene.background, "light": self.scene.light}
-        style = self.style_obj if self.style_obj is not None else self.style_name
+        if self.style_obj is not None:            # a preset style: its parameters, no user shaders
+            shaders = fallback = None
+            style, options = self.style_obj, {}
+        else:
+            style, options = "thesis", {"background": self.scene.background}
         req = FrameRequest(session=self.token, mesh_key=self.model.key, mesh=self.model.mesh, width=w, height=h,
                            shaders=shaders, fallback=fallback, style=style, yaw=self.view.current_yaw(),
                            pitch=self.view.pitch, camera=self.view.camera(self.model.mesh, w / h),

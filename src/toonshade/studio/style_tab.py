@@ -7,17 +7,25 @@ from .params import Param, angles_to_direction, direction_to_angles, from_hex, p
 
 
 def build(container: ui.element, session) -> None:
+    from .app import EDITOR, style_names
     container.clear()
+    options = {EDITOR: "the shaders in the editor tabs"} | {n: f"built-in style: {n}" for n in style_names()}
+
+    def pick(name: str) -> None:
+        session.set_style(name)
+        build(container, session)
+
     with container:
-        ui.label("Scene").classes("text-base font-bold")
-        for p in params_of(session.scene):
-            control(session, "scene", p)
-        style_params = params_of(session.style_obj) if session.style_obj is not None else []
-        ui.label(f"Style: {session.style_name}").classes("text-base font-bold mt-2")
-        if not style_params:
-            ui.label("this style has no parameters of its own; the shaders in the editor tabs draw it") \
-                .classes("text-sm text-gray-600")
-        for p in style_params:
+        ui.select(options, label="Draw with", value=session.style_name if session.style_name in options else EDITOR,
+                  on_change=lambda e: pick(e.value)).classes("w-80").mark("style-picker")
+        if session.style_obj is None:
+            ui.label("The editors' shaders set their own colours and light (thesis protocol); "
+                     "pick a built-in style to tune its parameters here.").classes("text-sm text-gray-600")
+            for p in params_of(session.scene):
+                control(session, "scene", p)
+            return
+        ui.label(type(session.style_obj).description or session.style_name).classes("text-sm text-gray-600")
+        for p in params_of(session.style_obj):
             control(session, "style", p)
 
 
@@ -58,6 +66,19 @@ def control(session, group: str, p: Param) -> None:
                               on_change=lambda e: turn("el", e.value)).props("vertical reverse label") \
                         .style("height: 72px").mark(mark + "-elevation")
                     ui.label("elevation °").classes("text-xs")
+        elif p.kind == "vector":
+            values = list(p.value)
+
+            def component(i: int, v: float) -> None:
+                values[i] = float(v)
+                set_(tuple(values))
+
+            with ui.row().classes("w-full items-center no-wrap"):
+                ui.label(p.label).classes("w-40 text-sm")
+                with ui.column().classes("flex-grow gap-0"):
+                    for i, v in enumerate(p.value):
+                        ui.slider(min=p.min, max=p.max, step=p.step, value=float(v),
+                                  on_change=lambda e, i=i: component(i, e.value)).props("label").mark(f"{mark}-{i}")
         elif p.kind == "choice":
             ui.select(list(p.choices), label=p.label, value=p.value, on_change=lambda e: set_(e.value)).mark(mark)
         elif p.kind == "text":

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import asyncio
 import logging
-import multiprocessing as mp
+import os
+import subprocess
+import sys
 import threading
 import time
 from collections import OrderedDict
@@ -67,7 +69,6 @@ class RenderWorker:
     def __init__(self, *, watchdog_s: float = 5.0, first_frame_s: float = 60.0):
         self.watchdog_s = watchdog_s
         self.first_frame_s = first_frame_s      # a fresh process also creates its GL context
-        self._ctx = mp.get_context("spawn")
         self._cond = threading.Condition()
         self._pending: OrderedDict[str, tuple[FrameRequest, asyncio.AbstractEventLoop, asyncio.Future]] = OrderedDict()
         self._proc = None
@@ -87,12 +88,18 @@ class RenderWorker:
         return self
 
     def _spawn(self) -> None:
-        from . import render_child
-        parent, child = self._ctx.Pipe()
-        proc = self._ctx.Process(target=render_child.main, args=(child,), name="toonshade-render", daemon=True)
-        proc.start()
-        child.close()
-        self._proc, self._conn = proc, parent
+        # A fresh interpreter (not multiprocessing's spawn, which re-imports the
+        # caller's main module); requests and replies are pickled over two pipes.
+        from multiprocessing.connection import Connection
+        to_child_r, to_child_w = os.pipe()
+        to_parent_r, to_parent_w = os.pipe()
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "toonshade.studio.render_child", str(to_child_r), str(to_parent_w)],
+            pass_fds=(to_child_r, to_parent_w), stdin=subprocess.DEVNULL, close_fds=True)
+        os.close(to_child_r)
+        os.close(to_parent_w)
+        self._proc = proc
+        self._conn = _Duplex(Connection(to_parent_r, writable=False), Connection(to_child_w, readable=False))
         self._meshes = set()
         self._fresh = True
 
@@ -101,10 +108,13 @@ class RenderWorker:
         self._proc = self._conn = None
         if conn is not None:
             conn.close()
-        if proc is not None and proc.is_alive():
+        if proc is not None and proc.poll() is None:
             proc.kill()
         if proc is not None:
-            proc.join(5)
+            try:
+                proc.wait(5)
+            except subprocess.TimeoutExpired:
+                log.warning("render process %s did not exit", proc.pid)
 
     def close(self) -> None:
         with self._cond:
@@ -120,7 +130,10 @@ class RenderWorker:
             except (OSError, BrokenPipeError):
                 pass
         if self._proc is not None:
-            self._proc.join(2)
+            try:
+                self._proc.wait(2)
+            except subprocess.TimeoutExpired:
+                pass
         self._kill()
         if self._thread is not None:
             self._thread.join(5)
@@ -160,7 +173,7 @@ class RenderWorker:
 
     def _serve(self, req: FrameRequest) -> FrameResult:
         t0 = time.perf_counter()
-        if self._proc is None or not self._proc.is_alive():
+        if self._proc is None or self._proc.poll() is not None:
             self._kill()
             self._spawn()
             self.restarts += 1
@@ -196,6 +209,29 @@ class RenderWorker:
                                encode_ms=reply.get("encode_ms", 0.0),
                                total_ms=(time.perf_counter() - t0) * 1e3)
         return FrameResult(ok=False, error={"kind": "render", "text": "the render process could not keep the model"})
+
+
+class _Duplex:
+    """Two one-way connections (pipes) used as one."""
+
+    def __init__(self, incoming, outgoing):
+        self.incoming, self.outgoing = incoming, outgoing
+
+    def send(self, obj) -> None:
+        self.outgoing.send(obj)
+
+    def recv(self):
+        return self.incoming.recv()
+
+    def poll(self, timeout: float) -> bool:
+        return self.incoming.poll(timeout)
+
+    def close(self) -> None:
+        for c in (self.incoming, self.outgoing):
+            try:
+                c.close()
+            except OSError:
+                pass
 
 
 def _resolve(loop: asyncio.AbstractEventLoop, fut: asyncio.Future, result: FrameResult) -> None:

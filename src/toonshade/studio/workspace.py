@@ -47,7 +47,7 @@ class Workspace:
     model_name: str = "model.json"        # display name; its extension picks the reader
     model_text: str | None = None         # the editable model text (three.js JSON, OBJ...)
     model_hash: str | None = None         # or a stored model's content hash (big / binary models)
-    style: str = "thesis"
+    style: str = "editor"                 # "editor" (the editors' shaders) or a preset style's name
     params: dict[str, Any] = field(default_factory=dict)
     saved_at: float = 0.0
 
@@ -79,7 +79,7 @@ class Workspace:
         if text is None and digest is None:
             raise WorkspaceError(f"{where}: needs 'model_text' or 'model_hash'")
         out["model_text"], out["model_hash"] = text, digest
-        style = data.get("style", "thesis")
+        style = data.get("style", "editor")
         if not isinstance(style, str):
             raise WorkspaceError(f"{where}: 'style' must be a style name")
         out["style"] = style
