@@ -418,3 +418,23 @@ def test_ply_truncated_binary_body():
     data = _ply_binary()
     with pytest.raises(ModelError, match=r"^<bytes>: (header line \d+ \(element face\)|element face record 0)"):
         toonshade.load(data[:-5], format="ply")
+
+
+def test_formats_detected_from_content_alone(models_dir):
+    import trimesh
+    from toonshade.mesh.load import detect_format
+    expected = {"BoxTextured.glb": "glb", "Duck.glb": "glb", "bunny.ply": "ply", "suzanne.ply": "ply",
+                "fandisk.obj": "obj", "spot.obj": "obj", "teapot.stl": "stl"}
+    for file, fmt in expected.items():
+        assert detect_format((models_dir / "classic" / file).read_bytes(), None, file) == fmt, file
+        assert toonshade.load((models_dir / "classic" / file).read_bytes()).source_format == fmt
+    assert detect_format(trimesh.exchange.threemf.export_3MF(trimesh.creation.box()), None, "x") == "3mf"
+    assert detect_format(b"# a long comment\n" * 300 + b"v 0 0 0\n", None, "x") == "obj"
+    assert detect_format(b"OFF\n3 1 0\n", None, "x") == "off"
+
+
+def test_parsed_gltf_dict_is_accepted():
+    import trimesh
+    files = trimesh.exchange.gltf.export_gltf(_two_box_scene(), embed_buffers=True)
+    mesh = toonshade.load(json.loads(files["model.gltf"]))
+    assert mesh.source_format == "gltf" and mesh.triangle_count == 24

@@ -74,7 +74,9 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
         return "stl"
     if head[:2] == b"PK":
         return "3mf"
-    if any(line.startswith((b"v ", b"f ", b"o ", b"g ", b"mtllib")) for line in head.splitlines()):
+    if b"\x00" not in data[:8192] and any(      # text; OBJ files may open with long comments
+            line.lstrip().startswith((b"v ", b"vn ", b"vt ", b"f ", b"o ", b"g ", b"mtllib", b"usemtl"))
+            for line in data[:8192].splitlines()):
         return "obj"
     if len(data) >= 84:
         import struct

@@ -23,6 +23,8 @@ from .mesh import Material, Mesh
 def read_trimesh(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
     """Read ``data`` (the bytes of a file called ``name``, at ``path`` when it
     is a file, so that textures, MTL and .bin files next to it are found)."""
+    if isinstance(data, dict) and format == "gltf":
+        data = json.dumps(data).encode("utf-8")             # an already parsed glTF document
     if not isinstance(data, (bytes, bytearray)):
         raise ModelError(name, None, f"{format} data must be bytes, not {type(data).__name__}")
     if not data.strip():
