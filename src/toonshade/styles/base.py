@@ -124,6 +124,8 @@ class Target:
         self.color = ctx.texture(size, 4)
         self.depth = ctx.depth_texture(size)
         self.fbo = ctx.framebuffer(color_attachments=[self.color], depth_attachment=self.depth)
+        #: the colour texture alone, for a pass that samples ``depth`` while drawing over ``color``
+        self.color_fbo = ctx.framebuffer(color_attachments=[self.color])
 
     def use(self) -> None:
         self.fbo.use()
@@ -131,6 +133,7 @@ class Target:
 
     def release(self) -> None:
         self.fbo.release()
+        self.color_fbo.release()
         self.color.release()
         self.depth.release()
 
@@ -166,6 +169,31 @@ class Scene:
         """The light direction in view space (unit)."""
         v = self.view[:3, :3] @ self.light
         return v / np.linalg.norm(v)
+
+    def pixel_bounds(self, margin: int = 2) -> tuple[int, int, int, int] | None:
+        """(x, y, width, height) in target pixels (y up, as GL's scissor) of
+        the mesh's projected bounding sphere, grown by ``margin`` pixels and
+        clipped to the target; None when it may reach behind the camera (use
+        the whole target). Full-screen passes can be scissored to it."""
+        mvp = self.projection @ self.view @ self.model
+        c = np.append(self.mesh.centre, 1.0)
+        r = self.mesh.radius
+        corners = np.array([[c[0] + sx * r, c[1] + sy * r, c[2] + sz * r, 1.0]
+                            for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        clip = corners @ mvp.T
+        if (clip[:, 3] <= 1e-6).any():
+            return None
+        ndc = clip[:, :2] / clip[:, 3:4]
+        w, h = self.size
+        x0 = int(np.floor((ndc[:, 0].min() + 1) * 0.5 * w)) - margin
+        x1 = int(np.ceil((ndc[:, 0].max() + 1) * 0.5 * w)) + margin
+        y0 = int(np.floor((ndc[:, 1].min() + 1) * 0.5 * h)) - margin
+        y1 = int(np.ceil((ndc[:, 1].max() + 1) * 0.5 * h)) + margin
+        x0, y0 = max(x0, 0), max(y0, 0)
+        x1, y1 = min(x1, w), min(y1, h)
+        if x1 <= x0 or y1 <= y0:
+            return (0, 0, 0, 0)
+        return (x0, y0, x1 - x0, y1 - y0)
 
     @property
     def camera_position(self) -> np.ndarray:

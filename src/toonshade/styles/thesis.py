@@ -34,11 +34,8 @@ class ThesisPipeline(Pipeline):
 
     def draw(self, scene: Scene, target: Target, style: "Thesis") -> None:
         ctx = self.ctx
-        w, h = target.size
-        tone, depth, fbo = self.gpu.scratch("thesis.tone", (w, h), 4, "f1", depth=True)
-        # passes 1 + 2: depth and tones of the model
-        fbo.use()
-        fbo.viewport = (0, 0, w, h)
+        # passes 1 + 2: tones into the target's colour, depth into its depth texture
+        target.use()
         self.clear(scene)
         ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         ctx.depth_func = "<="
@@ -50,19 +47,27 @@ class ThesisPipeline(Pipeline):
         set_uniform(prog, "uBands", tuple(style.bands))
         set_uniform(prog, "uFactors", tuple(style.factors))
         scene.mesh.draw(prog)
-        # pass 3: Sobel on the depth, edges over the tones
-        target.use()
+        # pass 3: Sobel on the depth; edge pixels are drawn over the tones (the
+        # others are discarded), only where the model can be
+        bounds = scene.pixel_bounds(margin=2)
+        if bounds is not None and (bounds[2] == 0 or bounds[3] == 0):
+            return
+        fbo = target.color_fbo
+        fbo.use()
+        fbo.viewport = (0, 0, *target.size)
+        fbo.scissor = bounds
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         merge = self.merge
-        tone.use(2)
-        depth.compare_func = ""
-        depth.use(3)
-        set_uniform(merge, "uTone", 2)
+        target.depth.compare_func = ""
+        target.depth.use(3)
         set_uniform(merge, "uDepth", 3)
         set_uniform(merge, "uDepthLevels", float(2 ** style.depth_bits - 1) if style.depth_bits < 24 else 0.0)
         set_uniform(merge, "uThreshold", float(style.threshold))
         set_uniform(merge, "uEdgeColor", (*style.edge_color, 1.0))
-        self.gpu.fullscreen(merge)
+        try:
+            self.gpu.fullscreen(merge)
+        finally:
+            fbo.scissor = None
 
 
 @dataclass

@@ -1,8 +1,8 @@
-// Pass 3 of the thesis: Sobel on the depth image, edges over the tones.
+// Pass 3 of the thesis: Sobel on the depth image, edges over the tones
+// (drawn onto the tone image: non-edge fragments are discarded).
 // Depth is the window depth (gl_FragCoord.z) quantised to uDepthLevels
 // steps (255: the thesis's 8-bit texture; 0: full precision); texels
 // outside the image clamp to the edge, as the original's textures did.
-uniform sampler2D uTone;
 uniform sampler2D uDepth;
 uniform float uDepthLevels;
 uniform float uThreshold;        // thesis: 0.02
@@ -32,6 +32,6 @@ void main() {
     if (sqrt(sx * sx + sy * sy) > uThreshold) {
         fragColor = uEdgeColor;
     } else {
-        fragColor = texelFetch(uTone, p, 0);
+        discard;
     }
 }
