@@ -116,17 +116,17 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
     n_materials = len(js["materials"]) if isinstance(js.get("materials"), list) else 0
 
     def check(values: np.ndarray, pos: np.ndarray, rec: np.ndarray, offsets, limit: int,
-              what: str) -> None:
+              what: str, of: str) -> None:
         bad = (values < 0) | (values >= limit)
         if bad.any():
             r, c = np.unravel_index(int(np.argmax(bad.reshape(-1))), bad.shape)
             p = int(pos[r]) + offsets[c]
             errors.add(p, f"{faces_place}[{p}] (record {int(rec[r])})",
-                       f"{what} {int(values[r, c])} out of range ({limit})")
+                       f"{what} {int(values[r, c])} out of range ({of})")
 
     any_uv = False
     any_color = False
-    for t in np.unique(types).tolist():
+    for t in np.flatnonzero(np.bincount(types, minlength=256)).tolist():
         lay = fs.record_layout(t, n_uv)
         rec = np.flatnonzero(types == t)
         pos = starts[rec]
@@ -144,36 +144,41 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
             return fields[:, list(offsets)]
 
         v = cols(lay.vertices)
-        check(v, pos, rec, lay.vertices, n_vertices, "vertex index")
+        check(v, pos, rec, lay.vertices, n_vertices, "vertex index", f"{n_vertices} vertices")
         put(corner_v, v)
         if lay.material is not None:
             m = fields[:, lay.material]
             check(m[:, None], pos, rec, (lay.material,),
-                  n_materials if n_materials else np.iinfo(np.int32).max, "material index")
+                  n_materials if n_materials else np.iinfo(np.int32).max, "material index",
+                  f"{n_materials} materials" if n_materials else "must be >= 0")
             material[first] = m
             if lay.quad:
                 material[first + 1] = m
         for layer, offsets in enumerate(lay.uvs):
             any_uv = True
             u = cols(offsets)
-            check(u, pos, rec, offsets, len(uv_layers[layer]), f"uv index (uvs[{layer}])")
+            check(u, pos, rec, offsets, len(uv_layers[layer]), "uv index",
+                  f"{len(uv_layers[layer])} UVs in {at('uvs')}[{layer}]")
             put(corner_uv[layer], u)
         if lay.face_normal is not None:   # read, then replaced by computeFaceNormals()
             check(fields[:, [lay.face_normal]], pos, rec, (lay.face_normal,), len(normals),
-                  "normal index")
+                  "face normal index", f"{len(normals)} normals")
         if lay.vertex_normals is not None:
             nrm = cols(lay.vertex_normals)
-            check(nrm, pos, rec, lay.vertex_normals, len(normals), "normal index")
+            check(nrm, pos, rec, lay.vertex_normals, len(normals), "normal index",
+                  f"{len(normals)} normals")
             put(corner_n, nrm)
         if lay.face_color is not None:
             fc = fields[:, [lay.face_color]]
-            check(fc, pos, rec, (lay.face_color,), len(colors_rgb), "colour index")
+            check(fc, pos, rec, (lay.face_color,), len(colors_rgb), "face colour index",
+                  f"{len(colors_rgb)} colours")
             if lay.vertex_colors is None:
                 put(corner_c, np.repeat(fc, len(lay.vertices), axis=1))
                 any_color = True
         if lay.vertex_colors is not None:
             vc = cols(lay.vertex_colors)
-            check(vc, pos, rec, lay.vertex_colors, len(colors_rgb), "colour index")
+            check(vc, pos, rec, lay.vertex_colors, len(colors_rgb), "colour index",
+                  f"{len(colors_rgb)} colours")
             put(corner_c, vc)
             any_color = True
     errors.raise_first()
