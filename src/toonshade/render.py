@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from .camera import CAMERAS, Camera, rotation_x, rotation_y, translation
+from .camera import CAMERAS, Camera, rotation_x, rotation_y, rotation_z, translation
 from .gl.context import create_context, current, describe, max_size
 from .gl.meshbuffers import MeshCache
 from .gl.program import ShaderLibrary
@@ -101,7 +101,7 @@ class Renderer:
 
     # -- rendering --------------------------------------------------------
     def render(self, mesh: Mesh, style: str | Style = "thesis", *, vertex_shader: str | None = None,
-               fragment_shader: str | None = None, yaw: float = 0.0, pitch: float = 0.0,
+               fragment_shader: str | None = None, yaw: float = 0.0, pitch: float = 0.0, roll: float = 0.0,
                camera: str | Camera | None = None, light=None, color=None, background=None,
                transparent: bool = False, ssaa: int = 1, size=None) -> np.ndarray:
         """Render ``mesh``; returns an (H, W, 4) uint8 RGBA array, row 0 = top.
@@ -110,7 +110,8 @@ class Renderer:
         ``vertex_shader``/``fragment_shader``: GLSL ES 1.00 text in the
         thesis's three-pass protocol (both or neither); they replace the style.
         ``yaw``/``pitch`` (radians) turn the model about its own vertical axis
-        and then about x. ``camera``: ``"fit"`` (the bounding sphere fills the
+        and then about x; ``roll`` (radians) first turns it about its own z
+        (three.js Euler order XYZ). ``camera``: ``"fit"`` (the bounding sphere fills the
         view), ``"thesis"`` (the thesis's camera, model as stored), a
         :class:`Camera`, or None for the style's default (thesis for user
         shaders). ``light`` (x, y, z towards the light, world space),
@@ -146,7 +147,8 @@ class Renderer:
 
         with current(self.ctx):
             buffers = self.meshes.get(mesh)
-            scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa)
+            scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa,
+                                roll)
             target = self._target_for(target_size)
             target.use()
             self.ctx.scissor = None
@@ -163,7 +165,14 @@ class Renderer:
         img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
         return img
 
-    def _scene(self, mesh, buffers, style: Style, camera, yaw, pitch, transparent, size, ssaa) -> Scene:
+    def frames(self, mesh: Mesh, **kwargs):
+        """Turntable frames rendered one at a time (the thesis's Animate: 1 rad/s,
+        or ``turns`` seamless turns): see :func:`toonshade.animation.frames`."""
+        from .animation import frames
+        return frames(self, mesh, **kwargs)
+
+    def _scene(self, mesh, buffers, style: Style, camera, yaw, pitch, transparent, size, ssaa,
+               roll=0.0) -> Scene:
         aspect = size[0] / size[1]
         if camera is None:
             camera = style.default_camera
@@ -176,7 +185,7 @@ class Renderer:
             name, cam = "custom", camera
         else:
             raise RenderError(f"camera must be 'fit', 'thesis' or a Camera, not {camera!r}")
-        turn = rotation_x(float(pitch)) @ rotation_y(float(yaw))
+        turn = rotation_x(float(pitch)) @ rotation_y(float(yaw)) @ rotation_z(float(roll))
         if name == "thesis":
             model = turn                                       # as stored, about its own origin
         else:
