@@ -6,6 +6,10 @@ VENV    := .venv
 VPY     := $(VENV)/bin/python
 STAMPS  := .stamps
 DEMO_OUT ?= out/demo.png
+SHELL   := /bin/bash
+.SHELLFLAGS := -o pipefail -c
+# pip on these machines warns about configured local indexes that do not exist; keep the rest
+PIPLOG  := 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' || true; }
 
 .PHONY: demo test system-runtime system-test clean
 
@@ -25,15 +29,15 @@ $(STAMPS)/system-test: scripts/system-deps.sh
 
 $(VPY):
 	@$(PY) -m venv $(VENV)
-	@$(VPY) -m pip install -q --upgrade pip
+	@$(VPY) -m pip install -q --upgrade pip $(PIPLOG)
 
 $(STAMPS)/venv: pyproject.toml | $(VPY)
-	@$(VPY) -m pip install -q -e .
+	@$(VPY) -m pip install -q -e . $(PIPLOG)
 	@mkdir -p $(STAMPS) && touch $@
 
 $(STAMPS)/venv-test: pyproject.toml | $(VPY)
-	@$(VPY) -m pip install -q -e '.[test]'
-	@mkdir -p $(STAMPS) $(STAMPS) && touch $@ $(STAMPS)/venv
+	@$(VPY) -m pip install -q -e '.[test]' $(PIPLOG)
+	@mkdir -p $(STAMPS) && touch $@ $(STAMPS)/venv
 
 $(STAMPS)/npm: tests/js/package.json
 	@cd tests/js && npm install --no-audit --no-fund --silent
