@@ -47,3 +47,13 @@ def chromium_or_skip() -> str:
         if path:
             return path
     pytest.skip("Chromium is not installed: browser tests cannot run (make test installs it as root)")
+
+
+@pytest.fixture(scope="session")
+def renderer():
+    """One headless Renderer for a whole test session (its context is made
+    current per call, so tests may share it)."""
+    from toonshade import Renderer
+    r = Renderer(64, 64)
+    yield r
+    r.close()

@@ -1,0 +1,99 @@
+"""Transformations and cameras against thesis.md section 1."""
+import math
+
+import numpy as np
+import pytest
+
+from toonshade import Mesh
+from toonshade.camera import (THESIS_CAMERA, fit_camera, frustum, look_at, model_matrix, normal_matrix,
+                              orthographic, perspective, rotation_x, rotation_y, rotation_z, scale, translation)
+
+
+def test_translation_matches_thesis():
+    assert np.array_equal(translation(1, 2, 3), [[1, 0, 0, 1], [0, 1, 0, 2], [0, 0, 1, 3], [0, 0, 0, 1]])
+
+
+@pytest.mark.parametrize("a", [0.3, -1.2, math.pi / 2])
+def test_rotations_match_thesis(a):
+    c, s = math.cos(a), math.sin(a)
+    assert np.allclose(rotation_x(a), [[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]])
+    assert np.allclose(rotation_y(a), [[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1]])
+    assert np.allclose(rotation_z(a), [[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+
+
+def test_rotation_is_right_handed():
+    # +90 degrees about z takes x to y, about x takes y to z, about y takes z to x
+    assert np.allclose(rotation_z(math.pi / 2) @ [1, 0, 0, 1], [0, 1, 0, 1])
+    assert np.allclose(rotation_x(math.pi / 2) @ [0, 1, 0, 1], [0, 0, 1, 1])
+    assert np.allclose(rotation_y(math.pi / 2) @ [0, 0, 1, 1], [1, 0, 0, 1])
+
+
+def test_scale_and_model_matrix_order():
+    assert np.array_equal(scale(2, 3, 4), np.diag([2, 3, 4, 1]))
+    m = model_matrix((1, 2, 3), (0.1, 0.2, 0.3), (2, 2, 2))
+    expected = translation(1, 2, 3) @ rotation_x(0.1) @ rotation_y(0.2) @ rotation_z(0.3) @ scale(2)
+    assert np.allclose(m, expected)
+
+
+def test_frustum_matches_thesis_formula():
+    l, r, b, t, n, f = -1.0, 2.0, -0.5, 1.5, 1.0, 100.0
+    expected = [[2 * n / (r - l), 0, (r + l) / (r - l), 0], [0, 2 * n / (t - b), (t + b) / (t - b), 0],
+                [0, 0, -(f + n) / (f - n), -2 * f * n / (f - n)], [0, 0, -1, 0]]
+    assert np.allclose(frustum(l, r, b, t, n, f), expected)
+
+
+def test_orthographic_matches_thesis_formula():
+    l, r, b, t, n, f = -400.0, 400.0, -350.0, 350.0, 1.0, 10000.0
+    expected = [[2 / (r - l), 0, 0, -(r + l) / (r - l)], [0, 2 / (t - b), 0, -(t + b) / (t - b)],
+                [0, 0, -2 / (f - n), -(f + n) / (f - n)], [0, 0, 0, 1]]
+    assert np.allclose(orthographic(l, r, b, t, n, f), expected)
+
+
+def test_perspective_maps_near_and_far_to_depth_range():
+    p = perspective(45.0, 800 / 700, 1.0, 10000.0)
+    for dist, ndc in ((1.0, -1.0), (10000.0, 1.0)):
+        clip = p @ [0, 0, -dist, 1]
+        assert clip[2] / clip[3] == pytest.approx(ndc, abs=1e-9)
+    # the top of the view at distance 1 is tan(22.5 degrees)
+    top = p @ [0, math.tan(math.radians(22.5)), -1, 1]
+    assert top[1] / top[3] == pytest.approx(1.0)
+
+
+def test_thesis_camera_view():
+    v = THESIS_CAMERA.view
+    assert THESIS_CAMERA.fov == 45 and THESIS_CAMERA.near == 1 and THESIS_CAMERA.far == 10000
+    assert np.allclose(v @ [0, 1, 2.5, 1], [0, 0, 0, 1])                 # the eye goes to the origin
+    d = math.hypot(1, 2.5)
+    assert np.allclose(v @ [0, 0, 0, 1], [0, 0, -d, 1])                  # the target straight ahead
+    assert np.allclose(v[:3, :3] @ v[:3, :3].T, np.eye(3))               # rigid
+
+
+def test_look_at_straight_down_does_not_fail():
+    v = look_at((0, 5, 0), (0, 0, 0))
+    assert np.allclose(v @ [0, 0, 0, 1], [0, 0, -5, 1])
+
+
+def test_normal_matrix_keeps_normals_perpendicular_under_nonuniform_scale():
+    mv = look_at((0, 1, 2.5), (0, 0, 0)) @ rotation_y(0.4) @ scale(3, 1, 0.5)
+    tangent = np.array([1.0, -1.0, 0.0])
+    normal = np.array([1.0, 1.0, 0.0])
+    t2 = mv[:3, :3] @ tangent
+    n2 = normal_matrix(mv) @ normal
+    assert abs(np.dot(t2, n2)) < 1e-9
+
+
+def test_fit_camera_encloses_the_bounding_sphere():
+    pos = np.array([[10, 20, 30], [14, 20, 30], [10, 26, 30], [10, 20, 35]], dtype=float)
+    mesh = Mesh(positions=pos, indices=[[0, 1, 2], [0, 2, 3]])
+    centre, radius = mesh.bounding_sphere()
+    for aspect in (0.5, 1.0, 2.0):
+        cam = fit_camera(mesh, aspect)
+        proj = cam.projection(aspect) @ cam.view
+        extreme = []
+        for axis in np.eye(3):
+            for sign in (-1, 1):
+                p = proj @ np.append(centre + sign * radius * axis, 1.0)
+                extreme.append(np.abs(p[:3] / p[3]))
+        extreme = np.array(extreme)
+        assert extreme[:, :2].max() <= 1.0 and extreme[:, :2].max() > 0.8   # fills, never cut
+        assert extreme[:, 2].max() <= 1.0                                     # inside near/far
