@@ -438,3 +438,18 @@ def test_parsed_gltf_dict_is_accepted():
     files = trimesh.exchange.gltf.export_gltf(_two_box_scene(), embed_buffers=True)
     mesh = toonshade.load(json.loads(files["model.gltf"]))
     assert mesh.source_format == "gltf" and mesh.triangle_count == 24
+
+
+def test_obj_corner_styles_mixed_and_negative():
+    data = (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvn 0 0 1\n"
+            b"f 1/1/1 2/2/1 3//1\nf -3 -2 -1\n")
+    mesh = toonshade.load(data, format="obj")
+    np.testing.assert_array_equal(mesh.positions[mesh.indices[1]], [[1, 0, 0], [0, 1, 0], [1, 1, 0]])
+    np.testing.assert_allclose(mesh.uvs[mesh.indices[0]], [[0, 0], [1, 0], [0, 0]])
+    np.testing.assert_allclose(mesh.normals[mesh.indices[0]], [[0, 0, 1]] * 3)
+    with pytest.raises(ModelError, match=r"line 2: vertex index -4 points before the first vertex"):
+        toonshade.load(b"v 0 0 0\nf 1 1 -4\n", format="obj")
+    with pytest.raises(ModelError, match=r"line 4: bad face corner '3/x'"):
+        toonshade.load(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/x\n", format="obj")
+    with pytest.raises(ModelError, match=r"line 2: 'vn' record needs 3 numbers, has 2"):
+        toonshade.load(b"v 0 0 0\nvn 0 1\n", format="obj")

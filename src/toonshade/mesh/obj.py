@@ -6,6 +6,7 @@ records by line number, and gives per-face material ids for ``usemtl``.
 """
 from __future__ import annotations
 
+import re
 import warnings
 from pathlib import Path
 
@@ -33,86 +34,119 @@ def _is_float(text: str) -> bool:
         return False
 
 
+_CORNER_PATTERNS = [   # (regex for every corner, fields per corner, which of v/t/n they are)
+    (re.compile(r"-?\d+(?:\n-?\d+)*"), 1, (0,)),
+    (re.compile(r"-?\d+//-?\d+(?:\n-?\d+//-?\d+)*"), 2, (0, 2)),
+    (re.compile(r"-?\d+/-?\d+/-?\d+(?:\n-?\d+/-?\d+/-?\d+)*"), 3, (0, 1, 2)),
+    (re.compile(r"-?\d+/-?\d+(?:\n-?\d+/-?\d+)*"), 2, (0, 1)),
+]
+
+
+def _vectors(name: str, key: str, records: list[list[str]], lines: list[int], need: int) -> np.ndarray:
+    """The numbers of 'v'/'vt'/'vn' records as an (N, k) float array, k the
+    smallest count any record has (>= need)."""
+    if not records:
+        return np.zeros((0, need))
+    width = min(len(r) for r in records) - 1
+    if width < need:
+        row = next(i for i, r in enumerate(records) if len(r) - 1 < need)
+        raise ModelError(name, f"line {lines[row]}",
+                         f"{key!r} record needs {need} numbers, has {len(records[row]) - 1}")
+    try:
+        return np.array([r[1:width + 1] for r in records]).astype(np.float64)
+    except ValueError:
+        for row, r in enumerate(records):
+            _floats(name, lines[row], key, r[1:width + 1])
+        raise
+
+
+def _corners(name: str, tokens: list[str], face_len: list[int], face_line: list[int]) -> np.ndarray:
+    """(C, 3) int64 v/t/n numbers of the face corners as written (0: absent)."""
+    text = "\n".join(tokens)
+    for pattern, width, columns in _CORNER_PATTERNS:
+        if pattern.fullmatch(text):
+            numbers = np.array(text.replace("/", " ").split(), dtype=np.int64).reshape(-1, width)
+            out = np.zeros((len(tokens), 3), dtype=np.int64)
+            out[:, columns] = numbers
+            return out
+    out = np.zeros((len(tokens), 3), dtype=np.int64)      # mixed corner styles: one by one
+    line_of = np.repeat(np.asarray(face_line), face_len)
+    for i, token in enumerate(tokens):
+        fields = token.split("/")
+        try:
+            if len(fields) > 3 or not fields[0]:
+                raise ValueError
+            out[i] = [int(f) if f else 0 for f in fields] + [0] * (3 - len(fields))
+        except ValueError:
+            raise ModelError(name, f"line {line_of[i]}", f"bad face corner {token!r}") from None
+    return out
+
+
 def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     text = data.decode("utf-8", errors="replace")
-    positions: list[list[float]] = []
-    pos_line: list[int] = []
-    colors: list[list[float]] = []
-    texcoords: list[list[float]] = []
-    normals: list[list[float]] = []
-    corner_v: list[int] = []
-    corner_t: list[int] = []
-    corner_n: list[int] = []
+    records: dict[str, list[list[str]]] = {"v": [], "vt": [], "vn": []}
+    record_lines: dict[str, list[int]] = {"v": [], "vt": [], "vn": []}
+    tokens: list[str] = []
     face_len: list[int] = []
     face_line: list[int] = []
     face_mat: list[int] = []
+    face_seen: list[tuple[int, int, int]] = []       # v, vt, vn records read before each face
     mtllibs: list[str] = []
     used: dict[str, int] = {}
     current = -1
+    v_rec, vt_rec, vn_rec = records["v"], records["vt"], records["vn"]
 
     for lineno, raw in enumerate(text.splitlines(), 1):
         parts = raw.split()
-        if not parts or parts[0][0] == "#":
+        if not parts:
             continue
         key = parts[0]
-        if key == "v":
-            values = _floats(name, lineno, key, parts[1:])
-            if len(values) < 3:
-                raise ModelError(name, f"line {lineno}", f"'v' record needs 3 coordinates, has {len(values)}")
-            positions.append(values[:3])
-            pos_line.append(lineno)
-            if len(values) >= 6:                      # x y z r g b (common extension)
-                colors.append(values[3:6])
-        elif key == "vt":
-            values = _floats(name, lineno, key, parts[1:])
-            if not values:
-                raise ModelError(name, f"line {lineno}", "'vt' record without coordinates")
-            texcoords.append((values + [0.0])[:2])
-        elif key == "vn":
-            values = _floats(name, lineno, key, parts[1:])
-            if len(values) < 3:
-                raise ModelError(name, f"line {lineno}", f"'vn' record needs 3 coordinates, has {len(values)}")
-            normals.append(values[:3])
+        if key == "v" or key == "vt" or key == "vn":
+            records[key].append(parts)
+            record_lines[key].append(lineno)
         elif key == "f":
-            corners = parts[1:]
-            if len(corners) < 3:
-                raise ModelError(name, f"line {lineno}", f"face with {len(corners)} corners (needs at least 3)")
-            nv, nt, nn = len(positions), len(texcoords), len(normals)
-            for token in corners:
-                fields = token.split("/")
-                try:
-                    v = int(fields[0])
-                    t = int(fields[1]) if len(fields) > 1 and fields[1] else 0
-                    n = int(fields[2]) if len(fields) > 2 and fields[2] else 0
-                except ValueError:
-                    raise ModelError(name, f"line {lineno}", f"bad face corner {token!r}") from None
-                if v == 0:
-                    raise ModelError(name, f"line {lineno}", "vertex index 0 (OBJ indices start at 1)")
-                # negative indices count back from the records read so far
-                corner_v.append(v - 1 if v > 0 else nv + v)
-                corner_t.append(t - 1 if t > 0 else (nt + t if t < 0 else -1))
-                corner_n.append(n - 1 if n > 0 else (nn + n if n < 0 else -1))
-            face_len.append(len(corners))
+            if len(parts) < 4:
+                raise ModelError(name, f"line {lineno}", f"face with {len(parts) - 1} corners (needs at least 3)")
+            tokens += parts[1:]
+            face_len.append(len(parts) - 1)
             face_line.append(lineno)
             face_mat.append(current)
+            face_seen.append((len(v_rec), len(vt_rec), len(vn_rec)))
         elif key == "usemtl":
-            material = raw.strip()[len("usemtl"):].strip()
-            current = used.setdefault(material, len(used))
+            current = used.setdefault(raw.strip()[len("usemtl"):].strip(), len(used))
         elif key == "mtllib":
             mtllibs.append(raw.strip()[len("mtllib"):].strip())
-        # o, g, s, l, p, vp, curves...: not needed for a triangle mesh
+        # comments, o, g, s, l, p, vp, curves...: not needed for a triangle mesh
 
+    vertex = _vectors(name, "v", v_rec, record_lines["v"], 3)
+    pos_line = record_lines["v"]
+    pos = vertex[:, :3]
+    check_finite(name, pos, "vertex", lambda r: f"line {pos_line[r]}")
+    colors = vertex[:, 3:6] if vertex.shape[1] >= 6 else None    # x y z r g b (a common extension)
+    texcoords = _vectors(name, "vt", vt_rec, record_lines["vt"], 1)
+    texcoords = np.concatenate([texcoords, np.zeros((len(texcoords), 1))], axis=1)[:, :2]
+    normals = _vectors(name, "vn", vn_rec, record_lines["vn"], 3)[:, :3]
     if not face_len:
-        what = "no faces" if positions else "no vertices or faces"
+        what = "no faces" if v_rec else "no vertices or faces"
         raise ModelError(name, None, f"{what} (empty model)")
 
-    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    check_finite(name, pos, "vertex", lambda r: f"line {pos_line[r]}")
-    cv = np.asarray(corner_v, dtype=np.int64)
-    ct = np.asarray(corner_t, dtype=np.int64)
-    cn = np.asarray(corner_n, dtype=np.int64)
     lengths = np.asarray(face_len, dtype=np.int64)
     corner_face = np.repeat(np.arange(len(lengths)), lengths)
+    written = _corners(name, tokens, face_len, face_line)
+    zero_v = np.flatnonzero(written[:, 0] == 0)
+    if len(zero_v):
+        raise ModelError(name, f"line {face_line[corner_face[zero_v[0]]]}",
+                         "vertex index 0 (OBJ indices start at 1)")
+    seen = np.asarray(face_seen, dtype=np.int64)[corner_face]
+    # positive: 1-based; negative: counting back from the records read so far; 0: absent (t, n)
+    resolved = np.where(written > 0, written - 1, np.where(written < 0, seen + written, -1))
+    before_start = np.argwhere((written < 0) & (resolved < 0))
+    if len(before_start):
+        row, col = before_start[0]
+        what = ("vertex", "texture coordinate", "normal")[col]
+        raise ModelError(name, f"line {face_line[corner_face[row]]}",
+                         f"{what} index {int(written[row, col])} points before the first {what}")
+    cv, ct, cn = resolved[:, 0], resolved[:, 1], resolved[:, 2]
 
     def _check(index: np.ndarray, count: int, what: str, plural: str, optional: bool) -> None:
         bad = (index >= count) | ((index < -1) if optional else (index < 0))
@@ -130,7 +164,7 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     tv, tt, tn = cv[tri], ct[tri], cn[tri]                     # (T, 3) each
 
     # corners without a normal get their triangle's flat normal
-    file_normals = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+    file_normals = normals
     check_finite(name, file_normals, "normal", lambda r: f"'vn' record {r + 1}")
     flat = face_normals(pos, tv)
     missing = tn < 0
@@ -148,14 +182,15 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
 
     uv_layers = []
     if (ct >= 0).any():
-        uv = np.asarray(texcoords, dtype=np.float64).reshape(-1, 2)
+        uv = texcoords
         check_finite(name, uv, "texture", lambda r: f"'vt' record {r + 1}")
         uv = np.concatenate([uv, np.zeros((1, 2))])             # index -1: corners without a 'vt'
         uv_layers.append(uv[unique_keys[:, 1]])
     vertex_colors = None
-    if colors and len(colors) == len(positions):
-        c = np.asarray(colors, dtype=np.float64)
-        vertex_colors = np.clip(c / 255.0 if c.max() > 1.0 else c, 0.0, 1.0)[unique_keys[:, 0]]
+    if colors is not None:
+        check_finite(name, colors, "colour", lambda r: f"line {pos_line[r]}")
+        c = np.clip(colors / 255.0 if colors.max() > 1.0 else colors, 0.0, 1.0)
+        vertex_colors = c[unique_keys[:, 0]]
 
     materials, material_ids = [], None
     if used:
