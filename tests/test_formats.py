@@ -453,3 +453,24 @@ def test_obj_corner_styles_mixed_and_negative():
         toonshade.load(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/x\n", format="obj")
     with pytest.raises(ModelError, match=r"line 2: 'vn' record needs 3 numbers, has 2"):
         toonshade.load(b"v 0 0 0\nvn 0 1\n", format="obj")
+
+
+def test_glb_vertex_colours():
+    import trimesh
+    box = trimesh.creation.box()
+    box.visual.vertex_colors = np.tile([255, 0, 0, 255], (8, 1))
+    box.visual.vertex_colors[0] = [0, 255, 0, 255]
+    mesh = toonshade.load(trimesh.exchange.gltf.export_glb(trimesh.Scene(box)))
+    assert "color" in mesh.attributes()
+    green = np.all(np.isclose(mesh.colors, [0, 1, 0]), axis=1)
+    np.testing.assert_allclose(mesh.positions[green], np.tile(box.vertices[0], (green.sum(), 1)), atol=1e-6)
+    assert np.all(np.isclose(mesh.colors[~green], [1, 0, 0]))
+
+
+def test_stl_crease_angle_smooths_the_facets():
+    flat = toonshade.load(shared_path("models", "classic", "teapot.stl"))
+    smooth = toonshade.load(shared_path("models", "classic", "teapot.stl"), crease_angle=30)
+    assert smooth.triangle_count == flat.triangle_count
+    np.testing.assert_allclose(smooth.positions[smooth.indices], flat.positions[flat.indices], atol=1e-6)
+    corner = smooth.normals[smooth.indices[:, 0]]
+    assert (np.einsum("ij,ij->i", corner, flat.face_normals()) < 0.999).mean() > 0.3
