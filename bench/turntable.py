@@ -1,0 +1,134 @@
+"""Turntable throughput: frames/s of a 120-frame 512x512 turntable of the
+thesis monkey to GIF and to MP4, the time spent rendering vs encoding, with
+encoding in the rendering thread and in a background thread; and PyVista's
+``orbit_on_path`` + ``open_gif`` (and ``open_movie``) on the same mesh, same
+run, same size and frame count.
+
+    .venv/bin/python bench/turntable.py [--frames 120] [--size 512] [--no-pyvista]
+
+Goal (issue 4): encoding costs less than rendering.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+MONKEY = ROOT.parent / "shared" / "models" / "thesis" / "monkey.json"
+
+
+def toonshade_run(renderer, mesh, target: Path, n: int, background: bool) -> dict:
+    from toonshade.export import open_writer
+
+    render_s = 0.0
+    start = time.perf_counter()
+    with open_writer(target, fps=30, background=background) as writer:
+        frames = renderer.frames(mesh, count=n, turns=1)
+        while True:
+            t = time.perf_counter()
+            frame = next(frames, None)
+            render_s += time.perf_counter() - t
+            if frame is None:
+                break
+            writer.write(frame)
+    wall = time.perf_counter() - start
+    return {"wall": wall, "render": render_s, "encode": writer.encode_seconds,
+            "fps": n / wall, "bytes": target.stat().st_size}
+
+
+def pyvista_run(mesh, target: Path, n: int, size: int, kind: str) -> dict:
+    import pyvista as pv
+
+    pv.OFF_SCREEN = True
+    faces = np.hstack([np.full((len(mesh.indices), 1), 3, np.int64), mesh.indices.astype(np.int64)])
+    poly = pv.PolyData(mesh.positions.astype(np.float64), faces.ravel())
+    plotter = pv.Plotter(off_screen=True, window_size=(size, size))
+    plotter.add_mesh(poly, color="tan", smooth_shading=True)
+    plotter.set_background("white")
+    viewup = (0.0, 1.0, 0.0)
+    path = plotter.generate_orbital_path(factor=2.0, n_points=n, viewup=viewup)
+    if kind == "render only":
+        plotter.show(auto_close=False)
+    elif kind == "gif":
+        plotter.open_gif(str(target), fps=30)
+    else:
+        plotter.open_movie(str(target), framerate=30)
+    start = time.perf_counter()
+    plotter.orbit_on_path(path, focus=poly.center, write_frames=kind != "render only", viewup=viewup,
+                          step=0.0)
+    plotter.close()
+    wall = time.perf_counter() - start
+    out = {"wall": wall, "fps": n / wall}
+    if kind != "render only":
+        out["bytes"] = target.stat().st_size
+    return out
+
+
+def row(name: str, r: dict) -> str:
+    parts = [f"{name:<34}", f"{r['fps']:7.1f} frames/s", f"{r['wall']:6.2f} s"]
+    if "render" in r:
+        parts.append(f"render {r['render']:5.2f} s ({100 * r['render'] / r['wall']:3.0f}%)")
+        parts.append(f"encode {r['encode']:5.2f} s ({100 * r['encode'] / r['wall']:3.0f}%)")
+    if "bytes" in r:
+        parts.append(f"{r['bytes'] / 1024:7.0f} KiB")
+    return "  ".join(parts)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=120)
+    parser.add_argument("--size", type=int, default=512)
+    parser.add_argument("--model", type=Path, default=MONKEY)
+    parser.add_argument("--no-pyvista", action="store_true")
+    args = parser.parse_args()
+    if not args.model.exists():
+        print(f"model {args.model} not found (../shared is absent?)")
+        return 1
+
+    import toonshade
+
+    mesh = toonshade.load(args.model)
+    n, size = args.frames, args.size
+    renderer = toonshade.Renderer(width=size, height=size)
+    renderer.render(mesh, yaw=0.0)                  # compile shaders, upload the mesh
+    print(f"{args.model.name}: {len(mesh.indices)} triangles, {n} frames at {size}x{size}, 30 fps, "
+          f"turns=1, style default")
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for ext in ("gif", "mp4"):
+            for background in (False, True):
+                name = f"toonshade {ext} ({'background thread' if background else 'same thread'})"
+                results[name] = toonshade_run(renderer, mesh, tmp / f"t{background}.{ext}", n, background)
+                print(row(name, results[name]), flush=True)
+        if not args.no_pyvista:
+            try:
+                import pyvista  # noqa: F401
+            except ImportError as exc:
+                print(f"PyVista not run: {exc} (pip install -e .[bench])")
+            else:
+                for kind in ("render only", "gif", "mp4"):
+                    name = f"pyvista {kind}"
+                    results[name] = pyvista_run(mesh, tmp / f"p.{kind[:3]}", n, size, kind)
+                    print(row(name, results[name]), flush=True)
+    print()
+    for ext in ("gif", "mp4"):
+        same = results[f"toonshade {ext} (same thread)"]
+        back = results[f"toonshade {ext} (background thread)"]
+        verdict = "met" if same["encode"] < same["render"] else "NOT met"
+        print(f"{ext}: encoding/rendering = {same['encode'] / same['render']:.2f} (goal < 1: {verdict}); "
+              f"background thread speed-up x{back['fps'] / same['fps']:.2f}")
+        if f"pyvista {ext}" in results:
+            best = max(same["fps"], back["fps"])
+            print(f"{ext}: toonshade / pyvista frames/s = {best / results[f'pyvista {ext}']['fps']:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,69 @@
+"""`toonshade turntable MODEL -o OUT`: the model turning, to GIF, MP4, WebM,
+APNG or a directory of numbered PNGs, encoded as it is rendered."""
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import click
+
+from .options import load_model, render_kwargs, render_options
+
+
+def progress_bar(total: int, label: str, quiet: bool, stream=None):
+    """tqdm bar (frame count, rate, ETA) on a terminal; nothing otherwise or when quiet."""
+    from tqdm import tqdm
+    stream = sys.stderr if stream is None else stream
+    shown = not quiet and hasattr(stream, "isatty") and stream.isatty()
+    # a terminal that reports its size as 0x0 (some pseudo-terminals) would hide the bar
+    sized = shown and min(shutil.get_terminal_size((0, 0))) > 0
+    return tqdm(total=total, desc=label, unit="frame", file=stream, disable=not shown,
+                dynamic_ncols=sized, ncols=None if sized else 80, nrows=None if sized else 24,
+                leave=True)
+
+
+@click.command("turntable")
+@click.argument("model", required=False)
+@click.option("--output", "-o", required=True, type=click.Path(path_type=Path),
+              help="File to write: .gif (looping), .mp4 (H.264), .webm (VP9, alpha if --transparent), "
+                   ".apng, or a directory (numbered PNG frames).")
+@click.option("--frames", "count", type=int, default=None, metavar="N", help="Number of frames.")
+@click.option("--seconds", type=float, default=None, metavar="S", help="Length in seconds (frames = S x fps).")
+@click.option("--fps", type=float, default=30.0, show_default=True, help="Frames per second.")
+@click.option("--speed", type=float, default=1.0, show_default=True, metavar="RAD/S",
+              help="Turning speed in radians per second (the thesis's Animate: 1).")
+@click.option("--turns", type=float, default=None, metavar="T",
+              help="Exactly T full turns spread over the frames, so the loop is seamless. "
+                   "[default: 1 turn when neither --frames nor --seconds is given; "
+                   "otherwise the model turns at --speed]")
+@click.option("--axis", type=click.Choice(["x", "y", "z"], case_sensitive=False), default="y",
+              show_default=True, help="The model's own axis it turns about.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary line.")
+@render_options
+def command(model, output, count, seconds, fps, speed, turns, axis, quiet, **options):
+    """Render MODEL turning about its own axis, frame by frame, into OUT."""
+    from ..animation import frame_count
+    from ..export import make_writer
+    from ..render import Renderer
+
+    # every argument is checked before anything is loaded, rendered or written
+    n = frame_count(fps=fps, seconds=seconds, speed=speed, turns=turns, count=count)
+    kwargs = render_kwargs(options)
+    width, height = kwargs.pop("size")
+    writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background=True)
+    try:
+        mesh = load_model(model, options)
+        with Renderer(width, height) as renderer:
+            frames = renderer.frames(mesh, count=n, fps=fps, speed=speed, turns=turns, axis=axis,
+                                     **kwargs)
+            with progress_bar(n, output.name, quiet) as bar:
+                for frame in frames:
+                    writer.write(frame)
+                    bar.update(1)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+    if not quiet:
+        click.echo(f"{output}: {n} frames, {width}x{height}, {fps:g} fps")
