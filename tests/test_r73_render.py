@@ -15,6 +15,14 @@ test from ../shared/docs/thesis.md), tests/shaders/r73_probe.{vert,frag}
 (every three.js built-in uniform/attribute reaches the pixels) and the
 project's own src/toonshade/shaders/thesis.{vert,frag}. The pass probes
 (SHOW_PASS) tell which pass disagrees.
+
+How tight the criterion is (measured on this machine, SwiftShader vs
+llvmpipe): the two pipelines agree on ~99.8-99.95% of pixels, the rest
+being single pixels on silhouettes, tone boundaries and edge thresholds.
+Turning the model by 0.75 degrees already drops r73's agreement with itself
+to 98%; a pass-3 plane shifted by half a pixel (off the texel centres) still
+scores 98.6% on the final image but only 97% on the pass-1 depth probe,
+which is why that probe compares the decoded 16-bit depth.
 """
 from __future__ import annotations
 
