@@ -146,3 +146,39 @@ def test_renderer_frames_other_axes_turn_the_model(engine):
         out = list(renderer.frames(mesh, count=4, turns=1, axis=axis))
         np.testing.assert_array_equal(out[1], renderer.render(mesh, **{key: math.pi / 2}))
         assert not np.array_equal(out[0], out[1])
+
+
+def test_600_frames_at_256_stream_through_without_piling_up(tmp_path):
+    """The whole path (render -> background encoder -> GIF) holds a bounded
+    number of frames: 600 RGBA frames at 256x256 would be 157 MB."""
+    import resource
+    import weakref
+
+    from toonshade import examples
+    from toonshade.export import open_writer
+    from PIL import Image
+
+    if not hasattr(toonshade, "Renderer"):
+        pytest.skip("toonshade.Renderer (the engine, issue 3) is not in this checkout")
+
+    def rss():
+        with open("/proc/self/statm") as statm:
+            return int(statm.read().split()[1]) * resource.getpagesize()
+
+    mesh = examples.load("spot")
+    alive: list[weakref.ref] = []
+    most_alive = 0
+    with toonshade.Renderer(256, 256) as renderer, \
+            open_writer(tmp_path / "spin.gif", fps=30, background=True, queue_size=4) as writer:
+        for k, frame in enumerate(renderer.frames(mesh, count=600, turns=2)):
+            alive.append(weakref.ref(frame))
+            writer.write(frame)
+            del frame
+            most_alive = max(most_alive, sum(ref() is not None for ref in alive))
+            if k == 50:
+                rss_at_50 = rss()
+        growth = rss() - rss_at_50
+    assert most_alive <= 2                      # the encoder thread works on its own copies
+    assert growth < 25 * 2**20, f"memory grew by {growth / 2**20:.0f} MiB over 550 frames"
+    with Image.open(tmp_path / "spin.gif") as gif:
+        assert gif.n_frames == 600
