@@ -474,3 +474,69 @@ def test_stl_crease_angle_smooths_the_facets():
     np.testing.assert_allclose(smooth.positions[smooth.indices], flat.positions[flat.indices], atol=1e-6)
     corner = smooth.normals[smooth.indices[:, 0]]
     assert (np.einsum("ij,ij->i", corner, flat.face_normals()) < 0.999).mean() > 0.3
+
+
+# -- mutated files: only ModelError or a valid Mesh ---------------------------------
+
+def _seed_files():
+    import trimesh
+    box = trimesh.creation.box()
+    return {
+        "obj": b"mtllib none.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 1\nvn 0 0 1\n"
+               b"usemtl a\nf 1/1/1 2/2/1 3/1/1 4/2/1\nusemtl b\nf -4//1 -3//1 -1//1\n",
+        "ply": trimesh.exchange.ply.export_ply(box, encoding="binary"),
+        "ply-ascii": trimesh.exchange.ply.export_ply(box, encoding="ascii"),
+        "stl": trimesh.exchange.stl.export_stl(box),
+        "stl-ascii": trimesh.exchange.stl.export_stl_ascii(box).encode(),
+        "off": b"COFF\n4 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n1 1 0 0 0 255\n0 1 0 9 9 9\n4 0 1 2 3\n3 0 1 2\n",
+        "glb": trimesh.exchange.gltf.export_glb(_two_box_scene()),
+        "gltf": trimesh.exchange.gltf.export_gltf(_two_box_scene(), embed_buffers=True)["model.gltf"],
+    }
+
+
+try:
+    from hypothesis import HealthCheck, given, settings, strategies as st
+except ImportError:                                      # pragma: no cover - test extra not installed
+    given = None
+
+if given is not None:
+    SEEDS = _seed_files()
+
+    @st.composite
+    def _mutated(draw):
+        kind = draw(st.sampled_from(sorted(SEEDS)))
+        data = bytearray(SEEDS[kind])
+        for _ in range(draw(st.integers(1, 4))):
+            op = draw(st.sampled_from(["cut", "flip", "insert", "delete"]))
+            at = draw(st.integers(0, max(len(data) - 1, 0)))
+            if op == "cut":
+                data = data[:at]
+            elif op == "flip" and data:
+                data[at] = draw(st.integers(0, 255))
+            elif op == "insert":
+                data[at:at] = draw(st.binary(min_size=1, max_size=8) | st.sampled_from(
+                    [b"-1", b"nan", b"1e50", b"999999", b"/", b" ", b"\n", b"4 "]))
+            else:
+                del data[at:at + draw(st.integers(1, 24))]
+        return kind.split("-")[0], bytes(data)
+
+    @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(_mutated())
+    def test_mutated_files_give_model_error_or_valid_mesh(case):
+        fmt, data = case
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                mesh = toonshade.load(data, format=fmt)
+        except ModelError as exc:
+            assert str(exc).startswith("<bytes>: ")
+            return
+        assert mesh.triangle_count > 0
+        assert np.isfinite(mesh.positions).all() and np.isfinite(mesh.normals).all()
+        assert int(mesh.indices.max()) < mesh.vertex_count
+        assert len(mesh.material_ids) == mesh.triangle_count
+        assert mesh.material_ids.max() < max(len(mesh.materials), 1)
+        for uv in mesh.uv_layers:
+            assert uv.shape == (mesh.vertex_count, 2) and np.isfinite(uv).all()
+        if mesh.colors is not None:
+            assert mesh.colors.min() >= 0 and mesh.colors.max() <= 1

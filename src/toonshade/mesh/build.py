@@ -35,13 +35,14 @@ def triangulate(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_finite(source: str, array: np.ndarray, what: str, place_of=None) -> None:
-    """Refuse NaN/inf values, naming the first offending record."""
-    bad = ~np.isfinite(array)
-    if bad.any():
-        row = int(np.flatnonzero(bad.reshape(len(array), -1).any(axis=1))[0])
-        value = array.reshape(len(array), -1)[row]
-        place = place_of(row) if place_of else f"{what}[{row}]"
-        raise ModelError(source, place, f"non-finite {what} coordinate ({', '.join(f'{x:g}' for x in value)})")
+    """Refuse NaN/inf values and values float32 cannot hold, naming the first offending record."""
+    for bad, problem in ((~np.isfinite(array), "non-finite {what} coordinate"),
+                         (np.abs(array) > np.finfo(np.float32).max, "{what} coordinate too large for float32")):
+        if bad.any():
+            row = int(np.flatnonzero(bad.reshape(len(array), -1).any(axis=1))[0])
+            value = array.reshape(len(array), -1)[row]
+            place = place_of(row) if place_of else f"{what}[{row}]"
+            raise ModelError(source, place, f"{problem.format(what=what)} ({', '.join(f'{x:g}' for x in value)})")
 
 
 def check_indices(source: str, faces: np.ndarray, count: int, place_of=None) -> None:

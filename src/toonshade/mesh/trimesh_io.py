@@ -7,8 +7,10 @@ PLY's body and STL, glTF/GLB and 3MF are parsed by trimesh with
 """
 from __future__ import annotations
 
+import contextlib
 import io
 import json
+import logging
 import struct
 import warnings
 from pathlib import Path
@@ -48,6 +50,21 @@ def read_trimesh(data: bytes, format: str, name: str, path: Path | None) -> Mesh
     return mesh
 
 
+@contextlib.contextmanager
+def _quiet_trimesh():
+    """trimesh logs (with tracebacks) and warns about what it recovers from;
+    our errors say what matters, so keep its chatter off the user's terminal."""
+    logger = logging.getLogger("trimesh")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield
+    finally:
+        logger.setLevel(level)
+
+
 # -- STL ------------------------------------------------------------------------
 
 def _is_ascii_stl(data: bytes) -> bool:
@@ -64,7 +81,8 @@ def _read_stl(data: bytes, name: str) -> Mesh:
     from trimesh.exchange import stl
     if _is_ascii_stl(data):
         try:
-            loaded = stl.load_stl_ascii(io.BytesIO(data))
+            with _quiet_trimesh():
+                loaded = stl.load_stl_ascii(io.BytesIO(data))
         except Exception as exc:
             raise ModelError(name, "ASCII STL", f"cannot be read ({type(exc).__name__}: {exc})") from None
     else:
@@ -78,9 +96,17 @@ def _read_stl(data: bytes, name: str) -> Mesh:
                              f"truncated binary STL: the header says {count:,} triangles "
                              f"({expected:,} bytes), the file has {len(data):,} bytes")
         try:
-            loaded = stl.load_stl_binary(io.BytesIO(data[:expected]))
+            with _quiet_trimesh():
+                loaded = stl.load_stl_binary(io.BytesIO(data[:expected]))
         except Exception as exc:
             raise ModelError(name, "binary STL", f"cannot be read ({type(exc).__name__}: {exc})") from None
+    if "geometry" in loaded:          # several solids, or none
+        solids = [g for g in loaded["geometry"].values() if len(g.get("faces", ()))]
+        if not solids:
+            raise ModelError(name, None, "no triangles (empty model)")
+        offsets = np.cumsum([0] + [len(g["vertices"]) for g in solids])[:-1]
+        loaded = {"vertices": np.concatenate([g["vertices"] for g in solids]),
+                  "faces": np.concatenate([np.asarray(g["faces"]) + o for g, o in zip(solids, offsets)])}
     positions = np.asarray(loaded["vertices"], dtype=np.float64).reshape(-1, 3)
     faces = np.asarray(loaded["faces"], dtype=np.int64).reshape(-1, 3)
     if len(faces) == 0:
@@ -137,8 +163,7 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
     resolver = FilePathResolver(path) if path is not None else None
     kwargs = {"merge_primitives": False} if format in ("gltf", "glb") else {}
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+        with _quiet_trimesh():
             return trimesh.load(io.BytesIO(data), file_type=format, resolver=resolver,
                                 process=False, force="scene", **kwargs)
     except Exception as exc:   # trimesh raises anything from KeyError to zipfile.BadZipFile
