@@ -107,14 +107,24 @@ def create_context() -> moderngl.Context:
                              f"tried {tried}. To fix: {hint}")
 
 
+_local = threading.local()
+
+
 @contextlib.contextmanager
 def current(ctx: moderngl.Context):
-    """Make ``ctx`` current for the block (and restore what was current)."""
+    """Make ``ctx`` current in this thread for the block, then restore what
+    was current. Re-entrant: nested blocks on the same context cost nothing."""
+    previous = getattr(_local, "ctx", None)
+    if previous is ctx:
+        yield ctx
+        return
     ctx.__enter__()
+    _local.ctx = ctx
     try:
         yield ctx
     finally:
         ctx.__exit__(None, None, None)
+        _local.ctx = previous
 
 
 def describe(ctx: moderngl.Context) -> str:

@@ -1,0 +1,165 @@
+"""Renderer API: output format, options, resources reused, errors."""
+import math
+import os
+
+import numpy as np
+import pytest
+import trimesh
+
+from toonshade import Mesh, Renderer, load, save_png
+from toonshade.image import load_png
+from toonshade.render import RenderError
+from toonshade.styles import StyleError
+
+from conftest import shared_path
+
+
+def sphere(center=(0.0, 0.0, 0.0)):
+    tm = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
+    return Mesh(positions=tm.vertices + center, indices=tm.faces, normals=tm.vertex_normals)
+
+
+def test_output_format_and_size(renderer):
+    img = renderer.render(sphere(), style="diffuse", size=(50, 30))
+    assert img.shape == (30, 50, 4) and img.dtype == np.uint8 and img.flags.c_contiguous
+    assert renderer.render(sphere(), style="diffuse").shape == (64, 64, 4)
+
+
+def test_row_zero_is_the_top():
+    with Renderer(40, 40) as r:
+        from toonshade.camera import Camera
+        cam = Camera(position=(0, 0, 10), near=1, far=20)
+        img = r.render(sphere(center=(0, 2.5, 0)), style="diffuse", camera=cam, transparent=True)
+    covered = img[:, :, 3] > 0
+    assert covered[:20].sum() > 50 and covered[20:].sum() == 0
+
+
+def test_yaw_turns_the_model_about_its_axis(renderer):
+    box = Mesh(positions=trimesh.creation.box((1, 2, 0.5)).vertices, indices=trimesh.creation.box().faces)
+    a = renderer.render(box, style="diffuse", size=(64, 64))
+    b = renderer.render(box, style="diffuse", size=(64, 64), yaw=0.8)
+    c = renderer.render(box, style="diffuse", size=(64, 64), yaw=2 * math.pi)
+    assert np.abs(a.astype(int) - b).max() > 50
+    assert np.abs(a.astype(int) - c).max() <= 2
+
+
+def test_background_colour_and_transparency(renderer):
+    img = renderer.render(sphere(), style="diffuse", background="#102030")
+    assert img[0, 0].tolist() == [0x10, 0x20, 0x30, 255]
+    img = renderer.render(sphere(), style="thesis", camera="fit", transparent=True)
+    assert img[0, 0, 3] == 0 and img[32, 32, 3] == 255
+
+
+def test_color_override_and_light(renderer):
+    light_on_camera_axis = (0.0, 1.0, 2.5)
+    img = renderer.render(sphere(), style="diffuse", color=(1.0, 0.0, 0.0), light=light_on_camera_axis)
+    centre = img[32, 32]
+    assert centre[0] > 240 and centre[1] == 0 and centre[2] == 0
+
+
+def test_ssaa_smooths_edges_and_keeps_size(renderer):
+    one = renderer.render(sphere(), style="diffuse", background="#000000", color="#ffffff", size=(48, 48))
+    four = renderer.render(sphere(), style="diffuse", background="#000000", color="#ffffff", size=(48, 48), ssaa=4)
+    assert four.shape == one.shape
+    def levels(img):
+        return len(np.unique(img[:, :, 0]))
+    assert levels(four) > levels(one)
+    with pytest.raises(RenderError, match="ssaa"):
+        renderer.render(sphere(), ssaa=5)
+
+
+def test_transparent_ssaa_has_no_background_fringe(renderer):
+    img = renderer.render(sphere(), style="diffuse", color="#ffffff", background="#ff0000", transparent=True,
+                          light=(0, 1, 2.5), ssaa=3)
+    edge = (img[..., 3] > 0) & (img[..., 3] < 255)
+    assert edge.any()
+    # partially covered pixels carry the model's colour, not the red background's
+    assert (img[edge][:, 1] >= img[edge][:, 0] - 40).all()
+
+
+def test_size_beyond_the_gl_limit_is_a_clear_error(renderer):
+    with pytest.raises(RenderError, match="exceeds this GL driver's limit"):
+        renderer.render(sphere(), size=(renderer.max_size + 1, 10))
+    with pytest.raises(RenderError, match="ssaa 4"):
+        renderer.render(sphere(), size=(renderer.max_size // 2, 10), ssaa=4)
+
+
+def test_resize_and_properties():
+    r = Renderer(30, 20)
+    try:
+        assert (r.width, r.height) == (30, 20)
+        r.resize(12, 10)
+        assert r.render(sphere(), style="diffuse").shape == (10, 12, 4)
+        assert "OpenGL" in r.device
+    finally:
+        r.close()
+    r.close()                                       # idempotent
+    with pytest.raises(RenderError, match="closed"):
+        r.render(sphere())
+
+
+def test_bad_options(renderer):
+    with pytest.raises(StyleError, match="unknown style"):
+        renderer.render(sphere(), style="nope")
+    with pytest.raises(RenderError, match="camera"):
+        renderer.render(sphere(), camera="fisheye")
+    with pytest.raises(RenderError, match="both"):
+        renderer.render(sphere(), vertex_shader="void main(){}")
+    with pytest.raises(StyleError, match="colour"):
+        renderer.render(sphere(), color="#12")
+    with pytest.raises(StyleError):
+        renderer.render(sphere(), light=(0, 0, 0))
+
+
+def test_mesh_uploaded_once_and_freed_with_the_mesh(renderer):
+    renderer.meshes.sweep()
+    before = len(renderer.meshes)
+    m = sphere()
+    for k in range(5):
+        renderer.render(m, style="diffuse", yaw=k)
+    assert len(renderer.meshes) == before + 1
+    from toonshade.gl.context import current
+    with current(renderer.ctx):
+        buffers = renderer.meshes.get(m)
+        renderer.render(m, style="thesis")
+        assert renderer.meshes.get(m) is buffers
+        m.positions = m.positions * 2                 # a replaced array invalidates
+        assert renderer.meshes.get(m) is not buffers
+        del m, buffers
+        import gc
+        gc.collect()
+        renderer.meshes.sweep()
+        assert len(renderer.meshes) == before
+
+
+def test_texture_and_material_colours_are_used(renderer):
+    spot = load(shared_path("models", "classic", "spot.obj"))
+    img = renderer.render(spot, style="diffuse", size=(96, 96), light=(0, 1, 2.5))
+    colours = img[img[..., :3].max(axis=2) > 0][:, :3]
+    assert len(np.unique(colours // 32, axis=0)) > 4          # the texture's patches, not one flat colour
+
+
+def test_save_png_keeps_alpha(tmp_path, renderer):
+    img = renderer.render(sphere(), style="diffuse", transparent=True)
+    path = save_png(img, tmp_path / "sub" / "x.png")
+    assert np.array_equal(load_png(path), img)
+
+
+def _rss_mb():
+    with open(f"/proc/{os.getpid()}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    pytest.skip("no /proc RSS on this system")
+
+
+def test_rss_flat_over_1000_renders():
+    mesh = load(shared_path("models", "thesis", "monkey.json"))
+    with Renderer(256, 256) as r:
+        for k in range(50):                        # warm-up: programs, targets, driver caches
+            r.render(mesh, style="thesis", yaw=k * 0.01)
+        start = _rss_mb()
+        for k in range(1000):
+            r.render(mesh, style="thesis" if k % 2 else "diffuse", yaw=k * 0.01)
+        growth = _rss_mb() - start
+    assert growth < 20, f"RSS grew {growth:.1f} MB over 1,000 renders"
