@@ -8,8 +8,10 @@ offending element instead of numpy's own errors.
 """
 from __future__ import annotations
 
+import contextvars
 import json
-from typing import Any
+from contextlib import contextmanager
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -72,6 +74,25 @@ def parse_json(data: bytes, name: str) -> Any:
 
 # -- JSON values -> numpy ------------------------------------------------------
 
+# numpy turns true/false into 1/0 silently; looking for them costs a pass over
+# every list, skipped while reading a document whose text has no such literal.
+_BOOLS_POSSIBLE: contextvars.ContextVar[bool] = contextvars.ContextVar("bools_possible", default=True)
+
+
+@contextmanager
+def reading(data: bytes | dict) -> Iterator[None]:
+    """Context for converting the lists of one document (bytes or a dict)."""
+    possible = not isinstance(data, (bytes, bytearray)) or b"true" in data or b"false" in data
+    token = _BOOLS_POSSIBLE.set(possible)
+    try:
+        yield
+    finally:
+        _BOOLS_POSSIBLE.reset(token)
+
+
+def _has_bool(values: list) -> bool:
+    return _BOOLS_POSSIBLE.get() and bool in set(map(type, values))
+
 def _first_bad(values: list, ok) -> int:
     for i, v in enumerate(values):
         if not ok(v):
@@ -93,8 +114,8 @@ def number_array(value: Any, name: str, place: str, *, finite: bool = True) -> n
     else:
         if not isinstance(value, (list, tuple)):
             raise ModelError(name, place, f"expected a list of numbers, got {_kind(value)}")
-        arr = np.array(value) if len(value) else np.zeros(0)
-        if arr.dtype.kind not in "iuf" or arr.ndim != 1:
+        arr = _try_array(value) if len(value) else np.zeros(0)
+        if arr is None or arr.dtype.kind not in "iuf" or arr.ndim != 1 or _has_bool(value):
             i = _first_bad(value, _is_number)
             if i < 0:
                 raise ModelError(name, place, "number out of range")
@@ -119,7 +140,9 @@ def int_array(value: Any, name: str, place: str) -> np.ndarray:
         raise ModelError(name, place, f"expected a list of integers, got {_kind(value)}")
     if not isinstance(value, np.ndarray) and len(value) == 0:
         return np.zeros(0, dtype=np.int64)
-    arr = value if isinstance(value, np.ndarray) else np.array(value)
+    arr = value if isinstance(value, np.ndarray) else _try_array(value)
+    if arr is None or (not isinstance(value, np.ndarray) and _has_bool(value)):
+        arr = np.array([None], dtype=object)
     if arr.dtype.kind in "iu" and arr.ndim == 1:
         if arr.dtype == np.uint64:
             return int_array(arr, name, place)
@@ -128,13 +151,21 @@ def int_array(value: Any, name: str, place: str) -> np.ndarray:
         bad = ~np.isfinite(arr) | (arr != np.floor(arr)) | (np.abs(arr) > 2.0 ** 62)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise ModelError(name, f"{place}[{i}]", f"not an integer: {_short(arr[i])}")
+            raise ModelError(name, f"{place}[{i}]", f"not an integer: {_short(arr[i].item())}")
         return arr.astype(np.int64)
     seq = list(value.reshape(-1)) if isinstance(value, np.ndarray) else value
     i = _first_bad(seq, lambda v: _is_number(v) and float(v) == float(v) // 1 and abs(v) <= 2 ** 62)
     if i < 0:
         raise ModelError(name, place, "expected a flat list of integers")
     raise ModelError(name, f"{place}[{i}]", f"not an integer: {_short(seq[i])}")
+
+
+def _try_array(value: list) -> np.ndarray | None:
+    """np.array of a JSON list, or None where it is ragged (nested lists)."""
+    try:
+        return np.array(value)
+    except (ValueError, TypeError, OverflowError):
+        return None
 
 
 def _kind(value: Any) -> str:

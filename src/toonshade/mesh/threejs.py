@@ -12,14 +12,21 @@ from __future__ import annotations
 from typing import Any
 
 from .errors import ModelError
-from .jsonparse import kind, parse_json
+from .jsonparse import kind, parse_json, reading
 from .mesh import Mesh
 from .threejs3 import is_format3, read_format3
 
 
 def read_threejs(data: bytes | dict, name: str) -> Mesh:
     """Read three.js JSON (bytes or an already parsed dict) into a Mesh."""
-    js: Any = data if isinstance(data, dict) else parse_json(bytes(data), name)
+    if not isinstance(data, dict):
+        data = bytes(data)
+    js: Any = data if isinstance(data, dict) else parse_json(data, name)
+    with reading(data):
+        return _read(js, name)
+
+
+def _read(js: Any, name: str) -> Mesh:
     if not isinstance(js, dict):
         raise ModelError(name, None, f"not three.js JSON: the document is {kind(js)}, not an object")
     if is_format3(js):

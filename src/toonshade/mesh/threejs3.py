@@ -76,7 +76,7 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
     if scale is None:
         scale = 1.0
     if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not np.isfinite(scale) or scale == 0:
-        raise ModelError(name, at("scale"), f"scale must be a finite non-zero number, got {scale!r}")
+        raise ModelError(name, at("scale"), f"expected a finite non-zero number, got {scale!r}")
     factor = 1.0 / float(scale)
 
     flat = number_array(js["vertices"], name, at("vertices"))
