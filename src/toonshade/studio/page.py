@@ -91,7 +91,7 @@ async def build(studio, client: Client) -> None:
         ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
             .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")
         ui.space()
-        unsaved = ui.badge("unsaved changes", color="orange").mark("unsaved")
+        unsaved = ui.badge("unsaved changes", color="orange").classes("ts-unsaved").mark("unsaved")
         ui.button("Save", icon="save", on_click=lambda: save()).props("unelevated color=green").mark("save")
         with ui.button("Export", icon="download").props("unelevated").mark("export"):
             with ui.menu():
@@ -111,31 +111,31 @@ async def build(studio, client: Client) -> None:
                 with ui.tab_panels(tabs, value=t_frag).props("keep-alive").classes("w-full ts-panels"):
                     with ui.tab_panel(t_vert):
                         vert = ui.codemirror(s.vertex, language="C++", on_change=lambda e: s.set_shader("vertex", e.value)) \
-                            .classes("ts-editor").mark("vertex-editor")
+                            .classes("ts-editor ts-vertex").mark("vertex-editor")
                     with ui.tab_panel(t_frag):
                         frag = ui.codemirror(s.fragment, language="C++", on_change=lambda e: s.set_shader("fragment", e.value)) \
-                            .classes("ts-editor").mark("fragment-editor")
+                            .classes("ts-editor ts-fragment").mark("fragment-editor")
                     with ui.tab_panel(t_model):
                         with ui.column().classes("w-full h-full gap-1 p-1"):
                             with ui.row().classes("w-full items-center gap-2"):
-                                model_label = ui.label().classes("text-sm text-gray-700").mark("model-name")
+                                model_label = ui.label().classes("ts-model-name text-sm text-gray-700").mark("model-name")
                                 ui.upload(label=f"Upload or drop a model (up to {human_size(studio.config.max_upload)})",
                                           auto_upload=True, max_file_size=studio.config.max_upload,
                                           on_upload=lambda e: on_upload(e), on_rejected=lambda: rejected()) \
                                     .props("dense flat bordered accept=.json,.js,.obj,.ply,.stl,.off,.gltf,.glb,.3mf") \
                                     .classes("w-80").mark("upload")
                             model_editor = ui.codemirror("", language="JSON", on_change=lambda e: model_edited(e.value)) \
-                                .classes("ts-editor w-full").style("flex: 1 1 auto; min-height: 0").mark("model-editor")
+                                .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0").mark("model-editor")
                             model_summary = ui.code("", language="text").classes("w-full").mark("model-summary")
                     with ui.tab_panel(t_style):
                         style_box = ui.column().classes("w-full p-3 gap-3")
-                error_box = ui.label("").classes("text-red-700 text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
+                error_box = ui.label("").classes("ts-errors text-red-700 text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
         with splitter.after:
             with ui.element("div").classes("ts-right w-full"):
                 with ui.element("div").classes("ts-preview") as preview:
                     image = ui.interactive_image(events=["mousedown", "dblclick"],
-                                                 on_mouse=lambda e: mouse(e)).mark("preview")
-                info = ui.label("").classes("text-xs text-gray-600 px-2").mark("frame-info")
+                                                 on_mouse=lambda e: mouse(e)).classes("ts-image").mark("preview")
+                info = ui.label("").classes("ts-frame-info text-xs text-gray-600 px-2").mark("frame-info")
 
     # -- frame and status plumbing
     def show_frame(src: str) -> None:
@@ -154,8 +154,10 @@ async def build(studio, client: Client) -> None:
             want = line if stage == name and line else None
             if shown_marks[name] != want:
                 shown_marks[name] = want
-                editor.decorations = [{"kind": "line", "line": want, "class": "ts-error-line"}] if want else []
-                editor.line_tooltips = {want: message} if want else {}
+                # through the component's methods, not its props: a prop update re-sends the whole
+                # editor value, which would undo keystrokes typed since (the user is typing right now)
+                editor.run_method("setDecorations", [{"kind": "line", "line": want, "class": "ts-error-line"}] if want else [])
+                editor.run_method("setLineTooltips", {str(want): message} if want else {})
         dirty = s.unsaved
         unsaved.set_visibility(dirty)
         client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};") if client.has_socket_connection else None

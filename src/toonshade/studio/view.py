@@ -78,11 +78,16 @@ class View:
         self.zoom = float(np.clip(self.zoom * ZOOM_PER_WHEEL_STEP ** (-steps), *ZOOM_RANGE))
 
     def camera(self, mesh, aspect: float) -> Camera:
-        """The framing camera (the model's bounding sphere fills the view), moved in by ``zoom``."""
+        """The framing camera (the model's bounding sphere fills the view), moved in by ``zoom``.
+
+        Near and far are the thesis camera's (1 and 10000) where the model
+        allows: the thesis shader finds edges in 8-bit depth with a fixed
+        threshold, which a tight depth range would turn into black bands.
+        """
         base = fit_camera(mesh, aspect)
         target = np.asarray(base.target)
         offset = (np.asarray(base.position) - target) / self.zoom
         distance = float(np.linalg.norm(offset))
         radius = float(mesh.bounding_sphere()[1])
-        near = max(distance - radius * 1.05, distance * 1e-3)
-        return replace(base, position=tuple(target + offset), near=near, far=distance + radius * 1.05)
+        near = min(1.0, max(distance - radius * 1.05, distance * 1e-3))
+        return replace(base, position=tuple(target + offset), near=near, far=max(10000.0, distance + radius * 2))

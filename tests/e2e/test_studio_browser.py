@@ -1,0 +1,179 @@
+"""The studio end to end: the real `toonshade studio` server, driven in headless Chromium.
+
+The steps build on each other (one server, one page), in file order:
+first load -> shader error -> fix -> save + reload -> animate/stop -> upload -> resize.
+"""
+from __future__ import annotations
+
+import base64
+import io
+import re
+import socket
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+pytestmark = pytest.mark.browser
+
+IMG = ".ts-image img"
+
+
+def frame_src(page) -> str:
+    return page.eval_on_selector(IMG, "e => e.src") or ""
+
+
+def decode(src: str) -> np.ndarray:
+    assert src.startswith("data:image/"), src[:60]
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(src.split(",", 1)[1]))).convert("RGB"))
+
+
+def wait_for(predicate, timeout: float = 20.0, every: float = 0.1, what: str = "condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(every)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def wait_new_frame(page, old: str, timeout: float = 20.0) -> str:
+    return wait_for(lambda: (s := frame_src(page)) and s != old and s.startswith("data:") and s,
+                    timeout, what="a new frame")
+
+
+def not_background(img: np.ndarray) -> float:
+    """Share of pixels that differ from the thesis background #eeeefa."""
+    return float((np.abs(img.astype(int) - (0xEE, 0xEE, 0xFA)).sum(axis=2) > 30).mean())
+
+
+@pytest.fixture(scope="module")
+def page(studio, browser):
+    context = browser.new_context(viewport={"width": 1280, "height": 800})
+    pg = context.new_page()
+    pg.goto(studio.url)
+    yield pg
+    context.close()
+
+
+def fragment_editor(page):
+    page.get_by_role("tab", name="Fragment shader").click()
+    return page.locator(".ts-fragment .cm-content")
+
+
+def test_first_load_shows_a_render(page, screenshots):
+    src = wait_for(lambda: frame_src(page).startswith("data:image/jpeg") and frame_src(page), what="first frame")
+    img = decode(src)
+    assert img.shape[0] > 100 and img.shape[1] > 100
+    assert not_background(img) > 0.05, "the first frame shows no model"
+    assert "thesis" in fragment_editor(page).inner_text().lower() or "pass" in fragment_editor(page).inner_text()
+    assert not page.locator(".q-dialog").count(), "an error dialog opened on first start"
+    assert not page.locator(".ts-errors").is_visible()
+    time.sleep(0.5)
+    page.screenshot(path=str(screenshots / "studio-first-start.png"))
+
+
+def test_shader_error_shows_line_and_keeps_last_image_then_fix_updates(page, screenshots):
+    good = decode(frame_src(page))
+    editor = fragment_editor(page)
+    line = page.locator(".ts-fragment .cm-line", has_text="baseColor = vec3").first
+    line.click()
+    page.keyboard.press("End")
+    for _ in range(len("0.0, 0.6, 0.5);")):
+        page.keyboard.press("Backspace")
+    page.keyboard.type("1.0, 0.1, 0.1)")            # no semicolon: a compile error
+    errors = page.locator(".ts-errors")
+    errors.wait_for(state="visible", timeout=20000)
+    text = errors.inner_text()
+    m = re.search(r"fragment shader, line (\d+)", text)
+    assert m, text
+    assert 12 <= int(m.group(1)) <= 16, text
+    page.locator(".ts-fragment .ts-error-line").first.wait_for(timeout=10000)
+    time.sleep(0.8)                                 # frames keep coming: the last good program
+    kept = decode(frame_src(page))
+    assert kept.shape == good.shape
+    assert np.abs(kept.astype(int) - good.astype(int)).mean() < 2.0, "the preview lost the last good image"
+    page.screenshot(path=str(screenshots / "studio-error.png"))
+
+    before = frame_src(page)
+    page.keyboard.press(";")
+    errors.wait_for(state="hidden", timeout=20000)
+    assert page.locator(".ts-fragment .ts-error-line").count() == 0
+    fixed = decode(wait_new_frame(page, before))
+    model = np.abs(fixed.astype(int) - (0xEE, 0xEE, 0xFA)).sum(axis=2) > 30
+    r, g, b = (fixed[model].mean(axis=0))
+    assert r > g + 40 and r > b + 40, f"the fixed shader's red base colour does not show (mean {r:.0f},{g:.0f},{b:.0f})"
+    assert page.locator(".ts-unsaved").is_visible()
+
+
+def test_save_then_reload_keeps_the_edits(page):
+    page.get_by_role("button", name="Save").click()
+    page.get_by_text("Success").first.wait_for(timeout=10000)
+    wait_for(lambda: not page.locator(".ts-unsaved").is_visible(), what="unsaved mark to clear")
+    stored = wait_for(lambda: page.evaluate("localStorage.getItem('toonshade.workspace')"), 5, what="local storage")
+    assert stored.count("1.0, 0.1, 0.1") == 1
+    page.reload()
+    wait_for(lambda: frame_src(page).startswith("data:"), what="frame after reload")
+    assert "1.0, 0.1, 0.1)" in fragment_editor(page).inner_text()
+
+
+def test_animate_changes_the_image_and_stop_halts_it(page):
+    page.get_by_role("button", name="Animate").click()
+    seen = set()
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 2.0:
+        seen.add(frame_src(page))
+        time.sleep(0.05)
+    assert len(seen) >= 5, f"only {len(seen)} distinct frames in 2 s of Animate"
+    page.get_by_role("button", name="Stop").click()
+    time.sleep(0.8)
+    still = frame_src(page)
+    time.sleep(1.0)
+    assert frame_src(page) == still, "frames keep changing after Stop"
+
+
+def test_upload_obj_renders_it(page, screenshots, tmp_path):
+    from conftest import shared_path
+    obj = shared_path("models", "classic", "fandisk.obj")
+    before = frame_src(page)
+    page.get_by_role("tab", name="Model").click()
+    page.locator(".q-uploader input[type=file]").set_input_files(str(obj))
+    page.locator(".ts-model-name", has_text="fandisk.obj").wait_for(timeout=30000)
+    img = decode(wait_new_frame(page, before, timeout=30000))
+    assert not_background(img) > 0.05
+    time.sleep(0.5)
+    page.screenshot(path=str(screenshots / "studio-upload.png"))
+
+
+def test_preview_follows_the_window_size(page):
+    def natural():
+        return page.eval_on_selector(IMG, "e => [e.naturalWidth, e.naturalHeight]")
+    w0, h0 = natural()
+    page.set_viewport_size({"width": 1000, "height": 620})
+    w1, h1 = wait_for(lambda: (n := natural()) and n[0] < w0 - 50 and n, what="a smaller frame")
+    box = page.locator(".ts-preview").bounding_box()
+    assert abs(w1 - box["width"]) <= 2 and abs(h1 - box["height"]) <= 2, (w1, h1, box)
+    page.set_viewport_size({"width": 1280, "height": 800})
+
+
+def non_loopback_address() -> str | None:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("10.255.255.255", 1))          # no packet is sent; picks the outgoing interface
+            addr = s.getsockname()[0]
+        except OSError:
+            return None
+    return None if addr.startswith("127.") else addr
+
+
+def test_default_server_does_not_answer_beyond_loopback(studio):
+    addr = non_loopback_address()
+    if addr is None:
+        pytest.skip("this machine has no non-loopback IPv4 address")
+    with socket.socket() as s:
+        s.settimeout(2)
+        assert s.connect_ex((addr, studio.port)) != 0, f"the studio answers on {addr}:{studio.port}"
+    with socket.create_connection(("127.0.0.1", studio.port), timeout=2):
+        pass
