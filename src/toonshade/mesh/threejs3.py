@@ -82,7 +82,8 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
     flat = number_array(js["vertices"], name, at("vertices"))
     if len(flat) % 3:
         raise ModelError(name, at("vertices"), f"{len(flat)} numbers is not a multiple of 3")
-    positions = flat.reshape(-1, 3) * factor
+    with np.errstate(over="ignore", invalid="ignore"):
+        positions = flat.reshape(-1, 3) * factor
     if not np.isfinite(positions).all():
         i = int(np.flatnonzero(~np.isfinite(positions).reshape(-1))[0])
         raise ModelError(name, f"{at('vertices')}[{i}]", f"coordinate / scale {scale!r} is not finite")
