@@ -196,7 +196,7 @@ class Renderer:
         background = (*style.background, 0.0 if transparent else 1.0)
         return Scene(mesh=buffers, model=model, view=cam.view, projection=cam.projection(aspect), camera=cam,
                      light=light, color=style.color, background=background, transparent=bool(transparent),
-                     size=size, ssaa=ssaa)
+                     size=size, ssaa=ssaa, framing=name)
 
     def _target_for(self, size) -> Target:
         if self._target is None or self._target.size != size:

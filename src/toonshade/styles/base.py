@@ -154,6 +154,7 @@ class Scene:
     transparent: bool
     size: tuple[int, int]                   # target pixels (after supersampling)
     ssaa: int = 1
+    framing: str = "custom"                 # 'thesis' | 'fit' | 'custom': how the camera was chosen
 
     @property
     def model_view(self) -> np.ndarray:

@@ -19,11 +19,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
+
 from ..gl.program import set_uniform
 from .base import (THESIS_BACKGROUND, THESIS_COLOR, Color, Pipeline, Scene, Style, StyleError, Target,
                    bind_base_color, field_doc, parse_color)
 
 DEPTH_BITS = (8, 16, 24)
+#: distance of the thesis camera from the point it looks at, |(0, 1, 2.5)|
+THESIS_DISTANCE = float(np.hypot(1.0, 2.5))
 
 
 class ThesisPipeline(Pipeline):
@@ -64,6 +68,13 @@ class ThesisPipeline(Pipeline):
         set_uniform(merge, "uDepthLevels", float(2 ** style.depth_bits - 1) if style.depth_bits < 24 else 0.0)
         set_uniform(merge, "uThreshold", float(style.threshold))
         set_uniform(merge, "uEdgeColor", (*style.edge_color, 1.0))
+        cam = scene.camera
+        remap = scene.framing == "fit"
+        set_uniform(merge, "uRemap", remap)
+        if remap:
+            distance = float(np.linalg.norm(np.subtract(cam.position, cam.target)))
+            set_uniform(merge, "uNearFar", (float(cam.near), float(cam.far)))
+            set_uniform(merge, "uDepthScale", THESIS_DISTANCE / distance)
         try:
             self.gpu.fullscreen(merge)
         finally:

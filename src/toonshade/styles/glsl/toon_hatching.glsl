@@ -1,0 +1,44 @@
+// Procedural hatching in the manner of a tonal art map (Praun et al. 2001):
+// up to HATCH_LAYERS families of parallel strokes, each one turned by
+// uHatchTurn from the last; layer i appears below the light level
+// uHatchLevels[i] and its strokes thicken as the tone darkens, so darker
+// bands get cross-hatching. Strokes are uHatchSpacing output pixels apart
+// (the density), wobble a little and break up along their length (toon_noise.glsl).
+// In screen space the pattern is fixed to the image; in object space
+// (HATCH_OBJECT) it is drawn in the plane of the model's projected centre
+// and scales with the model on screen.
+uniform float uHatchSpacing;       // target pixels between strokes
+uniform float uHatchWidth;         // target pixels, the darkest stroke
+uniform float uHatchAngle;         // radians, first layer
+uniform float uHatchTurn;          // radians between layers
+uniform float uHatchLevels[3];     // light levels (0..1) where layers 1..3 start
+uniform float uHatchJitter;        // 0..1
+uniform vec2 uHatchOrigin;         // target pixels, object space: the projected centre
+uniform float uHatchZoom;          // object space: the model's scale on screen
+
+// coverage 0..1 of the hatching at target pixel `px` for light level `v` (0 dark .. 1 lit)
+float toon_hatching(vec2 px, float v) {
+#ifdef HATCH_OBJECT
+    vec2 q = (px - uHatchOrigin) / uHatchZoom;
+#else
+    vec2 q = px;
+#endif
+    vec3 wn = toon_smooth_noise(px, 3.0 * uHatchSpacing / uPixelScale);
+    float cover = 0.0;
+    for (int i = 0; i < HATCH_LAYERS; i++) {
+        float dark = clamp((uHatchLevels[i] - v) / max(uHatchLevels[i], 1e-3) * 2.5, 0.0, 1.0);
+        if (dark <= 0.0) continue;
+        float a = uHatchAngle + float(i) * uHatchTurn;
+        vec2 dir = vec2(cos(a), sin(a));
+        float across = dot(q, vec2(-dir.y, dir.x)) / uHatchSpacing + uHatchJitter * 0.35 * wn[i];
+        float along = dot(q, dir);
+        float d = abs(fract(across) - 0.5) * uHatchSpacing;            // pixels to the stroke's centre
+        float w = uHatchWidth * dark * (1.0 - 0.5 * uHatchJitter * (0.5 + 0.5 * wn[(i + 1) % 3]));
+        float stroke = clamp(0.5 * w - d + 0.5, 0.0, 1.0);
+        // strokes end and restart: gaps where the slow noise along the stroke is low
+        float gap = toon_smooth_noise(vec2(along, floor(across) * 37.0), 4.0 * uHatchSpacing / uPixelScale).b;
+        stroke *= smoothstep(-0.75, -0.45, gap + 0.9 * (1.0 - uHatchJitter) + 0.6 * dark);
+        cover = max(cover, stroke);
+    }
+    return cover;
+}
