@@ -38,6 +38,19 @@ def test_spot_has_uvs_and_texture():
     assert texture.shape == (1024, 1024, 4) and texture[..., :3].std() > 10
 
 
+def test_spot_faces_the_camera_with_smooth_normals():
+    mesh = examples.load("spot")
+    p = mesh.positions
+    centre = (p.min(axis=0) + p.max(axis=0)) / 2
+    horns = p[p[:, 1] > p[:, 1].max() - 0.15]
+    assert horns[:, 2].mean() > centre[2] + 0.2        # the head is towards +Z, where cameras sit
+    # smooth: the file's normals, not flat ones; vertices split only at UV seams
+    assert mesh.vertex_count < 2 * len(np.unique(p, axis=0))
+    corner = mesh.normals[mesh.indices[:, 0]]
+    assert (np.einsum("ij,ij->i", corner, mesh.face_normals()) < 0.9999).mean() > 0.5
+    assert np.einsum("ij,ij->i", mesh.normals[mesh.indices].mean(axis=1), mesh.face_normals()).min() > 0
+
+
 def test_teapot_is_y_up_and_smooth_with_creases():
     mesh = examples.load("teapot")
     assert mesh.triangle_count == 894

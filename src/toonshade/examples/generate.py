@@ -6,7 +6,8 @@
 public-domain Utah teapot STL (``../shared/models/classic/teapot.stl``): turned
 from Z up to Y up, centred, scaled to fit a 2-unit box, vertices welded and
 normals smoothed with a 40 degree crease angle. ``spot.obj`` is Keenan Crane's
-file with an ``mtllib`` line added so the texture comes with it.
+cow turned to face the default camera, with smooth normals and an ``mtllib``
+line so that its texture comes with it.
 """
 from __future__ import annotations
 
@@ -110,10 +111,39 @@ def teapot(stl: Path, crease_degrees: float = 40.0):
     return positions, faces, normals, n_inverse.reshape(-1, 3)
 
 
-def spot(obj: Path, texture: Path) -> None:
-    """Copy Keenan Crane's spot.obj with an mtllib/usemtl for its texture."""
-    text = obj.read_text()
-    (OUT / "spot.obj").write_text("# Spot, by Keenan Crane (public domain)\nmtllib spot.mtl\nusemtl spot\n" + text)
+def spot(obj: Path, texture: Path, turn_degrees: float = 150.0) -> None:
+    """Keenan Crane's spot.obj, turned about Y so that it faces the default
+    camera (on +Z) at three-quarters, with smooth vertex normals (the surface
+    is a subdivision surface without creases) and an mtllib for its texture.
+    Vertex, UV and face order are the file's."""
+    from ..mesh.normals import smooth_normals
+    v, vt, faces = [], [], []
+    for line in obj.read_text().splitlines():
+        parts = line.split()
+        if parts and parts[0] == "v":
+            v.append([float(x) for x in parts[1:4]])
+        elif parts and parts[0] == "vt":
+            vt.append([float(x) for x in parts[1:3]])
+        elif parts and parts[0] == "f":
+            faces.append([[int(i) - 1 for i in corner.split("/")[:2]] for corner in parts[1:]])
+    positions = np.asarray(v)
+    a = np.radians(turn_degrees)
+    rotation = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    positions = positions @ rotation.T
+    corners = np.asarray(faces)                                  # (F, 3, 2): position, uv
+    tris = corners[:, :, 0]
+    corner_n = smooth_normals(positions, tris).reshape(-1, 3)    # the same at every corner of a position
+    normals = np.zeros_like(positions)
+    normals[tris.reshape(-1)] = corner_n
+    lines = ["# Spot, by Keenan Crane (public domain).",
+             f"# Turned {turn_degrees:g} degrees about Y, smooth normals added, by toonshade.examples.generate.",
+             "mtllib spot.mtl"]
+    lines += [f"v {x:.6g} {y:.6g} {z:.6g}" for x, y, z in positions]
+    lines += [f"vt {s:.6g} {t:.6g}" for s, t in vt]
+    lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in normals]
+    lines.append("usemtl spot")
+    lines += ["f " + " ".join(f"{p + 1}/{t + 1}/{p + 1}" for p, t in face) for face in corners]
+    (OUT / "spot.obj").write_text("\n".join(lines) + "\n")
     (OUT / "spot.mtl").write_text("# Spot's material: its texture map\nnewmtl spot\nKd 1 1 1\nmap_Kd spot_texture.png\n")
     (OUT / "spot_texture.png").write_bytes(texture.read_bytes())
 
