@@ -20,15 +20,16 @@ OUT = Path(__file__).resolve().parent / "models"
 
 
 def torus_knot(p: int = 2, q: int = 3, segments: int = 192, sides: int = 20,
-               radius: float = 1.0, tube: float = 0.28):
+               radius: float = 1.0, tube: float = 0.16):
     """A (p, q) torus knot tube. Returns positions (V,3), normals (V,3),
     uvs (V,2) and triangles (F,3) with counter-clockwise outward faces.
     The grid has a seam row and column (duplicated vertices) so UVs run 0..1."""
     t = np.linspace(0.0, 2.0 * np.pi, segments + 1)
 
     def curve(t):
-        r = radius * (2.0 + np.cos(q * t)) / 3.0
-        return np.stack([r * np.cos(p * t), -radius * np.sin(q * t) / 3.0, r * np.sin(p * t)], axis=-1)
+        r = radius * (2.5 + np.cos(q * t)) / 3.5
+        # in the XY plane, so that it faces a camera on +Z
+        return np.stack([r * np.cos(p * t), r * np.sin(p * t), -radius * np.sin(q * t) / 3.5], axis=-1)
 
     centre = curve(t)
     tangent = curve(t + 1e-4) - curve(t - 1e-4)
