@@ -35,7 +35,10 @@ _QUAD_B = np.array([1, 2, 3])
 
 def hex_to_rgb(values: np.ndarray) -> np.ndarray:
     """0xRRGGBB numbers -> (N, 3) float64 in 0..1, as ``THREE.Color.setHex``."""
-    h = np.floor(values).astype(np.int64) & 0xFFFFFF
+    # ToInt32 keeps the integer modulo 2**32; the low 24 bits are the integer
+    # modulo 2**24, which fmod computes exactly for any double
+    h = np.fmod(np.floor(values), 2.0 ** 24)
+    h = np.where(h < 0, h + 2.0 ** 24, h).astype(np.int64)
     return np.stack([(h >> 16) & 255, (h >> 8) & 255, h & 255], axis=1) / 255.0
 
 

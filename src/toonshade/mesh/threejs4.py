@@ -48,7 +48,7 @@ def _typed(entry: Any, name: str, place: str, default: str = "Float32Array") -> 
     if "array" not in entry:
         raise ModelError(name, place, "missing key 'array'")
     tname = entry.get("type", default)
-    if tname not in TYPED_ARRAYS:
+    if not isinstance(tname, str) or tname not in TYPED_ARRAYS:
         raise ModelError(name, f"{place}.type", f"unknown typed array {tname!r} "
                                                 f"(known: {', '.join(TYPED_ARRAYS)})")
     dtype = TYPED_ARRAYS[tname]
