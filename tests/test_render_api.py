@@ -41,6 +41,10 @@ def test_yaw_turns_the_model_about_its_axis(renderer):
     c = renderer.render(box, style="diffuse", size=(64, 64), yaw=2 * math.pi)
     assert np.abs(a.astype(int) - b).max() > 50
     assert np.abs(a.astype(int) - c).max() <= 2
+    d = renderer.render(box, style="diffuse", size=(64, 64), roll=math.pi / 2)
+    assert (d[..., :3] != a[..., :3]).any(axis=2).mean() > 0.05          # about z: the tall box lies down
+    with pytest.raises(RenderError, match="finite"):
+        renderer.render(box, yaw=float("nan"))
 
 
 def test_background_colour_and_transparency(renderer):

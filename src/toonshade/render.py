@@ -185,7 +185,10 @@ class Renderer:
             name, cam = "custom", camera
         else:
             raise RenderError(f"camera must be 'fit', 'thesis' or a Camera, not {camera!r}")
-        turn = rotation_x(float(pitch)) @ rotation_y(float(yaw)) @ rotation_z(float(roll))
+        pitch, yaw, roll = float(pitch), float(yaw), float(roll)
+        if not all(np.isfinite((pitch, yaw, roll))):
+            raise RenderError(f"yaw, pitch and roll must be finite numbers, not {yaw}, {pitch}, {roll}")
+        turn = rotation_x(pitch) @ rotation_y(yaw) @ rotation_z(roll)
         if name == "thesis":
             model = turn                                       # as stored, about its own origin
         else:
