@@ -7,5 +7,10 @@ from .thesis import Thesis
 register(Thesis())
 register(Diffuse())
 
+from .toml import register_presets  # noqa: E402  (after the built-ins: files may name them as base)
+from .toon import Toon  # noqa: E402
+
+register_presets()
+
 __all__ = ["Diffuse", "FILE_LOADERS", "GPU", "Pipeline", "STYLES", "Scene", "Style", "StyleError", "Target",
-           "Thesis", "apply_overrides", "bind_base_color", "names", "parse_color", "parse_vector", "register", "resolve_style"]
+           "Thesis", "Toon", "apply_overrides", "bind_base_color", "names", "parse_color", "parse_vector", "register", "resolve_style"]
