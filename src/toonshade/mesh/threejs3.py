@@ -256,8 +256,6 @@ def _uv_layers(value: Any, name: str, place: str) -> list[np.ndarray]:
         return []
     if not isinstance(value, list):
         raise ModelError(name, place, f"expected a list of UV layers, got {kind(value)}")
-    if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value[:8]):
-        value = [value]          # a single flat layer (some old exporters)
     layers = []
     for i, layer in enumerate(value):
         if not isinstance(layer, list):
