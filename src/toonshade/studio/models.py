@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import hashlib
 import io
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..mesh import Mesh, ModelError, load
@@ -21,6 +22,7 @@ class LoadedModel:
     key: str                  # content hash: the render process caches meshes by it
     size: int                 # bytes of the source
     text: str | None          # editable text, or None when summarised
+    notes: list[str] = field(default_factory=list)   # the readers' warnings (e.g. a material library not found)
 
 
 def load_model(data: bytes, name: str) -> LoadedModel:
@@ -28,11 +30,13 @@ def load_model(data: bytes, name: str) -> LoadedModel:
     name = safe_model_name(name)
     stream = io.BytesIO(data)
     stream.name = name            # load() names the file in its messages and picks the format from it
-    mesh = load(stream)
+    with warnings.catch_warnings(record=True) as caught:     # shown in the Model tab instead
+        warnings.simplefilter("always")
+        mesh = load(stream)
     if mesh.triangle_count == 0:
         raise ModelError(name, None, "the model has no triangles to draw")
     return LoadedModel(mesh=mesh, name=name, key=hashlib.sha256(data).hexdigest(), size=len(data),
-                       text=editable_text(data, name))
+                       text=editable_text(data, name), notes=[str(w.message) for w in caught])
 
 
 def editable_text(data: bytes, name: str) -> str | None:

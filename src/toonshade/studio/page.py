@@ -167,7 +167,9 @@ async def build(studio, client: Client) -> None:
 
     def show_model() -> None:
         name = s.model.name
-        model_label.set_text(f"{name}: {s.model.mesh.vertex_count:,} vertices, {s.model.mesh.triangle_count:,} triangles")
+        notes = "".join(f" · {n}" for n in s.model.notes)
+        model_label.set_text(f"{name}: {s.model.mesh.vertex_count:,} vertices, "
+                             f"{s.model.mesh.triangle_count:,} triangles{notes}")
         if s.model_text is not None:
             model_editor.set_language(language_for(name))
             model_editor.set_value(s.model_text)

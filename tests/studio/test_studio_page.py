@@ -1,0 +1,116 @@
+"""The studio page with NiceGUI's simulated user: layout, first render, errors, saving, uploads."""
+from __future__ import annotations
+
+import asyncio
+import json
+
+import pytest
+from nicegui import ui
+
+from toonshade.studio.session import Session
+
+pytestmark = pytest.mark.asyncio
+
+
+def session_of(studio) -> Session:
+    assert len(studio.sessions) == 1, studio.sessions
+    return next(iter(studio.sessions))
+
+
+async def until(predicate, timeout: float = 20.0, what: str = "condition"):
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + timeout
+    while loop.time() < deadline:
+        if predicate():
+            return
+        await asyncio.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+async def test_first_start_has_shaders_a_model_and_a_frame(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    for tab in ("Vertex shader", "Fragment shader", "Model", "Style"):
+        await user.should_see(tab)
+    await user.should_see("Render")
+    await user.should_see("Animate")
+    vert = user.find(marker="vertex-editor").elements.pop()
+    frag = user.find(marker="fragment-editor").elements.pop()
+    assert "gl_Position" in vert.value and "pass" in frag.value
+    model = user.find(marker="model-editor").elements.pop()
+    assert model.value.strip(), "the Model tab is empty on first start"
+    s = session_of(studio)
+    await until(lambda: s.last_image is not None, what="the first frame")
+    image = user.find(marker="preview").elements.pop()
+    assert image.source.startswith("data:image/jpeg;base64,")
+    assert s.shader_error is None and not s.status_text()
+
+
+async def test_shader_error_is_shown_with_stage_and_line_and_fixing_clears_it(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    await until(lambda: s.last_image is not None, what="the first frame")
+    frag = user.find(marker="fragment-editor").elements.pop()
+    good = frag.value
+    lines = good.splitlines()
+    target = next(i for i, line in enumerate(lines) if "normalize(vNormal)" in line)
+    frag.set_value("\n".join(lines[:target] + [lines[target].replace("vNormal", "vNormall")] + lines[target + 1:]))
+    await until(lambda: s.shader_error is not None, what="the shader error")
+    assert s.shader_error["stage"] == "fragment" and s.shader_error["line"] == target + 1
+    await user.should_see(f"fragment shader, line {target + 1}")
+    await user.should_see("vNormall")
+    assert s.good is not None and s.good[1] == good, "the last good program is kept"
+    frag.set_value(good)
+    await until(lambda: s.shader_error is None, what="the error to clear")
+    await user.should_not_see("vNormall")
+
+
+async def test_model_text_error_names_the_place_and_keeps_the_last_model(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    await until(lambda: s.last_image is not None, what="the first frame")
+    old = s.model
+    editor = user.find(marker="model-editor").elements.pop()
+    editor.set_value("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    await until(lambda: s.model_error is not None, what="the model error")
+    assert s.model_error == "spot.obj: line 4: vertex index 9 out of range (3 vertices)"
+    assert s.model is old
+    await user.should_see("model: spot.obj: line 4: vertex index 9 out of range")
+
+
+async def test_save_writes_the_workspace_and_a_new_tab_restores_it(user, studio_app):
+    studio, new_user = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    frag = user.find(marker="fragment-editor").elements.pop()
+    frag.set_value(frag.value.replace("0.0, 0.6, 0.5", "0.9, 0.6, 0.5"))
+    await user.should_see("unsaved changes")
+    user.find(marker="save").click()
+    await user.should_see("Success")
+    saved = json.loads((studio.store.root / "workspace.json").read_text())
+    assert "0.9, 0.6, 0.5" in saved["fragment"]
+    assert (studio.store.root / "fragment.glsl").read_text() == saved["fragment"]
+    assert not s.unsaved
+    other = new_user()
+    await other.open("/")
+    restored = [e for e in other.find(marker="fragment-editor").elements]
+    assert any("0.9, 0.6, 0.5" in e.value for e in restored)
+
+
+async def test_upload_reads_any_format_and_rejects_bad_files_with_a_message(user, studio_app):
+    from nicegui.elements.upload_files import SmallFileUpload
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    upload = user.find(ui.upload).elements.pop()
+    obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    await upload.handle_uploads([SmallFileUpload(name="../../etc/tetra.obj", content_type="text/plain", _data=obj)])
+    await until(lambda: s.model.name == "tetra.obj", what="the uploaded model")
+    assert s.model.mesh.triangle_count == 4
+    await user.should_see("loaded tetra.obj")
+    await upload.handle_uploads([SmallFileUpload(name="broken.obj", content_type="text/plain",
+                                                 _data=b"v 0 0 0\nf 1 2 3\n")])
+    await user.should_see("could not read the upload: broken.obj: line 2: vertex index 2 out of range")
+    assert s.model.name == "tetra.obj"
