@@ -125,7 +125,7 @@ def test_uv_and_material_indices_checked():
     ({"materials": [3]}, "materials[0]: expected a material object, got a number"),
     ({"materials": [{"colorDiffuse": [1, 0]}]}, "materials[0].colorDiffuse: expected 3 numbers, got 2"),
     ({"morphTargets": [{"name": "a", "vertices": [0, 0, 0]}]}, "morphTargets[0].vertices: 3 numbers for 3 vertices"),
-    ({"influencesPerVertex": 7}, "influencesPerVertex: expected 1, 2, 3 or 4, got 7"),
+    ({"influencesPerVertex": 0}, "influencesPerVertex: expected an integer from 1 to 64, got 0"),
 ])
 def test_array_and_key_errors(changes, text):
     message = load_error(doc(**changes))

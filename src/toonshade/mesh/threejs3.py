@@ -338,16 +338,16 @@ def _extras(js: dict, name: str, place: str, factor: float, n_vertices: int,
     if js.get("morphColors"):
         extras["morphColors"] = js["morphColors"]
     ipv = js.get("influencesPerVertex", 2)
-    if isinstance(ipv, bool) or not isinstance(ipv, int) or not 1 <= ipv <= 4:
-        raise ModelError(name, at("influencesPerVertex"), f"expected 1, 2, 3 or 4, got {ipv!r}")
+    if isinstance(ipv, bool) or not isinstance(ipv, int) or not 1 <= ipv <= 64:
+        raise ModelError(name, at("influencesPerVertex"), f"expected an integer from 1 to 64, got {ipv!r}")
     extras["influencesPerVertex"] = ipv
     for key, out_key in (("skinIndices", "skin_indices"), ("skinWeights", "skin_weights")):
         if js.get(key):
             flat = number_array(js[key], name, at(key))
             extras[key] = flat
             if len(flat) == ipv * n_vertices:          # r73 uses them only when counts match
-                four = np.zeros((n_vertices, 4))
-                four[:, :ipv] = flat.reshape(-1, ipv)
+                four = np.zeros((n_vertices, 4))           # and keeps the first 4 influences
+                four[:, :min(ipv, 4)] = flat.reshape(-1, ipv)[:, :4]
                 extras[out_key] = four[source_vertex].astype(np.float32)
     if js.get("bones") is not None:
         extras["bones"] = js["bones"]
