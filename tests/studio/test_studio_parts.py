@@ -1,0 +1,135 @@
+"""The studio's parts without a page: style parameters, the view, sizes, the render worker's watchdog."""
+from __future__ import annotations
+
+import asyncio
+import math
+from dataclasses import dataclass, field
+
+import pytest
+
+from toonshade.studio.params import (angles_to_direction, direction_to_angles, from_hex, params_of, to_hex,
+                                     with_params)
+from toonshade.studio.upload_limit import human_size, parse_size
+from toonshade.studio.view import View
+
+
+@dataclass
+class Rich:
+    strength: float = 0.5
+    count: int = 3
+    outline: bool = True
+    ink_color: tuple = (0.1, 0.2, 0.3)
+    light_dir: tuple = (0.0, 1.0, 0.0)
+    bands: tuple = (-0.6, 0.1, 0.97)
+    mode: str = field(default="a", metadata={"choices": ("a", "b")})
+    width: float = field(default=2.0, metadata={"min": 0.5, "max": 8.0, "doc": "line width in pixels"})
+
+
+def test_every_field_kind_gets_a_control_and_values_are_checked():
+    kinds = {p.name: p.kind for p in params_of(Rich())}
+    assert kinds == {"strength": "float", "count": "int", "outline": "bool", "ink_color": "color",
+                     "light_dir": "direction", "bands": "vector", "mode": "choice", "width": "float"}
+    width = next(p for p in params_of(Rich()) if p.name == "width")
+    assert (width.min, width.max, width.help) == (0.5, 8.0, "line width in pixels")
+    r = with_params(Rich(), {"width": 100, "mode": "zzz", "ink_color": [2, -1, 0.5], "light_dir": [0, 0, 2],
+                             "strength": float("nan"), "unknown": 1, "bands": [0, "x", 1]})
+    assert r.width == 8.0 and r.mode == "a" and r.ink_color == (1.0, 0.0, 0.5) and r.light_dir == (0, 0, 1.0)
+    assert r.strength == 0.5 and r.bands == (-0.6, 0.1, 0.97)
+
+
+def test_the_engine_styles_are_described_by_their_dataclass():
+    from toonshade.styles import resolve_style
+    names = {p.name for p in params_of(resolve_style("thesis"))}
+    assert {"background", "light", "threshold"} <= names
+
+
+def test_colour_and_direction_conversions_round_trip():
+    assert to_hex((0.0, 0.6, 0.5)) == "#009980"
+    assert from_hex("#009980") == pytest.approx((0.0, 0.6, 0.5), abs=1 / 255)
+    assert from_hex("nonsense") is None
+    n = math.sqrt(0.48 ** 2 + 0.32 ** 2 + 0.82 ** 2)
+    unit = (0.48 / n, 0.32 / n, -0.82 / n)
+    assert angles_to_direction(*direction_to_angles(unit)) == pytest.approx(unit, abs=1e-9)
+    assert direction_to_angles((1.0, 0.0, 0.0)) == pytest.approx((90.0, 0.0))
+
+
+def test_view_turns_at_one_radian_per_second_and_orbits_zooms_resets():
+    v = View()
+    v.start(now=10.0)
+    assert v.current_yaw(now=12.5) == pytest.approx(2.5)
+    v.stop(now=13.0)
+    assert v.yaw == pytest.approx(3.0) and v.current_yaw(now=99) == pytest.approx(3.0)
+    assert not v.drag(100, 100, buttons=1)            # first move starts the drag
+    assert v.drag(150, 80, buttons=1)
+    assert v.yaw == pytest.approx(3.5) and v.pitch == pytest.approx(-0.2)
+    assert not v.drag(300, 300, buttons=0)
+    v.wheel(-100)
+    assert v.zoom > 1
+    v.wheel(1e9)                                   # one event moves at most 10 notches
+    assert v.zoom == pytest.approx(1.1 * 1.1 ** -10)
+    for _ in range(5):
+        v.wheel(1000)
+    assert v.zoom == pytest.approx(0.2)
+    v.reset()
+    assert (v.yaw, v.pitch, v.zoom) == (0.0, 0.0, 1.0)
+
+
+def test_sizes_parse_with_clear_errors():
+    assert parse_size("200MB") == 200_000_000
+    assert parse_size("1.5 GB") == 1_500_000_000
+    assert parse_size("512KiB") == 512 * 1024
+    for bad in ("", "MB", "-3MB", "12 parsecs"):
+        with pytest.raises(ValueError, match="not a size"):
+            parse_size(bad)
+    assert human_size(200_000_000) == "200 MB"
+
+
+@pytest.mark.asyncio
+async def test_watchdog_stops_a_shader_that_never_finishes_and_keeps_serving():
+    from toonshade.studio.app import default_shaders
+    from toonshade.studio.models import load_model
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+    vs, fs = default_shaders()
+    end = fs.rindex("}")
+    # (Mesa caps a loop at 65535 iterations: nest three, and use the result so it is not optimised away)
+    endless = fs[:end] + "    float x = 0.0;\n    for (int i = 0; i >= 0; i++) { for (int j = 0; j >= 0; j++) {" \
+        " x += sin(x + float(j)); } }\n    if (x < -1e30) gl_FragColor = vec4(1.0);\n}\n"
+    model = load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj")
+    worker = RenderWorker(watchdog_s=2.0).start()
+    try:
+        req = FrameRequest(session="t", mesh_key=model.key, mesh=model.mesh, width=64, height=48, shaders=(vs, fs),
+                           camera="fit")
+        first = await worker.render(req)
+        assert first.ok and first.image, first.error
+        pid = worker.pid
+        req.shaders, req.fallback = (vs, endless), (vs, fs)
+        req.width, req.height = 320, 240        # Mesa ends each loop after 65535 turns: enough pixels for minutes
+        stopped = await worker.render(req)
+        assert not stopped.ok and stopped.error["kind"] == "watchdog", stopped.error
+        assert "did not finish a frame within 2 s" in stopped.error["text"]
+        assert worker.pid != pid and worker.restarts == 1
+        req.shaders, req.fallback = (vs, fs), None
+        again = await worker.render(req)
+        assert again.ok and again.image
+    finally:
+        worker.close()
+
+
+@pytest.mark.asyncio
+async def test_latest_request_wins_per_tab():
+    from toonshade.studio.app import default_shaders
+    from toonshade.studio.models import load_model
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+    vs, fs = default_shaders()
+    model = load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj")
+    worker = RenderWorker().start()
+    try:
+        def req(yaw):
+            return FrameRequest(session="tab", mesh_key=model.key, mesh=model.mesh, width=32, height=32,
+                                shaders=(vs, fs), yaw=yaw, camera="fit")
+        results = await asyncio.gather(*(worker.render(req(y)) for y in range(6)))
+        superseded = [r.superseded for r in results]
+        assert not superseded[-1] and results[-1].ok
+        assert sum(superseded) >= 4, superseded       # the first may already be drawing
+    finally:
+        worker.close()
