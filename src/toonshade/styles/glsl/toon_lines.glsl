@@ -7,7 +7,7 @@
 // the edge, the same at every image size.
 //   DEPTH_EDGES  the second difference of 1/depth across the pair, relative
 //                to the largest 1/depth of the three (zero on any plane)
-//   CREASES      the angle between the centre's normal and a neighbour's
+//   CREASES      the angle between the centre's face normal and a neighbour's
 //   ID_EDGES     the material id of the centre differs from a neighbour's
 // LINE_REACH (a #define, so the loops unroll) is the largest |o| component.
 uniform sampler2D uGeom;
@@ -23,13 +23,14 @@ bool toon_is_edge(vec4 c, vec4 a, vec4 b) {
 #endif
 #if defined(CREASES) || defined(ID_EDGES)
     if (c.z > 0.0) {
-        vec3 nc = toon_oct_decode(c.xy);
 #ifdef CREASES
-        if (a.z > 0.0) hit = hit || dot(nc, toon_oct_decode(a.xy)) < uCreaseCos;
-        if (b.z > 0.0) hit = hit || dot(nc, toon_oct_decode(b.xy)) < uCreaseCos;
+        vec3 nc = toon_face_normal(c.w);
+        if (a.z > 0.0) hit = hit || dot(nc, toon_face_normal(a.w)) < uCreaseCos;
+        if (b.z > 0.0) hit = hit || dot(nc, toon_face_normal(b.w)) < uCreaseCos;
 #endif
 #ifdef ID_EDGES
-        hit = hit || (a.z > 0.0 && a.w != c.w) || (b.z > 0.0 && b.w != c.w);
+        int ic = toon_face_id(c.w);
+        hit = hit || (a.z > 0.0 && toon_face_id(a.w) != ic) || (b.z > 0.0 && toon_face_id(b.w) != ic);
 #endif
     }
 #endif
