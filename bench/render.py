@@ -3,8 +3,9 @@
 Same run, same mesh (the thesis monkey, 24,200 triangles), 800x700, every
 frame read back to host memory, the model turning. pyrender runs in a
 subprocess (its PyOpenGL EGL platform and moderngl do not share a process
-well). Rounds alternate between the renderers and the median round counts,
-so a noisy shared machine biases no one. Prints ms/frame and the ratios
+well). toonshade's styles take turns frame by frame and the median frame
+counts, so a noisy shared machine biases no style; pyrender runs before and
+after them and its median round counts. Prints ms/frame and the ratios
 against the goals (thesis <= 2.0x diffuse, thesis <= 0.33x pyrender).
 
     .venv/bin/python bench/render.py [--frames 40] [--rounds 3] [--model PATH]
@@ -27,6 +28,8 @@ YAW_STEP = 1.0 / 30.0          # the thesis's Animate: 1 rad/s at 30 frames/s
 
 
 def bench_toonshade(model: Path, frames: int, rounds: int, styles=("thesis", "diffuse")) -> dict:
+    """ms/frame per round for each style; within a round the styles take turns
+    frame by frame, so a change of machine load hits every style alike."""
     import toonshade
     mesh = toonshade.load(model)
     times: dict[str, list[float]] = {s: [] for s in styles}
@@ -36,12 +39,15 @@ def bench_toonshade(model: Path, frames: int, rounds: int, styles=("thesis", "di
             for k in range(3):
                 r.render(mesh, style=s, yaw=k * YAW_STEP)
         for _ in range(rounds):
-            for s in styles:
-                t0 = time.perf_counter()
-                for k in range(frames):
+            per_frame: dict[str, list[float]] = {s: [] for s in styles}
+            for k in range(frames):
+                for s in styles:
+                    t0 = time.perf_counter()
                     img = r.render(mesh, style=s, yaw=k * YAW_STEP)
-                times[s].append((time.perf_counter() - t0) / frames * 1000.0)
-                assert img.shape == (H, W, 4)
+                    per_frame[s].append((time.perf_counter() - t0) * 1000.0)
+                    assert img.shape == (H, W, 4)
+            for s in styles:
+                times[s].append(statistics.median(per_frame[s]))
     return {"device": device, "triangles": mesh.triangle_count, **times}
 
 

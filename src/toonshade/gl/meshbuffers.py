@@ -93,6 +93,7 @@ class MeshBuffers:
     material_colors: np.ndarray                      # (M, 3) float32, at least one row
     centre: np.ndarray
     radius: float
+    bounds: np.ndarray                               # (2, 3) min and max corner, model space
     _vaos: dict[int, moderngl.VertexArray] = field(default_factory=dict)
     _textures: dict[int, moderngl.Texture] = field(default_factory=dict)
 
@@ -173,7 +174,9 @@ def upload(ctx: moderngl.Context, mesh: Mesh) -> MeshBuffers:
     materials = list(mesh.materials)
     colors = np.array([m.color for m in materials] or [(1.0, 1.0, 1.0)], dtype=np.float32).reshape(-1, 3)
     centre, radius = mesh.bounding_sphere()
-    return MeshBuffers(ctx, buffers, ibo, len(indices), materials, colors, np.asarray(centre), float(radius))
+    bounds = np.asarray(mesh.bounds(), dtype=np.float64)
+    return MeshBuffers(ctx, buffers, ibo, len(indices), materials, colors, np.asarray(centre), float(radius),
+                       bounds)
 
 
 def _fingerprint(mesh: Mesh) -> tuple:

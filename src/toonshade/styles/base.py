@@ -173,14 +173,12 @@ class Scene:
 
     def pixel_bounds(self, margin: int = 2) -> tuple[int, int, int, int] | None:
         """(x, y, width, height) in target pixels (y up, as GL's scissor) of
-        the mesh's projected bounding sphere, grown by ``margin`` pixels and
+        the mesh's projected bounding box, grown by ``margin`` pixels and
         clipped to the target; None when it may reach behind the camera (use
         the whole target). Full-screen passes can be scissored to it."""
         mvp = self.projection @ self.view @ self.model
-        c = np.append(self.mesh.centre, 1.0)
-        r = self.mesh.radius
-        corners = np.array([[c[0] + sx * r, c[1] + sy * r, c[2] + sz * r, 1.0]
-                            for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        lo, hi = self.mesh.bounds
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
         clip = corners @ mvp.T
         if (clip[:, 3] <= 1e-6).any():
             return None

@@ -34,7 +34,8 @@ class ThesisPipeline(Pipeline):
     def __init__(self, gpu, style):
         super().__init__(gpu, style)
         self.geometry = gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl")
-        self.merge = gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl")
+        self.merges = {remap: gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl", {"REMAP_DEPTH": remap})
+                       for remap in (False, True)}
 
     def draw(self, scene: Scene, target: Target, style: "Thesis") -> None:
         ctx = self.ctx
@@ -61,16 +62,16 @@ class ThesisPipeline(Pipeline):
         fbo.viewport = (0, 0, *target.size)
         fbo.scissor = bounds
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        merge = self.merge
+        remap = scene.framing == "fit"
+        merge = self.merges[remap]
         target.depth.compare_func = ""
+        target.depth.repeat_x = target.depth.repeat_y = False      # clamp to edge, as the original's textures
         target.depth.use(3)
         set_uniform(merge, "uDepth", 3)
         set_uniform(merge, "uDepthLevels", float(2 ** style.depth_bits - 1) if style.depth_bits < 24 else 0.0)
         set_uniform(merge, "uThreshold", float(style.threshold))
         set_uniform(merge, "uEdgeColor", (*style.edge_color, 1.0))
         cam = scene.camera
-        remap = scene.framing == "fit"
-        set_uniform(merge, "uRemap", remap)
         if remap:
             distance = float(np.linalg.norm(np.subtract(cam.position, cam.target)))
             set_uniform(merge, "uNearFar", (float(cam.near), float(cam.far)))
