@@ -281,3 +281,13 @@ def test_600_frames_at_256_are_not_held_in_memory(tmp_path, name):
     assert growth < 25 * 2**20, f"memory grew by {growth / 2**20:.0f} MiB over 550 frames"
     with Image.open(tmp_path / name) as image:
         assert image.n_frames == 600
+
+
+def test_background_auto_threads_only_in_process_encoders(tmp_path):
+    from toonshade.export import BackgroundWriter
+    for name, threaded in (("a.gif", True), ("a.apng", True), ("frames", True),
+                           ("a.mp4", False), ("a.webm", False)):
+        writer = make_writer(tmp_path / name, fps=30, background="auto")
+        assert isinstance(writer, BackgroundWriter) is threaded, name
+        writer.abort()
+    assert list(tmp_path.iterdir()) == []

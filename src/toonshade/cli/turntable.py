@@ -51,7 +51,7 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, **opt
     n = frame_count(fps=fps, seconds=seconds, speed=speed, turns=turns, count=count)
     kwargs = render_kwargs(options)
     width, height = kwargs.pop("size")
-    writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background=True)
+    writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto")
     try:
         mesh = load_model(model, options)
         with Renderer(width, height) as renderer:

@@ -37,12 +37,16 @@ def writer_class(path) -> type[Writer]:
                       f"{', '.join(WRITERS)} or a directory{hint}")
 
 
-def make_writer(path, fps: float = 30, transparent: bool = False, *, background: bool = False,
+def make_writer(path, fps: float = 30, transparent: bool = False, *, background: bool | str = False,
                 queue_size: int = 4, **options):
     """A writer for ``path`` (checked now: format, fps, directory, transparency).
-    ``background=True`` encodes in a thread fed by a queue of ``queue_size`` frames.
+    ``background=True`` encodes in a thread fed by a queue of ``queue_size``
+    frames; ``"auto"`` does so only where encoding would otherwise run in this
+    thread (GIF, APNG, PNG frames; ffmpeg already encodes in its own process).
     ``options`` go to the format's writer (``loop``, ``quality``, ``compress_level``...)."""
     writer = writer_class(path)(Path(path), fps, transparent, **options)
+    if background == "auto":
+        background = writer.in_process
     return BackgroundWriter(writer, queue_size) if background else writer
 
 

@@ -48,6 +48,7 @@ class Writer:
     ``_finish`` and ``_discard``."""
 
     suffix = ""
+    in_process = True       # encodes in this process (False: another process, e.g. ffmpeg, does)
 
     def __init__(self, target: Path, fps: float, transparent: bool = False):
         self.target = Path(target)

@@ -22,8 +22,8 @@ def ffmpeg_exe() -> str:
 class FfmpegWriter(Writer):
     """Runs ffmpeg with raw RGB(A) frames on its standard input."""
 
-    codec_args: list[str] = []
     container = ""
+    in_process = False      # ffmpeg encodes in its own process, overlapping rendering already
 
     def __init__(self, target, fps, transparent=False, quality: int | None = None):
         super().__init__(target, fps, transparent)
