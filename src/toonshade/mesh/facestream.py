@@ -167,3 +167,125 @@ def _starts_by_doubling(faces: np.ndarray, p0: int, lengths: np.ndarray, name: s
         raise ModelError(name, where, f"truncated face stream: a type-{t} record needs "
                                       f"{int(lengths[t])} values, {len(faces) - at} left")
     return chain[:-1].astype(np.int64) + p0
+
+
+# -- records -> triangle corners ----------------------------------------------------
+
+_TRI = np.array([0, 1, 2])
+_QUAD_A = np.array([0, 1, 3])        # a quad a,b,c,d -> (a,b,d) ...
+_QUAD_B = np.array([1, 2, 3])        # ... then (b,c,d)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """How many of each thing the indices of the stream may refer to."""
+
+    vertices: int
+    normals: int
+    colors: int
+    materials: int                   # 0: the file has no materials (any index >= 0)
+    uvs: tuple[int, ...]             # UVs per layer read
+
+
+@dataclass
+class Corners:
+    """File indices per triangle corner, triangles in file order; -1 = absent."""
+
+    vertex: np.ndarray               # (T, 3)
+    normal: np.ndarray               # (T, 3) face-vertex normal, -1 = flat
+    uv: list[np.ndarray]             # per layer (T, 3), -1 = (0, 0)
+    color: np.ndarray                # (T, 3) face-vertex or face colour, -1 = white
+    material: np.ndarray             # (T,)
+    any_uv: bool
+    any_color: bool
+
+
+class _FirstError:
+    """Collects candidate problems; the earliest in the stream is raised."""
+
+    def __init__(self, name: str, place: str):
+        self.name, self.place = name, place
+        self.found: list[tuple[int, str, str]] = []
+
+    def check(self, values: np.ndarray, pos: np.ndarray, rec: np.ndarray, offsets, limit: int,
+              what: str, of: str) -> None:
+        """values (n, k) read at record starts ``pos`` + ``offsets`` must be in [0, limit)."""
+        bad = (values < 0) | (values >= limit)
+        if bad.any():
+            r, c = np.unravel_index(int(np.argmax(bad.reshape(-1))), bad.shape)
+            p = int(pos[r]) + offsets[c]
+            self.found.append((p, f"{self.place}[{p}] (record {int(rec[r])})",
+                               f"{what} {int(values[r, c])} out of range ({of})"))
+
+    def raise_first(self) -> None:
+        if self.found:
+            _, place, message = min(self.found, key=lambda f: f[0])
+            raise ModelError(self.name, place, message)
+
+
+def decode_faces(faces: np.ndarray, limits: Limits, name: str, place: str = "faces",
+                 uvs_place: str = "uvs") -> Corners:
+    """Decode a whole face stream into per-corner indices, one numpy pass per
+    record type present; every index is range-checked (the earliest bad one
+    in the stream is reported)."""
+    n_uv = len(limits.uvs)
+    starts = record_starts(faces, n_uv, name, place)
+    types = faces[starts]
+    per_record = 1 + (types & QUAD)
+    tri_end = np.cumsum(per_record)
+    tri_start = tri_end - per_record
+    n_tri = int(tri_end[-1]) if len(tri_end) else 0
+
+    out = Corners(vertex=np.empty((n_tri, 3), dtype=np.int64),
+                  normal=np.full((n_tri, 3), -1, dtype=np.int64),
+                  uv=[np.full((n_tri, 3), -1, dtype=np.int64) for _ in range(n_uv)],
+                  color=np.full((n_tri, 3), -1, dtype=np.int64),
+                  material=np.zeros(n_tri, dtype=np.int64), any_uv=False, any_color=False)
+    errors = _FirstError(name, place)
+    material_limit = limits.materials or np.iinfo(np.int64).max
+    material_of = f"{limits.materials} materials" if limits.materials else "must be >= 0"
+
+    for t in np.flatnonzero(np.bincount(types, minlength=256)).tolist():
+        lay = record_layout(t, n_uv)
+        rec = np.flatnonzero(types == t)
+        pos = starts[rec]
+        fields = faces[pos[:, None] + np.arange(lay.length)]
+        first = tri_start[rec]
+
+        def put(dst: np.ndarray, cols: np.ndarray) -> None:
+            if lay.quad:
+                dst[first] = cols[:, _QUAD_A]
+                dst[first + 1] = cols[:, _QUAD_B]
+            else:
+                dst[first] = cols[:, _TRI]
+
+        def take(offsets, limit: int, what: str, of: str) -> np.ndarray:
+            cols = fields[:, list(offsets)]
+            errors.check(cols, pos, rec, list(offsets), limit, what, of)
+            return cols
+
+        put(out.vertex, take(lay.vertices, limits.vertices, "vertex index", f"{limits.vertices} vertices"))
+        if lay.material is not None:
+            m = take((lay.material,), material_limit, "material index", material_of)[:, 0]
+            out.material[first] = m
+            if lay.quad:
+                out.material[first + 1] = m
+        for layer, offsets in enumerate(lay.uvs):
+            out.any_uv = True
+            put(out.uv[layer], take(offsets, limits.uvs[layer], "uv index",
+                                    f"{limits.uvs[layer]} UVs in {uvs_place}[{layer}]"))
+        if lay.face_normal is not None:       # read, then replaced by computeFaceNormals()
+            take((lay.face_normal,), limits.normals, "face normal index", f"{limits.normals} normals")
+        if lay.vertex_normals is not None:
+            put(out.normal, take(lay.vertex_normals, limits.normals, "normal index",
+                                 f"{limits.normals} normals"))
+        if lay.face_color is not None:
+            fc = take((lay.face_color,), limits.colors, "face colour index", f"{limits.colors} colours")
+            if lay.vertex_colors is None:
+                put(out.color, np.repeat(fc, len(lay.vertices), axis=1))
+                out.any_color = True
+        if lay.vertex_colors is not None:
+            put(out.color, take(lay.vertex_colors, limits.colors, "colour index", f"{limits.colors} colours"))
+            out.any_color = True
+    errors.raise_first()
+    return out

@@ -28,11 +28,6 @@ from .errors import ModelError
 from .jsonparse import int_array, kind, number_array
 from .mesh import Material, Mesh
 
-_TRI = np.array([0, 1, 2])
-_QUAD_A = np.array([0, 1, 3])
-_QUAD_B = np.array([1, 2, 3])
-
-
 def hex_to_rgb(values: np.ndarray) -> np.ndarray:
     """0xRRGGBB numbers -> (N, 3) float64 in 0..1, as ``THREE.Color.setHex``."""
     # ToInt32 keeps the integer modulo 2**32; the low 24 bits are the integer
@@ -44,22 +39,6 @@ def hex_to_rgb(values: np.ndarray) -> np.ndarray:
 
 def is_format3(js: Any) -> bool:
     return isinstance(js, dict) and "faces" in js and "vertices" in js
-
-
-class _Errors:
-    """Collects candidate problems; the earliest in the file is raised."""
-
-    def __init__(self, name: str):
-        self.name = name
-        self.found: list[tuple[int, str, str]] = []
-
-    def add(self, position: int, place: str, message: str) -> None:
-        self.found.append((position, place, message))
-
-    def raise_first(self) -> None:
-        if self.found:
-            _, place, message = min(self.found, key=lambda f: f[0])
-            raise ModelError(self.name, place, message)
 
 
 def read_format3(js: dict, name: str, place: str = "") -> Mesh:
@@ -96,151 +75,70 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
     color_values = number_array(js.get("colors") or [], name, at("colors"))
     colors_rgb = hex_to_rgb(color_values) if len(color_values) else np.zeros((0, 3))
     uv_layers = _uv_layers(js.get("uvs"), name, at("uvs"))
-    n_uv = len(uv_layers)
 
     faces = int_array(js["faces"], name, at("faces"))
     if len(faces) == 0:
         raise ModelError(name, at("faces"), "empty model: no faces")
 
-    # -- records ----------------------------------------------------------
-    starts = fs.record_starts(faces, n_uv, name, at("faces"))
-    types = faces[starts]
-    per_record = 1 + (types & fs.QUAD)
-    tri_end = np.cumsum(per_record)
-    tri_start = tri_end - per_record
-    n_tri = int(tri_end[-1])
-
-    corner_v = np.empty((n_tri, 3), dtype=np.int64)
-    corner_n = np.full((n_tri, 3), -1, dtype=np.int64)
-    corner_uv = [np.full((n_tri, 3), -1, dtype=np.int64) for _ in range(n_uv)]
-    corner_c = np.full((n_tri, 3), -1, dtype=np.int64)
-    material = np.zeros(n_tri, dtype=np.int64)
-    errors = _Errors(name)
-    faces_place = at("faces")
     n_materials = len(js["materials"]) if isinstance(js.get("materials"), list) else 0
-
-    def check(values: np.ndarray, pos: np.ndarray, rec: np.ndarray, offsets, limit: int,
-              what: str, of: str) -> None:
-        bad = (values < 0) | (values >= limit)
-        if bad.any():
-            r, c = np.unravel_index(int(np.argmax(bad.reshape(-1))), bad.shape)
-            p = int(pos[r]) + offsets[c]
-            errors.add(p, f"{faces_place}[{p}] (record {int(rec[r])})",
-                       f"{what} {int(values[r, c])} out of range ({of})")
-
-    any_uv = False
-    any_color = False
-    for t in np.flatnonzero(np.bincount(types, minlength=256)).tolist():
-        lay = fs.record_layout(t, n_uv)
-        rec = np.flatnonzero(types == t)
-        pos = starts[rec]
-        fields = faces[pos[:, None] + np.arange(lay.length)]
-        first = tri_start[rec]
-
-        def put(dst: np.ndarray, cols: np.ndarray) -> None:
-            if lay.quad:
-                dst[first] = cols[:, _QUAD_A]
-                dst[first + 1] = cols[:, _QUAD_B]
-            else:
-                dst[first] = cols[:, _TRI]
-
-        def cols(offsets) -> np.ndarray:
-            return fields[:, list(offsets)]
-
-        v = cols(lay.vertices)
-        check(v, pos, rec, lay.vertices, n_vertices, "vertex index", f"{n_vertices} vertices")
-        put(corner_v, v)
-        if lay.material is not None:
-            m = fields[:, lay.material]
-            check(m[:, None], pos, rec, (lay.material,),
-                  n_materials if n_materials else np.iinfo(np.int32).max, "material index",
-                  f"{n_materials} materials" if n_materials else "must be >= 0")
-            material[first] = m
-            if lay.quad:
-                material[first + 1] = m
-        for layer, offsets in enumerate(lay.uvs):
-            any_uv = True
-            u = cols(offsets)
-            check(u, pos, rec, offsets, len(uv_layers[layer]), "uv index",
-                  f"{len(uv_layers[layer])} UVs in {at('uvs')}[{layer}]")
-            put(corner_uv[layer], u)
-        if lay.face_normal is not None:   # read, then replaced by computeFaceNormals()
-            check(fields[:, [lay.face_normal]], pos, rec, (lay.face_normal,), len(normals),
-                  "face normal index", f"{len(normals)} normals")
-        if lay.vertex_normals is not None:
-            nrm = cols(lay.vertex_normals)
-            check(nrm, pos, rec, lay.vertex_normals, len(normals), "normal index",
-                  f"{len(normals)} normals")
-            put(corner_n, nrm)
-        if lay.face_color is not None:
-            fc = fields[:, [lay.face_color]]
-            check(fc, pos, rec, (lay.face_color,), len(colors_rgb), "face colour index",
-                  f"{len(colors_rgb)} colours")
-            if lay.vertex_colors is None:
-                put(corner_c, np.repeat(fc, len(lay.vertices), axis=1))
-                any_color = True
-        if lay.vertex_colors is not None:
-            vc = cols(lay.vertex_colors)
-            check(vc, pos, rec, lay.vertex_colors, len(colors_rgb), "colour index",
-                  f"{len(colors_rgb)} colours")
-            put(corner_c, vc)
-            any_color = True
-    errors.raise_first()
-
-    # -- flat normals where the file has none ---------------------------------
-    flat_rows = np.flatnonzero(corner_n[:, 0] < 0)
-    flat_normals = _flat_normals(positions, corner_v[flat_rows])
-
-    # -- weld corners into vertices ---------------------------------------------
-    n_normals = len(normals)
-    flat_of_tri = np.full(n_tri, -1, dtype=np.int64)
-    flat_of_tri[flat_rows] = np.arange(len(flat_rows))
-    normal_key = corner_n.copy()
-    if len(flat_rows):
-        normal_key[flat_rows] = (n_normals + np.arange(len(flat_rows)))[:, None]
-    columns = [(normal_key.reshape(-1), n_normals + len(flat_rows))]
-    if any_uv:
-        columns += [(c.reshape(-1) + 1, len(layer) + 1) for c, layer in zip(corner_uv, uv_layers)]
-    if any_color:
-        columns.append((corner_c.reshape(-1) + 1, len(colors_rgb) + 1))
-    vertex, rep = weld(corner_v.reshape(-1), n_vertices, combine_keys(columns))
-
-    rep_tri = rep // 3
-    out_positions = positions[corner_v.reshape(-1)[rep]]
-    rep_n = corner_n.reshape(-1)[rep]
-    out_normals = np.empty((len(rep), 3))
-    from_file = rep_n >= 0
-    out_normals[from_file] = normals[rep_n[from_file]]
-    out_normals[~from_file] = flat_normals[flat_of_tri[rep_tri[~from_file]]]
-    out_uvs = []
-    if any_uv:
-        for c, layer in zip(corner_uv, uv_layers):
-            idx = c.reshape(-1)[rep]
-            values = np.zeros((len(rep), 2))
-            ok = idx >= 0
-            values[ok] = layer[idx[ok]]
-            out_uvs.append(values)
-    out_colors = None
-    if any_color:
-        idx = corner_c.reshape(-1)[rep]
-        out_colors = np.ones((len(rep), 3))
-        ok = idx >= 0
-        out_colors[ok] = colors_rgb[idx[ok]]
-
-    source_vertex = corner_v.reshape(-1)[rep]
+    limits = fs.Limits(vertices=n_vertices, normals=len(normals), colors=len(colors_rgb),
+                       materials=n_materials, uvs=tuple(len(layer) for layer in uv_layers))
+    corners = fs.decode_faces(faces, limits, name, at("faces"), at("uvs"))
+    vertex, rep, attributes = _weld(corners, positions, normals, uv_layers, colors_rgb)
+    source_vertex = corners.vertex.reshape(-1)[rep]
     mesh = Mesh(
-        positions=out_positions,
+        positions=attributes["positions"],
         indices=vertex.reshape(-1, 3),
-        normals=out_normals,
-        uv_layers=out_uvs,
-        colors=out_colors,
-        material_ids=material,
+        normals=attributes["normals"],
+        uv_layers=attributes["uv_layers"],
+        colors=attributes["colors"],
+        material_ids=corners.material,
         materials=read_materials(js.get("materials"), name, at("materials")),
         name=js["name"] if isinstance(js.get("name"), str) else "",
         source_format="threejs3",
         extras=_extras(js, name, place, factor, n_vertices, source_vertex),
     )
     return mesh
+
+
+def _weld(corners: fs.Corners, positions: np.ndarray, normals: np.ndarray,
+          uv_layers: list[np.ndarray], colors_rgb: np.ndarray):
+    """Weld corners with equal (vertex, normal, UVs, colour) indices into one
+    vertex; returns (vertex of each corner, a corner per vertex, attributes)."""
+    n_tri = len(corners.vertex)
+    # flat normals (computeFaceNormals) where the file gives none; each such
+    # triangle's normal is its own key
+    flat_rows = np.flatnonzero(corners.normal[:, 0] < 0)
+    flat_normals = _flat_normals(positions, corners.vertex[flat_rows])
+    flat_of_tri = np.full(n_tri, -1, dtype=np.int64)
+    flat_of_tri[flat_rows] = np.arange(len(flat_rows))
+    normal_key = corners.normal.copy()
+    normal_key[flat_rows] = (len(normals) + np.arange(len(flat_rows)))[:, None]
+    columns = [(normal_key.reshape(-1), len(normals) + len(flat_rows))]
+    if corners.any_uv:
+        columns += [(c.reshape(-1) + 1, len(layer) + 1) for c, layer in zip(corners.uv, uv_layers)]
+    if corners.any_color:
+        columns.append((corners.color.reshape(-1) + 1, len(colors_rgb) + 1))
+    vertex, rep = weld(corners.vertex.reshape(-1), len(positions), combine_keys(columns))
+
+    def gather(index: np.ndarray, table: np.ndarray, absent) -> np.ndarray:
+        """Values of the representative corners; ``absent`` (a constant, or a
+        function of those corners) where the index is -1."""
+        idx = index.reshape(-1)[rep]
+        out = np.empty((len(rep), table.shape[1]))
+        ok = idx >= 0
+        out[ok] = table[idx[ok]]
+        out[~ok] = absent(rep[~ok]) if callable(absent) else absent
+        return out
+
+    attributes = {
+        "positions": positions[corners.vertex.reshape(-1)[rep]],
+        "normals": gather(corners.normal, normals, lambda corner: flat_normals[flat_of_tri[corner // 3]]),
+        "uv_layers": [gather(c, layer, np.zeros(2)) for c, layer in zip(corners.uv, uv_layers)]
+        if corners.any_uv else [],
+        "colors": gather(corners.color, colors_rgb, np.ones(3)) if corners.any_color else None,
+    }
+    return vertex, rep, attributes
 
 
 def _triples(value: Any, name: str, place: str) -> np.ndarray:
