@@ -28,7 +28,7 @@ def main() -> None:
 
 def _register() -> None:
     import importlib
-    for name in ("info", "render", "turntable", "studio", "styles"):
+    for name in ("info", "render", "turntable", "studio", "styles", "gallery"):
         try:
             module = importlib.import_module(f"{__name__}.{name}")
         except ModuleNotFoundError as exc:
