@@ -8,7 +8,7 @@ in between. Only this folder loads it, so other tests are unaffected.
 from __future__ import annotations
 
 import os
-import shutil
+import sys
 import tempfile
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -38,6 +38,19 @@ def pytest_configure(config):
 @asynccontextmanager
 async def studio_simulation(config: StudioConfig):
     from toonshade.studio.app import install
+    modules = dict(sys.modules)
+    try:
+        async with _simulation(config, install) as result:
+            yield result
+    finally:
+        # NiceGUI's reset drops the page function's modules (toonshade.*) from sys.modules so that a
+        # main file can be re-run; the rest of the test session must keep the same toonshade modules
+        for name, module in modules.items():
+            sys.modules.setdefault(name, module)
+
+
+@asynccontextmanager
+async def _simulation(config: StudioConfig, install):
     with nicegui_reset_globals():
         os.environ["NICEGUI_USER_SIMULATION"] = "true"
         try:

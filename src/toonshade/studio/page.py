@@ -162,7 +162,11 @@ async def build(studio, client: Client) -> None:
         unsaved.set_visibility(dirty)
         client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};") if client.has_socket_connection else None
 
-    s.show_frame, s.show_status = show_frame, show_status
+    def show_shaders(vertex: str, fragment: str) -> None:
+        vert.set_value(vertex)
+        frag.set_value(fragment)
+
+    s.show_frame, s.show_status, s.show_shaders = show_frame, show_status, show_shaders
     s.notify = lambda text, kind: ui.notify(text, type=kind, position="top", timeout=6000)
 
     def show_model() -> None:

@@ -73,6 +73,7 @@ class Session:
         self.show_frame: Callable[[str], None] = lambda src: None
         self.show_status: Callable[[], None] = lambda: None
         self.notify: Callable[[str, str], None] = lambda text, kind: None
+        self.show_shaders: Callable[[str, str], None] = lambda vertex, fragment: None
         self._dirty = True
         self._wake = asyncio.Event()
         self._loaded = asyncio.Event()
@@ -305,6 +306,7 @@ class Session:
     def external_shaders(self, vertex: str, fragment: str) -> None:
         """--watch: the shader files changed on disk."""
         self.vertex, self.fragment = vertex, fragment
+        self.show_shaders(vertex, fragment)
         self.apply()
         self.show_status()
 
