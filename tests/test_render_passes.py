@@ -103,3 +103,14 @@ def test_silhouette_against_background_is_an_edge(renderer):
     assert black[32, :].sum() == 4 and black[:, 32].sum() == 4      # 2 px on each side of the square
     assert (img[32, 32, :3] == expected_tone(3.0)).all()
     assert (img[0, 0, :3] == [0xEE, 0xEE, 0xFA]).all()
+
+
+def test_ssaa_keeps_the_edges_of_the_output_size(renderer):
+    """Supersampled, the Sobel neighbours are ssaa texels apart: the same
+    edges as at 1x, anti-aliased, not edges of a third of the width."""
+    pos, idx = quad(-1, 1, -1, 1, 0.0)
+    mesh = Mesh(positions=pos, indices=idx, normals=[(0, 0, 1)] * 4)
+    one = renderer.render(mesh, style=Thesis(light=(0, 0, 1)), camera=CAM, size=(64, 64))
+    three = renderer.render(mesh, style=Thesis(light=(0, 0, 1)), camera=CAM, size=(64, 64), ssaa=3)
+    dark = lambda img: (img[..., :3].astype(int).sum(axis=2) < 200).sum()
+    assert abs(dark(three) - dark(one)) <= 0.25 * dark(one)

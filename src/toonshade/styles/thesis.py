@@ -34,8 +34,9 @@ class ThesisPipeline(Pipeline):
     def __init__(self, gpu, style):
         super().__init__(gpu, style)
         self.geometry = gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl")
-        self.merges = {remap: gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl", {"REMAP_DEPTH": remap})
-                       for remap in (False, True)}
+        self.merges = {(remap, strided): gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl",
+                                                     {"REMAP_DEPTH": remap, "STRIDED": strided})
+                       for remap in (False, True) for strided in (False, True)}
 
     def draw(self, scene: Scene, target: Target, style: "Thesis") -> None:
         ctx = self.ctx
@@ -54,7 +55,7 @@ class ThesisPipeline(Pipeline):
         scene.mesh.draw(prog)
         # pass 3: Sobel on the depth; edge pixels are drawn over the tones (the
         # others are discarded), only where the model can be
-        bounds = scene.pixel_bounds(margin=2)
+        bounds = scene.pixel_bounds(margin=2 * scene.ssaa)
         if bounds is not None and (bounds[2] == 0 or bounds[3] == 0):
             return
         fbo = target.color_fbo
@@ -63,7 +64,8 @@ class ThesisPipeline(Pipeline):
         fbo.scissor = bounds
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         remap = scene.framing == "fit"
-        merge = self.merges[remap]
+        merge = self.merges[remap, scene.ssaa > 1]
+        set_uniform(merge, "uStride", int(scene.ssaa))
         target.depth.compare_func = ""
         target.depth.repeat_x = target.depth.repeat_y = False      # clamp to edge, as the original's textures
         target.depth.use(3)

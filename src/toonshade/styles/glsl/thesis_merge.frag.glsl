@@ -12,6 +12,7 @@ uniform sampler2D uDepth;
 uniform float uDepthLevels;
 uniform float uThreshold;        // thesis: 0.02
 uniform vec4 uEdgeColor;         // thesis: black
+uniform int uStride;             // neighbour distance in texels (the ssaa factor; 1 = the thesis)
 uniform vec2 uNearFar;           // of the camera that drew the depth
 uniform float uDepthScale;       // view distances are multiplied by this
 
@@ -43,7 +44,7 @@ float depthAt(ivec2 p, ivec2 last) {
 }
 
 void main() {
-#ifdef GL_ARB_texture_gather
+#if defined(GL_ARB_texture_gather) && !defined(STRIDED)
     // Four gathers of 2x2 texels around the pixel's corners cover its 3x3
     // neighbourhood (the sampler clamps to the edge). Gather order: x = (0,1),
     // y = (1,1), z = (1,0), w = (0,0) of the block, (0,0) = its lower left.
@@ -57,16 +58,23 @@ void main() {
     float l = lowLeft.x, r = upRight.z;
     float bl = lowLeft.w, b = lowLeft.z, br = lowRight.z;
 #else
+    // STRIDED: supersampled, neighbours uStride texels apart, so the edges
+    // found are those of the image at output size, drawn anti-aliased
+#ifdef STRIDED
+    int k = uStride;
+#else
+    int k = 1;
+#endif
     ivec2 p = ivec2(gl_FragCoord.xy);
     ivec2 last = textureSize(uDepth, 0) - 1;
-    float tl = depthAt(p + ivec2(-1,  1), last);
-    float t  = depthAt(p + ivec2( 0,  1), last);
-    float tr = depthAt(p + ivec2( 1,  1), last);
-    float l  = depthAt(p + ivec2(-1,  0), last);
-    float r  = depthAt(p + ivec2( 1,  0), last);
-    float bl = depthAt(p + ivec2(-1, -1), last);
-    float b  = depthAt(p + ivec2( 0, -1), last);
-    float br = depthAt(p + ivec2( 1, -1), last);
+    float tl = depthAt(p + ivec2(-k,  k), last);
+    float t  = depthAt(p + ivec2( 0,  k), last);
+    float tr = depthAt(p + ivec2( k,  k), last);
+    float l  = depthAt(p + ivec2(-k,  0), last);
+    float r  = depthAt(p + ivec2( k,  0), last);
+    float bl = depthAt(p + ivec2(-k, -k), last);
+    float b  = depthAt(p + ivec2( 0, -k), last);
+    float br = depthAt(p + ivec2( k, -k), last);
 #endif
     // Cx = [[1,0,-1],[2,0,-2],[1,0,-1]], Cy = [[1,2,1],[0,0,0],[-1,-2,-1]] (row 0 = top)
     float sx = tl + 2.0 * l + bl - tr - 2.0 * r - br;
