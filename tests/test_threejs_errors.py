@@ -122,6 +122,8 @@ def test_uv_and_material_indices_checked():
     ({"scale": 0}, "scale: expected a finite non-zero number, got 0"),
     ({"scale": "big"}, "scale: expected a finite non-zero number, got 'big'"),
     ({"scale": 1e-320}, "vertices[0]: coordinate / scale 1e-320 is not finite"),
+    ({"scale": 1e-300}, "vertices[3]: 1e+300 does not fit a 32-bit float (coordinate / scale 1e-300)"),
+    ({"normals": [0, 0, 1e39]}, "normals[2]: 1e+39 does not fit a 32-bit float"),
     ({"materials": [3]}, "materials[0]: expected a material object, got a number"),
     ({"materials": [{"colorDiffuse": [1, 0]}]}, "materials[0].colorDiffuse: expected 3 numbers, got 2"),
     ({"morphTargets": [{"name": "a", "vertices": [0, 0, 0]}]}, "morphTargets[0].vertices: 3 numbers for 3 vertices"),

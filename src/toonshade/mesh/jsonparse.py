@@ -129,6 +129,17 @@ def number_array(value: Any, name: str, place: str, *, finite: bool = True) -> n
     return arr
 
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def check_float32(values: np.ndarray, name: str, place: str, what: str = "") -> None:
+    """Every Mesh attribute is float32: refuse finite values beyond its range."""
+    big = np.abs(values) > FLOAT32_MAX
+    if big.any():
+        i = int(np.flatnonzero(big.reshape(-1))[0])
+        raise ModelError(name, f"{place}[{i}]", f"{values.reshape(-1)[i]:g} does not fit a 32-bit float{what}")
+
+
 def int_array(value: Any, name: str, place: str) -> np.ndarray:
     """A JSON list of integers (integral floats accepted) as an int64 array."""
     if isinstance(value, np.ndarray) and value.dtype.kind in "iu":

@@ -25,7 +25,7 @@ import numpy as np
 from . import facestream as fs
 from .corners import combine_keys, weld
 from .errors import ModelError
-from .jsonparse import int_array, kind, number_array
+from .jsonparse import check_float32, int_array, kind, number_array
 from .mesh import Material, Mesh
 
 def hex_to_rgb(values: np.ndarray) -> np.ndarray:
@@ -69,6 +69,7 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
     if not np.isfinite(positions).all():
         i = int(np.flatnonzero(~np.isfinite(positions).reshape(-1))[0])
         raise ModelError(name, f"{at('vertices')}[{i}]", f"coordinate / scale {scale!r} is not finite")
+    check_float32(positions, name, at("vertices"), f" (coordinate / scale {scale!r})")
     n_vertices = len(positions)
 
     normals = _triples(js.get("normals"), name, at("normals"))
@@ -143,6 +144,7 @@ def _weld(corners: fs.Corners, positions: np.ndarray, normals: np.ndarray,
 
 def _triples(value: Any, name: str, place: str) -> np.ndarray:
     flat = number_array(value if value is not None else [], name, place)
+    check_float32(flat, name, place)
     if len(flat) % 3:
         raise ModelError(name, place, f"{len(flat)} numbers is not a multiple of 3")
     return flat.reshape(-1, 3)
@@ -161,6 +163,7 @@ def _uv_layers(value: Any, name: str, place: str) -> list[np.ndarray]:
     n_used = sum(1 for layer in value if len(layer))
     for i in range(n_used):
         flat = number_array(value[i], name, f"{place}[{i}]")
+        check_float32(flat, name, f"{place}[{i}]")
         if len(flat) % 2:
             raise ModelError(name, f"{place}[{i}]", f"{len(flat)} numbers is not a multiple of 2")
         layers.append(flat.reshape(-1, 2))
@@ -227,6 +230,7 @@ def _extras(js: dict, name: str, place: str, factor: float, n_vertices: int,
             if not isinstance(target, dict) or "vertices" not in target:
                 raise ModelError(name, f"{at('morphTargets')}[{i}]", "expected an object with 'vertices'")
             flat = number_array(target["vertices"], name, f"{at('morphTargets')}[{i}].vertices")
+            check_float32(flat * factor, name, f"{at('morphTargets')}[{i}].vertices", " (after scale)")
             if len(flat) != 3 * n_vertices:
                 raise ModelError(name, f"{at('morphTargets')}[{i}].vertices",
                                  f"{len(flat)} numbers for {n_vertices} vertices")
@@ -242,6 +246,7 @@ def _extras(js: dict, name: str, place: str, factor: float, n_vertices: int,
     for key, out_key in (("skinIndices", "skin_indices"), ("skinWeights", "skin_weights")):
         if js.get(key):
             flat = number_array(js[key], name, at(key))
+            check_float32(flat, name, at(key))
             extras[key] = flat
             if len(flat) == ipv * n_vertices:          # r73 uses them only when counts match
                 four = np.zeros((n_vertices, 4))           # and keeps the first 4 influences

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ModelError
-from .jsonparse import int_array, kind, number_array
+from .jsonparse import FLOAT32_MAX, check_float32, int_array, kind, number_array
 from .mesh import Material, Mesh
 from .threejs3 import _flat_normals, hex_to_rgb, is_format3, read_format3
 
@@ -54,12 +54,8 @@ def _typed(entry: Any, name: str, place: str, default: str = "Float32Array") -> 
     dtype = TYPED_ARRAYS[tname]
     if dtype.kind == "f":
         values = number_array(entry["array"], name, f"{place}.array")
-        with np.errstate(over="ignore"):
-            out = values.astype(dtype)
-        if not np.isfinite(out).all():
-            i = int(np.flatnonzero(~np.isfinite(out))[0])
-            raise ModelError(name, f"{place}.array[{i}]", f"{values[i]} does not fit {tname}")
-        return out
+        check_float32(values, name, f"{place}.array", f" ({tname})")
+        return values.astype(dtype)
     values = int_array(entry["array"], name, f"{place}.array")
     info = np.iinfo(dtype)
     bad = (values < info.min) | (values > info.max)
@@ -335,6 +331,8 @@ def read_object(js: dict, name: str) -> Mesh:
         idx = mesh.indices.astype(np.int64)
         if det < 0:
             idx = idx[:, [0, 2, 1]]
+        if not (np.abs(p) <= FLOAT32_MAX).all() or not np.isfinite(nrm).all():
+            raise ModelError(name, place, "the transformed mesh does not fit 32-bit floats")
         parts["p"].append(p)
         parts["n"].append(nrm)
         parts["i"].append(idx + offset)
