@@ -38,7 +38,7 @@ TYPED_ARRAYS: dict[str, np.dtype] = {
 }
 
 #: Flattening refuses output bigger than this (bytes), before allocating it.
-MAX_OUTPUT_BYTES = 8 * 2 ** 30
+MAX_OUTPUT_BYTES = 2 * 2 ** 30       # intermediates (float64, copies) take a few times this
 
 
 def _typed(entry: Any, name: str, place: str, default: str = "Float32Array") -> np.ndarray:
