@@ -7,7 +7,6 @@ which keeps this testable and the page a layout.
 from __future__ import annotations
 
 import asyncio
-import hashlib
 import json
 import logging
 import time
@@ -19,7 +18,7 @@ from .frames import data_url
 from .models import LoadedModel, load_model
 from .params import SceneOptions, values_of, with_params
 from .view import View
-from .worker import FrameRequest, FrameResult
+from .worker import FrameRequest, FrameResult, program_key
 from .workspace import Workspace
 
 log = logging.getLogger("toonshade.studio")
@@ -28,10 +27,6 @@ MAX_SIDE = 2048                 # the preview is rendered at its on-page size, u
 MIN_SIDE = 16
 FLOW_FRAMES = 2                 # frames sent to the browser and not yet shown, at most
 FLOW_WAIT_S = 0.25
-
-
-def program_key(shaders: tuple[str, str]) -> str:
-    return hashlib.sha256("\0".join(shaders).encode("utf-8")).hexdigest()
 
 
 @dataclass
@@ -245,29 +240,52 @@ class Session:
         return req
 
     async def _loop(self) -> None:
-        while not self.closed:
-            if not (self._dirty or self.view.animating):
-                self._wake.clear()
-                await self._wake.wait()
-                continue
-            self._dirty = False
-            if self.seq - self.stats.loaded >= FLOW_FRAMES:      # the browser is behind: let it catch up
-                self._loaded.clear()
-                try:
-                    await asyncio.wait_for(self._loaded.wait(), FLOW_WAIT_S)
-                except asyncio.TimeoutError:
-                    self.stats.loaded = self.seq - FLOW_FRAMES + 1   # a lost "loaded" must not stall us
-            req = self.frame_request()
-            try:
-                result = await self.studio.worker.render(req)
-            except asyncio.CancelledError:
-                raise
-            except Exception:                # noqa: BLE001 - the loop must survive anything
-                log.exception("render failed")
-                await asyncio.sleep(0.5)
-                continue
-            if not result.superseded:
-                self._take(req, result)
+        """Ask for frames while something changed or Animate runs.
+
+        The next request is made as soon as the render process starts on the
+        previous one (not when it is finished), so the process never waits
+        for this loop; at most one request per tab waits behind it.
+        """
+        loop = asyncio.get_running_loop()
+        pending: set[asyncio.Task] = set()
+        try:
+            while not self.closed:
+                if not (self._dirty or self.view.animating):
+                    self._wake.clear()
+                    await self._wake.wait()
+                    continue
+                self._dirty = False
+                if self.seq - self.stats.loaded >= FLOW_FRAMES:      # the browser is behind: let it catch up
+                    self._loaded.clear()
+                    try:
+                        await asyncio.wait_for(self._loaded.wait(), FLOW_WAIT_S)
+                    except asyncio.TimeoutError:
+                        self.stats.loaded = self.seq - FLOW_FRAMES + 1   # a lost "loaded" must not stall us
+                started = asyncio.Event()
+                req = self.frame_request(on_start=lambda: loop.call_soon_threadsafe(started.set))
+                task = loop.create_task(self._one(req))
+                pending.add(task)
+                task.add_done_callback(pending.discard)
+                starting = loop.create_task(started.wait())
+                await asyncio.wait({task, starting}, return_when=asyncio.FIRST_COMPLETED)
+                starting.cancel()
+                if len(pending) > 1:                 # one drawing, one queued: wait for the older
+                    await asyncio.wait(pending, return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            for task in pending:
+                task.cancel()
+
+    async def _one(self, req: FrameRequest) -> None:
+        try:
+            result = await self.studio.worker.render(req)
+        except asyncio.CancelledError:
+            raise
+        except Exception:                # noqa: BLE001 - the loop must survive anything
+            log.exception("render failed")
+            await asyncio.sleep(0.5)
+            return
+        if not result.superseded and not self.closed:
+            self._take(req, result)
 
     def _take(self, req: FrameRequest, result: FrameResult) -> None:
         changed = False
@@ -275,6 +293,9 @@ class Session:
         if error is not None and error.get("kind") == "shader":
             changed = self.shader_error != error or self.notice is not None
             self.shader_error, self.notice = error, None
+        elif error is not None and error.get("kind") == "hung":
+            changed = self.notice != error["text"]
+            self.shader_error, self.notice = None, error["text"]
         elif error is not None and error.get("kind") == "watchdog":
             if req.shaders is not None:
                 self.hung.add(program_key(req.shaders))

@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import asyncio
+import hashlib
 import logging
 import os
 import subprocess
@@ -43,6 +44,7 @@ class FrameRequest:
     op: str = "render"                           # or "turntable": a whole turn, written by toonshade.export
     export: dict[str, Any] | None = None         # turntable: {"suffix": ".gif", "frames": n, "fps": f}
     timeout: float | None = None                 # watchdog limit for this request (None: the worker's)
+    on_start: Any = None                         # called (from the worker thread) when drawing begins
 
     def message(self) -> dict[str, Any]:
         return {"op": self.op, "export": self.export, "mesh_key": self.mesh_key, "width": int(self.width), "height": int(self.height),
@@ -78,6 +80,7 @@ class RenderWorker:
         self._closed = False
         self._thread: threading.Thread | None = None
         self.restarts = 0
+        self.hung: set[str] = set()              # programs the watchdog stopped: never drawn again
 
     # -- life cycle
     def start(self) -> "RenderWorker":
@@ -173,6 +176,13 @@ class RenderWorker:
 
     def _serve(self, req: FrameRequest) -> FrameResult:
         t0 = time.perf_counter()
+        if req.on_start is not None:
+            req.on_start()
+        stopped_before = req.shaders is not None and program_key(req.shaders) in self.hung
+        if stopped_before:                      # e.g. a request queued before the watchdog fired
+            if req.fallback is None:
+                return FrameResult(ok=False, error=_hung_error())
+            req.shaders, req.fallback = req.fallback, None
         if self._proc is None or self._proc.poll() is not None:
             self._kill()
             self._spawn()
@@ -185,6 +195,8 @@ class RenderWorker:
                 self._conn.send(req.message())
                 limit = self.first_frame_s if self._fresh else (req.timeout or self.watchdog_s)
                 if not self._conn.poll(limit):
+                    if req.shaders is not None and req.op == "render":
+                        self.hung.add(program_key(req.shaders))
                     self._kill()
                     self._spawn()
                     self.restarts += 1
@@ -203,12 +215,23 @@ class RenderWorker:
             if reply.get("need_mesh"):            # the process lost it (cache eviction)
                 self._meshes.discard(req.mesh_key)
                 continue
+            if stopped_before:
+                reply["ok"], reply["error"], reply["used"] = False, _hung_error(), "fallback"
             return FrameResult(ok=bool(reply.get("ok")), image=reply.get("image"), error=reply.get("error"),
                                used=reply.get("used", ""), width=reply.get("width", 0),
                                height=reply.get("height", 0), render_ms=reply.get("render_ms", 0.0),
                                encode_ms=reply.get("encode_ms", 0.0),
                                total_ms=(time.perf_counter() - t0) * 1e3)
         return FrameResult(ok=False, error={"kind": "render", "text": "the render process could not keep the model"})
+
+
+def program_key(shaders: tuple[str, str]) -> str:
+    return hashlib.sha256("\0".join(shaders).encode("utf-8")).hexdigest()
+
+
+def _hung_error() -> dict[str, Any]:
+    return {"kind": "hung", "text": "this shader was stopped by the watchdog (it did not finish a frame); "
+                                    "showing the last good program"}
 
 
 class _Duplex:
