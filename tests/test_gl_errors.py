@@ -29,6 +29,12 @@ def test_angle_log():
     assert (e.line, e.message) == (12, "'vNormall': undeclared identifier")
 
 
+def test_mesa_preprocessor_error():
+    e = ShaderError.from_log("vertex", "0:21(1): preprocessor error: #version must appear on the first line\n",
+                             prefix_lines=20)
+    assert (e.line, e.column, e.message) == (1, 1, "#version must appear on the first line")
+
+
 def test_error_in_preamble_has_no_line():
     e = ShaderError.from_log("fragment", MESA, prefix_lines=20)
     assert e.line is None and str(e) == "fragment shader: 'vNormall' undeclared"

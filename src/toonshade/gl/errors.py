@@ -21,7 +21,8 @@ class GLUnavailableError(ToonshadeError, RuntimeError):
     and what to install."""
 
 
-_MESA = re.compile(r"^\s*(?P<src>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*(?P<kind>error|warning)\s*:?\s*(?P<msg>.*)$",
+_MESA = re.compile(r"^\s*(?P<src>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*(?:preprocessor\s+)?(?P<kind>error|warning)"
+                   r"\s*:?\s*(?P<msg>.*)$",
                    re.IGNORECASE)
 _NVIDIA = re.compile(r"^\s*(?P<src>\d+)\((?P<line>\d+)\)\s*:\s*(?P<kind>error|warning)\s*(?:[A-Z]\d+)?\s*:\s*(?P<msg>.*)$",
                      re.IGNORECASE)
