@@ -75,3 +75,19 @@ def test_monkey_silhouette_is_the_thesis_figures(artifacts):
     tones = {tuple(round(min(f * c, 1.0) * 255) for c in (0.0, 0.6, 0.5)) for f in (0.5, 0.7, 1.0, 3.0)}
     pixels = {tuple(p) for p in img[ours][:, :3].tolist()}
     assert pixels <= tones | {(0, 0, 0)} | {tuple(bg)}
+
+
+@pytest.mark.parametrize("figure,changes,share", [("monkey_toon", {"threshold": 100.0}, 0.999),
+                                                  ("monkey_final", {}, 0.995)])
+def test_thesis_original_reproduces_the_thesis_figures(artifacts, figure, changes, share):
+    """The `thesis-original` preset (the shipped shader's MVP-transformed
+    normals and untransformed light (6, 4, -7), 8-bit gl_FragCoord.z depth)
+    redraws the thesis's figures: the tones alone, and the final image."""
+    from toonshade.styles import resolve_style
+    ref = load_png(shared_path("reference", "thesis", f"{figure}.png"))
+    mesh = load(shared_path("models", "thesis", "monkey.json"))
+    h, w = ref.shape[:2]
+    with Renderer(w, h) as r:
+        img = r.render(mesh, style=resolve_style("thesis-original").replace(**changes))
+    save_png(np.concatenate([img, ref], axis=1), artifacts / f"thesis_original_vs_{figure}.png")
+    assert 1.0 - difference(img, ref, TOLERANCE) >= share

@@ -26,6 +26,8 @@ from .base import (THESIS_BACKGROUND, THESIS_COLOR, Color, Pipeline, Scene, Styl
                    bind_base_color, field_doc, parse_color)
 
 DEPTH_BITS = (8, 16, 24)
+#: The thesis's own light direction (towards the light), used untransformed by its shader.
+THESIS_LIGHT = (6.0, 4.0, -7.0)
 #: distance of the thesis camera from the point it looks at, |(0, 1, 2.5)|
 THESIS_DISTANCE = float(np.hypot(1.0, 2.5))
 
@@ -33,7 +35,9 @@ THESIS_DISTANCE = float(np.hypot(1.0, 2.5))
 class ThesisPipeline(Pipeline):
     def __init__(self, gpu, style):
         super().__init__(gpu, style)
-        self.geometry = gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl")
+        self.geometries = {original: gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl",
+                                                 {"ORIGINAL_NORMALS": original})
+                           for original in (False, True)}
         self.merges = {(remap, strided): gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl",
                                                      {"REMAP_DEPTH": remap, "STRIDED": strided})
                        for remap in (False, True) for strided in (False, True)}
@@ -47,8 +51,10 @@ class ThesisPipeline(Pipeline):
         ctx.depth_func = "<="
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.geometry
+        prog = self.geometries[style.original_normals]
         scene.set_matrices(prog)
+        if style.original_normals:                   # the original used its light vector untransformed
+            set_uniform(prog, "lightDirection", tuple(scene.light))
         bind_base_color(prog, scene, 0, self.gpu)
         set_uniform(prog, "uBands", tuple(style.bands))
         set_uniform(prog, "uFactors", tuple(style.factors))
@@ -99,6 +105,9 @@ class Thesis(Style):
     threshold: float = field_doc(0.02, "Sobel magnitude of the depth image above which a pixel is an edge")
     depth_bits: int = field_doc(8, "precision of the depth image the edges are found in: 8 (the thesis), 16 or 24")
     edge_color: Color = field_doc((0.0, 0.0, 0.0), "colour of the edges")
+    original_normals: bool = field_doc(False, "shade as the thesis's shipped shader did: normals through the "
+                                              "whole MVP matrix as points (w = 1), the light vector untransformed "
+                                              "(with light=(6, 4, -7) this reproduces the thesis's figures)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -116,3 +125,4 @@ class Thesis(Style):
             raise StyleError(f"thesis.depth_bits must be one of {DEPTH_BITS}, not {self.depth_bits!r}")
         self.depth_bits = int(self.depth_bits)
         self.edge_color = parse_color(self.edge_color, "thesis.edge_color")
+        self.original_normals = bool(self.original_normals)

@@ -19,7 +19,12 @@ flat out int vMaterial;
 void main() {
     vec4 mv = modelViewMatrix * vec4(position, 1.0);
     vViewPosition = mv.xyz;
+#ifdef ORIGINAL_NORMALS
+    // the thesis's shipped shader: the normal through the whole MVP as a point (w = 1)
+    vNormal = (projectionMatrix * modelViewMatrix * vec4(normal, 1.0)).xyz;
+#else
     vNormal = normalMatrix * normal;
+#endif
     vUv = uv;
     vColor = color;
     vMaterial = material_id;
