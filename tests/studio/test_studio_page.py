@@ -114,3 +114,25 @@ async def test_upload_reads_any_format_and_rejects_bad_files_with_a_message(user
                                                  _data=b"v 0 0 0\nf 1 2 3\n")])
     await user.should_see("could not read the upload: broken.obj: line 2: vertex index 2 out of range")
     assert s.model.name == "tetra.obj"
+
+
+async def test_export_png_and_turntable_gif_download(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    await until(lambda: s.last_image is not None, what="the first frame")
+    user.find(marker="export-png").click()
+    png = await user.download.next(timeout=20)
+    assert png.content[:8] == b"\x89PNG\r\n\x1a\n"
+    from PIL import Image
+    import io
+    assert Image.open(io.BytesIO(png.content)).size == s.size
+    s.resize(96, 64)                               # a small turntable keeps the test fast
+    user.find(marker="export-gif").click()
+    gif = await user.download.next(timeout=120)
+    assert gif.content[:6] in (b"GIF89a", b"GIF87a")
+    frames = Image.open(io.BytesIO(gif.content)).n_frames
+    assert frames == round(2 * 3.141592653589793 * 15), frames
+    user.find(marker="export-mp4").click()
+    mp4 = await user.download.next(timeout=120)
+    assert mp4.content[4:8] == b"ftyp"
