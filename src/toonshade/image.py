@@ -38,7 +38,10 @@ def save_png(img: np.ndarray, path: str | os.PathLike) -> Path:
         Image.fromarray(np.ascontiguousarray(img if img.shape[2] != 1 else img[:, :, 0]), mode).save(tmp, "PNG")
         os.replace(tmp, path)
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
         raise ImageError(f"{path}: cannot write: {exc.strerror or exc}") from None
     return path
 
@@ -50,21 +53,26 @@ def load_png(path: str | os.PathLike) -> np.ndarray:
         return np.asarray(im.convert("RGBA"))
 
 
-def downsample(img: np.ndarray, factor: int) -> np.ndarray:
+def downsample(img: np.ndarray, factor: int, rows_per_strip: int = 128) -> np.ndarray:
     """Box-filter an RGBA image by an integer factor (supersampling), averaging
-    in premultiplied alpha so transparent backgrounds leave no fringe."""
+    in premultiplied alpha so transparent backgrounds leave no fringe. Works
+    in strips of output rows, so huge images need little extra memory."""
     if factor == 1:
         return img
     h, w = img.shape[0] // factor, img.shape[1] // factor
-    a = img[:h * factor, :w * factor].astype(np.float32)
-    a = a.reshape(h, factor, w, factor, 4)
-    alpha = a[..., 3:4] / 255.0
-    premul = (a[..., :3] * alpha).mean(axis=(1, 3))
-    mean_alpha = alpha.mean(axis=(1, 3))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rgb = np.where(mean_alpha > 0, premul / mean_alpha, a[..., :3].mean(axis=(1, 3)))
-    out = np.concatenate([rgb, mean_alpha * 255.0], axis=2)
-    return np.clip(out + 0.5, 0, 255).astype(np.uint8)
+    out = np.empty((h, w, 4), dtype=np.uint8)
+    for y0 in range(0, h, rows_per_strip):
+        y1 = min(h, y0 + rows_per_strip)
+        a = img[y0 * factor:y1 * factor, :w * factor].astype(np.float32)
+        a = a.reshape(y1 - y0, factor, w, factor, 4)
+        alpha = a[..., 3:4] * (1.0 / 255.0)
+        premul = (a[..., :3] * alpha).mean(axis=(1, 3))
+        mean_alpha = alpha.mean(axis=(1, 3))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rgb = np.where(mean_alpha > 0, premul / mean_alpha, a[..., :3].mean(axis=(1, 3)))
+        strip = np.concatenate([rgb, mean_alpha * 255.0], axis=2)
+        out[y0:y1] = np.clip(strip + 0.5, 0, 255).astype(np.uint8)
+    return out
 
 
 def difference(a: np.ndarray, b: np.ndarray, tolerance: int = 8) -> float:
