@@ -97,6 +97,12 @@ def test_error_in_a_mixed_stream_found_by_pointer_doubling():
     assert "(record 199): face type 4096 has unknown bits" in load_error(model)
 
 
+def test_empty_uv_layer_before_a_full_one_is_read_as_r73_does():
+    # r73 counts the non-empty layers (1) and then reads json.uvs[0], the empty one
+    model = {"vertices": TRI["vertices"], "uvs": [[], [0, 0, 1, 1]], "faces": [8, 0, 1, 2, 0, 1, 0]}
+    assert load_error(model).endswith("faces[4] (record 0): uv index 0 out of range (0 UVs in uvs[0])")
+
+
 def test_uv_and_material_indices_checked():
     model = {"vertices": TRI["vertices"], "uvs": [[0, 0, 1, 1], []], "faces": [8, 0, 1, 2, 0, 1, 2],
              "materials": [{"DbgName": "a"}]}
