@@ -8,13 +8,16 @@ What r73 renders, per triangle corner (``THREE.DirectGeometry.fromGeometry``):
   read and then overwritten by that computation);
 * colour: the face-vertex colour (bit 7), else the face colour (bit 6), else
   white; ``colors`` holds 0xRRGGBB integers;
-* UVs: for each of the first n UV layers, n = the number of non-empty layers
-  (bit 8 reads one index per corner per layer); faces without bit 3 get (0, 0)
-  once any face has UVs;
+* UVs: face-vertex UVs (bit 3) read one index per corner for each of the
+  first n entries of ``uvs``, n = the number of non-empty layers (as r73:
+  an empty layer before a full one is read, and its indices are out of
+  range); faces without bit 3 get (0, 0) once any face has UVs;
 * material: the face material index (bit 1), else 0.
 
 A quad a,b,c,d becomes (a,b,d) then (b,c,d) with fields from corners 0,1,3
-and 1,2,3. Corners are welded into vertices by integer keys.
+and 1,2,3. Corners are welded into vertices by integer keys. Where r73 would
+read past an array (an index out of range, a truncated stream) or produce
+NaN, a ModelError names the place instead.
 """
 from __future__ import annotations
 
@@ -27,6 +30,7 @@ from .corners import combine_keys, weld
 from .errors import ModelError
 from .jsonparse import check_float32, int_array, kind, number_array
 from .mesh import Material, Mesh
+
 
 def hex_to_rgb(values: np.ndarray) -> np.ndarray:
     """0xRRGGBB numbers -> (N, 3) float64 in 0..1, as ``THREE.Color.setHex``."""
