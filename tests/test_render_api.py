@@ -167,3 +167,16 @@ def test_rss_flat_over_1000_renders():
             r.render(mesh, style="thesis" if k % 2 else "diffuse", yaw=k * 0.01)
         growth = _rss_mb() - start
     assert growth < 20, f"RSS grew {growth:.1f} MB over 1,000 renders"
+
+
+def test_gpu_gbuffer_and_scratch_are_kept_and_resized(renderer):
+    from toonshade.gl.context import current
+    with current(renderer.ctx):
+        gpu = renderer.gpu
+        texs, depth, fbo = gpu.gbuffer("test", (8, 4), [(4, "f1"), (1, "f4")])
+        assert [t.components for t in texs] == [4, 1] and depth.size == (8, 4)
+        assert gpu.gbuffer("test", (8, 4), [(4, "f1"), (1, "f4")])[2] is fbo
+        texs2, _, fbo2 = gpu.gbuffer("test", (16, 4), [(4, "f1"), (1, "f4")])
+        assert fbo2 is not fbo and texs2[0].size == (16, 4)
+        tex, _, sfbo = gpu.scratch("test", (5, 5))
+        assert gpu.scratch("test", (5, 5))[2] is sfbo

@@ -22,7 +22,13 @@ A style is two things:
    three.js-named matrix uniforms and the light, ``self.gpu.fullscreen(program)``
    for a full-screen pass, ``self.gpu.scratch(name, size, ...)`` for
    intermediate render targets (kept between frames, resized as needed),
-   ``bind_base_color(program, scene, unit)`` for the model's own colours.
+   ``bind_base_color(program, scene, unit, self.gpu)`` for the model's own
+   colours (``material.glsl``). ``target.depth`` is a depth texture a later
+   pass may sample while drawing into ``target.color_fbo`` (colour only, no
+   feedback loop); ``scene.pixel_bounds()`` is the model's projected box,
+   to scissor full-screen passes. ``scene.ssaa`` > 1 means the target is
+   supersampled (scale pixel widths by it); ``scene.framing`` says whether
+   the camera is the thesis's, fitted, or the caller's.
 
 Shaders live in ``.glsl`` files in ``toonshade/styles/glsl`` (or a folder you
 add to ``gpu.library.dirs``): ``self.gpu.program("mesh.vert.glsl",
@@ -43,7 +49,7 @@ from __future__ import annotations
 import dataclasses
 import re
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar, Hashable
+from typing import TYPE_CHECKING, Any, ClassVar, Hashable, Sequence
 
 import numpy as np
 
@@ -281,9 +287,7 @@ class GPU:
         if entry is not None and entry[0] == spec:
             return entry[1]
         if entry is not None:
-            for obj in entry[1]:
-                if obj is not None:
-                    obj.release()
+            self._release_entry(entry)
         tex = self.ctx.texture(size, components, dtype=dtype)
         f = moderngl.LINEAR if filter_linear else moderngl.NEAREST
         tex.filter = (f, f)
@@ -292,6 +296,40 @@ class GPU:
         fbo = self.ctx.framebuffer(color_attachments=[tex], depth_attachment=dep)
         self._scratch[name] = (spec, (tex, dep, fbo))
         return tex, dep, fbo
+
+    def gbuffer(self, name: str, size: tuple[int, int], formats: Sequence[tuple[int, str]], depth: bool = True):
+        """A named multiple-render-target framebuffer: one texture per
+        (components, dtype) in ``formats`` (e.g. ``[(4, "f1"), (1, "f2")]``),
+        nearest filtering, clamped; plus a depth texture. Returns (textures,
+        depth texture or None, framebuffer); kept and resized like scratch().
+        In GLSL write ``layout(location = i) out ...`` for texture i."""
+        import moderngl
+        key = f"gbuffer:{name}"
+        spec = (tuple(size), tuple((int(c), str(d)) for c, d in formats), depth)
+        entry = self._scratch.get(key)
+        if entry is not None and entry[0] == spec:
+            return entry[1]
+        if entry is not None:
+            self._release_entry(entry)
+        textures = []
+        for components, dtype in spec[1]:
+            tex = self.ctx.texture(size, components, dtype=dtype)
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            tex.repeat_x = tex.repeat_y = False
+            textures.append(tex)
+        dep = self.ctx.depth_texture(size) if depth else None
+        if dep is not None:
+            dep.repeat_x = dep.repeat_y = False
+        fbo = self.ctx.framebuffer(color_attachments=textures, depth_attachment=dep)
+        self._scratch[key] = (spec, (textures, dep, fbo))
+        return textures, dep, fbo
+
+    @staticmethod
+    def _release_entry(entry) -> None:
+        for obj in entry[1]:
+            for item in (obj if isinstance(obj, list) else [obj]):
+                if item is not None:
+                    item.release()
 
     def material_colors(self, mesh: "MeshBuffers"):
         """(M x 1) RGBA float texture of a mesh's material colours."""
@@ -317,10 +355,8 @@ class GPU:
             vao.release()
         for prog in self._programs.values():
             prog.release()
-        for _, objs in self._scratch.values():
-            for obj in objs:
-                if obj is not None:
-                    obj.release()
+        for entry in self._scratch.values():
+            self._release_entry(entry)
         for tex in self._material_colors.values():
             tex.release()
         self.white.release()
