@@ -116,7 +116,11 @@ class Renderer:
         :class:`Camera`, or None for the style's default (thesis for user
         shaders). ``light`` (x, y, z towards the light, world space),
         ``color`` and ``background`` ((r, g, b) in 0..1 or '#rrggbb') override
-        the style's. ``transparent``: background alpha 0. ``ssaa`` 1-4:
+        the style's (user shaders own their colours and light: only
+        ``background``, the clear colour of all three passes, applies to
+        them). ``transparent``: background alpha 0 (user shaders: the alpha
+        their pass 3 writes is kept; otherwise the output is opaque, as the
+        thesis's canvas was). ``ssaa`` 1-4:
         supersampling factor. ``size``: (w, h) for this call only.
         """
         if self._closed:
