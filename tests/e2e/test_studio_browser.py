@@ -134,6 +134,67 @@ def test_animate_changes_the_image_and_stop_halts_it(page):
     assert frame_src(page) == still, "frames keep changing after Stop"
 
 
+def test_drag_orbits_wheel_zooms_double_click_resets(page):
+    page.get_by_role("button", name="Render").click()
+    time.sleep(0.8)
+    facing = frame_src(page)
+    box = page.locator(".ts-preview").bounding_box()
+    cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    for k in range(1, 11):
+        page.mouse.move(cx + 12 * k, cy + 3 * k)
+        time.sleep(0.03)
+    page.mouse.up()
+    turned = wait_new_frame(page, facing)
+    time.sleep(0.5)
+    assert np.abs(decode(frame_src(page)).astype(int) - decode(facing).astype(int)).mean() > 1.0
+    page.mouse.dblclick(cx, cy)
+    time.sleep(1.0)
+    back = decode(frame_src(page))
+    assert np.abs(back.astype(int) - decode(facing).astype(int)).mean() < 1.0, "double-click did not reset the view"
+    before = frame_src(page)
+    page.mouse.wheel(0, -300)
+    zoomed = decode(wait_new_frame(page, before))
+    assert not_background(zoomed) > not_background(back) * 1.1, "zooming in did not enlarge the model"
+    assert turned
+
+
+LEAVING = "(() => { const e = new Event('beforeunload', {cancelable: true}); window.dispatchEvent(e); " \
+          "return e.defaultPrevented; })()"
+
+
+def test_unsaved_changes_ask_before_leaving(page):
+    # (headless Chromium does not show the prompt to Playwright, so the page's answer to the event is checked)
+    assert page.evaluate(LEAVING) is False, "a saved workspace must not ask"
+    editor = fragment_editor(page)
+    page.locator(".ts-fragment .cm-line").first.click()
+    page.keyboard.press("End")
+    page.keyboard.type(" edited")
+    wait_for(lambda: page.evaluate(LEAVING), 10, what="leaving to be questioned")
+    assert page.locator(".ts-unsaved").is_visible()
+    for _ in range(len(" edited")):
+        page.keyboard.press("Backspace")
+    wait_for(lambda: not page.evaluate(LEAVING), 10, what="the undone edit to count as saved")
+    assert "edited" not in editor.inner_text()
+
+
+def test_a_client_leaving_mid_animation_does_not_disturb_the_server(studio, browser, page):
+    other = browser.new_context(viewport={"width": 900, "height": 700})
+    p2 = other.new_page()
+    p2.goto(studio.url)
+    wait_for(lambda: frame_src(p2).startswith("data:"), what="the second tab's first frame")
+    p2.get_by_role("button", name="Animate").click()
+    time.sleep(1.0)
+    other.close()                                 # gone mid-stream
+    before = frame_src(page)
+    page.get_by_role("button", name="Animate").click()
+    wait_new_frame(page, before)
+    page.get_by_role("button", name="Stop").click()
+    assert studio.proc.poll() is None
+    assert "Traceback" not in studio.output()
+
+
 def test_upload_obj_renders_it(page, screenshots, tmp_path):
     from conftest import shared_path
     obj = shared_path("models", "classic", "fandisk.obj")
