@@ -180,3 +180,18 @@ def test_gpu_gbuffer_and_scratch_are_kept_and_resized(renderer):
         assert fbo2 is not fbo and texs2[0].size == (16, 4)
         tex, _, sfbo = gpu.scratch("test", (5, 5))
         assert gpu.scratch("test", (5, 5))[2] is sfbo
+
+
+def test_empty_mesh_renders_the_background(renderer):
+    empty = Mesh(positions=np.zeros((0, 3)), indices=np.zeros((0, 3)))
+    for style in ("thesis", "diffuse"):
+        for camera in ("fit", "thesis"):
+            img = renderer.render(empty, style=style, camera=camera, size=(8, 8))
+            assert (img.reshape(-1, 4) == [0xEE, 0xEE, 0xFA, 255]).all()
+
+
+def test_non_finite_positions_are_a_model_error(renderer):
+    from toonshade import ModelError
+    bad = Mesh(positions=[(0, 0, 0), (1, 0, 0), (np.nan, 1, 0)], indices=[(0, 1, 2)], name="bad")
+    with pytest.raises(ModelError, match="bad: vertex 2: position is not a finite number"):
+        renderer.render(bad)

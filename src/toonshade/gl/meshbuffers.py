@@ -160,15 +160,24 @@ class MeshBuffers:
         self.buffers.clear()
 
 
+def _buffer(ctx: moderngl.Context, array: np.ndarray) -> moderngl.Buffer:
+    # GL buffers cannot be empty: an empty mesh gets one zero element (never drawn)
+    return ctx.buffer(array.tobytes() if array.size else np.zeros(4, np.float32).tobytes())
+
+
 def upload(ctx: moderngl.Context, mesh: Mesh) -> MeshBuffers:
     data = vertex_data(mesh)
-    buffers = {"position": ctx.buffer(data.position.tobytes()),
-               "normal": ctx.buffer(data.normal.tobytes()),
-               "material_id": ctx.buffer(data.material_id.tobytes())}
+    if not np.isfinite(data.position).all():
+        from ..mesh.errors import ModelError
+        bad = int(np.flatnonzero(~np.isfinite(data.position).all(axis=1))[0])
+        raise ModelError(mesh.name or "<mesh>", f"vertex {bad}", "position is not a finite number")
+    buffers = {"position": _buffer(ctx, data.position),
+               "normal": _buffer(ctx, data.normal),
+               "material_id": _buffer(ctx, data.material_id)}
     if data.uv is not None:
-        buffers["uv"] = ctx.buffer(data.uv.tobytes())
+        buffers["uv"] = _buffer(ctx, data.uv)
     if data.color is not None:
-        buffers["color"] = ctx.buffer(data.color.tobytes())
+        buffers["color"] = _buffer(ctx, data.color)
     indices = data.indices.reshape(-1)
     ibo = ctx.buffer(indices.tobytes() if len(indices) else np.zeros(3, np.uint32).tobytes())
     materials = list(mesh.materials)
