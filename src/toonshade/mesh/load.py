@@ -107,7 +107,7 @@ def load(source: Source, format: str | None = None, *, crease_angle: float | Non
 
     if format == "threejs":
         from .threejs import read_threejs
-        mesh = read_threejs(data, name)
+        mesh = read_threejs(data, name, path)
     else:
         from .trimesh_io import read_trimesh
         mesh = read_trimesh(data, format, name, path)

@@ -21,6 +21,7 @@ NaN, a ModelError names the place instead.
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -45,8 +46,9 @@ def is_format3(js: Any) -> bool:
     return isinstance(js, dict) and "faces" in js and "vertices" in js
 
 
-def read_format3(js: dict, name: str, place: str = "") -> Mesh:
-    """Read a format-3 model (a dict with ``vertices`` and ``faces``)."""
+def read_format3(js: dict, name: str, place: str = "", folder: Path | None = None) -> Mesh:
+    """Read a format-3 model (a dict with ``vertices`` and ``faces``); material
+    textures (``mapDiffuse``) are looked for in ``folder``."""
 
     def at(key: str) -> str:
         return f"{place}.{key}" if place else key
@@ -98,7 +100,7 @@ def read_format3(js: dict, name: str, place: str = "") -> Mesh:
         uv_layers=attributes["uv_layers"],
         colors=attributes["colors"],
         material_ids=corners.material,
-        materials=read_materials(js.get("materials"), name, at("materials")),
+        materials=read_materials(js.get("materials"), name, at("materials"), folder),
         name=js["name"] if isinstance(js.get("name"), str) else "",
         source_format="threejs3",
         extras=_extras(js, name, place, factor, n_vertices, source_vertex),
@@ -188,9 +190,10 @@ def _flat_normals(positions: np.ndarray, tri: np.ndarray) -> np.ndarray:
     return out
 
 
-def read_materials(value: Any, name: str, place: str) -> list[Material]:
+def read_materials(value: Any, name: str, place: str, folder: Path | None = None) -> list[Material]:
     """Format-3 materials: DbgName -> name; colorDiffuse / DbgColor -> colour (the
-    later key wins, as in r73's createMaterial); every field kept in ``extras``."""
+    later key wins, as in r73's createMaterial); mapDiffuse -> texture (from
+    ``folder``); every field kept in ``extras``."""
     if value is None:
         return []
     if not isinstance(value, list):
@@ -213,6 +216,8 @@ def read_materials(value: Any, name: str, place: str) -> list[Material]:
         mname = m.get("DbgName", "")
         out.append(Material(name=str(mname) if mname is not None else "", color=color,
                             extras={k: v for k, v in m.items() if k != "DbgName"}))
+    from .threejs_maps import attach_format3_maps
+    attach_format3_maps(out, name, place, folder)
     return out
 
 

@@ -16,6 +16,7 @@ faces as front faces).
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -204,7 +205,7 @@ def _local_matrix(node: dict, name: str, place: str) -> np.ndarray:
     return out
 
 
-def _object_material(entry: dict, name: str, place: str) -> Material:
+def _object_material(entry: dict, name: str, place: str, js: dict, folder: Path | None) -> Material:
     color = (1.0, 1.0, 1.0)
     if entry.get("color") is not None:
         c = entry["color"]
@@ -212,11 +213,13 @@ def _object_material(entry: dict, name: str, place: str) -> Material:
             raise ModelError(name, f"{place}.color", f"expected a 0xRRGGBB number, got {c!r}")
         color = tuple(float(x) for x in hex_to_rgb(np.array([c], dtype=np.float64))[0])
     mname = entry.get("name", "")
+    from .threejs_maps import object_map
     return Material(name=mname if isinstance(mname, str) else str(mname), color=color,
+                    texture=object_map(js, entry, name, place, folder),
                     extras={k: v for k, v in entry.items() if k not in ("name", "materials")})
 
 
-def read_object(js: dict, name: str) -> Mesh:
+def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
     """Object JSON: flatten every visible Mesh node of ``object`` into one Mesh."""
     geometries: dict[str, tuple[dict, str]] = {}
     glist = js.get("geometries", [])
@@ -248,7 +251,7 @@ def read_object(js: dict, name: str) -> Mesh:
             elif gtype == "Geometry" or (gtype is None and is_format3(g.get("data"))):
                 if not isinstance(g.get("data"), dict):
                     raise ModelError(name, f"{gplace}.data", "expected a format-3 model object")
-                parsed[uuid] = read_format3(g["data"], name, f"{gplace}.data")
+                parsed[uuid] = read_format3(g["data"], name, f"{gplace}.data", folder)
             else:
                 raise ModelError(name, f"{gplace}.type", f"geometry type {gtype!r} is not supported "
                                                          "(BufferGeometry and Geometry are)")
@@ -271,7 +274,7 @@ def read_object(js: dict, name: str) -> Mesh:
         if subs is None:
             if (uuid, 0) not in material_index:
                 material_index[(uuid, 0)] = len(out_materials)
-                out_materials.append(_object_material(entry, name, mplace))
+                out_materials.append(_object_material(entry, name, mplace, js, folder))
             return np.full(len(ids), material_index[(uuid, 0)], dtype=np.int64)
         if not isinstance(subs, list) or not all(isinstance(s, dict) for s in subs) or not subs:
             raise ModelError(name, f"{mplace}.materials", "expected a non-empty list of materials")
@@ -282,7 +285,7 @@ def read_object(js: dict, name: str) -> Mesh:
         for k, sub in enumerate(subs):
             if (uuid, k) not in material_index:
                 material_index[(uuid, k)] = len(out_materials)
-                out_materials.append(_object_material(sub, name, f"{mplace}.materials[{k}]"))
+                out_materials.append(_object_material(sub, name, f"{mplace}.materials[{k}]", js, folder))
             table[k] = material_index[(uuid, k)]
         return table[ids]
 
