@@ -126,6 +126,36 @@ def measure(browser, url: str, seconds: float, trials: int) -> dict:
             "latency_max": max(latencies), "info": info}
 
 
+def render_only(fmt: str, frames: int = 60) -> tuple[float, float]:
+    """Frames per second and median ms of the render process alone (no page): the ceiling."""
+    import asyncio
+
+    from toonshade.studio.app import default_shaders
+    from toonshade.studio.models import load_model
+    from toonshade.studio.view import View
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+
+    model = load_model(MONKEY.read_bytes(), MONKEY.name)
+
+    async def run() -> tuple[float, float]:
+        worker = RenderWorker().start()
+        try:
+            req = FrameRequest(session="bench", mesh_key=model.key, mesh=model.mesh, width=640, height=480,
+                               shaders=default_shaders(), camera=View().camera(model.mesh, 640 / 480), format=fmt)
+            await worker.render(req)
+            times = []
+            t0 = time.perf_counter()
+            for k in range(frames):
+                req.yaw = k * 0.05
+                r = await worker.render(req)
+                times.append(r.render_ms + r.encode_ms)
+            return frames / (time.perf_counter() - t0), statistics.median(times)
+        finally:
+            worker.close()
+
+    return asyncio.run(run())
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=5.0, help="length of the Animate measurement")
@@ -142,7 +172,11 @@ def main() -> None:
     from playwright.sync_api import sync_playwright
 
     print(f"studio bench: {MONKEY.name}, preview 640x480, {os.cpu_count()} CPUs, "
-          f"Animate {args.seconds:g} s, {args.trials} edits")
+          f"Animate {args.seconds:g} s, {args.trials} edits; load average before: "
+          + " ".join(f"{x:.1f}" for x in os.getloadavg()))
+    for fmt in sorted({f for f, _ in configs}):
+        fps, ms = render_only(fmt)
+        print(f"render process alone ({fmt}): {fps:.1f} frames/s, {ms:.1f} ms render+encode per frame (median)")
     print(f"{'format':6} {'transport':9} {'fps delivered':>13} {'edit->frame median':>19} {'max':>7}  last frame")
     with tempfile.TemporaryDirectory() as tmp, sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium, args=ARGS)
@@ -157,6 +191,7 @@ def main() -> None:
                       f"  {r['size'][0]}x{r['size'][1]}, {r['info']}")
         finally:
             browser.close()
+    print("load average after: " + " ".join(f"{x:.1f}" for x in os.getloadavg()))
     print("goals: >= 20 fps delivered, <= 150 ms edit-to-frame")
 
 
