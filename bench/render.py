@@ -27,27 +27,31 @@ W, H = 800, 700
 YAW_STEP = 1.0 / 30.0          # the thesis's Animate: 1 rad/s at 30 frames/s
 
 
-def bench_toonshade(model: Path, frames: int, rounds: int, styles=("thesis", "diffuse")) -> dict:
-    """ms/frame per round for each style; within a round the styles take turns
-    frame by frame, so a change of machine load hits every style alike."""
+def bench_toonshade(model: Path, frames: int, rounds: int) -> dict:
+    """ms/frame per round for each case; within a round the cases take turns
+    frame by frame, so a change of machine load hits every case alike."""
     import toonshade
+    from toonshade.protocol import default_shaders
     mesh = toonshade.load(model)
-    times: dict[str, list[float]] = {s: [] for s in styles}
+    vs, fs = default_shaders()
+    cases = {"thesis": {"style": "thesis"}, "diffuse": {"style": "diffuse"},
+             "protocol": {"vertex_shader": vs, "fragment_shader": fs}}
+    times: dict[str, list[float]] = {c: [] for c in cases}
     with toonshade.Renderer(W, H) as r:
         device = r.device
-        for s in styles:                                   # warm-up: compile, upload
+        for kwargs in cases.values():                      # warm-up: compile, upload
             for k in range(3):
-                r.render(mesh, style=s, yaw=k * YAW_STEP)
+                r.render(mesh, yaw=k * YAW_STEP, **kwargs)
         for _ in range(rounds):
-            per_frame: dict[str, list[float]] = {s: [] for s in styles}
+            per_frame: dict[str, list[float]] = {c: [] for c in cases}
             for k in range(frames):
-                for s in styles:
+                for c, kwargs in cases.items():
                     t0 = time.perf_counter()
-                    img = r.render(mesh, style=s, yaw=k * YAW_STEP)
-                    per_frame[s].append((time.perf_counter() - t0) * 1000.0)
+                    img = r.render(mesh, yaw=k * YAW_STEP, **kwargs)
+                    per_frame[c].append((time.perf_counter() - t0) * 1000.0)
                     assert img.shape == (H, W, 4)
-            for s in styles:
-                times[s].append(statistics.median(per_frame[s]))
+            for c in cases:
+                times[c].append(statistics.median(per_frame[c]))
     return {"device": device, "triangles": mesh.triangle_count, **times}
 
 
@@ -124,6 +128,9 @@ def main() -> None:
           f"{args.frames} frames x {args.rounds} rounds, model turning")
     print(f"  thesis    {thesis:7.1f} ms/frame   rounds: {', '.join(f'{t:.1f}' for t in ts['thesis'])}")
     print(f"  diffuse   {diffuse:7.1f} ms/frame   rounds: {', '.join(f'{t:.1f}' for t in ts['diffuse'])}")
+    protocol = statistics.median(ts["protocol"])
+    print(f"  protocol  {protocol:7.1f} ms/frame   rounds: {', '.join(f'{t:.1f}' for t in ts['protocol'])}"
+          f"   (shaders/thesis.vert+frag through the three-pass user protocol: {protocol / diffuse:.2f}x diffuse)")
     ok_d = thesis / diffuse <= 2.0
     print(f"  thesis / diffuse  = {thesis / diffuse:.2f}x  (goal <= 2.0x: {'met' if ok_d else 'NOT met'})")
     if isinstance(py_a, str) or isinstance(py_b, str):
