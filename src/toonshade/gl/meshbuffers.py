@@ -142,6 +142,18 @@ class MeshBuffers:
             self._textures[material_index] = tex
         return tex
 
+    def material_colors_texture(self) -> moderngl.Texture:
+        """(M x 1) RGBA float texture of the material colours (texel m =
+        material m), uploaded on first use, freed with the buffers."""
+        tex = self._textures.get(-1)
+        if tex is None:
+            colors = np.concatenate([self.material_colors, np.ones((len(self.material_colors), 1), np.float32)],
+                                    axis=1).astype(np.float32)
+            tex = self.ctx.texture((len(colors), 1), 4, colors.tobytes(), dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._textures[-1] = tex
+        return tex
+
     def forget_program(self, program: moderngl.Program) -> None:
         vao = self._vaos.pop(program.glo, None)
         if vao is not None:

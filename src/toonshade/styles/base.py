@@ -255,7 +255,6 @@ class GPU:
         self._programs: dict[Hashable, "moderngl.Program"] = {}
         self._scratch: dict[str, Any] = {}
         self._empty_vaos: dict[int, Any] = {}
-        self._material_colors: dict[int, Any] = {}
         self.white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
 
     def program(self, vertex: str, fragment: str, defines: dict | None = None) -> "moderngl.Program":
@@ -333,22 +332,7 @@ class GPU:
 
     def material_colors(self, mesh: "MeshBuffers"):
         """(M x 1) RGBA float texture of a mesh's material colours."""
-        tex = self._material_colors.get(id(mesh))
-        if tex is None or tex.width != len(mesh.material_colors):
-            colors = np.concatenate([mesh.material_colors, np.ones((len(mesh.material_colors), 1), np.float32)],
-                                    axis=1).astype(np.float32)
-            tex = self.ctx.texture((len(colors), 1), 4, colors.tobytes(), dtype="f4")
-            tex.filter = (0x2600, 0x2600)      # GL_NEAREST
-            old = self._material_colors.pop(id(mesh), None)
-            if old is not None:
-                old.release()
-            self._material_colors[id(mesh)] = tex
-        return tex
-
-    def forget_mesh(self, mesh: "MeshBuffers") -> None:
-        tex = self._material_colors.pop(id(mesh), None)
-        if tex is not None:
-            tex.release()
+        return mesh.material_colors_texture()
 
     def release(self) -> None:
         for vao in self._empty_vaos.values():
@@ -357,13 +341,10 @@ class GPU:
             prog.release()
         for entry in self._scratch.values():
             self._release_entry(entry)
-        for tex in self._material_colors.values():
-            tex.release()
         self.white.release()
         self._programs.clear()
         self._scratch.clear()
         self._empty_vaos.clear()
-        self._material_colors.clear()
 
 
 class Pipeline:
