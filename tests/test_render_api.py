@@ -195,3 +195,14 @@ def test_non_finite_positions_are_a_model_error(renderer):
     bad = Mesh(positions=[(0, 0, 0), (1, 0, 0), (np.nan, 1, 0)], indices=[(0, 1, 2)], name="bad")
     with pytest.raises(ModelError, match="bad: vertex 2: position is not a finite number"):
         renderer.render(bad)
+
+
+def test_state_left_by_a_style_does_not_leak_into_the_next(renderer):
+    import moderngl
+    from toonshade.gl.context import current
+    ref = renderer.render(sphere(), style="thesis", camera="fit")
+    with current(renderer.ctx):
+        renderer.ctx.enable(moderngl.BLEND)
+        renderer.ctx.blend_func = moderngl.ONE, moderngl.ONE
+        renderer.ctx.scissor = (0, 0, 3, 3)
+    assert np.array_equal(renderer.render(sphere(), style="thesis", camera="fit"), ref)

@@ -14,6 +14,7 @@ from dataclasses import replace as _replace
 from importlib import resources
 from typing import Any
 
+import moderngl
 import numpy as np
 
 from .camera import CAMERAS, Camera, rotation_x, rotation_y, rotation_z, translation
@@ -155,7 +156,7 @@ class Renderer:
                                 roll)
             target = self._target_for(target_size)
             target.use()
-            self.ctx.scissor = None
+            self._reset_state()
             if user:
                 runner = self._runner()
                 runner.draw(scene, target, runner.program(vertex_shader, fragment_shader))
@@ -204,6 +205,14 @@ class Renderer:
         return Scene(mesh=buffers, model=model, view=cam.view, projection=cam.projection(aspect), camera=cam,
                      light=light, color=style.color, background=background, transparent=bool(transparent),
                      size=size, ssaa=ssaa, framing=name)
+
+    def _reset_state(self) -> None:
+        """Every draw starts from the same GL state, whatever the previous
+        style left: no blending, no depth test, no culling, no scissor."""
+        ctx = self.ctx
+        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.blend_func = moderngl.DEFAULT_BLENDING
+        ctx.scissor = None
 
     def _target_for(self, size) -> Target:
         if self._target is None or self._target.size != size:
