@@ -111,3 +111,19 @@ def test_user_program_cache_keeps_working_after_many_programs(renderer):
         fs = frag("gl_FragColor = vec4(0.0);", "gl_FragColor = vec4(0.0);",
                   f"gl_FragColor = vec4({k}.0 / 255.0, 0.0, 0.0, 1.0);")
         assert renderer.render(SCREEN, vertex_shader=VS, fragment_shader=fs, size=(4, 4))[0, 0, 0] == k
+
+
+def test_original_shaders_redraw_the_thesis_figure(renderer, artifacts):
+    from toonshade import save_png
+    from toonshade.image import load_png
+    ref = load_png(shared_path("reference", "thesis", "monkey_final.png"))
+    mesh = load(shared_path("models", "thesis", "monkey.json"))
+    vs, fs = default_shaders("thesis_original")
+    size = (ref.shape[1], ref.shape[0])
+    img = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, size=size)
+    builtin = renderer.render(mesh, style="thesis-original", size=size)
+    save_png(img, artifacts / "protocol_thesis_original.png")
+    assert difference(img, builtin, tolerance=8) <= 0.001
+    assert difference(img, ref, tolerance=8) <= 0.005
+    with pytest.raises(ValueError, match="known"):
+        default_shaders("nope")

@@ -64,11 +64,22 @@ GL_DEPTH_CLAMP = 0x864F
 CACHE_SIZE = 8
 
 
-def default_shaders() -> tuple[str, str]:
-    """toonshade's own thesis-protocol shaders (``toonshade/shaders/thesis.vert``
-    and ``thesis.frag``), written from thesis.md: the studio's first contents."""
+SHADER_SETS = ("thesis", "thesis_original")
+
+
+def default_shaders(name: str = "thesis") -> tuple[str, str]:
+    """(vertex, fragment) text of a shader pair shipped in ``toonshade/shaders``.
+
+    ``thesis``: toonshade's own thesis-protocol shaders, written from
+    thesis.md (normal matrix, a light in front): the studio's first contents.
+    ``thesis_original``: the thesis application's shipped shader as its
+    figures show it (normals through the MVP matrix, light (6, 4, -7)
+    untransformed). Being user-protocol texts they are standalone GLSL ES
+    (three.js has no #include), so the two share their text by copy."""
+    if name not in SHADER_SETS:
+        raise ValueError(f"no shipped shaders named {name!r} (known: {', '.join(SHADER_SETS)})")
     base = resources.files("toonshade") / "shaders"
-    return (base / "thesis.vert").read_text(), (base / "thesis.frag").read_text()
+    return (base / f"{name}.vert").read_text("utf-8"), (base / f"{name}.frag").read_text("utf-8")
 
 
 def compile_user_program(ctx: moderngl.Context, vertex_shader: str, fragment_shader: str,
