@@ -136,3 +136,62 @@ async def test_export_png_and_turntable_gif_download(user, studio_app):
     user.find(marker="export-mp4").click()
     mp4 = await user.download.next(timeout=120)
     assert mp4.content[4:8] == b"ftyp"
+
+
+async def test_large_models_are_summarised_not_dumped(user, studio_app, monkeypatch):
+    from nicegui.elements.upload_files import SmallFileUpload
+
+    from toonshade.studio import models
+    studio, _ = studio_app
+    monkeypatch.setattr(models, "EDITABLE_LIMIT", 100)
+    await user.open("/")
+    s = session_of(studio)
+    obj = b"# a tetrahedron\n" * 10 + b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    upload = user.find(ui.upload).elements.pop()
+    await upload.handle_uploads([SmallFileUpload(name="big.obj", content_type="text/plain", _data=obj)])
+    await until(lambda: s.model.name == "big.obj", what="the upload")
+    assert s.model_text is None and s.model_hash is not None
+    summary = user.find(marker="model-summary").elements.pop()
+    assert summary.visible and "too large to edit here" in summary.content and "4 triangles" in summary.content
+    await user.should_not_see(marker="model-editor")
+    saved = studio.store.save(s.workspace(), s.browser_id)
+    assert saved.model_text is None
+    assert studio.store.read_model(saved.model_hash, saved.model_name) == obj
+
+
+async def test_style_tab_switches_to_a_built_in_style_with_live_parameters(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    await until(lambda: s.last_image is not None, what="the first frame")
+    picker = user.find(marker="style-picker").elements.pop()
+    picker.set_value("thesis")
+    await until(lambda: s.style_obj is not None, what="the thesis style")
+    slider = user.find(marker="param-style-threshold").elements.pop()
+    frames = s.stats.frames
+    slider.set_value(0.2)
+    await until(lambda: s.style_obj.threshold == pytest.approx(0.2), what="the threshold")
+    req = s.frame_request()
+    assert req.shaders is None and req.style.threshold == pytest.approx(0.2)
+    await until(lambda: s.stats.frames > frames, what="a frame with the new threshold")
+    assert s.unsaved
+    user.find(marker="param-style-light-azimuth").elements.pop().set_value(90)
+    await until(lambda: s.style_obj.light[0] > 0.5, what="the light to turn")
+
+
+async def test_browser_storage_restores_a_workspace_the_server_lacks(user, studio_app):
+    import re
+
+    studio, _ = studio_app
+    from toonshade.studio.app import default_shaders
+    vs, fs = default_shaders()
+    stored = {"vertex": vs, "fragment": fs.replace("0.0, 0.6, 0.5", "0.3, 0.3, 0.9"), "model_name": "tri.obj",
+              "model_text": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "style": "editor", "params": {},
+              "saved_at": 2e9}
+    user.javascript_rules[re.compile(r"localStorage\.getItem.*")] = lambda m: json.dumps(stored)
+    await user.open("/")
+    s = session_of(studio)
+    await until(lambda: s.model.name == "tri.obj", what="the restored model")
+    assert "0.3, 0.3, 0.9" in user.find(marker="fragment-editor").elements.pop().value
+    assert not s.unsaved
+    await user.should_see("restored the workspace saved in this browser")

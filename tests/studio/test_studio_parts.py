@@ -51,6 +51,7 @@ def test_colour_and_direction_conversions_round_trip():
     unit = (0.48 / n, 0.32 / n, -0.82 / n)
     assert angles_to_direction(*direction_to_angles(unit)) == pytest.approx(unit, abs=1e-9)
     assert direction_to_angles((1.0, 0.0, 0.0)) == pytest.approx((90.0, 0.0))
+    assert direction_to_angles((0.0, 3.0, 3.0)) == pytest.approx((0.0, 45.0)), "lengths other than 1"
 
 
 def test_view_turns_at_one_radian_per_second_and_orbits_zooms_resets():

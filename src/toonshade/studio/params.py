@@ -165,8 +165,9 @@ def from_hex(text: str) -> tuple[float, float, float] | None:
 
 
 def direction_to_angles(d) -> tuple[float, float]:
-    """Unit vector -> (azimuth, elevation) in degrees; azimuth 0 = +Z (towards the viewer), 90 = +X."""
-    x, y, z = d[:3]
+    """Direction -> (azimuth, elevation) in degrees; azimuth 0 = +Z (towards the viewer), 90 = +X."""
+    n = math.sqrt(sum(float(c) * float(c) for c in d[:3])) or 1.0
+    x, y, z = (float(c) / n for c in d[:3])
     az = math.degrees(math.atan2(x, z)) % 360.0
     el = math.degrees(math.asin(max(-1.0, min(1.0, y))))
     return az, el
