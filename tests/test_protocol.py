@@ -127,3 +127,11 @@ def test_original_shaders_redraw_the_thesis_figure(renderer, artifacts):
     assert difference(img, ref, tolerance=8) <= 0.005
     with pytest.raises(ValueError, match="known"):
         default_shaders("nope")
+
+
+def test_user_uniforms_of_other_names_are_left_alone(renderer):
+    # a user's own `viewport` / `lightDirection` of any type must not be set (or break) by toonshade
+    fs = ("uniform int pass;\nuniform vec4 viewport;\nuniform float lightDirection;\nvarying vec2 vUv;\n"
+          "void main() { gl_FragColor = vec4(viewport.xy, lightDirection, 1.0); }\n")
+    img = renderer.render(SCREEN, vertex_shader=VS, fragment_shader=fs, size=(4, 4))
+    assert (img.reshape(-1, 4) == [0, 0, 0, 255]).all()

@@ -151,6 +151,16 @@ class ProtocolRunner:
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
 
+    @staticmethod
+    def _matrices(prog, model, view, projection, normal, camera_position) -> None:
+        """Only three.js r73's built-in names: a user's own uniforms are never touched."""
+        write_matrix(prog, "modelMatrix", model)
+        write_matrix(prog, "viewMatrix", view)
+        write_matrix(prog, "projectionMatrix", projection)
+        write_matrix(prog, "modelViewMatrix", view @ model)
+        write_matrix(prog, "normalMatrix", normal)
+        set_uniform(prog, "cameraPosition", tuple(float(c) for c in camera_position))
+
     def _uniforms(self, prog, pass_no: int, size, t_normal, t_toon) -> None:
         set_uniform(prog, "pass", pass_no)
         t_normal.use(0)
@@ -169,7 +179,8 @@ class ProtocolRunner:
             fbo.viewport = (0, 0, *size)
             ctx.clear(*scene.background, depth=1.0)
             self._state()
-            scene.set_matrices(prog)
+            self._matrices(prog, scene.model, scene.view, scene.projection, scene.normal_matrix,
+                           scene.camera_position)
             self._uniforms(prog, pass_no, size, self.dummy, self.dummy)
             scene.mesh.draw(prog)
             images.append(tex)
@@ -178,12 +189,7 @@ class ProtocolRunner:
         ctx.clear(*scene.background, depth=1.0)
         self._state()
         view, projection = plane_matrices(*size)
-        write_matrix(prog, "modelMatrix", np.eye(4))
-        write_matrix(prog, "viewMatrix", view)
-        write_matrix(prog, "projectionMatrix", projection)
-        write_matrix(prog, "modelViewMatrix", view)
-        write_matrix(prog, "normalMatrix", np.eye(3))
-        set_uniform(prog, "cameraPosition", (0.0, 0.0, 1.0))
+        self._matrices(prog, np.eye(4), view, projection, np.eye(3), (0.0, 0.0, 1.0))
         self._uniforms(prog, 3, size, images[0], images[1])
         ctx.enable_direct(GL_DEPTH_CLAMP)
         try:
