@@ -134,3 +134,18 @@ async def test_latest_request_wins_per_tab():
         assert sum(superseded) >= 4, superseded       # the first may already be drawing
     finally:
         worker.close()
+
+
+def test_models_that_break_a_reader_are_reported_as_model_errors(monkeypatch):
+    from toonshade.mesh import ModelError
+    from toonshade.studio import models
+
+    def broken(stream):
+        raise IndexError("list index out of range")
+
+    monkeypatch.setattr(models, "load", broken)
+    with pytest.raises(ModelError, match=r"odd\.obj: cannot be read \(IndexError: list index out of range\)"):
+        models.load_model(b"v 0 0 0\n", "../odd.obj")
+    monkeypatch.undo()
+    with pytest.raises(ModelError, match=r"points\.obj: no faces"):     # the reader names it
+        models.load_model(b"v 0 0 0\nv 1 0 0\n", "points.obj")

@@ -32,7 +32,12 @@ def load_model(data: bytes, name: str) -> LoadedModel:
     stream.name = name            # load() names the file in its messages and picks the format from it
     with warnings.catch_warnings(record=True) as caught:     # shown in the Model tab instead
         warnings.simplefilter("always")
-        mesh = load(stream)
+        try:
+            mesh = load(stream)
+        except ModelError:
+            raise
+        except Exception as exc:             # noqa: BLE001 - a reader's own failure is still the file's problem
+            raise ModelError(name, None, f"cannot be read ({type(exc).__name__}: {exc})") from exc
     if mesh.triangle_count == 0:
         raise ModelError(name, None, "the model has no triangles to draw")
     return LoadedModel(mesh=mesh, name=name, key=hashlib.sha256(data).hexdigest(), size=len(data),

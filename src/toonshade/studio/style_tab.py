@@ -58,7 +58,7 @@ def control(session, group: str, p: Param) -> None:
             ui.label(p.label).classes("text-sm")
             with ui.row().classes("items-center gap-6"):
                 with ui.column().classes("items-center gap-0"):
-                    ui.knob(az, min=0, max=360, step=1, show_value=True, size="72px",
+                    ui.knob(round(az) % 360, min=0, max=360, step=1, show_value=True, size="72px",
                             on_change=lambda e: turn("az", e.value)).mark(mark + "-azimuth")
                     ui.label("azimuth °").classes("text-xs")
                 with ui.column().classes("items-center gap-0"):
