@@ -1,15 +1,20 @@
 """The pipeline of :class:`toonshade.styles.toon.Toon`: one geometry pass, one full-screen pass.
 
-1. ``toon_gbuffer.frag.glsl`` draws the mesh once into two render targets
-   (``toon_pack.glsl``): RGBA8 base colour, and RGBA32F octahedral normal +
-   1/depth + material id. One texel fetch gives a neighbour's normal, depth
-   and id.
-2. ``toon_composite.frag.glsl`` reads them and writes the final colour:
-   tone, hatching, paper, then lines. Each feature is a ``#define``, so a
-   preset pays only for what it uses, and the line search's size
-   (``LINE_REACH``) follows the line width. The pass is scissored to the
-   model's projected bounds (plus the line width) unless paper grain covers
-   the background too.
+0. The background: cleared, or (paper grain) one cheap full-screen fill.
+1. ``toon_gbuffer.frag.glsl`` draws the mesh once into two render targets:
+   the shaded colour (tone from the base colour and light, hatching, paper)
+   straight into the style's target, and the line G-buffer (``toon_pack.glsl``,
+   RGBA8: 16-bit log depth, 6+6-bit octahedral face normal, 4-bit material
+   id), so one cheap texel fetch gives all a neighbour's line data.
+2. ``toon_composite.frag.glsl``, the full-screen pass, draws the lines from
+   the G-buffer, blended over; pixels without line are discarded. It is
+   scissored to the model's projected bounds plus the line width.
+
+Each feature is a ``#define`` so a preset pays only for what it uses; the
+line search's size (``LINE_REACH``) follows the line width, so a 2-pixel line
+uses a 3x3 neighbourhood. Shading per drawn fragment in the geometry pass
+(rather than per pixel of a full-screen pass) is what keeps the styles near
+`diffuse`'s cost on a software rasteriser.
 """
 from __future__ import annotations
 
@@ -62,30 +67,38 @@ def ramp_row(path: str) -> np.ndarray:
     return np.ascontiguousarray(rgb[0])
 
 
+def depth_range(projection: np.ndarray) -> tuple[float, float]:
+    """(near, far) of a perspective projection matrix."""
+    a, b = float(projection[2, 2]), float(projection[2, 3])
+    near, far = b / (a - 1.0), b / (a + 1.0)
+    if not (0 < near < far) or not math.isfinite(far):
+        raise StyleError("toonshade's styles need a perspective camera with 0 < near < far")
+    return near, far
+
+
 class ToonPipeline(Pipeline):
     def __init__(self, gpu: GPU, style):
         super().__init__(gpu, style)
-        self.geometry = gpu.program("mesh.vert.glsl", "toon_gbuffer.frag.glsl")
         self._gbuffer: tuple | None = None
         self._noise: dict[int, moderngl.Texture] = {}
         self._ramps: dict[tuple, moderngl.Texture] = {}
 
     # -- resources ----------------------------------------------------------
-    def gbuffer(self, size: tuple[int, int]):
-        """(colour RGBA8, geometry RGBA32F, depth, framebuffer) of ``size``, reused."""
-        if self._gbuffer is not None and self._gbuffer[0] == size:
-            return self._gbuffer[1:]
+    def gbuffer(self, target: Target):
+        """(line G-buffer RGBA8, its own framebuffer with the depth, the two-target
+        framebuffer [target colour, geometry] + depth), reused while the target is."""
+        if self._gbuffer is not None and self._gbuffer[0] is target:
+            return self._gbuffer[1:4]
         self._release_gbuffer()
         ctx = self.ctx
-        color = ctx.texture(size, 4)
-        geom = ctx.texture(size, 4, dtype="f4")
-        for tex in (color, geom):
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            tex.repeat_x = tex.repeat_y = False
-        depth = ctx.depth_renderbuffer(size)
-        fbo = ctx.framebuffer(color_attachments=[color, geom], depth_attachment=depth)
-        self._gbuffer = (size, color, geom, depth, fbo)
-        return self._gbuffer[1:]
+        geom = ctx.texture(target.size, 4)
+        geom.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        geom.repeat_x = geom.repeat_y = False
+        depth = ctx.depth_renderbuffer(target.size)
+        geom_fbo = ctx.framebuffer(color_attachments=[geom], depth_attachment=depth)
+        mrt = ctx.framebuffer(color_attachments=[target.color, geom], depth_attachment=depth)
+        self._gbuffer = (target, geom, geom_fbo, mrt, depth)
+        return self._gbuffer[1:4]
 
     def noise(self, seed: int) -> moderngl.Texture:
         tex = self._noise.get(seed)
@@ -112,78 +125,99 @@ class ToonPipeline(Pipeline):
 
     # -- drawing ------------------------------------------------------------
     @staticmethod
-    def defines(style, ssaa: int, output_size: tuple[int, int]) -> tuple[dict, float]:
-        """The composite's #defines for a style, and the line half width (target pixels)."""
-        d: dict = {"TONE_MODE": TONE_CODES[style.tone.mode]}
+    def defines(style, ssaa: int, output_size: tuple[int, int]) -> tuple[dict, dict, float]:
+        """#defines of the geometry pass and of the line pass (None: no lines),
+        and the line half width in target pixels."""
         lines, tone = style.lines, style.tone
-        half = 0.5 * lines.width_px(output_size) * ssaa if lines.enabled else 0.0
-        if half > 0:
-            d["LINES"] = True
-            d["LINE_REACH"] = max(1, math.ceil(half + 1.0) - 1)
-            d["DEPTH_EDGES"] = lines.silhouettes
-            d["CREASES"] = lines.creases
-            d["ID_EDGES"] = lines.materials
-            d["WOBBLE"] = lines.wobble > 0
-            d["PRESSURE"] = lines.pressure > 0
-            d["PENCIL"] = lines.pencil > 0
-        d["SPECULAR"] = tone.specular > 0 and tone.mode != "none"
-        d["RIM"] = tone.rim > 0 and tone.mode != "none"
+        g: dict = {"TONE_MODE": TONE_CODES[tone.mode]}
+        g["SPECULAR"] = tone.specular > 0 and tone.mode != "none"
+        g["RIM"] = tone.rim > 0 and tone.mode != "none"
         if style.hatching.layers > 0 and style.hatching.opacity > 0:
-            d["HATCH_LAYERS"] = style.hatching.layers
-            d["HATCH_OBJECT"] = style.hatching.space == "object"
-        d["PAPER"] = style.paper.grain > 0
-        return {k: v for k, v in d.items() if v is not False}, half
+            g["HATCH_LAYERS"] = style.hatching.layers
+            g["HATCH_OBJECT"] = style.hatching.space == "object"
+        g["PAPER"] = style.paper.grain > 0
+        half = 0.5 * lines.width_px(output_size) * ssaa if lines.enabled else 0.0
+        c: dict | None = None
+        if half > 0:
+            c = {"LINE_REACH": max(1, math.ceil(half + 1.0) - 1), "DEPTH_EDGES": lines.silhouettes,
+                 "CREASES": lines.creases, "ID_EDGES": lines.materials, "WOBBLE": lines.wobble > 0,
+                 "PRESSURE": lines.pressure > 0, "PENCIL": lines.pencil > 0}
+            c = {k: v for k, v in c.items() if v is not False}
+        return {k: v for k, v in g.items() if v is not False}, c, half
 
     def draw(self, scene: Scene, target: Target, style) -> None:
         ctx = self.ctx
         ssaa = scene.ssaa
         output_size = (scene.size[0] // ssaa, scene.size[1] // ssaa)
-        defines, half = self.defines(style, ssaa, output_size)
+        gdefs, cdefs, half = self.defines(style, ssaa, output_size)
+        geom, geom_fbo, mrt = self.gbuffer(target)
+        noise = self.noise(style.seed)
+        noise.use(2)
+        ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE | ctx.BLEND)
 
-        # 1. the G-buffer
-        color, geom, _, fbo = self.gbuffer(tuple(scene.size))
-        fbo.use()
-        fbo.viewport = (0, 0, *scene.size)
-        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        # the background: cleared, or paper
+        geom_fbo.use()
+        geom_fbo.viewport = (0, 0, *scene.size)
+        geom_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        target.color_fbo.use()
+        target.color_fbo.viewport = (0, 0, *scene.size)
+        if "PAPER" in gdefs:
+            fill = self.gpu.program("fullscreen.vert.glsl", "toon_paper_fill.frag.glsl")
+            self._set_common(fill, scene, style)
+            self.gpu.fullscreen(fill)
+        else:
+            self.clear(scene)
+
+        # the one geometry pass: shaded colour into the target, lines' G-buffer beside it
+        mrt.use()
+        mrt.viewport = (0, 0, *scene.size)
         ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.geometry
+        prog = self.gpu.program("mesh.vert.glsl", "toon_gbuffer.frag.glsl", gdefs)
         scene.set_matrices(prog)
         bind_base_color(prog, scene, 0, self.gpu)
+        self._set_common(prog, scene, style)
+        self._set_tone(prog, scene, style)
         scene.mesh.draw(prog)
-
-        # 2. the composite, into the target
-        target.use()
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        reach = defines.get("LINE_REACH", 0) + style.lines.wobble * ssaa * ("WOBBLE" in defines)
-        bounds = None if "PAPER" in defines else scene.pixel_bounds(margin=int(math.ceil(reach)) + 2)
-        if bounds is not None:
-            self.clear(scene)
-            if bounds[2] == 0 or bounds[3] == 0:
-                return
-        comp = self.gpu.program("fullscreen.vert.glsl", "toon_composite.frag.glsl", defines)
-        self._set_uniforms(comp, scene, style, half, color, geom)
-        target.fbo.scissor = bounds
+        if cdefs is None:
+            return
+
+        # the one full-screen pass: lines over it, where the model can be
+        reach = cdefs["LINE_REACH"] + style.lines.wobble * ssaa * ("WOBBLE" in cdefs)
+        bounds = scene.pixel_bounds(margin=int(math.ceil(reach)) + 2)
+        if bounds is not None and (bounds[2] == 0 or bounds[3] == 0):
+            return
+        comp = self.gpu.program("fullscreen.vert.glsl", "toon_composite.frag.glsl", cdefs)
+        self._set_common(comp, scene, style)
+        self._set_lines(comp, style, half, geom, ssaa)
+        fbo = target.color_fbo
+        fbo.use()
+        ctx.enable(ctx.BLEND)
+        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        fbo.scissor = bounds
         try:
             self.gpu.fullscreen(comp)
         finally:
-            target.fbo.scissor = None
+            fbo.scissor = None
+            ctx.disable(ctx.BLEND)
+            ctx.blend_func = moderngl.DEFAULT_BLENDING
 
-    def _set_uniforms(self, comp, scene: Scene, style, half: float, color, geom) -> None:
-        ssaa = float(scene.ssaa)
-        lines, tone, hatch, paper = style.lines, style.tone, style.hatching, style.paper
-        scene.set_matrices(comp)
-        color.use(0)
+    def _set_common(self, prog, scene: Scene, style) -> None:
+        set_uniform(prog, "uNear", depth_range(scene.projection)[0])
+        set_uniform(prog, "uNoise", 2)
+        set_uniform(prog, "uPixelScale", float(scene.ssaa))
+        set_uniform(prog, "uBackground", tuple(scene.background))
+        set_uniform(prog, "uPaperColor", tuple(scene.background[:3]))
+        set_uniform(prog, "uPaperGrain", style.paper.grain)
+        set_uniform(prog, "uPaperScale", style.paper.scale)
+
+    def _set_lines(self, comp, style, half: float, geom, ssaa: int) -> None:
+        lines = style.lines
         geom.use(1)
-        self.noise(style.seed).use(2)
-        set_uniform(comp, "uColor", 0)
         set_uniform(comp, "uGeom", 1)
-        set_uniform(comp, "uNoise", 2)
-        set_uniform(comp, "uPixelScale", ssaa)
-        set_uniform(comp, "uBackground", tuple(scene.background))
-        # lines
         set_uniform(comp, "uLineHalf", half)
         set_uniform(comp, "uDepthThreshold", lines.depth_threshold)
         set_uniform(comp, "uCreaseCos", math.cos(math.radians(lines.crease_angle)))
@@ -192,43 +226,43 @@ class ToonPipeline(Pipeline):
         set_uniform(comp, "uWobbleScale", lines.wobble_scale)
         set_uniform(comp, "uPressure", lines.pressure)
         set_uniform(comp, "uPencil", lines.pencil)
-        # tone
+
+    def _set_tone(self, prog, scene: Scene, style) -> None:
+        ssaa = float(scene.ssaa)
+        tone, hatch = style.tone, style.hatching
         if tone.mode == "bands":
             th = list(tone.band_thresholds()) + [2.0] * (7 - (tone.bands - 1))
             cols = tone.band_colors() + [(1.0, 1.0, 1.0)] * (8 - tone.bands)
-            set_uniform(comp, "uBands", tone.bands)
-            set_uniform(comp, "uThresholds", th)
-            set_uniform(comp, "uBandColors", [tuple(c) for c in cols])
+            set_uniform(prog, "uBands", tone.bands)
+            set_uniform(prog, "uThresholds", th)
+            set_uniform(prog, "uBandColors", [tuple(c) for c in cols])
         if tone.mode == "ramp":
             self.ramp(tone.ramp).use(3)
-            set_uniform(comp, "uRamp", 3)
-        set_uniform(comp, "uFeather", tone.feather * ssaa)
-        set_uniform(comp, "uWarm", tone.warm)
-        set_uniform(comp, "uCool", tone.cool)
-        set_uniform(comp, "uGoochAlpha", tone.cool_mix)
-        set_uniform(comp, "uGoochBeta", tone.warm_mix)
-        set_uniform(comp, "uSpecular", tone.specular)
-        set_uniform(comp, "uSpecularSize", tone.specular_size)
-        set_uniform(comp, "uShininess", tone.shininess)
-        set_uniform(comp, "uSpecularColor", tone.specular_color)
-        set_uniform(comp, "uRim", tone.rim)
-        set_uniform(comp, "uRimWidth", tone.rim_width)
-        set_uniform(comp, "uRimColor", tone.rim_color)
-        set_uniform(comp, "uRimLitOnly", tone.rim_lit_only)
-        # hatching and paper
+            set_uniform(prog, "uRamp", 3)
+        set_uniform(prog, "uFeather", tone.feather * ssaa)
+        set_uniform(prog, "uWarm", tone.warm)
+        set_uniform(prog, "uCool", tone.cool)
+        set_uniform(prog, "uGoochAlpha", tone.cool_mix)
+        set_uniform(prog, "uGoochBeta", tone.warm_mix)
+        set_uniform(prog, "uSpecular", tone.specular)
+        set_uniform(prog, "uSpecularSize", tone.specular_size)
+        set_uniform(prog, "uShininess", tone.shininess)
+        set_uniform(prog, "uSpecularColor", tone.specular_color)
+        set_uniform(prog, "uRim", tone.rim)
+        set_uniform(prog, "uRimWidth", tone.rim_width)
+        set_uniform(prog, "uRimColor", tone.rim_color)
+        set_uniform(prog, "uRimLitOnly", tone.rim_lit_only)
         if hatch.layers:
-            set_uniform(comp, "uHatchSpacing", hatch.spacing * ssaa)
-            set_uniform(comp, "uHatchWidth", hatch.width * ssaa)
-            set_uniform(comp, "uHatchAngle", math.radians(hatch.angle))
-            set_uniform(comp, "uHatchTurn", math.radians(hatch.turn))
-            set_uniform(comp, "uHatchLevels", list(hatch.levels))
-            set_uniform(comp, "uHatchJitter", hatch.jitter)
-            set_uniform(comp, "uHatchColor", (*hatch.color, hatch.opacity))
+            set_uniform(prog, "uHatchSpacing", hatch.spacing * ssaa)
+            set_uniform(prog, "uHatchWidth", hatch.width * ssaa)
+            set_uniform(prog, "uHatchAngle", math.radians(hatch.angle))
+            set_uniform(prog, "uHatchTurn", math.radians(hatch.turn))
+            set_uniform(prog, "uHatchLevels", list(hatch.levels))
+            set_uniform(prog, "uHatchJitter", hatch.jitter)
+            set_uniform(prog, "uHatchColor", (*hatch.color, hatch.opacity))
             origin, zoom = self._projected_centre(scene)
-            set_uniform(comp, "uHatchOrigin", origin)
-            set_uniform(comp, "uHatchZoom", zoom)
-        set_uniform(comp, "uPaperGrain", paper.grain)
-        set_uniform(comp, "uPaperScale", paper.scale)
+            set_uniform(prog, "uHatchOrigin", origin)
+            set_uniform(prog, "uHatchZoom", zoom)
 
     @staticmethod
     def _projected_centre(scene: Scene) -> tuple[tuple[float, float], float]:
@@ -244,7 +278,8 @@ class ToonPipeline(Pipeline):
     # -- lifetime -----------------------------------------------------------
     def _release_gbuffer(self) -> None:
         if self._gbuffer is not None:
-            for obj in reversed(self._gbuffer[1:]):
+            _, geom, geom_fbo, mrt, depth = self._gbuffer
+            for obj in (mrt, geom_fbo, depth, geom):
                 obj.release()
             self._gbuffer = None
 

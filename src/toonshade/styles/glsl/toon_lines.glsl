@@ -15,43 +15,47 @@ uniform float uLineHalf;           // half width, target pixels
 uniform float uDepthThreshold;     // relative second difference of 1/depth
 uniform float uCreaseCos;          // cos of the crease angle
 
-bool toon_is_edge(vec4 c, vec4 a, vec4 b) {
-    bool hit = false;
+// a line between centre c and the pair a = c + o, b = c - o?  (wc: the centre's
+// inverse depth). Branch-free: each source gives a number > 0 at an edge.
+bool toon_is_edge(vec4 c, float wc, vec4 a, vec4 b) {
+    float wa = toon_inverse_depth(a), wb = toon_inverse_depth(b);
+    float e = -1.0;
 #ifdef DEPTH_EDGES
-    float m = max(max(a.z, b.z), c.z);
-    hit = hit || abs(a.z + b.z - 2.0 * c.z) > uDepthThreshold * m;
+    e = abs(wa + wb - 2.0 * wc) - uDepthThreshold * max(max(wa, wb), wc);
 #endif
 #if defined(CREASES) || defined(ID_EDGES)
-    if (c.z > 0.0) {
+    vec2 qc = toon_normal_codes(c), qa = toon_normal_codes(a), qb = toon_normal_codes(b);
+    // both pixels on the model: 1, else 0
+    float ga = step(1e-6, min(wc, wa)), gb = step(1e-6, min(wc, wb));
 #ifdef CREASES
-        vec3 nc = toon_face_normal(c.w);
-        if (a.z > 0.0) hit = hit || dot(nc, toon_face_normal(a.w)) < uCreaseCos;
-        if (b.z > 0.0) hit = hit || dot(nc, toon_face_normal(b.w)) < uCreaseCos;
+    vec3 nc = toon_face_normal(qc);
+    e = max(e, max(ga * (uCreaseCos - dot(nc, toon_face_normal(qa))),
+                   gb * (uCreaseCos - dot(nc, toon_face_normal(qb)))));
 #endif
 #ifdef ID_EDGES
-        int ic = toon_face_id(c.w);
-        hit = hit || (a.z > 0.0 && toon_face_id(a.w) != ic) || (b.z > 0.0 && toon_face_id(b.w) != ic);
+    vec2 ic = c.ba * 255.0 - 4.0 * qc;
+    vec2 da = abs(a.ba * 255.0 - 4.0 * qa - ic), db = abs(b.ba * 255.0 - 4.0 * qb - ic);
+    e = max(e, max(ga * (da.x + da.y), gb * (db.x + db.y)) - 0.5);
 #endif
-    }
 #endif
-    return hit;
+    return e > 0.0;
 }
 
-// coverage 0..1 of the lines at pixel p (target pixels), for a half width `half`
+// coverage 0..1 of the lines at pixel p (target pixels), for a half width `half_width`
 float toon_line_coverage(ivec2 p, float half_width) {
     ivec2 last = textureSize(uGeom, 0) - 1;
     vec4 c = texelFetch(uGeom, clamp(p, ivec2(0), last), 0);
+    float wc = toon_inverse_depth(c);
     float lim = (half_width + 1.0) * (half_width + 1.0);
     float best = lim;
     for (int y = 0; y <= LINE_REACH; y++) {
         for (int x = -LINE_REACH; x <= LINE_REACH; x++) {
-            if (y == 0 && x <= 0) continue;           // each pair once
             float l2 = float(x * x + y * y);
-            if (l2 >= best) continue;                 // a nearer edge is known
+            if ((y == 0 && x <= 0) || l2 >= lim) continue;    // each pair once, inside the disc
             ivec2 o = ivec2(x, y);
             vec4 a = texelFetch(uGeom, clamp(p + o, ivec2(0), last), 0);
             vec4 b = texelFetch(uGeom, clamp(p - o, ivec2(0), last), 0);
-            if (toon_is_edge(c, a, b)) best = l2;
+            best = toon_is_edge(c, wc, a, b) ? min(best, l2) : best;
         }
     }
     return clamp(half_width + 1.0 - sqrt(best), 0.0, 1.0);

@@ -1,42 +1,34 @@
-// G-buffer packing of toonshade's own styles (see styles/toon_pipeline.py):
-//   gColor  RGBA8    base colour rgb, alpha 1 where geometry was drawn
-//   gGeom   RGBA32F  octahedral view-space shading normal (xy), 1/depth (z), and in w
-//                    an exact integer: the face (geometric) normal, octahedral 2 x 10 bits,
-//                    and the material id modulo 16 (4 bits); all zero on the background.
+// The line G-buffer of toonshade's own styles: one RGBA8 texel per pixel, so
+// that a neighbour's line data is one cheap texel fetch, and cheap to decode
+// (see toon_lines.glsl; on a software rasteriser decoding costs more than fetching):
+//   r, g  1/z, 16 bits fixed point from 0 (no geometry) to 1/near
+//   b, a  the face (geometric) normal's view-space x and y, 6 bits each
+//         (z >= 0 is implied: faces are turned towards the viewer), and the
+//         material id modulo 16, 2 bits in each
 // Creases are found on the face normal, so meshes whose vertex normals are
-// smoothed over their sharp edges still get their crease lines.
-// 1/depth (reciprocal linear view depth) is affine in screen space on a plane,
-// so its second difference is zero on any plane at any angle: depth edges
-// are judged on it, relative to it (no grazing-angle or quantisation edges).
+// smoothed over their sharp edges still get their crease lines. Depth edges
+// are judged on 1/z, which is affine in screen space on any plane: its second
+// difference is zero at every viewing angle (no false edges at grazing angles).
+uniform float uNear;               // the camera's near plane distance
 
-vec2 toon_oct_wrap(vec2 v) {
-    return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);
+vec4 toon_pack_lines(float z, vec3 face_normal, int material) {
+    int d = clamp(int(uNear / max(z, uNear) * 65535.0 + 0.5), 1, 65535);
+    ivec2 q = ivec2(clamp(face_normal.xy * 0.5 + 0.5, 0.0, 1.0) * 63.0 + 0.5);
+    int m = material & 15;
+    return vec4(float(d >> 8), float(d & 255), float((q.x << 2) | (m >> 2)), float((q.y << 2) | (m & 3))) / 255.0;
 }
 
-vec2 toon_oct_encode(vec3 n) {
-    n /= abs(n.x) + abs(n.y) + abs(n.z);
-    return n.z >= 0.0 ? n.xy : toon_oct_wrap(n.xy);
+// 1/z x near of a texel (0 on the background)
+float toon_inverse_depth(vec4 t) {
+    return dot(t.rg, vec2(65280.0 / 65535.0, 255.0 / 65535.0));
 }
 
-vec3 toon_oct_decode(vec2 e) {
-    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
-    float t = clamp(-n.z, 0.0, 1.0);
-    n.xy += vec2(n.x >= 0.0 ? -t : t, n.y >= 0.0 ? -t : t);
-    return normalize(n);
+// the 6-bit normal codes (xy) of a texel; the id bits are 255 * t.ba - 4 * codes
+vec2 toon_normal_codes(vec4 t) {
+    return floor(t.ba * 63.75 + 0.1);
 }
 
-// face normal (unit, view space) and material id -> the integer code of gGeom.w
-float toon_pack_face(vec3 n, int material) {
-    vec2 e = clamp(toon_oct_encode(n) * 0.5 + 0.5, 0.0, 1.0);
-    int qx = int(e.x * 1023.0 + 0.5), qy = int(e.y * 1023.0 + 0.5);
-    return float(((material & 15) << 20) | (qx << 10) | qy);
-}
-
-vec3 toon_face_normal(float code) {
-    int c = int(code);
-    return toon_oct_decode(vec2(float((c >> 10) & 1023), float(c & 1023)) / 1023.0 * 2.0 - 1.0);
-}
-
-int toon_face_id(float code) {
-    return int(code) >> 20;
+vec3 toon_face_normal(vec2 codes) {
+    vec2 xy = codes * (2.0 / 63.0) - 1.0;
+    return vec3(xy, sqrt(max(1.0 - dot(xy, xy), 0.0)));
 }
