@@ -8,7 +8,11 @@ monkey.json) and times, in one run on the same machine:
 * three.js r73 ``JSONLoader`` under Node (file read excluded, ``JSON.parse``
   + ``JSONLoader.parse`` included; ``BufferGeometry.fromGeometry``, which r73
   does before the first draw, reported separately);
-* trimesh loading the same mesh as OBJ.
+* trimesh loading the same mesh as OBJ;
+* and, for the face-stream decoder's general path, toonshade.load of the
+  same mesh with 30% of the quads, at random, written as two triangle
+  records (type 32): the record types change ~200,000 times, so record
+  starts come from pointer doubling rather than runs of one type.
 
     .venv/bin/python bench/load.py [--quads 500000] [--repeat 3]
 
@@ -72,18 +76,39 @@ def build_grid(quads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _numbers(values: np.ndarray, fmt: str) -> str:
-    return ",".join(fmt % x for x in values.reshape(-1)) if values.dtype.kind == "f" else \
-        ",".join(map(str, values.reshape(-1).tolist()))
+    return ",".join(fmt % x for x in values.reshape(-1))
 
 
-def write_threejs(path: Path, vertices, normals, quads) -> None:
-    faces = np.concatenate([np.full((len(quads), 1), 33), quads, quads], axis=1)   # type 33: quad + vertex normals
+def quad_records(quads: np.ndarray) -> np.ndarray:
+    """Type 33 records: quad + vertex normals (normal index = vertex index)."""
+    return np.concatenate([np.full((len(quads), 1), 33), quads, quads], axis=1).reshape(-1)
+
+
+def mixed_records(quads: np.ndarray, share: float = 0.3, seed: int = 0) -> tuple[np.ndarray, int]:
+    """As quad_records, but a random ``share`` of the quads as two type-32
+    triangle records (a,b,d), (b,c,d): the same triangles in the same order.
+    Returns the stream and how many times the record type changes in it."""
+    split = np.random.default_rng(seed).random(len(quads)) < share
+    length = np.where(split, 14, 9)
+    start = np.concatenate([[0], np.cumsum(length)[:-1]])
+    out = np.empty(int(length.sum()), dtype=np.int64)
+    q = quads[~split]
+    out[start[~split, None] + np.arange(9)] = np.concatenate([np.full((len(q), 1), 33), q, q], axis=1)
+    q = quads[split]
+    a, b, c, d = q.T
+    t1, t2 = np.stack([a, b, d], 1), np.stack([b, c, d], 1)
+    rec = np.concatenate([np.full((len(q), 1), 32), t1, t1, np.full((len(q), 1), 32), t2, t2], axis=1)
+    out[start[split, None] + np.arange(14)] = rec
+    return out, int((np.diff(split.astype(np.int8)) != 0).sum())
+
+
+def write_threejs(path: Path, vertices, normals, faces: np.ndarray) -> None:
     doc = (
         '{\n"metadata": {"version": 3, "type": "Geometry", "generator": "toonshade bench"},\n'
         f'"name": "grid",\n"scale": 1.0,\n'
         f'"vertices": [{_numbers(vertices, "%.6g")}],\n'
         f'"normals": [{_numbers(normals, "%.6g")}],\n'
-        f'"faces": [{_numbers(faces, "")}]\n}}\n'
+        f'"faces": [{",".join(map(str, faces.tolist()))}]\n}}\n'
     )
     path.write_text(doc)
 
@@ -120,7 +145,7 @@ def main() -> int:
     js_path, obj_path = work / "grid.json", work / "grid.obj"
     vertices, normals, quads = build_grid(args.quads)
     t = time.perf_counter()
-    write_threejs(js_path, vertices, normals, quads)
+    write_threejs(js_path, vertices, normals, quad_records(quads))
     if not args.skip_obj:
         write_obj(obj_path, vertices, normals, quads)
     print(f"model: {len(quads):,} quads = {2 * len(quads):,} triangles, {len(vertices):,} vertices; "
@@ -144,6 +169,14 @@ def main() -> int:
         print(f"three.js r73 JSON.parse+JSONLoader   {r73:8.3f} s   "
               f"(JSON.parse alone {r['json_parse']:.3f} s; then fromGeometry {r['from_geometry']:.3f} s; "
               f"{r['triangles']:,} triangles)")
+
+    mixed_path = work / "grid_mixed.json"
+    mixed_faces, changes = mixed_records(quads)
+    write_threejs(mixed_path, vertices, normals, mixed_faces)
+    mixed, mesh2 = best_of(args.repeat, lambda: toonshade.load(mixed_path))
+    assert mesh2.triangle_count == mesh.triangle_count
+    print(f"toonshade.load, mixed quads/triangles {mixed:8.3f} s   (same triangles; record types change "
+          f"{changes:,} times)")
 
     if not args.skip_obj:
         import trimesh
