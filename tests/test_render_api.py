@@ -159,12 +159,15 @@ def _rss_mb():
 
 def test_rss_flat_over_1000_renders():
     mesh = load(shared_path("models", "thesis", "monkey.json"))
+    from toonshade.protocol import default_shaders
+    vs, fs = default_shaders()
+    cases = [dict(style="thesis"), dict(style="diffuse"), dict(vertex_shader=vs, fragment_shader=fs)]
     with Renderer(256, 256) as r:
-        for k in range(50):                        # warm-up: programs, targets, driver caches
-            r.render(mesh, style="thesis", yaw=k * 0.01)
+        for k in range(60):                        # warm-up: programs, targets, driver caches
+            r.render(mesh, yaw=k * 0.01, **cases[k % 3])
         start = _rss_mb()
         for k in range(1000):
-            r.render(mesh, style="thesis" if k % 2 else "diffuse", yaw=k * 0.01)
+            r.render(mesh, yaw=k * 0.01, **cases[k % 3])
         growth = _rss_mb() - start
     assert growth < 20, f"RSS grew {growth:.1f} MB over 1,000 renders"
 
@@ -206,3 +209,14 @@ def test_state_left_by_a_style_does_not_leak_into_the_next(renderer):
         renderer.ctx.blend_func = moderngl.ONE, moderngl.ONE
         renderer.ctx.scissor = (0, 0, 3, 3)
     assert np.array_equal(renderer.render(sphere(), style="thesis", camera="fit"), ref)
+
+
+def test_a_new_mesh_every_frame_does_not_pile_up_buffers(renderer):
+    import gc
+    tm = trimesh.creation.icosphere(2)
+    for k in range(60):
+        m = Mesh(positions=tm.vertices, indices=tm.faces, normals=tm.vertex_normals)
+        renderer.render(m, style="diffuse", size=(16, 16), yaw=k)
+        del m
+        gc.collect()
+    assert len(renderer.meshes) <= 3
