@@ -212,11 +212,8 @@ def test_state_left_by_a_style_does_not_leak_into_the_next(renderer):
 
 
 def test_a_new_mesh_every_frame_does_not_pile_up_buffers(renderer):
-    import gc
     tm = trimesh.creation.icosphere(2)
-    for k in range(60):
+    for k in range(60):            # each mesh dies when the name is rebound; the next render frees it
         m = Mesh(positions=tm.vertices, indices=tm.faces, normals=tm.vertex_normals)
         renderer.render(m, style="diffuse", size=(16, 16), yaw=k)
-        del m
-        gc.collect()
     assert len(renderer.meshes) <= 3
