@@ -129,3 +129,14 @@ def test_real_process_unknown_style_is_one_line(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == ["toonshade: unknown style 'nope' (presets: "
                                                 + ", ".join(__import__("toonshade.styles").styles.names()) + ")"]
+
+
+def test_no_opengl_is_one_actionable_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("TOONSHADE_GL", "x11")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    model = shared_path("models", "classic", "teapot.stl")
+    res = run(model, "-o", tmp_path / "o.png")
+    assert res.exit_code == 2
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and "no OpenGL" in lines[0] and "apt-get install" in lines[0]
+    assert not (tmp_path / "o.png").exists()
