@@ -294,7 +294,7 @@ async def build(studio, client: Client) -> None:
         ui.notify(f"rendering a {frames}-frame turntable…", type="info")
         req = s.frame_request(op="turntable", width=w, height=h, session=s.token + ":export", timeout=300.0,
                               export={"suffix": suffix, "frames": frames, "fps": fps})
-        req.camera = s.view.camera(s.model.mesh, w / h)
+        req.camera = s.view.camera_for(s.bounds(), w / h)
         result = await studio.worker.render(req)
         if result.image is None:
             ui.notify("turntable failed: " + ((result.error or {}).get("text") or "no frames"), type="negative")

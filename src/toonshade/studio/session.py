@@ -17,7 +17,7 @@ from ..mesh.errors import ModelError
 from .frames import data_url
 from .models import LoadedModel, load_model
 from .params import SceneOptions, values_of, with_params
-from .view import View
+from .view import Bounds, View
 from .worker import FrameRequest, FrameResult, program_key
 from .workspace import Workspace
 
@@ -46,6 +46,7 @@ class Session:
         self.vertex, self.fragment = workspace.vertex, workspace.fragment
         self.applied: tuple[str, str] = (workspace.vertex, workspace.fragment)
         self.model = model
+        self._bounds: tuple[str, Bounds] | None = None
         self.model_text: str | None = workspace.model_text if workspace.model_text is not None else model.text
         self.model_hash = workspace.model_hash if workspace.model_text is None else model_bytes_hash
         self.style_name = workspace.style
@@ -218,6 +219,11 @@ class Session:
         self._dirty = True
         self._wake.set()
 
+    def bounds(self) -> Bounds:
+        if self._bounds is None or self._bounds[0] != self.model.key:
+            self._bounds = (self.model.key, Bounds(self.model.mesh))
+        return self._bounds[1]
+
     def frame_request(self, **overrides: Any) -> FrameRequest:
         applied = self.applied
         good = self.good or self.studio.default_shaders
@@ -233,7 +239,7 @@ class Session:
             style, options = "thesis", {"background": self.scene.background}
         req = FrameRequest(session=self.token, mesh_key=self.model.key, mesh=self.model.mesh, width=w, height=h,
                            shaders=shaders, fallback=fallback, style=style, yaw=self.view.current_yaw(),
-                           pitch=self.view.pitch, camera=self.view.camera(self.model.mesh, w / h),
+                           pitch=self.view.pitch, camera=self.view.camera_for(self.bounds(), w / h),
                            options=options, format=self.format)
         for key, value in overrides.items():
             setattr(req, key, value)

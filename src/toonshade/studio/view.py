@@ -78,16 +78,30 @@ class View:
         self.zoom = float(np.clip(self.zoom * ZOOM_PER_WHEEL_STEP ** (-steps), *ZOOM_RANGE))
 
     def camera(self, mesh, aspect: float) -> Camera:
+        """See :meth:`camera_for`; ``mesh`` is a Mesh or a :class:`Bounds`."""
+        return self.camera_for(mesh if isinstance(mesh, Bounds) else Bounds(mesh), aspect)
+
+    def camera_for(self, bounds: "Bounds", aspect: float) -> Camera:
         """The framing camera (the model's bounding sphere fills the view), moved in by ``zoom``.
 
         Near and far are the thesis camera's (1 and 10000) where the model
         allows: the thesis shader finds edges in 8-bit depth with a fixed
         threshold, which a tight depth range would turn into black bands.
         """
-        base = fit_camera(mesh, aspect)
+        base = fit_camera(bounds, aspect)
         target = np.asarray(base.target)
         offset = (np.asarray(base.position) - target) / self.zoom
         distance = float(np.linalg.norm(offset))
-        radius = float(mesh.bounding_sphere()[1])
+        radius = float(bounds.sphere[1])
         near = min(1.0, max(distance - radius * 1.05, distance * 1e-3))
         return replace(base, position=tuple(target + offset), near=near, far=max(10000.0, distance + radius * 2))
+
+
+class Bounds:
+    """A mesh's bounding sphere, computed once (it sorts every index): what framing needs of a model."""
+
+    def __init__(self, mesh) -> None:
+        self.sphere = mesh.bounding_sphere()
+
+    def bounding_sphere(self):
+        return self.sphere
