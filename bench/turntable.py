@@ -61,6 +61,11 @@ def pyvista_run(mesh, target: Path, n: int, size: int, kind: str) -> dict:
     pv.OFF_SCREEN = True
     faces = np.hstack([np.full((len(mesh.indices), 1), 3, np.int64), mesh.indices.astype(np.int64)])
     poly = pv.PolyData(mesh.positions.astype(np.float64), faces.ravel())
+    plain = kind.endswith(", no MSAA")               # like toonshade's default ssaa=1
+    kind = kind.removesuffix(", no MSAA")
+    if plain:
+        pv.global_theme.multi_samples = 1               # each case runs in its own process
+        pv.global_theme.anti_aliasing = None
     plotter = pv.Plotter(off_screen=True, window_size=(size, size))
     plotter.add_mesh(poly, color="tan", smooth_shading=True)
     plotter.set_background("white")
@@ -149,7 +154,7 @@ def main() -> int:
         except ImportError as exc:
             print(f"PyVista not run: {exc} (pip install -e .[bench])")
         else:
-            for kind in ("render only", "gif", "mp4"):
+            for kind in ("render only", "gif", "mp4", "gif, no MSAA"):
                 runs.append((f"pyvista {kind}",
                              lambda tmp, kind=kind:
                              pyvista_subprocess(args.model, tmp / f"p.{kind[:3]}", n, size, kind)))
@@ -171,6 +176,10 @@ def main() -> int:
         if f"pyvista {ext}" in results:
             best = max(same["fps"], back["fps"])
             print(f"{ext}: toonshade / pyvista frames/s = {best / results[f'pyvista {ext}']['fps']:.2f}")
+    if "pyvista gif, no MSAA" in results:
+        best = max(results["toonshade gif (same thread)"]["fps"], results["toonshade gif (background thread)"]["fps"])
+        print(f"gif: toonshade / pyvista without its default 8x MSAA = "
+              f"{best / results['pyvista gif, no MSAA']['fps']:.2f}")
     if "pyvista render only" in results:
         ratio = results["toonshade render only"]["fps"] / results["pyvista render only"]["fps"]
         print(f"render only: toonshade (toon passes) / pyvista (one shaded pass) frames/s = {ratio:.2f}")

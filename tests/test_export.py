@@ -86,9 +86,24 @@ def test_gif_transparency_is_binary_alpha(tmp_path):
             np.testing.assert_array_equal(rgba[opaque, :3], frames[k][opaque, :3])
 
 
-def test_gif_refuses_more_than_50_fps(tmp_path):
+def test_gif_refuses_more_than_50_fps_and_delays_beyond_16_bits(tmp_path):
     with pytest.raises(ExportError, match="50 fps"):
         make_writer(tmp_path / "fast.gif", fps=60)
+    with pytest.raises(ExportError, match="too slow"):
+        make_writer(tmp_path / "slow.gif", fps=0.001)
+    write_frames(tmp_path / "ok.gif", clip(2), fps=0.002)          # 500 s per frame still fits
+    with Image.open(tmp_path / "ok.gif") as gif:
+        assert gif.info["duration"] == 500_000
+
+
+def test_gif_delays_keep_in_step_at_awkward_rates(tmp_path):
+    write_frames(tmp_path / "a.gif", clip(30), fps=29.97)
+    with Image.open(tmp_path / "a.gif") as gif:
+        elapsed = 0
+        for k in range(30):
+            gif.seek(k)
+            elapsed += gif.info["duration"]
+            assert abs(elapsed - 1000 * (k + 1) / 29.97) <= 5
 
 
 # -- MP4 / WebM ------------------------------------------------------------------

@@ -13,11 +13,6 @@ from .base import ExportError, Writer
 MAX_FPS = 50.0      # GIF delays are whole 1/100 s; browsers slow down delays under 2/100 s
 
 
-def delays_cs(fps: float, count: int) -> list[int]:
-    """Frame delays in 1/100 s whose running sum stays within 1/200 s of k/fps."""
-    return [round(100 * (k + 1) / fps) - round(100 * k / fps) for k in range(count)]
-
-
 def palettize(frame: np.ndarray, transparent: bool) -> tuple[Image.Image, int | None]:
     """A "P" image of the frame and its transparent index (alpha < 128), if any."""
     if not transparent:
@@ -52,6 +47,9 @@ class GifWriter(Writer):
         if self.fps > MAX_FPS:
             raise ExportError(f"{self.target}: GIF plays at most {MAX_FPS:g} fps "
                               f"(delays are whole 1/100 s); got {self.fps:g}")
+        if round(100 / self.fps) > 65535:
+            raise ExportError(f"{self.target}: GIF frames last at most 655.35 s; "
+                              f"{self.fps:g} fps is too slow")
         self.loop = int(loop)
         self._file = None
         self._elapsed_cs = 0
@@ -66,6 +64,7 @@ class GifWriter(Writer):
 
     def _encode(self, frame):
         image, clear_index = palettize(frame, self.transparent)
+        # whole 1/100 s delays whose running sum stays within 1/200 s of (k + 1) / fps
         end_cs = round(100 * (self.count + 1) / self.fps)
         delay = end_cs - self._elapsed_cs
         self._elapsed_cs = end_cs
