@@ -140,6 +140,10 @@ def main() -> None:
     print(f"  pyrender  {py:7.1f} ms/frame   rounds: {', '.join(f'{t:.1f}' for t in py_a + py_b)}")
     ok_p = thesis / py <= 0.33
     print(f"  thesis / pyrender = {thesis / py:.2f}x  (goal <= 0.33x: {'met' if ok_p else 'NOT met'})")
+    best_t, best_d, best_p = min(ts["thesis"]), min(ts["diffuse"]), min(py_a + py_b)
+    print(f"  best rounds (least disturbed by other load): thesis {best_t:.1f}, diffuse {best_d:.1f}, "
+          f"pyrender {best_p:.1f} ms/frame: thesis / diffuse {best_t / best_d:.2f}x, "
+          f"thesis / pyrender {best_t / best_p:.2f}x")
 
 
 if __name__ == "__main__":
