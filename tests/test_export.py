@@ -306,3 +306,21 @@ def test_background_auto_threads_only_in_process_encoders(tmp_path):
         assert isinstance(writer, BackgroundWriter) is threaded, name
         writer.abort()
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("name", ["a.gif", "a.mp4", "a.apng", "frames"])
+def test_written_files_get_the_usual_permissions_not_the_temp_files(tmp_path, name):
+    import os
+    old = os.umask(0o022)
+    try:
+        write_frames(tmp_path / name, clip(2), fps=30)
+    finally:
+        os.umask(old)
+    mode = (tmp_path / name).stat().st_mode & 0o777
+    assert mode == (0o755 if name == "frames" else 0o644)
+
+
+def test_mp4_starts_with_its_index_for_streaming(tmp_path):
+    write_frames(tmp_path / "a.mp4", clip(4), fps=30)
+    data = (tmp_path / "a.mp4").read_bytes()
+    assert data.index(b"moov") < data.index(b"mdat")        # +faststart: browsers play it as it loads

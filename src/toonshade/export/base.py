@@ -41,6 +41,25 @@ def check_parent(target: Path) -> Path:
     return parent
 
 
+def current_umask() -> int:
+    """The process umask (read without changing it where /proc allows)."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def publish_mode(path: Path, directory: bool = False) -> None:
+    """Give a temporary file (created 0600 / 0700) the mode a plain open() would have."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~current_umask())
+
+
 class Writer:
     """Base of the frame writers. ``write`` one (H, W, 3|4) uint8 frame at a
     time; ``close`` finishes the file and moves it into place; ``abort``
@@ -70,6 +89,7 @@ class Writer:
             raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
         os.close(fd)
         self._temp = Path(name)
+        publish_mode(self._temp)
         return self._temp
 
     def _move_into_place(self) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from PIL import Image
 
-from .base import ExportError, Writer
+from .base import ExportError, Writer, publish_mode
 
 
 def frame_name(index: int) -> str:
@@ -32,6 +32,7 @@ class PngDirWriter(Writer):
             self._temp = Path(tempfile.mkdtemp(dir=self._parent, prefix=f".{self.target.name}.part-"))
         except OSError as exc:
             raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
+        publish_mode(self._temp, directory=True)
 
     def _encode(self, frame):
         Image.fromarray(frame, "RGBA" if self.transparent else "RGB").save(
