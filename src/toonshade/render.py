@@ -218,7 +218,11 @@ class Renderer:
         if self._target is None or self._target.size != size:
             if self._target is not None:
                 self._target.release()
-            self._target = Target(self.ctx, size)
+                self._target = None
+            try:
+                self._target = Target(self.ctx, size)
+            except moderngl.Error as exc:
+                raise RenderError(f"cannot allocate a {size[0]}x{size[1]} render target: {exc}") from None
         return self._target
 
     def _pipeline(self, style: Style):
