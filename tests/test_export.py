@@ -324,3 +324,22 @@ def test_mp4_starts_with_its_index_for_streaming(tmp_path):
     write_frames(tmp_path / "a.mp4", clip(4), fps=30)
     data = (tmp_path / "a.mp4").read_bytes()
     assert data.index(b"moov") < data.index(b"mdat")        # +faststart: browsers play it as it loads
+
+
+@pytest.mark.parametrize("script, message", [
+    ("echo 'Unknown encoder libx264' >&2; exit 1", "ffmpeg stopped (exit 1): Unknown encoder libx264"),
+    ("cat > /dev/null; echo 'Conversion failed!' >&2; exit 3", "ffmpeg failed (exit 3): Conversion failed!"),
+])
+def test_ffmpeg_failures_are_one_clear_error_and_leave_nothing(tmp_path, monkeypatch, script, message):
+    import toonshade.export.video as video
+    fake = tmp_path / "fake-ffmpeg"
+    fake.write_text(f"#!/bin/sh\n{script}\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(video, "ffmpeg_exe", lambda: str(fake))
+    out = tmp_path / "out"
+    out.mkdir()
+    big = [toon_frame(k, 40, size=(256, 256)) for k in range(40)]    # more than a pipe buffer holds
+    with pytest.raises(ExportError) as caught:
+        write_frames(out / "a.mp4", big, fps=30)
+    assert str(caught.value) == f"{out / 'a.mp4'}: {message}"
+    assert list(out.iterdir()) == []
