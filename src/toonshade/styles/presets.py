@@ -105,7 +105,10 @@ def apply_overrides(style: Style, settings) -> Style:
         if path[-1] not in names:
             raise StyleError(f"--set {key}: style {style.name!r} has no parameter {key!r} "
                              f"(it has: {', '.join(sorted(names))})")
-        value = _parse_like(getattr(leaf, path[-1]), text, key)
+        parse = getattr(leaf, "parse_setting", None)          # a parameter group may parse its own values
+        value = parse(path[-1], text) if parse is not None else NotImplemented
+        if value is NotImplemented:
+            value = _parse_like(getattr(leaf, path[-1]), text, key)
         for obj, part in zip(reversed(chain), reversed(path)):
             value = dataclasses.replace(obj, **{part: value})
         style = value

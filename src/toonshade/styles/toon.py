@@ -83,6 +83,16 @@ def _colors(value: Any, key: str) -> tuple[Color, ...]:
     return tuple(parse_color(v, f"{key}[{i}]") for i, v in enumerate(value))
 
 
+class _ListSettings:
+    """``--set`` for list parameters of any length: the text goes to the
+    field's own validation (``tone.thresholds=-0.2,0.4``, ``tone.colors=#334;#fff``)."""
+
+    _lists: ClassVar[tuple[str, ...]] = ()
+
+    def parse_setting(self, name: str, text: str):
+        return text.strip() if name in self._lists else NotImplemented
+
+
 @dataclass
 class Lines:
     """Ink lines: where they come from, how wide, how drawn."""
@@ -133,8 +143,10 @@ class Lines:
 
 
 @dataclass
-class Tone:
+class Tone(_ListSettings):
     """How light and shade are drawn: bands, a ramp image, Gooch, or none."""
+
+    _lists: ClassVar[tuple[str, ...]] = ("thresholds", "factors", "colors")
 
     mode: str = _f("bands", "bands | ramp (gradient map image) | gooch (cool to warm) | flat "
                                    "(base colour) | none (paper colour: line drawings)",
@@ -198,8 +210,6 @@ class Tone:
             raise StyleError(f"tone.colors has {len(self.colors)} colours; tone.bands = {n} needs {n}")
         if not isinstance(self.ramp, str):
             raise StyleError(f"tone.ramp = {self.ramp!r}: expected an image path")
-        if self.mode == "ramp" and not self.ramp:
-            raise StyleError("tone.mode = 'ramp' needs tone.ramp, the path of a gradient image")
         self.feather = float(_num(self.feather, "tone.feather", 0.0, 64.0))
         self.specular = float(_num(self.specular, "tone.specular", 0.0, 1.0))
         self.specular_size = float(_num(self.specular_size, "tone.specular_size", 1e-3, 0.9999))
@@ -231,8 +241,10 @@ class Tone:
 
 
 @dataclass
-class Hatching:
+class Hatching(_ListSettings):
     """Pen or pencil hatching in the darker tones (tonal-art-map style, procedural)."""
+
+    _lists: ClassVar[tuple[str, ...]] = ("levels",)
 
     layers: int = _f(0, "stroke layers, 0-3 (0: no hatching); each darker level adds a crossing layer",
                             min=0, max=3, step=1)

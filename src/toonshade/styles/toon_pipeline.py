@@ -67,6 +67,16 @@ def ramp_row(path: str) -> np.ndarray:
     return np.ascontiguousarray(rgb[0])
 
 
+def _set_array(prog, name: str, values: list) -> None:
+    """Set a uniform array as far as the compiled program keeps it (unused
+    trailing elements are optimised away; a one-element array is a scalar)."""
+    member = prog.get(name, None)
+    if member is None:
+        return
+    n = member.array_length
+    member.value = values[0] if n == 1 else values[:n]
+
+
 def depth_range(projection: np.ndarray) -> tuple[float, float]:
     """(near, far) of a perspective projection matrix."""
     a, b = float(projection[2, 2]), float(projection[2, 3])
@@ -110,6 +120,8 @@ class ToonPipeline(Pipeline):
         return tex
 
     def ramp(self, path: str) -> moderngl.Texture:
+        if not path:
+            raise StyleError("tone.mode = 'ramp' needs tone.ramp, the path of a gradient image")
         p = Path(path)
         try:
             key = (str(p.resolve()), p.stat().st_mtime_ns)
@@ -129,7 +141,9 @@ class ToonPipeline(Pipeline):
         """#defines of the geometry pass and of the line pass (None: no lines),
         and the line half width in target pixels."""
         lines, tone = style.lines, style.tone
-        g: dict = {"TONE_MODE": TONE_CODES[tone.mode]}
+        g: dict = {"TONE_MODE": TONE_CODES[tone.mode], "FEATHER": tone.feather > 0}
+        if tone.mode == "bands":
+            g["TONE_BANDS"] = tone.bands
         g["SPECULAR"] = tone.specular > 0 and tone.mode != "none"
         g["RIM"] = tone.rim > 0 and tone.mode != "none"
         if style.hatching.layers > 0 and style.hatching.opacity > 0:
@@ -233,9 +247,8 @@ class ToonPipeline(Pipeline):
         if tone.mode == "bands":
             th = list(tone.band_thresholds()) + [2.0] * (7 - (tone.bands - 1))
             cols = tone.band_colors() + [(1.0, 1.0, 1.0)] * (8 - tone.bands)
-            set_uniform(prog, "uBands", tone.bands)
-            set_uniform(prog, "uThresholds", th)
-            set_uniform(prog, "uBandColors", [tuple(c) for c in cols])
+            _set_array(prog, "uThresholds", th)
+            _set_array(prog, "uBandColors", [tuple(c) for c in cols])
         if tone.mode == "ramp":
             self.ramp(tone.ramp).use(3)
             set_uniform(prog, "uRamp", 3)
@@ -257,7 +270,7 @@ class ToonPipeline(Pipeline):
             set_uniform(prog, "uHatchWidth", hatch.width * ssaa)
             set_uniform(prog, "uHatchAngle", math.radians(hatch.angle))
             set_uniform(prog, "uHatchTurn", math.radians(hatch.turn))
-            set_uniform(prog, "uHatchLevels", list(hatch.levels))
+            _set_array(prog, "uHatchLevels", list(hatch.levels))
             set_uniform(prog, "uHatchJitter", hatch.jitter)
             set_uniform(prog, "uHatchColor", (*hatch.color, hatch.opacity))
             origin, zoom = self._projected_centre(scene)

@@ -32,7 +32,7 @@ layout(location = 1) out vec4 gGeom;
 void main() {
     vec3 n = toon_facing_normal(vNormal);
     vec3 base = toon_base_color(vMaterial, vUv, vColor);
-    vec3 col = toon_tone(n, lightDirection, base, uPaperColor);
+    vec3 col = toon_tone(n, lightDirection, normalize(-vViewPosition), base, uPaperColor);
 #ifdef HATCH_LAYERS
     float v = clamp(dot(n, lightDirection) * 0.5 + 0.5, 0.0, 1.0);
     col = mix(col, uHatchColor.rgb, uHatchColor.a * toon_hatching(gl_FragCoord.xy, v));

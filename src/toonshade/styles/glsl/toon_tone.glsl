@@ -1,15 +1,16 @@
 // Tone of a G-buffer pixel: the light term t = N.L (view space) mapped to a
 // colour that multiplies the base colour.
-//   TONE_MODE 0  bands: uBands bands split at uThresholds (increasing N.L),
+//   TONE_MODE 0  bands: TONE_BANDS bands split at uThresholds (increasing N.L),
 //                band i multiplies by uBandColors[i] (factor x shade colour);
-//                uFeather > 0 softens the band edges over that many pixels
+//                with FEATHER, band edges soften over uFeather pixels
 //   TONE_MODE 1  ramp: a gradient map image, nearest-sampled at (t + 1) / 2
 //   TONE_MODE 2  gooch: cool-to-warm, Gooch et al. 1998
 //   TONE_MODE 3  flat: the base colour
 //   TONE_MODE 4  none: the paper (background) colour, for ink drawings
-// SPECULAR adds a hard specular band, RIM a rim light.
+// SPECULAR adds a hard specular band, RIM a rim light. Everything is
+// branch-free with constant loop counts (#defines): on a software rasteriser
+// a data-dependent branch costs more than the arithmetic it skips.
 #define MAX_BANDS 8
-uniform int uBands;
 uniform float uThresholds[MAX_BANDS - 1];
 uniform vec3 uBandColors[MAX_BANDS];
 uniform float uFeather;            // target pixels
@@ -27,18 +28,27 @@ uniform float uRim;                // strength 0..1
 uniform float uRimWidth;           // band width in 1 - N.V
 uniform bool uRimLitOnly;
 
+// 0 below edge, 1 above; with FEATHER a smooth step over w
 float toon_step(float edge, float x, float w) {
-    return w > 0.0 ? smoothstep(edge - 0.5 * w, edge + 0.5 * w, x) : step(edge, x);
+#ifdef FEATHER
+    return smoothstep(edge - 0.5 * w, edge + 0.5 * w, x);
+#else
+    return step(edge, x);
+#endif
 }
 
-vec3 toon_tone(vec3 n, vec3 l, vec3 base, vec3 paper) {
+// n: unit normal, l: towards the light, v: towards the eye (view space)
+vec3 toon_tone(vec3 n, vec3 l, vec3 v, vec3 base, vec3 paper) {
     float t = dot(n, l);
     vec3 c;
 #if TONE_MODE == 0
-    float w = uFeather > 0.0 ? fwidth(t) * uFeather : 0.0;
+#ifdef FEATHER
+    float w = fwidth(t) * uFeather;
+#else
+    float w = 0.0;
+#endif
     vec3 f = uBandColors[0];
-    for (int i = 1; i < MAX_BANDS; i++) {
-        if (i >= uBands) break;
+    for (int i = 1; i < TONE_BANDS; i++) {
         f = mix(f, uBandColors[i], toon_step(uThresholds[i - 1], t, w));
     }
     c = base * f;
@@ -56,16 +66,23 @@ vec3 toon_tone(vec3 n, vec3 l, vec3 base, vec3 paper) {
     c = paper;
 #endif
 #ifdef SPECULAR
-    vec3 h = normalize(l + vec3(0.0, 0.0, 1.0));
+    vec3 h = normalize(l + v);
     float s = pow(max(dot(n, h), 0.0), uShininess);
-    float ws = uFeather > 0.0 ? fwidth(s) * uFeather : 0.0;
+#ifdef FEATHER
+    float ws = fwidth(s) * uFeather;
+#else
+    float ws = 0.0;
+#endif
     c = mix(c, uSpecularColor, uSpecular * toon_step(uSpecularSize, s, ws) * step(0.0, t));
 #endif
 #ifdef RIM
-    float r = 1.0 - max(n.z, 0.0);
-    float wr = uFeather > 0.0 ? fwidth(r) * uFeather : 0.0;
-    float k_rim = toon_step(1.0 - uRimWidth, r, wr);
-    if (uRimLitOnly) k_rim *= step(0.0, t);
+    float r = 1.0 - max(dot(n, v), 0.0);
+#ifdef FEATHER
+    float wr = fwidth(r) * uFeather;
+#else
+    float wr = 0.0;
+#endif
+    float k_rim = toon_step(1.0 - uRimWidth, r, wr) * (uRimLitOnly ? step(0.0, t) : 1.0);
     c = mix(c, uRimColor, uRim * k_rim);
 #endif
     return clamp(c, 0.0, 1.0);

@@ -1,0 +1,178 @@
+"""Tone of toonshade's own styles (issue 6): bands, feather, ramp images,
+Gooch, rim and specular, hatching, paper, wobble determinism."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from toonshade import Renderer
+from toonshade.styles import apply_overrides, resolve_style
+from toonshade.styles.toon_pipeline import noise_image
+
+from test_styles_lines import model_mask, sphere_mesh
+
+BG = (255, 0, 0)
+
+
+@pytest.fixture(scope="module")
+def r():
+    renderer = Renderer(256, 256)
+    yield renderer
+    renderer.close()
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return sphere_mesh()
+
+
+def tone_style(*settings: str):
+    """cel with a white sphere, red background, black lines, nothing but bands."""
+    return apply_overrides(resolve_style("cel"), ["color=#ffffff", "background=#ff0000", "lines.color=#000000",
+                                                  "tone.rim=0", "tone.specular=0", "tone.feather=0",
+                                                  "tone.shadow_color=#ffffff", *settings])
+
+
+def colours(img: np.ndarray, where: np.ndarray) -> set[tuple[int, int, int]]:
+    return {tuple(int(v) for v in c) for c in img[where][:, :3]}
+
+
+@pytest.mark.parametrize("bands", [2, 3, 5])
+def test_n_bands_give_n_colours(r, sphere, bands):
+    style = tone_style(f"tone.bands={bands}", "tone.shadow_edge=-0.3", "tone.light_edge=0.6")
+    img = r.render(sphere, style=style)
+    mask = model_mask(img)
+    inside = ndimage.binary_erosion(mask, iterations=4)       # away from the outline and its anti-aliasing
+    found = colours(img, inside)
+    expected = {tuple(int(round(255 * f)) for f in c) for c in style.tone.band_colors()}
+    assert len(found) == bands, sorted(found)
+    assert all(min(abs(a - b) for b in (e[0] for e in expected)) <= 1 for a in (f[0] for f in found))
+    # whole picture: band colours, background, line colour and line blends over them only
+    everything = colours(img, np.ones(mask.shape, bool))
+    assert BG in everything and (0, 0, 0) in everything
+
+
+def test_explicit_thresholds_and_factors(r, sphere):
+    style = tone_style("tone.bands=3", "tone.thresholds=-0.2,0.4", "tone.factors=0.2,0.6,1.0", "lines.width=0")
+    img = r.render(sphere, style=style)
+    inside = ndimage.binary_erosion(model_mask(img), iterations=2)
+    found = sorted(c[0] for c in colours(img, inside))
+    assert found == [51, 153, 255]
+
+
+def test_feather_softens_band_edges(r, sphere):
+    hard = r.render(sphere, style=tone_style("tone.bands=3", "lines.width=0"))
+    soft = r.render(sphere, style=tone_style("tone.bands=3", "lines.width=0", "tone.feather=3"))
+    inside = ndimage.binary_erosion(model_mask(hard), iterations=2)
+    assert len(colours(hard, inside)) == 3
+    assert len(colours(soft, inside)) > 8
+
+
+def test_shade_colours_per_band(r, sphere):
+    img = r.render(sphere, style=tone_style("tone.bands=2", "tone.colors=#3344aa;#ffffff", "tone.factors=1,1",
+                                            "lines.width=0"))
+    inside = ndimage.binary_erosion(model_mask(img), iterations=2)
+    assert colours(img, inside) == {(0x33, 0x44, 0xAA), (255, 255, 255)}
+
+
+def test_ramp_image_is_honoured(r, sphere, tmp_path):
+    from PIL import Image
+    ramp = np.array([[[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]]], np.uint8)
+    path = tmp_path / "ramp.png"
+    Image.fromarray(np.repeat(ramp, 3, axis=0)).save(path)
+    style = tone_style("tone.mode=ramp", f"tone.ramp={path}", "lines.width=0", "background=#000000")
+    img = r.render(sphere, style=style)
+    mask = img[..., :3].max(axis=2) > 0
+    inside = ndimage.binary_erosion(mask, iterations=2)
+    found = colours(img, inside)
+    # nearest-sampled: only the ramp's own colours, and (with N.L over -1..1 on a sphere) most of them
+    assert found <= {(255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 255)}
+    assert len(found) >= 3
+    # the lit side (light from the upper left) takes the right end of the ramp
+    h, w = mask.shape
+    ys, xs = np.nonzero(inside)
+    lit = img[ys[np.argmin(xs + ys)], xs[np.argmin(xs + ys)], :3]
+    assert tuple(lit) in {(255, 255, 255), (0, 0, 255)}
+
+
+def test_ramp_errors_name_the_key(r, sphere, tmp_path):
+    from toonshade.styles import StyleError
+    with pytest.raises(StyleError, match="tone.ramp"):
+        r.render(sphere, style=tone_style("tone.mode=ramp"))
+    with pytest.raises(StyleError, match="tone.ramp"):
+        r.render(sphere, style=tone_style("tone.mode=ramp", f"tone.ramp={tmp_path / 'missing.png'}"))
+
+
+def test_gooch_is_warm_towards_the_light(r, sphere):
+    img = r.render(sphere, style=apply_overrides(resolve_style("gooch"), ["color=#808080", "tone.specular=0",
+                                                                           "lines.width=0"])).astype(int)
+    mask = img[..., :3].min(axis=2) < 250
+    ys, xs = np.nonzero(ndimage.binary_erosion(mask, iterations=3))
+    lit = img[ys[np.argmin(xs + ys)], xs[np.argmin(xs + ys)]]        # upper left, towards the light
+    dark = img[ys[np.argmax(xs + ys)], xs[np.argmax(xs + ys)]]       # lower right
+    assert lit[0] - lit[2] > 40            # warm: more red than blue
+    assert dark[2] - dark[0] > 40          # cool: more blue than red
+
+
+def test_rim_and_specular_add_light(r, sphere):
+    base = r.render(sphere, style=tone_style("lines.width=0", "color=#808080"))
+    rim = r.render(sphere, style=tone_style("lines.width=0", "color=#808080", "tone.rim=1", "tone.rim_width=0.3",
+                                            "tone.rim_lit_only=false"))
+    spec = r.render(sphere, style=tone_style("lines.width=0", "color=#808080", "tone.specular=1"))
+    inside = ndimage.binary_erosion(model_mask(base), iterations=2)
+    brighter_rim = (rim[..., 1].astype(int) > base[..., 1] + 50) & inside
+    brighter_spec = (spec[..., 1].astype(int) > base[..., 1] + 50) & inside
+    assert brighter_rim.sum() > 500
+    dist = ndimage.distance_transform_edt(inside)
+    assert np.median(dist[brighter_rim]) < 15                      # the rim hugs the outline
+    assert 20 < brighter_spec.sum() < inside.sum() * 0.2            # a highlight, not the whole sphere
+    assert np.median(dist[brighter_spec]) > 20                      # inside, not on the rim
+
+
+def test_hatching_darkens_the_shadow_side(r, sphere):
+    style = apply_overrides(resolve_style("sketch"), ["paper.grain=0", "lines.width=0"])
+    img = r.render(sphere, style=style).astype(int)
+    plain = r.render(sphere, style=apply_overrides(style, ["hatching.layers=0"])).astype(int)
+    lum = img[..., :3].mean(axis=2)
+    mask = np.abs(img - plain).sum(axis=2) > 0
+    assert mask.any()
+    h, w = lum.shape
+    lit = lum[h // 2 - 15:h // 2 + 15, w // 5 - 10:w // 5 + 10].mean()          # the light is to the left
+    shade = lum[h // 2 - 15:h // 2 + 15, w * 9 // 10 - 8:w * 9 // 10 + 8].mean()
+    assert shade < lit - 12
+    assert np.abs(img - plain)[: h // 2, : w // 3].sum() == 0                     # no strokes on the lit side
+
+
+def test_paper_grain_covers_the_background(r, sphere):
+    img = r.render(sphere, style="ink")
+    corner = img[:16, :16, :3].astype(int)
+    assert corner.reshape(-1, 3).std(axis=0).min() > 1.0      # grain, not a flat colour
+    smooth = r.render(sphere, style=apply_overrides(resolve_style("ink"), ["paper.grain=0"]))
+    assert smooth[:16, :16, :3].reshape(-1, 3).std(axis=0).max() == 0
+
+
+def test_noise_is_seeded():
+    assert np.array_equal(noise_image(3), noise_image(3))
+    assert not np.array_equal(noise_image(3), noise_image(4))
+
+
+def test_wobble_is_deterministic(r, sphere):
+    style = resolve_style("sketch")
+    a = r.render(sphere, style=style, yaw=0.3)
+    b = r.render(sphere, style=style, yaw=0.3)
+    assert np.array_equal(a, b)
+    with Renderer(256, 256) as other:                   # another context, same picture
+        assert np.array_equal(a, other.render(sphere, style=style, yaw=0.3))
+    c = r.render(sphere, style=apply_overrides(style, ["seed=7"]), yaw=0.3)
+    assert not np.array_equal(a, c)
+    straight = r.render(sphere, style=apply_overrides(style, ["lines.wobble=0"]), yaw=0.3)
+    assert np.abs(a.astype(int) - straight).sum() > 0
+
+
+def test_transparent_background(r, sphere):
+    img = r.render(sphere, style="cel", transparent=True)
+    assert img[0, 0, 3] == 0
+    assert img[128, 128, 3] == 255
+    alpha = img[..., 3]
+    assert ((alpha > 0) & (alpha < 255)).any()          # anti-aliased outline
