@@ -76,8 +76,8 @@ def angles(fps: float = 30, seconds: float | None = None, speed: float = 1.0,
            turns: float | None = None, count: int | None = None) -> np.ndarray:
     """The angle of every frame, in radians (float64)."""
     n = frame_count(fps, seconds, speed, turns, count)
-    return np.array([frame_angle(k, n, fps, speed, _turns_mode(turns, seconds, count))
-                     for k in range(n)])
+    mode = _turns_mode(turns, seconds, count)
+    return np.array([frame_angle(k, n, float(fps), float(speed), mode) for k in range(n)])
 
 
 def _turns_mode(turns, seconds, count):
@@ -93,6 +93,8 @@ def _turns_mode(turns, seconds, count):
 
 
 def frame_angle(k: int, n: int, fps: float, speed: float, turns: float | None) -> float:
+    """Angle of frame k of n: ``speed * k / fps``, or with ``turns`` (the
+    direction of ``speed``) ``2π * turns * k / n``."""
     if turns is None:
         return speed * k / fps
     return math.copysign(1.0, speed) * (2 * math.pi * turns * k / n)
