@@ -29,13 +29,19 @@ def combine_keys(columns: list[tuple[np.ndarray, int]]) -> tuple[np.ndarray, int
             key, span = values.astype(np.int64, copy=False), size
             continue
         if span * size >= _LIMIT:
-            uniq, inverse = np.unique(key, return_inverse=True)
-            key, span = inverse.reshape(-1).astype(np.int64), len(uniq)
+            key, span = _compress(key)
+        if span * size >= _LIMIT:
+            values, size = _compress(values)
         key = key * size + values
         span *= size
     if key is None:
         return None
     return key, span
+
+
+def _compress(values: np.ndarray) -> tuple[np.ndarray, int]:
+    uniq, inverse = np.unique(values, return_inverse=True)
+    return inverse.reshape(-1).astype(np.int64), len(uniq)
 
 
 def weld(primary: np.ndarray, primary_range: int,
@@ -72,3 +78,55 @@ def weld(primary: np.ndarray, primary_range: int,
     rep = np.empty(count, dtype=np.int64)
     rep[vertex] = np.arange(m, dtype=np.int64)
     return vertex, rep
+
+
+def row_ids(rows: np.ndarray) -> tuple[np.ndarray, int]:
+    """Number the distinct rows of an integer array (M, k): ``(ids (M,), K)``.
+
+    One sort of a 64-bit hash of each row instead of a row-wise sort; the
+    result is checked (every row equals the representative of its id) and
+    falls back to ``np.unique(axis=0)`` if two different rows ever collide.
+    """
+    rows = np.ascontiguousarray(rows)
+    if rows.ndim != 2:
+        raise ValueError("row_ids takes a 2-D array")
+    m = len(rows)
+    if m == 0:
+        return np.zeros(0, dtype=np.int64), 0
+    uniq, ids = np.unique(row_hash(rows), return_inverse=True)
+    ids = ids.reshape(-1)
+    rep = np.empty(len(uniq), dtype=np.int64)
+    rep[ids] = np.arange(m)
+    if not (rows[rep[ids]] == rows).all():           # a collision: exact, slower
+        _, ids = np.unique(rows, axis=0, return_inverse=True)
+        ids = ids.reshape(-1)
+        return ids.astype(np.int64), int(ids.max()) + 1
+    return ids.astype(np.int64), len(uniq)
+
+
+def row_hash(rows: np.ndarray) -> np.ndarray:
+    """A 64-bit hash (as int64) of each row of an integer array (M, k)."""
+    words = np.ascontiguousarray(rows).astype(np.int64, copy=False).view(np.uint64)
+    h = np.full(len(words), 0x243F6A8885A308D3, dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        for j in range(words.shape[1]):
+            h = (h ^ words[:, j]) * np.uint64(0x9E3779B97F4A7C15)
+            h ^= h >> np.uint64(29)
+    return h.view(np.int64)
+
+
+def weld_rows(primary: np.ndarray, primary_range: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`weld` with the other key given as integer rows (M, k): welded by
+    a hash of the rows, checked exactly afterwards (and redone exactly with
+    :func:`row_ids` should two different rows ever share a hash)."""
+    vertex, rep = weld(primary, primary_range, (row_hash(rows), 2 ** 64))
+    if not (rows[rep[vertex]] == rows).all():
+        vertex, rep = weld(primary, primary_range, row_ids(rows))
+    return vertex, rep
+
+
+def float_bits(values: np.ndarray) -> np.ndarray:
+    """float32 values as their bit patterns (int64), -0.0 made +0.0: equal
+    numbers get equal integers."""
+    v = np.ascontiguousarray(values, dtype=np.float32) + np.float32(0.0)
+    return v.view(np.uint32).astype(np.int64)

@@ -34,8 +34,9 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray,
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = np.where(length > 0, weighted / length, 0.0)
     # weld by position value
-    _, welded = np.unique(positions, axis=0, return_inverse=True)
-    welded = welded.reshape(-1)[indices].reshape(-1)                   # (F*3,)
+    from .corners import float_bits, row_ids
+    welded, _ = row_ids(float_bits(positions))
+    welded = welded[indices].reshape(-1)                               # (F*3,)
     corner_face = np.repeat(np.arange(f), 3)
     if crease_angle >= np.pi:
         acc = np.zeros((welded.max() + 1, 3))
@@ -85,7 +86,7 @@ def with_smooth_normals(mesh, crease_angle_deg: float):
     Vertices are split (or welded) where corners' new normals differ; the
     other attributes, materials and per-vertex extras are carried over.
     """
-    from .corners import combine_keys, weld
+    from .corners import float_bits, row_ids, weld_rows
     from .errors import ModelError
     from .mesh import Mesh
 
@@ -99,15 +100,10 @@ def with_smooth_normals(mesh, crease_angle_deg: float):
     # Corners become one vertex where position, UVs, colour and the new
     # normal are equal. Equal normals are bit-identical (same sums in the same
     # order), so bit patterns serve as exact integer keys.
-    _, position_id = np.unique(mesh.positions, axis=0, return_inverse=True)
-    position_id = position_id.reshape(-1)
-    columns = []
-    for values in [corner_normals, *(u[corner_vertex] for u in mesh.uv_layers),
-                   *([] if mesh.colors is None else [mesh.colors[corner_vertex]])]:
-        bits = np.ascontiguousarray(values, dtype=np.float32).view(np.uint32).astype(np.int64)
-        columns += [(bits[:, k], 2 ** 32) for k in range(bits.shape[1])]
-    primary = position_id[corner_vertex]
-    vertex, rep = weld(primary, int(primary.max()) + 1 if len(primary) else 0, combine_keys(columns))
+    position_id, n_positions = row_ids(float_bits(mesh.positions))
+    other = np.concatenate([float_bits(v) for v in [corner_normals, *(u[corner_vertex] for u in mesh.uv_layers),
+                            *([] if mesh.colors is None else [mesh.colors[corner_vertex]])]], axis=1)
+    vertex, rep = weld_rows(position_id[corner_vertex], n_positions, other)
     source = corner_vertex[rep]
     old_count = mesh.vertex_count
 
