@@ -89,3 +89,17 @@ def test_gl_unavailable_names_what_was_tried_and_what_to_install(monkeypatch):
         Renderer(64, 64)
     text = str(info.value)
     assert "tried x11" in text and "libegl1" in text and "TOONSHADE_GL" in text
+
+
+@pytest.mark.parametrize("stage", ["vertex", "fragment"])
+@pytest.mark.parametrize("line", [1, 7, 40])
+def test_error_line_is_the_users_wherever_it_is(renderer, stage, line):
+    good_vs = "void main() { gl_Position = vec4(position, 1.0); }"
+    good_fs = "void main() { gl_FragColor = vec4(1.0); }"
+    body = "\n" * (line - 1) + ("void main() { gl_Position = vec4(nope, 1.0); }" if stage == "vertex"
+                                else "void main() { gl_FragColor = vec4(nope, 1.0); }")
+    vs, fs = (body, good_fs) if stage == "vertex" else (good_vs, body)
+    with pytest.raises(ShaderError) as info:
+        renderer.compile(vs, fs)
+    assert (info.value.stage, info.value.line) == (stage, line)
+    assert str(info.value).startswith(f"{stage} shader, line {line}: 'nope'")

@@ -122,7 +122,8 @@ class Renderer:
         them). ``transparent``: background alpha 0 (user shaders: the alpha
         their pass 3 writes is kept; otherwise the output is opaque, as the
         thesis's canvas was). ``ssaa`` 1-4:
-        supersampling factor. ``size``: (w, h) for this call only.
+        supersampling factor (user shaders see the supersampled size as
+        ``aspect``). ``size``: (w, h) for this call only.
         """
         if self._closed:
             raise RenderError("this Renderer is closed")
