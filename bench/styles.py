@@ -2,8 +2,9 @@
 
 Same run, same mesh and size as bench/render.py: the thesis monkey (24,200
 triangles), 800x700, every frame read back to host memory, the model turning.
-Rounds alternate between the styles and the median round counts, so a noisy
-shared machine biases no one. Prints ms/frame and each style's ratio to
+Within a round the styles take turns frame by frame (a change of machine
+load hits every style alike); a round's figure is its median frame, and the
+median round counts. Prints ms/frame and each style's ratio to
 `diffuse` against the goals (cel <= 1.5x, every preset <= 2.5x).
 
     .venv/bin/python bench/styles.py [--frames 30] [--rounds 3] [--model PATH] [--camera fit|thesis]
@@ -36,12 +37,15 @@ def bench(model: Path, frames: int, rounds: int, camera: str | None) -> dict:
             for k in range(3):
                 r.render(mesh, style=s, yaw=k * YAW_STEP, camera=camera)
         for _ in range(rounds):
-            for s in STYLES:
-                t0 = time.perf_counter()
-                for k in range(frames):
+            per_frame: dict[str, list[float]] = {s: [] for s in STYLES}
+            for k in range(frames):
+                for s in STYLES:
+                    t0 = time.perf_counter()
                     img = r.render(mesh, style=s, yaw=k * YAW_STEP, camera=camera)
-                times[s].append((time.perf_counter() - t0) / frames * 1000.0)
-                assert img.shape == (H, W, 4)
+                    per_frame[s].append((time.perf_counter() - t0) * 1000.0)
+                    assert img.shape == (H, W, 4)
+            for s in STYLES:
+                times[s].append(statistics.median(per_frame[s]))
     return {"device": device, "triangles": mesh.triangle_count, "times": times}
 
 

@@ -106,7 +106,8 @@ def from_dict(data: dict, where: str, default_name: str = "style", relative_to: 
         ramp = data.get("tone", {}).get("ramp") if isinstance(data.get("tone"), dict) else None
         if isinstance(ramp, str) and ramp and not Path(ramp).is_absolute():
             data["tone"] = {**data["tone"], "ramp": str(relative_to / ramp)}
-    cls = style_class(_preset_root(base), name, description)
+    root = _preset_root(base)
+    cls = root if (root.name, root.description) == (name, description) else style_class(root, name, description)
     start = cls(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
     return apply_table(start, data, where)
 
