@@ -129,6 +129,18 @@ def number_array(value: Any, name: str, place: str, *, finite: bool = True) -> n
     return arr
 
 
+def finite_number(value: Any) -> float | None:
+    """A JSON number as a finite float, or None (booleans, strings, NaN,
+    infinities and integers too large for a double are not)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:
+        return None
+    return number if np.isfinite(number) else None
+
+
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
@@ -198,6 +210,11 @@ def _kind(value: Any) -> str:
 def _short(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
+
+
+def short(value: Any) -> str:
+    """repr() of a value, cut to 40 characters, for error messages."""
+    return _short(value)
 
 
 def kind(value: Any) -> str:

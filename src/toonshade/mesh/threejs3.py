@@ -29,7 +29,7 @@ import numpy as np
 from . import facestream as fs
 from .corners import combine_keys, weld
 from .errors import ModelError
-from .jsonparse import check_float32, int_array, kind, number_array
+from .jsonparse import check_float32, finite_number, int_array, kind, number_array, short
 from .mesh import Material, Mesh
 
 
@@ -57,14 +57,14 @@ def read_format3(js: dict, name: str, place: str = "", folder: Path | None = Non
         raise ModelError(name, place or None, f"expected a three.js model object, got {kind(js)}")
     for key in ("vertices", "faces"):
         if key not in js:
-            raise ModelError(name, place or None, f"missing key {key!r}")
+            raise ModelError(name, place or None, f"missing key {short(key)}")
 
     # -- scale and positions ------------------------------------------------
     scale = js.get("scale", 1.0)
     if scale is None:
         scale = 1.0
-    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not np.isfinite(scale) or scale == 0:
-        raise ModelError(name, at("scale"), f"expected a finite non-zero number, got {scale!r}")
+    if not finite_number(scale):
+        raise ModelError(name, at("scale"), f"expected a finite non-zero number, got {short(scale)}")
     factor = 1.0 / float(scale)
 
     flat = number_array(js["vertices"], name, at("vertices"))
@@ -74,8 +74,8 @@ def read_format3(js: dict, name: str, place: str = "", folder: Path | None = Non
         positions = flat.reshape(-1, 3) * factor
     if not np.isfinite(positions).all():
         i = int(np.flatnonzero(~np.isfinite(positions).reshape(-1))[0])
-        raise ModelError(name, f"{at('vertices')}[{i}]", f"coordinate / scale {scale!r} is not finite")
-    check_float32(positions, name, at("vertices"), f" (coordinate / scale {scale!r})")
+        raise ModelError(name, f"{at('vertices')}[{i}]", f"coordinate / scale {short(scale)} is not finite")
+    check_float32(positions, name, at("vertices"), f" (coordinate / scale {short(scale)})")
     n_vertices = len(positions)
 
     normals = _triples(js.get("normals"), name, at("normals"))
@@ -205,8 +205,8 @@ def read_materials(value: Any, name: str, place: str, folder: Path | None = None
         color = (1.0, 1.0, 1.0)
         for key, v in m.items():
             if key == "DbgColor":
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
-                    raise ModelError(name, f"{place}[{i}].DbgColor", f"expected a 0xRRGGBB number, got {v!r}")
+                if finite_number(v) is None:
+                    raise ModelError(name, f"{place}[{i}].DbgColor", f"expected a 0xRRGGBB number, got {short(v)}")
                 color = tuple(float(x) for x in hex_to_rgb(np.array([v], dtype=np.float64))[0])
             elif key == "colorDiffuse":
                 rgb = number_array(v, name, f"{place}[{i}].colorDiffuse")
@@ -250,7 +250,7 @@ def _extras(js: dict, name: str, place: str, factor: float, n_vertices: int,
         extras["morphColors"] = js["morphColors"]
     ipv = js.get("influencesPerVertex", 2)
     if isinstance(ipv, bool) or not isinstance(ipv, int) or not 1 <= ipv <= 64:
-        raise ModelError(name, at("influencesPerVertex"), f"expected an integer from 1 to 64, got {ipv!r}")
+        raise ModelError(name, at("influencesPerVertex"), f"expected an integer from 1 to 64, got {short(ipv)}")
     extras["influencesPerVertex"] = ipv
     for key, out_key in (("skinIndices", "skin_indices"), ("skinWeights", "skin_weights")):
         if js.get(key):

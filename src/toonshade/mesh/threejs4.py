@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ModelError
-from .jsonparse import FLOAT32_MAX, check_float32, int_array, kind, number_array
+from .jsonparse import FLOAT32_MAX, check_float32, finite_number, int_array, kind, number_array, short
 from .mesh import Material, Mesh
 from .threejs3 import _flat_normals, hex_to_rgb, is_format3, read_format3
 
@@ -50,7 +50,7 @@ def _typed(entry: Any, name: str, place: str, default: str = "Float32Array") -> 
         raise ModelError(name, place, "missing key 'array'")
     tname = entry.get("type", default)
     if not isinstance(tname, str) or tname not in TYPED_ARRAYS:
-        raise ModelError(name, f"{place}.type", f"unknown typed array {tname!r} "
+        raise ModelError(name, f"{place}.type", f"unknown typed array {short(tname)} "
                                                 f"(known: {', '.join(TYPED_ARRAYS)})")
     dtype = TYPED_ARRAYS[tname]
     if dtype.kind == "f":
@@ -70,7 +70,7 @@ def _items(entry: Any, name: str, place: str, sizes: tuple[int, ...]) -> np.ndar
     arr = _typed(entry, name, place)
     size = entry.get("itemSize")
     if isinstance(size, bool) or not isinstance(size, int) or size not in sizes:
-        raise ModelError(name, f"{place}.itemSize", f"expected {' or '.join(map(str, sizes))}, got {size!r}")
+        raise ModelError(name, f"{place}.itemSize", f"expected {' or '.join(map(str, sizes))}, got {short(size)}")
     if len(arr) % size:
         raise ModelError(name, f"{place}.array", f"{len(arr)} values is not a multiple of itemSize {size}")
     return arr.reshape(-1, size)
@@ -144,8 +144,9 @@ def read_buffer_geometry(js: dict, name: str, place: str = "") -> Mesh:
             vals = {}
             for key in ("start", "count", "materialIndex"):
                 v = g.get(key, 0)
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 0:
-                    raise ModelError(name, f"{gplace}[{i}].{key}", f"expected an integer >= 0, got {v!r}")
+                number = finite_number(v)
+                if number is None or number != int(number) or number < 0:
+                    raise ModelError(name, f"{gplace}[{i}].{key}", f"expected an integer >= 0, got {short(v)}")
                 vals[key] = int(v)
             if vals["start"] + vals["count"] > count_units:
                 raise ModelError(name, f"{gplace}[{i}]", f"start {vals['start']} + count {vals['count']} "
@@ -196,7 +197,7 @@ def _local_matrix(node: dict, name: str, place: str) -> np.ndarray:
         raise ModelError(name, f"{place}.rotation", "expected [x, y, z] or [x, y, z, order]")
     order = rot[3] if len(rot) == 4 else "XYZ"
     if order not in ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"):
-        raise ModelError(name, f"{place}.rotation[3]", f"unknown Euler order {order!r}")
+        raise ModelError(name, f"{place}.rotation[3]", f"unknown Euler order {short(order)}")
     angles = number_array(rot[:3], name, f"{place}.rotation")
     if len(pos) != 3 or len(scale) != 3:
         raise ModelError(name, place, "position and scale need 3 numbers each")
@@ -209,8 +210,8 @@ def _object_material(entry: dict, name: str, place: str, js: dict, folder: Path 
     color = (1.0, 1.0, 1.0)
     if entry.get("color") is not None:
         c = entry["color"]
-        if isinstance(c, bool) or not isinstance(c, (int, float)) or not np.isfinite(c):
-            raise ModelError(name, f"{place}.color", f"expected a 0xRRGGBB number, got {c!r}")
+        if finite_number(c) is None:
+            raise ModelError(name, f"{place}.color", f"expected a 0xRRGGBB number, got {short(c)}")
         color = tuple(float(x) for x in hex_to_rgb(np.array([c], dtype=np.float64))[0])
     mname = entry.get("name", "")
     from .threejs_maps import object_map
@@ -242,7 +243,7 @@ def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
 
     def geometry(uuid: Any, place: str) -> Mesh:
         if not isinstance(uuid, str) or uuid not in geometries:
-            raise ModelError(name, f"{place}.geometry", f"geometry {uuid!r} is not in 'geometries'")
+            raise ModelError(name, f"{place}.geometry", f"geometry {short(uuid)} is not in 'geometries'")
         if uuid not in parsed:
             g, gplace = geometries[uuid]
             gtype = g.get("type")
@@ -253,7 +254,7 @@ def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
                     raise ModelError(name, f"{gplace}.data", "expected a format-3 model object")
                 parsed[uuid] = read_format3(g["data"], name, f"{gplace}.data", folder)
             else:
-                raise ModelError(name, f"{gplace}.type", f"geometry type {gtype!r} is not supported "
+                raise ModelError(name, f"{gplace}.type", f"geometry type {short(gtype)} is not supported "
                                                          "(BufferGeometry and Geometry are)")
         return parsed[uuid]
 
@@ -268,7 +269,7 @@ def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
                 out_materials.append(Material(name="default"))
             return np.full(len(ids), material_index[key], dtype=np.int64)
         if not isinstance(uuid, str) or uuid not in materials:
-            raise ModelError(name, f"{place}.material", f"material {uuid!r} is not in 'materials'")
+            raise ModelError(name, f"{place}.material", f"material {short(uuid)} is not in 'materials'")
         entry, mplace = materials[uuid]
         subs = entry.get("materials")
         if subs is None:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ModelError
+from .jsonparse import short
 from .mesh import Material
 
 
@@ -39,7 +40,7 @@ def read_image(name: str, place: str, folder: Path | None, url: Any) -> np.ndarr
     """An image referenced by a three.js file, as (H, W, 4) uint8, or None
     (with a warning) where it cannot be found."""
     if not isinstance(url, str) or not url:
-        raise ModelError(name, place, f"expected an image file name, got {url!r}")
+        raise ModelError(name, place, f"expected an image file name, got {short(url)}")
     if url.startswith("data:"):
         head, _, payload = url.partition(",")
         try:
