@@ -117,9 +117,13 @@ def number_array(value: Any, name: str, place: str, *, finite: bool = True) -> n
         arr = _try_array(value) if len(value) else np.zeros(0)
         if arr is None or arr.dtype.kind not in "iuf" or arr.ndim != 1 or _has_bool(value):
             i = _first_bad(value, _is_number)
-            if i < 0:
-                raise ModelError(name, place, "number out of range")
-            raise ModelError(name, f"{place}[{i}]", f"not a number: {_short(value[i])}")
+            if i >= 0:
+                raise ModelError(name, f"{place}[{i}]", f"not a number: {_short(value[i])}")
+            # all numbers, some integers beyond int64: read as doubles, as JSON.parse does
+            i = _first_bad(value, lambda v: finite_number(v) is not None)
+            if i >= 0:
+                raise ModelError(name, f"{place}[{i}]", f"{_short(value[i])} is not a finite number")
+            arr = np.array([float(v) for v in value])
         arr = arr.astype(np.float64, copy=False)
     if finite and arr.size:
         bad = ~np.isfinite(arr)
@@ -177,7 +181,8 @@ def int_array(value: Any, name: str, place: str) -> np.ndarray:
             raise ModelError(name, f"{place}[{i}]", f"not an integer: {_short(arr[i].item())}")
         return arr.astype(np.int64)
     seq = list(value.reshape(-1)) if isinstance(value, np.ndarray) else value
-    i = _first_bad(seq, lambda v: _is_number(v) and float(v) == float(v) // 1 and abs(v) <= 2 ** 62)
+    i = _first_bad(seq, lambda v: _is_number(v) and finite_number(v) is not None
+                   and float(v) == float(v) // 1 and abs(v) <= 2 ** 62)
     if i < 0:
         raise ModelError(name, place, "expected a flat list of integers")
     raise ModelError(name, f"{place}[{i}]", f"not an integer: {_short(seq[i])}")
