@@ -117,6 +117,9 @@ def test_save_then_reload_keeps_the_edits(page):
     page.reload()
     wait_for(lambda: frame_src(page).startswith("data:"), what="frame after reload")
     assert "1.0, 0.1, 0.1)" in fragment_editor(page).inner_text()
+    page.locator(".ts-fragment .cm-line").first.click()
+    page.keyboard.press("Control+s")                # the editors' shortcut saves too
+    page.get_by_text("Success").first.wait_for(timeout=10000)
 
 
 def test_animate_changes_the_image_and_stop_halts_it(page):

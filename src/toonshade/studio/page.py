@@ -99,6 +99,9 @@ async def build(studio, client: Client) -> None:
                 ui.menu_item("Turntable GIF", on_click=lambda: export_turntable(".gif")).mark("export-gif")
                 ui.menu_item("Turntable MP4", on_click=lambda: export_turntable(".mp4")).mark("export-mp4")
 
+    # Ctrl/Cmd+S saves, Ctrl/Cmd+Enter renders, from inside the editors
+    keys = {"Mod-s": lambda _: save(), "Mod-Enter": lambda _: s.render_still()}
+
     # -- body: tabs left, preview right
     with ui.splitter(value=42).classes("w-full ts-main") as splitter:
         with splitter.before:
@@ -110,10 +113,10 @@ async def build(studio, client: Client) -> None:
                     t_style = ui.tab("Style")
                 with ui.tab_panels(tabs, value=t_frag).props("keep-alive").classes("w-full ts-panels"):
                     with ui.tab_panel(t_vert):
-                        vert = ui.codemirror(s.vertex, language="C++", on_change=lambda e: s.set_shader("vertex", e.value)) \
+                        vert = ui.codemirror(s.vertex, language="C++", on_change=lambda e: s.set_shader("vertex", e.value), keymap=keys) \
                             .classes("ts-editor ts-vertex").mark("vertex-editor")
                     with ui.tab_panel(t_frag):
-                        frag = ui.codemirror(s.fragment, language="C++", on_change=lambda e: s.set_shader("fragment", e.value)) \
+                        frag = ui.codemirror(s.fragment, language="C++", on_change=lambda e: s.set_shader("fragment", e.value), keymap=keys) \
                             .classes("ts-editor ts-fragment").mark("fragment-editor")
                     with ui.tab_panel(t_model):
                         with ui.column().classes("w-full h-full gap-1 p-1"):
@@ -320,6 +323,8 @@ async def build(studio, client: Client) -> None:
         s.mark_saved()
         ui.notify("restored the workspace saved in this browser", type="info")
 
+    client.on_disconnect(lambda: s.set_connected(False))
+    client.on_connect(lambda: s.set_connected(True))
     client.on_delete(s.close)
     s.start()
 

@@ -71,6 +71,7 @@ class Session:
         self.notify: Callable[[str, str], None] = lambda text, kind: None
         self.show_shaders: Callable[[str, str], None] = lambda vertex, fragment: None
         self._dirty = True
+        self.connected = True                    # a tab that lost its connection gets no frames until it is back
         self._wake = asyncio.Event()
         self._loaded = asyncio.Event()
         self._model_task: asyncio.Task | None = None
@@ -81,6 +82,11 @@ class Session:
     def start(self) -> None:
         self._task = asyncio.get_running_loop().create_task(self._loop())
         self.studio.sessions.add(self)
+
+    def set_connected(self, connected: bool) -> None:
+        self.connected = connected
+        if connected:
+            self.request()
 
     def close(self) -> None:
         self.closed = True
@@ -256,7 +262,7 @@ class Session:
         pending: set[asyncio.Task] = set()
         try:
             while not self.closed:
-                if not (self._dirty or self.view.animating):
+                if not (self._dirty or self.view.animating) or not self.connected:
                     self._wake.clear()
                     await self._wake.wait()
                     continue
