@@ -121,7 +121,7 @@ def test_uv_and_material_indices_checked():
     ({"vertices": ...}, "missing key 'vertices' (three.js format 3)"),
     ({"faces": ...}, "missing key 'faces' (three.js format 3)"),
     ({"vertices": [0, 0, 0, 1, 0, 0, 0, 1, 10 ** 400]}, "vertices[8]: " + repr(10 ** 400)[:37] + "... is not a finite number"),
-    ({"scale": -(2 ** 63) - 1}, f"scale: expected a finite non-zero number, got {-(2 ** 63) - 1}"),
+    ({"scale": 10 ** 400}, "scale: expected a finite non-zero number, got " + repr(10 ** 400)[:37] + "..."),
     ({"faces": [0, 0, 1, 2 ** 70]}, f"faces[3]: not an integer: {2 ** 70}"),
     ({"normals": [0, 1]}, "normals: 2 numbers is not a multiple of 3"),
     ({"normals": [0, None, 1]}, "normals[1]: not a number: None"),
