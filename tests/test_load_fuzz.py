@@ -44,6 +44,7 @@ BASES = _base_documents()
 
 json_leaf = st.one_of(
     st.none(), st.booleans(), st.integers(-(2 ** 70), 2 ** 70), st.integers(-3, 300),
+    st.sampled_from([2 ** 63, -(2 ** 63) - 1, 2 ** 64, 10 ** 400, -(10 ** 400)]),
     st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=5),
 )
 json_value = st.recursive(json_leaf, lambda inner: st.one_of(st.lists(inner, max_size=6),
