@@ -80,6 +80,18 @@ def test_turns_one_frames_are_the_stills_at_2pi_k_over_n(tmp_path, stills):
     assert not np.array_equal(frames[-1][..., :3], after_last)
 
 
+@pytest.mark.parametrize("ssaa", ["1", "2"])
+def test_gif_frames_keep_the_toon_colours_exactly(tmp_path, stills, ssaa):
+    out = tmp_path / "spin.gif"
+    assert turntable(tmp_path, "-o", str(out), "--frames", "6", "--turns", "1", "--ssaa", ssaa,
+                     "-q").exit_code == 0
+    with Image.open(out) as gif:
+        for k in range(6):
+            gif.seek(k)
+            want = stills(2 * math.pi * k / 6, ssaa=int(ssaa))[..., :3]
+            np.testing.assert_array_equal(np.asarray(gif.convert("RGB")), want)
+
+
 def test_thesis_animate_speed_frame_30_is_one_radian(tmp_path, stills):
     out = tmp_path / "frames"
     assert turntable(tmp_path, "-o", str(out), "--frames", "31", "--fps", "30", "-q").exit_code == 0

@@ -343,3 +343,16 @@ def test_ffmpeg_failures_are_one_clear_error_and_leave_nothing(tmp_path, monkeyp
         write_frames(out / "a.mp4", big, fps=30)
     assert str(caught.value) == f"{out / 'a.mp4'}: {message}"
     assert list(out.iterdir()) == []
+
+
+def test_gif_keeps_up_to_256_colours_exactly_and_approximates_more(tmp_path):
+    rng = np.random.default_rng(4)
+    colours = rng.integers(0, 256, (256, 3), dtype=np.uint8)
+    few = colours[rng.integers(0, 256, (40, 40))]                 # 256 distinct colours
+    many = rng.integers(0, 256, (40, 40, 3), dtype=np.uint8)       # ~1600 colours
+    write_frames(tmp_path / "a.gif", [few, many], fps=10)
+    with Image.open(tmp_path / "a.gif") as gif:
+        np.testing.assert_array_equal(np.asarray(gif.convert("RGB")), few)
+        gif.seek(1)
+        error = np.abs(np.asarray(gif.convert("RGB")).astype(int) - many)
+        assert error.mean() < 20 and error.max() < 96         # uniform noise: the worst case

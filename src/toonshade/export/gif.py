@@ -13,30 +13,50 @@ from .base import ExportError, Writer
 MAX_FPS = 50.0      # GIF delays are whole 1/100 s; browsers slow down delays under 2/100 s
 
 
+def exact_palette(rgb: np.ndarray, limit: int) -> tuple[np.ndarray, bytes] | None:
+    """Palette indices and RGB palette holding the frame's colours exactly,
+    or None when it has more than ``limit`` colours."""
+    colours = Image.fromarray(rgb, "RGB").getcolors(limit)
+    if colours is None:
+        return None
+    keys = np.array(sorted((r << 16) | (g << 8) | b for _, (r, g, b) in colours), np.uint32)
+    packed = (rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8) | rgb[..., 2]
+    indices = np.searchsorted(keys, packed).astype(np.uint8)
+    palette = np.stack([keys >> 16, (keys >> 8) & 255, keys & 255], axis=1).astype(np.uint8)
+    return indices, palette.tobytes()
+
+
+def adaptive_palette(rgb: np.ndarray, size: int) -> tuple[np.ndarray, bytes]:
+    """More colours than a GIF holds (supersampled edges): an adaptive octree
+    palette of ``size`` colours, no dithering (dots would crawl from frame to frame)."""
+    image = Image.fromarray(rgb, "RGB").quantize(size, method=Image.Quantize.FASTOCTREE,
+                                                 dither=Image.Dither.NONE)
+    return np.asarray(image), bytes(image.getpalette()[: 3 * size])
+
+
 def palettize(frame: np.ndarray, transparent: bool) -> tuple[Image.Image, int | None]:
-    """A "P" image of the frame and its transparent index (alpha < 128), if any."""
-    if not transparent:
-        return Image.fromarray(frame, "RGB").quantize(
-            256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE), None
+    """A "P" image of the frame and its transparent index (alpha < 128), if any.
+    Toon frames of at most 256 colours (255 with transparency) keep them exactly."""
     rgb = frame[..., :3]
-    clear = frame[..., 3] < 128
-    if clear.all():
+    clear = frame[..., 3] < 128 if transparent else None
+    if clear is not None and clear.all():
         image = Image.new("P", (frame.shape[1], frame.shape[0]), 0)
         image.putpalette(bytes(3))
         return image, 0
-    if clear.any():
+    if clear is not None and clear.any():
         # give the clear pixels a colour already present, so they take no palette entry
         rgb = rgb.copy()
         rgb[clear] = rgb[~clear][0]
-    image = Image.fromarray(rgb, "RGB").quantize(
-        255, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
-    palette = image.getpalette()[: 255 * 3]
-    palette += [0] * (255 * 3 - len(palette))
-    indices = np.asarray(image).copy()
-    indices[clear] = 255
-    out = Image.fromarray(indices, "P")
-    out.putpalette(palette + [0, 0, 0])
-    return out, 255
+    size = 255 if transparent else 256
+    indices, palette = exact_palette(np.ascontiguousarray(rgb), size) or \
+        adaptive_palette(np.ascontiguousarray(rgb), size)
+    if clear is not None:
+        indices = indices.copy()
+        indices[clear] = 255                            # opaque pixels use indices < 255
+        palette = palette.ljust(256 * 3, b"\0")
+    image = Image.fromarray(indices, "P")
+    image.putpalette(palette)
+    return image, 255 if clear is not None else None
 
 
 class GifWriter(Writer):
