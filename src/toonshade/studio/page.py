@@ -22,7 +22,8 @@ LOCAL_LIMIT = 4 * 1024 * 1024          # browsers keep about 5 MB per origin
 _BROWSER_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 
 CSS = """
-.ts-main { height: calc(100vh - 56px); }
+.nicegui-content { padding: 0 !important; }
+.ts-main { height: calc(100vh - 48px); }
 .ts-left { height: 100%; display: flex; flex-direction: column; }
 .ts-panels { flex: 1 1 auto; min-height: 0; }
 .ts-panels .q-tab-panel { height: 100%; padding: 0; }
@@ -132,7 +133,8 @@ async def build(studio, client: Client) -> None:
                             model_summary = ui.code("", language="text").classes("w-full").mark("model-summary")
                     with ui.tab_panel(t_style):
                         style_box = ui.column().classes("w-full p-3 gap-3")
-                error_box = ui.label("").classes("ts-errors text-red-700 text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
+                error_box = ui.label("").classes("ts-errors text-red-800 bg-red-50 border-t-2 border-red-400 "
+                                                 "text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
         with splitter.after:
             with ui.element("div").classes("ts-right w-full"):
                 with ui.element("div").classes("ts-preview") as preview:
@@ -144,7 +146,8 @@ async def build(studio, client: Client) -> None:
     def show_frame(src: str) -> None:
         image.set_source(src)
         info.set_text(f"{s.size[0]}×{s.size[1]} · {s.stats.last_render_ms:.0f} ms render · "
-                      f"{s.stats.last_total_ms:.0f} ms total · frame {s.seq}")
+                      f"{s.stats.last_total_ms:.0f} ms total · frame {s.seq} · "
+                      f"drag: orbit, wheel: zoom, double-click: reset")
 
     shown_marks: dict[str, int | None] = {"vertex": None, "fragment": None}
 
