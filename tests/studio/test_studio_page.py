@@ -195,3 +195,25 @@ async def test_browser_storage_restores_a_workspace_the_server_lacks(user, studi
     assert "0.3, 0.3, 0.9" in user.find(marker="fragment-editor").elements.pop().value
     assert not s.unsaved
     await user.should_see("restored the workspace saved in this browser")
+
+
+async def test_two_tabs_edit_independently_and_save_whole_workspaces(studio_app):
+    studio, new_user = studio_app
+    a, b = new_user(), new_user()
+    await a.open("/")
+    await b.open("/")
+    assert len(studio.sessions) == 2
+    fa = a.find(marker="fragment-editor").elements.pop()
+    fb = b.find(marker="fragment-editor").elements.pop()
+    original = fb.value
+    fa.set_value(fa.value.replace("0.0, 0.6, 0.5", "0.1, 0.1, 0.1"))
+    await asyncio.sleep(0.2)
+    assert fb.value == original, "one tab's edit reached the other"
+    fb.set_value(original.replace("0.0, 0.6, 0.5", "0.2, 0.2, 0.2"))
+    a.find(marker="save").click()
+    b.find(marker="save").click()
+    await a.should_see("Success")
+    await b.should_see("Success")
+    saved = json.loads((studio.store.root / "workspace.json").read_text())
+    assert ("0.1, 0.1, 0.1" in saved["fragment"]) != ("0.2, 0.2, 0.2" in saved["fragment"])
+    assert (studio.store.root / "fragment.glsl").read_text() == saved["fragment"]
