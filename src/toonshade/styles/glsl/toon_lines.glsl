@@ -7,13 +7,16 @@
 // the edge, the same at every image size.
 //   DEPTH_EDGES  the second difference of 1/depth across the pair, relative
 //                to the largest 1/depth of the three (zero on any plane)
-//   CREASES      the angle between the centre's face normal and a neighbour's
+//   CREASES      the second difference of the face normals' screen-plane (x, y)
+//                components, in 6-bit code units (uCreaseCodes): a kink in the
+//                surface; zero on a sphere, whose normal.xy is affine in screen x, y
+//                (faces nearly edge-on weigh less, but they lie at silhouettes)
 //   ID_EDGES     the material id of the centre differs from a neighbour's
 // LINE_REACH (a #define, so the loops unroll) is the largest |o| component.
 uniform sampler2D uGeom;
 uniform float uLineHalf;           // half width, target pixels
 uniform float uDepthThreshold;     // relative second difference of 1/depth
-uniform float uCreaseCos;          // cos of the crease angle
+uniform float uCreaseCodes;        // crease: squared second difference of normal codes above this
 
 // a line between centre c and the pair a = c + o, b = c - o?  (wc: the centre's
 // inverse depth). Branch-free: each source gives a number > 0 at an edge.
@@ -28,9 +31,8 @@ bool toon_is_edge(vec4 c, float wc, vec4 a, vec4 b) {
     // both pixels on the model: 1, else 0
     float ga = step(1e-6, min(wc, wa)), gb = step(1e-6, min(wc, wb));
 #ifdef CREASES
-    vec3 nc = toon_face_normal(qc);
-    e = max(e, max(ga * (uCreaseCos - dot(nc, toon_face_normal(qa))),
-                   gb * (uCreaseCos - dot(nc, toon_face_normal(qb)))));
+    vec2 k = qa + qb - 2.0 * qc;
+    e = max(e, ga * gb * (dot(k, k) - uCreaseCodes));
 #endif
 #ifdef ID_EDGES
     vec2 ic = c.ba * 255.0 - 4.0 * qc;

@@ -21,8 +21,7 @@ uniform float uGoochAlpha;
 uniform float uGoochBeta;
 uniform vec3 uSpecularColor;
 uniform float uSpecular;           // strength 0..1
-uniform float uSpecularSize;       // threshold on (N.H)^uShininess
-uniform float uShininess;
+uniform float uSpecularCos;        // N.H above which (N.H)^shininess > specular_size
 uniform vec3 uRimColor;
 uniform float uRim;                // strength 0..1
 uniform float uRimWidth;           // band width in 1 - N.V
@@ -67,13 +66,13 @@ vec3 toon_tone(vec3 n, vec3 l, vec3 v, vec3 base, vec3 paper) {
 #endif
 #ifdef SPECULAR
     vec3 h = normalize(l + v);
-    float s = pow(max(dot(n, h), 0.0), uShininess);
+    float s = dot(n, h);                                   // thresholded at uSpecularCos: no pow()
 #ifdef FEATHER
     float ws = fwidth(s) * uFeather;
 #else
     float ws = 0.0;
 #endif
-    c = mix(c, uSpecularColor, uSpecular * toon_step(uSpecularSize, s, ws) * step(0.0, t));
+    c = mix(c, uSpecularColor, uSpecular * toon_step(uSpecularCos, s, ws) * step(0.0, t));
 #endif
 #ifdef RIM
     float r = 1.0 - max(dot(n, v), 0.0);
