@@ -9,7 +9,7 @@ import numpy as np
 
 #: the view of each example in the gallery: (yaw, pitch) in degrees
 VIEWS = {"spot": (-35.0, 12.0), "teapot": (-30.0, 18.0), "torus_knot": (20.0, 25.0)}
-LABEL_WIDTH = 150
+LABEL_WIDTH = 176
 
 
 def contact_sheet(cells: dict[str, list[np.ndarray]], descriptions: dict[str, str], cell: int):
