@@ -149,3 +149,34 @@ def test_models_that_break_a_reader_are_reported_as_model_errors(monkeypatch):
     monkeypatch.undo()
     with pytest.raises(ModelError, match=r"points\.obj: no faces"):     # the reader names it
         models.load_model(b"v 0 0 0\nv 1 0 0\n", "points.obj")
+
+
+@pytest.mark.asyncio
+async def test_a_render_process_that_dies_mid_frame_is_replaced():
+    import os
+    import signal
+
+    from toonshade.studio.app import default_shaders
+    from toonshade.studio.models import load_model
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+    vs, fs = default_shaders()
+    end = fs.rindex("}")
+    slow = fs[:end] + "    float x = 0.0;\n    for (int i = 0; i >= 0; i++) { for (int j = 0; j >= 0; j++) {" \
+        " x += sin(x + float(j)); } }\n    if (x < -1e30) gl_FragColor = vec4(1.0);\n}\n"
+    model = load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj")
+    worker = RenderWorker(watchdog_s=30.0).start()
+    try:
+        req = FrameRequest(session="t", mesh_key=model.key, mesh=model.mesh, width=320, height=240,
+                           shaders=(vs, fs), camera="fit")
+        assert (await worker.render(req)).ok
+        pid = worker.pid
+        req.shaders, req.fallback = (vs, slow), (vs, fs)
+        task = asyncio.ensure_future(worker.render(req))
+        await asyncio.sleep(1.0)
+        os.kill(pid, signal.SIGKILL)
+        died = await asyncio.wait_for(task, 20)
+        assert died.error["kind"] == "crash" and "restarted" in died.error["text"]
+        again = await worker.render(req)              # the program that was drawing is not tried again
+        assert again.image is not None and again.error["kind"] == "hung" and worker.pid != pid
+    finally:
+        worker.close()

@@ -206,6 +206,8 @@ class RenderWorker:
                                 f"(render process restarted); showing the last good program"})
                 reply = self._conn.recv()
             except (EOFError, OSError, BrokenPipeError):
+                if req.shaders is not None and req.fallback is not None and req.op == "render":
+                    self.hung.add(program_key(req.shaders))   # a new program that kills the process: not again
                 self._kill()
                 self._spawn()
                 self.restarts += 1
