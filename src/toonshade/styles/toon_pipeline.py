@@ -269,8 +269,8 @@ class ToonPipeline(Pipeline):
         if hatch.layers:
             set_uniform(prog, "uHatchSpacing", hatch.spacing * ssaa)
             set_uniform(prog, "uHatchWidth", hatch.width * ssaa)
-            set_uniform(prog, "uHatchAngle", math.radians(hatch.angle))
-            set_uniform(prog, "uHatchTurn", math.radians(hatch.turn))
+            angles = [math.radians(hatch.angle + i * hatch.turn) for i in range(3)]
+            _set_array(prog, "uHatchDirs", [(math.cos(a), math.sin(a)) for a in angles])
             _set_array(prog, "uHatchLevels", list(hatch.levels))
             set_uniform(prog, "uHatchJitter", hatch.jitter)
             set_uniform(prog, "uHatchColor", (*hatch.color, hatch.opacity))

@@ -1,6 +1,6 @@
 // Procedural hatching in the manner of a tonal art map (Praun et al. 2001):
-// up to HATCH_LAYERS families of parallel strokes, each one turned by
-// uHatchTurn from the last; layer i appears below the light level
+// up to HATCH_LAYERS families of parallel strokes in directions uHatchDirs
+// (each turned by hatching.turn from the last); layer i appears below the light level
 // uHatchLevels[i] and its strokes thicken as the tone darkens, so darker
 // bands get cross-hatching. Strokes are uHatchSpacing output pixels apart
 // (the density), wobble a little and break up along their length (toon_noise.glsl).
@@ -9,8 +9,7 @@
 // and scales with the model on screen.
 uniform float uHatchSpacing;       // target pixels between strokes
 uniform float uHatchWidth;         // target pixels, the darkest stroke
-uniform float uHatchAngle;         // radians, first layer
-uniform float uHatchTurn;          // radians between layers
+uniform vec2 uHatchDirs[3];        // unit stroke directions of the layers
 uniform float uHatchLevels[3];     // light levels (0..1) where layers 1..3 start
 uniform float uHatchJitter;        // 0..1
 uniform vec2 uHatchOrigin;         // target pixels, object space: the projected centre
@@ -28,8 +27,7 @@ float toon_hatching(vec2 px, float v) {
     for (int i = 0; i < HATCH_LAYERS; i++) {
         float dark = clamp((uHatchLevels[i] - v) / max(uHatchLevels[i], 1e-3) * 2.5, 0.0, 1.0);
         if (dark <= 0.0) continue;
-        float a = uHatchAngle + float(i) * uHatchTurn;
-        vec2 dir = vec2(cos(a), sin(a));
+        vec2 dir = uHatchDirs[i];
         float across = dot(q, vec2(-dir.y, dir.x)) / uHatchSpacing + uHatchJitter * 0.35 * wn[i];
         float along = dot(q, dir);
         float d = abs(fract(across) - 0.5) * uHatchSpacing;            // pixels to the stroke's centre
