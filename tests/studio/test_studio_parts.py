@@ -180,3 +180,10 @@ async def test_a_render_process_that_dies_mid_frame_is_replaced():
         assert again.image is not None and again.error["kind"] == "hung" and worker.pid != pid
     finally:
         worker.close()
+
+
+def test_turntables_keep_the_preview_aspect_at_most_480_px_with_even_sides():
+    from toonshade.studio.exports import turntable_size
+    assert turntable_size(1440, 900) == (480, 300)
+    assert turntable_size(641, 479) == (480, 358)
+    assert turntable_size(201, 101) == (200, 100)

@@ -9,7 +9,7 @@ import re
 from nicegui import Client, app, events, ui
 
 from ..mesh.errors import ModelError
-from . import style_tab
+from . import exports, style_tab
 from .models import EDITABLE_LIMIT, language_for, load_model, summary
 from .session import Session
 from .upload_limit import human_size
@@ -75,7 +75,7 @@ async def build(studio, client: Client) -> None:
     ui.add_css(CSS)
     ui.add_body_html(JS)
     bid = browser_id()
-    ws, model, digest, problem = studio.initial_workspace(bid)
+    ws, model, digest, problem = await asyncio.to_thread(studio.initial_workspace, bid)   # may parse a big model
     saved_at = ws.saved_at
     s = Session(studio, bid, ws, model, digest)
 
@@ -284,29 +284,19 @@ async def build(studio, client: Client) -> None:
         log.info("workspace saved to %s", studio.store.root)
 
     async def export_png() -> None:
-        req = s.frame_request(format="png", session=s.token + ":export")
-        result = await studio.worker.render(req)
-        if result.image is None:
-            ui.notify("nothing to export: " + "; ".join(s.status_text() or ["the frame did not render"]), type="negative")
-            return
-        ui.download.content(result.image, f"{s.model.name.rsplit('.', 1)[0]}.png", "image/png")
+        await deliver(exports.png(studio, s))
 
     async def export_turntable(suffix: str) -> None:
-        w, h = s.size
-        scale = min(1.0, 480 / max(w, h))            # turntables at most 480 px on their long side
-        w, h = max(16, int(w * scale) // 2 * 2), max(16, int(h * scale) // 2 * 2)
-        fps = 15 if suffix == ".gif" else 30
-        frames = int(round(2 * 3.141592653589793 * fps))        # one turn at 1 rad/s
-        ui.notify(f"rendering a {frames}-frame turntable…", type="info")
-        req = s.frame_request(op="turntable", width=w, height=h, session=s.token + ":export", timeout=300.0,
-                              export={"suffix": suffix, "frames": frames, "fps": fps})
-        req.camera = s.view.camera_for(s.bounds(), w / h)
-        result = await studio.worker.render(req)
-        if result.image is None:
-            ui.notify("turntable failed: " + ((result.error or {}).get("text") or "no frames"), type="negative")
+        ui.notify(f"rendering a turntable ({suffix.lstrip('.').upper()})…", type="info")
+        await deliver(exports.turntable(studio, s, suffix))
+
+    async def deliver(job) -> None:
+        try:
+            out = await job
+        except exports.ExportFailed as exc:
+            ui.notify(str(exc), type="negative")
             return
-        mime = "image/gif" if suffix == ".gif" else "video/mp4"
-        ui.download.content(result.image, f"{s.model.name.rsplit('.', 1)[0]}-turntable{suffix}", mime)
+        ui.download.content(out.data, out.filename, out.mime)
 
     async def apply_workspace(ws: Workspace) -> None:
         """Browser storage holds a newer save than the server (e.g. a new --workspace directory)."""

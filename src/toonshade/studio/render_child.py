@@ -107,7 +107,16 @@ class Painter:
             return {"ok": False, "need_mesh": True, "image": None, "error": None}
         spec = req["export"]
         n = int(spec["frames"])
-        shaders = req.get("fallback") or req.get("shaders")
+        import toonshade
+        shaders = req.get("shaders")
+        try:
+            first = self._draw(req, shaders)
+        except toonshade.ShaderError:
+            if req.get("fallback") is None:
+                raise
+            shaders = req["fallback"]                  # the editors' program does not compile: the last good one
+            first = self._draw(req, shaders)
+        del first
         t0 = time.perf_counter()
         frames = (self._draw(dict(req, yaw=req["yaw"] + 2 * math.pi * k / n), shaders) for k in range(n))
         fd, tmp = tempfile.mkstemp(suffix=spec["suffix"])
@@ -118,7 +127,8 @@ class Painter:
                 data = fh.read()
         finally:
             os.unlink(tmp)
-        return {"ok": True, "image": data, "error": None, "used": "fallback" if req.get("fallback") else "requested",
+        return {"ok": True, "image": data, "error": None,
+                "used": "fallback" if shaders is req.get("fallback") and shaders is not None else "requested",
                 "width": req["width"], "height": req["height"], "render_ms": (time.perf_counter() - t0) * 1e3}
 
 

@@ -1,0 +1,57 @@
+"""Export from the page: the current view as PNG, one turn as GIF or MP4 (written by toonshade.export)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..mesh.errors import ToonshadeError
+
+TURNTABLE_SIDE = 480                       # turntables at most this many pixels on their long side
+TURNTABLE_FPS = {".gif": 15, ".mp4": 30}
+MIME = {".png": "image/png", ".gif": "image/gif", ".mp4": "video/mp4"}
+
+
+class ExportFailed(ToonshadeError):
+    """Nothing could be exported; the message says why."""
+
+
+@dataclass
+class Export:
+    data: bytes
+    filename: str
+    mime: str
+
+
+def _stem(session) -> str:
+    return session.model.name.rsplit(".", 1)[0] or "toonshade"
+
+
+async def png(studio, session) -> Export:
+    """The current view at the preview's size, lossless."""
+    req = session.frame_request(format="png", session=session.token + ":export")
+    result = await studio.worker.render(req)
+    if result.image is None:
+        raise ExportFailed("nothing to export: " + "; ".join(session.status_text() or ["the frame did not render"]))
+    return Export(result.image, f"{_stem(session)}.png", MIME[".png"])
+
+
+def turntable_size(width: int, height: int) -> tuple[int, int]:
+    """The preview's aspect, at most TURNTABLE_SIDE px, even sides (video encoders want them)."""
+    scale = min(1.0, TURNTABLE_SIDE / max(width, height))
+    return max(16, int(width * scale) // 2 * 2), max(16, int(height * scale) // 2 * 2)
+
+
+async def turntable(studio, session, suffix: str) -> Export:
+    """One full turn at 1 rad/s (2 pi seconds) from the current view."""
+    if suffix not in TURNTABLE_FPS:
+        raise ExportFailed(f"unknown turntable format {suffix!r} (use {', '.join(TURNTABLE_FPS)})")
+    w, h = turntable_size(*session.size)
+    fps = TURNTABLE_FPS[suffix]
+    frames = int(round(2 * math.pi * fps))
+    req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",
+                                timeout=300.0, export={"suffix": suffix, "frames": frames, "fps": fps})
+    req.camera = session.view.camera_for(session.bounds(), w / h)
+    result = await studio.worker.render(req)
+    if result.image is None:
+        raise ExportFailed("turntable failed: " + ((result.error or {}).get("text") or "no frames"))
+    return Export(result.image, f"{_stem(session)}-turntable{suffix}", MIME[suffix])
