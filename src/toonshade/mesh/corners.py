@@ -5,7 +5,8 @@ Each corner has a *primary* key (its position index in the file) and an
 indices, colour index, combined into one int64). Corners with equal keys
 become one vertex. Most corners of a smooth mesh share their other key with
 every corner of the same position, so those are welded with a table lookup;
-only the rest go through a sort.
+only the rest go through a sort. Rows of integers (float bit patterns, when
+smoothing normals) are keyed by a 64-bit hash that is checked exactly.
 """
 from __future__ import annotations
 
