@@ -188,7 +188,7 @@ def main() -> None:
                 finally:
                     stop_server(proc)
                 print(f"{fmt:6} {transport:9} {r['fps']:13.1f} {r['latency_median']:16.0f} ms {r['latency_max']:4.0f} ms"
-                      f"  {r['size'][0]}x{r['size'][1]}, {r['info']}")
+                      f"  {r['size'][0]}x{r['size'][1]}, {r['info'].split(' · drag')[0]}")
         finally:
             browser.close()
     print("load average after: " + " ".join(f"{x:.1f}" for x in os.getloadavg()))

@@ -80,6 +80,19 @@ def test_host_warning_and_loopback_detection():
     assert "anyone who can reach" in text and "run shaders" in text
 
 
+def test_cli_says_in_one_line_when_the_port_is_taken(tmp_path):
+    import socket
+
+    from toonshade.cli import main
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        r = CliRunner().invoke(main, ["studio", "--no-browser", "--port", str(port), "--workspace", str(tmp_path)])
+    assert r.exit_code == 2
+    assert f"cannot listen on 127.0.0.1:{port}" in r.output and "choose another --port" in r.output
+
+
 def test_cli_rejects_a_bad_upload_size_and_a_missing_model():
     from toonshade.cli import main
     r = CliRunner().invoke(main, ["studio", "--max-upload", "lots", "--no-browser"])
@@ -96,6 +109,7 @@ def test_cli_passes_the_host_explicitly_and_warns_beyond_loopback(monkeypatch, t
     monkeypatch.setattr(app_module, "install", lambda config: type("S", (), {"store": type("T", (), {
         "secret": staticmethod(lambda: "s" * 40)})})())
     monkeypatch.setattr(ui, "run", lambda **kw: calls.update(kw))
+    monkeypatch.setattr(app_module, "_check_port", lambda host, port: None)
     from toonshade.cli import main
     r = CliRunner().invoke(main, ["studio", "--no-browser", "--workspace", str(tmp_path)])
     assert r.exit_code == 0, r.output

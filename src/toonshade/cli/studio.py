@@ -44,6 +44,4 @@ def command(model, host, port, no_browser, workspace, watch, max_upload, frame_f
     config = StudioConfig(workspace=workspace.expanduser(), model=model, host=host, port=port,
                           show=not no_browser, watch=tuple(watch) if watch else None, max_upload=max_upload,
                           frame_format=frame_format, transport=transport, watchdog_s=watchdog)
-    click.echo(f"toonshade studio on http://{host if ':' not in host else '[' + host + ']'}:{port}/ "
-               f"(workspace {config.workspace}; Ctrl+C stops)")
     run(config)

@@ -213,15 +213,35 @@ def install(config: StudioConfig) -> Studio:
     return studio
 
 
+def _check_port(host: str, port: int) -> None:
+    """Fail with one clear line when the address is taken (before anything starts)."""
+    import socket
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except socket.gaierror as exc:
+        raise StudioError(f"cannot listen on {host}: {exc.strerror}") from None
+    family, _, _, _, address = infos[0]
+    with socket.socket(family, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(address)
+        except OSError as exc:
+            raise StudioError(f"cannot listen on {host}:{port}: {exc.strerror} (choose another --port)") from None
+
+
 def run(config: StudioConfig) -> None:
     """Start the studio server (blocks until it stops)."""
     from nicegui import ui
 
+    _check_port(config.host, config.port)
     warning = exposure_warning(config.host, config.port)
     if warning:
         import click
         click.echo(warning, err=True)
     studio = install(config)
+    import click
+    shown = config.host if ":" not in config.host else f"[{config.host}]"
+    click.echo(f"toonshade studio on http://{shown}:{config.port}/ (workspace {config.workspace}; Ctrl+C stops)")
     ui.run(host=config.host, port=config.port, show=config.show, reload=False, title="toonshade studio",
            storage_secret=studio.store.secret(), show_welcome_message=False, favicon="🎨",
            reconnect_timeout=10.0)
