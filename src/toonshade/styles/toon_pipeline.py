@@ -8,7 +8,7 @@
    id), so one cheap texel fetch gives all a neighbour's line data.
 2. ``toon_composite.frag.glsl``, the full-screen pass, draws the lines from
    the G-buffer, blended over; pixels without line are discarded. It is
-   scissored to the model's projected bounds plus the line width.
+   scissored to the model's projected bounding box plus the line width.
 
 Each feature is a ``#define`` so a preset pays only for what it uses; the
 line search's size (``LINE_REACH``) follows the line width, so a 2-pixel line
@@ -19,6 +19,7 @@ uses a 3x3 neighbourhood. Shading per drawn fragment in the geometry pass
 from __future__ import annotations
 
 import math
+import weakref
 from pathlib import Path
 
 import moderngl
@@ -92,6 +93,7 @@ class ToonPipeline(Pipeline):
         self._gbuffer: tuple | None = None
         self._noise: dict[int, moderngl.Texture] = {}
         self._ramps: dict[tuple, moderngl.Texture] = {}
+        self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> (min, max)
 
     # -- resources ----------------------------------------------------------
     def gbuffer(self, target: Target):
@@ -153,7 +155,11 @@ class ToonPipeline(Pipeline):
         half = 0.5 * lines.width_px(output_size) * ssaa if lines.enabled else 0.0
         c: dict | None = None
         if half > 0:
-            c = {"LINE_REACH": max(1, math.ceil(half + 1.0) - 1), "DEPTH_EDGES": lines.silhouettes,
+            reach = max(1, math.ceil(half + 1.0) - 1)
+            limit = math.ceil((half + 1.0) ** 2)             # integer |o|^2 < (half + 1)^2
+            pairs = sum(1 for y in range(reach + 1) for x in range(-reach, reach + 1)
+                        if not (y == 0 and x <= 0) and x * x + y * y < limit)
+            c = {"LINE_REACH": reach, "LINE_LIMIT": limit, "LINE_PAIRS": pairs, "DEPTH_EDGES": lines.silhouettes,
                  "CREASES": lines.creases, "ID_EDGES": lines.materials, "WOBBLE": lines.wobble > 0,
                  "PRESSURE": lines.pressure > 0, "PENCIL": lines.pencil > 0}
             c = {k: v for k, v in c.items() if v is not False}
@@ -201,7 +207,7 @@ class ToonPipeline(Pipeline):
 
         # the one full-screen pass: lines over it, where the model can be
         reach = cdefs["LINE_REACH"] + style.lines.wobble * ssaa * ("WOBBLE" in cdefs)
-        bounds = scene.pixel_bounds(margin=int(math.ceil(reach)) + 2)
+        bounds = self.pixel_bounds(scene, margin=int(math.ceil(reach)) + 2)
         if bounds is not None and (bounds[2] == 0 or bounds[3] == 0):
             return
         comp = self.gpu.program("fullscreen.vert.glsl", "toon_composite.frag.glsl", cdefs)
@@ -277,6 +283,30 @@ class ToonPipeline(Pipeline):
             origin, zoom = self._projected_centre(scene)
             set_uniform(prog, "uHatchOrigin", origin)
             set_uniform(prog, "uHatchZoom", zoom)
+
+    def pixel_bounds(self, scene: Scene, margin: int) -> tuple[int, int, int, int] | None:
+        """Like ``scene.pixel_bounds`` (x, y, w, h; None = everywhere), but of the
+        mesh's bounding box, turned with the model: tighter than its sphere's."""
+        box = self._boxes.get(scene.mesh)
+        if box is None:
+            pos = np.frombuffer(scene.mesh.buffers["position"].read(), np.float32).reshape(-1, 3)
+            box = (pos.min(axis=0), pos.max(axis=0)) if len(pos) else (np.zeros(3), np.zeros(3))
+            self._boxes[scene.mesh] = box
+        lo, hi = box
+        corners = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2], 1.0]
+                            for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+        clip = corners @ (scene.projection @ scene.view @ scene.model).T
+        if (clip[:, 3] <= 1e-6).any():
+            return None
+        ndc = clip[:, :2] / clip[:, 3:4]
+        w, h = scene.size
+        x0 = max(int(np.floor((ndc[:, 0].min() + 1) * 0.5 * w)) - margin, 0)
+        x1 = min(int(np.ceil((ndc[:, 0].max() + 1) * 0.5 * w)) + margin, w)
+        y0 = max(int(np.floor((ndc[:, 1].min() + 1) * 0.5 * h)) - margin, 0)
+        y1 = min(int(np.ceil((ndc[:, 1].max() + 1) * 0.5 * h)) + margin, h)
+        if x1 <= x0 or y1 <= y0:
+            return (0, 0, 0, 0)
+        return (x0, y0, x1 - x0, y1 - y0)
 
     @staticmethod
     def _projected_centre(scene: Scene) -> tuple[tuple[float, float], float]:

@@ -12,7 +12,8 @@
 //                surface; zero on a sphere, whose normal.xy is affine in screen x, y
 //                (faces nearly edge-on weigh less, but they lie at silhouettes)
 //   ID_EDGES     the material id of the centre differs from a neighbour's
-// LINE_REACH (a #define, so the loops unroll) is the largest |o| component.
+// LINE_REACH (a #define, so the loops unroll) is the largest |o| component,
+// LINE_LIMIT the bound on |o|^2 and LINE_PAIRS the number of pairs within it.
 uniform sampler2D uGeom;
 uniform float uLineHalf;           // half width, target pixels
 uniform float uDepthThreshold;     // relative second difference of 1/depth
@@ -50,15 +51,25 @@ float toon_line_coverage(ivec2 p, float half_width) {
     float wc = toon_inverse_depth(c);
     float lim = (half_width + 1.0) * (half_width + 1.0);
     float best = lim;
+    vec4 a[LINE_PAIRS], b[LINE_PAIRS];
+    float l2[LINE_PAIRS];
+    float any_geometry = c.r + c.g;
+    int n = 0;
     for (int y = 0; y <= LINE_REACH; y++) {
         for (int x = -LINE_REACH; x <= LINE_REACH; x++) {
-            float l2 = float(x * x + y * y);
-            if ((y == 0 && x <= 0) || l2 >= lim) continue;    // each pair once, inside the disc
+            if ((y == 0 && x <= 0) || x * x + y * y >= LINE_LIMIT) continue;   // each pair once, inside the disc
             ivec2 o = ivec2(x, y);
-            vec4 a = texelFetch(uGeom, clamp(p + o, ivec2(0), last), 0);
-            vec4 b = texelFetch(uGeom, clamp(p - o, ivec2(0), last), 0);
-            best = toon_is_edge(c, wc, a, b) ? min(best, l2) : best;
+            a[n] = texelFetch(uGeom, clamp(p + o, ivec2(0), last), 0);
+            b[n] = texelFetch(uGeom, clamp(p - o, ivec2(0), last), 0);
+            l2[n] = float(x * x + y * y);
+            any_geometry += a[n].r + a[n].g + b[n].r + b[n].g;
+            n++;
         }
+    }
+    // only background around: no line (a coherent branch, skipped block-wise)
+    if (any_geometry == 0.0) return 0.0;
+    for (int i = 0; i < LINE_PAIRS; i++) {
+        best = (l2[i] < lim && toon_is_edge(c, wc, a[i], b[i])) ? min(best, l2[i]) : best;
     }
     return clamp(half_width + 1.0 - sqrt(best), 0.0, 1.0);
 }
