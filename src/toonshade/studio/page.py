@@ -5,6 +5,7 @@ import asyncio
 import json
 import logging
 import re
+from typing import Any
 
 from nicegui import Client, app, events, ui
 
@@ -86,14 +87,17 @@ async def build(studio, client: Client) -> None:
         picker = ui.select({n: n for n in names}, label="Example model", value=None,
                            on_change=lambda e: pick_example(e.value)).props("dense dark outlined options-dense") \
             .classes("w-40").mark("example-picker")
-        ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated").mark("render")
-        ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated").mark("animate")
+        ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated") \
+            .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
+        ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated") \
+            .tooltip("turn at 1 rad/s about the model's own axis").mark("animate")
         ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated").mark("stop")
         ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
             .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")
         ui.space()
         unsaved = ui.badge("unsaved changes", color="orange").classes("ts-unsaved").mark("unsaved")
-        ui.button("Save", icon="save", on_click=lambda: save()).props("unelevated color=green").mark("save")
+        ui.button("Save", icon="save", on_click=lambda: save()).props("unelevated color=green") \
+            .tooltip("browser storage + workspace directory (Ctrl+S in an editor)").mark("save")
         with ui.button("Export", icon="download").props("unelevated").mark("export"):
             with ui.menu():
                 ui.menu_item("PNG image", on_click=lambda: export_png()).mark("export-png")
@@ -149,7 +153,7 @@ async def build(studio, client: Client) -> None:
                       f"{s.stats.last_total_ms:.0f} ms total · frame {s.seq} · "
                       f"drag: orbit, wheel: zoom, double-click: reset")
 
-    shown_marks: dict[str, int | None] = {"vertex": None, "fragment": None}
+    shown_marks: dict[str, Any] = {"vertex": None, "fragment": None, "dirty": None}
 
     def show_status() -> None:
         lines = s.status_text()
@@ -166,7 +170,9 @@ async def build(studio, client: Client) -> None:
                 editor.run_method("setLineTooltips", {str(want): message} if want else {})
         dirty = s.unsaved
         unsaved.set_visibility(dirty)
-        client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};") if client.has_socket_connection else None
+        if client.has_socket_connection and shown_marks.get("dirty") != dirty:
+            shown_marks["dirty"] = dirty
+            client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};")
 
     def show_shaders(vertex: str, fragment: str) -> None:
         vert.set_value(vertex)
