@@ -199,3 +199,12 @@ def test_progress_bar_on_a_terminal_shows_count_rate_and_eta():
     with progress_bar(3, "spin.gif", quiet=True, stream=quiet) as bar:
         bar.update(3)
     assert quiet.getvalue() == ""
+
+
+def test_sample_turntable_for_people_to_look_at(artifacts):
+    out = artifacts / "turntable_spot.gif"
+    result = CliRunner().invoke(main, ["turntable", "--example", "spot", "--size", "160x140", "-o", str(out),
+                                       "--frames", "24", "--turns", "1", "-q"])
+    assert result.exit_code == 0, result.stderr
+    with Image.open(out) as gif:
+        assert gif.n_frames == 24 and gif.info["loop"] == 0
