@@ -238,6 +238,10 @@ def run(config: StudioConfig) -> None:
     if warning:
         import click
         click.echo(warning, err=True)
+    from nicegui import app
+    from nicegui.storage import Storage
+    Storage.path = Path(config.workspace).expanduser().resolve() / ".nicegui"   # never the current directory
+    app.storage = Storage()
     studio = install(config)
     import click
     shown = config.host if ":" not in config.host else f"[{config.host}]"
