@@ -39,7 +39,7 @@ class _Group(click.Group):
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(package_name="toonshade")
+@click.version_option(package_name="toonshade", prog_name="toonshade")
 def main() -> None:
     """Render 3D models so that they look hand-drawn."""
 
