@@ -74,7 +74,7 @@ def check(result_or_exc) -> None:
     assert mesh.normals is not None and mesh.normals.shape == (v, 3) and np.isfinite(mesh.normals).all()
     assert all(u.shape == (v, 2) and np.isfinite(u).all() for u in mesh.uv_layers)
     assert mesh.colors is None or (mesh.colors.shape == (v, 3) and ((mesh.colors >= 0) & (mesh.colors <= 1)).all())
-    assert mesh.material_ids.shape == (mesh.triangle_count,)
+    assert mesh.material_ids.shape == (mesh.triangle_count,) and mesh.material_ids.min() >= 0
     if mesh.materials:
         assert 0 <= mesh.material_ids.min() and mesh.material_ids.max() < len(mesh.materials)
 

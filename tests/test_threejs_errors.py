@@ -73,6 +73,7 @@ def test_truncated_face_stream(tmp_path, monkey):
     ([64, 0, 1, 2, 1], r"faces\[4\] \(record 0\)", r"face colour index 1 out of range \(0 colours\)"),
     ([128, 0, 1, 2, 0, 0, 0], r"faces\[4\] \(record 0\)", r"colour index 0 out of range \(0 colours\)"),
     ([2, 0, 1, 2, -3], r"faces\[4\] \(record 0\)", r"material index -3 out of range"),
+    ([2, 0, 1, 2, 2 ** 31], r"faces\[4\] \(record 0\)", r"material index 2147483648 out of range \(must be in 0"),
     ([0, 0, 1, 2.5], r"faces\[3\]", "not an integer: 2.5"),
     ([0, 0, 1, "2"], r"faces\[3\]", "not an integer: '2'"),
     ([0, 0, 1, None], r"faces\[3\]", "not an integer: None"),

@@ -242,8 +242,8 @@ def decode_faces(faces: np.ndarray, limits: Limits, name: str, place: str = "fac
                   color=np.full((n_tri, 3), -1, dtype=np.int64),
                   material=np.zeros(n_tri, dtype=np.int64), any_uv=False, any_color=False)
     errors = _FirstError(name, place)
-    material_limit = limits.materials or np.iinfo(np.int64).max
-    material_of = f"{limits.materials} materials" if limits.materials else "must be >= 0"
+    material_limit = limits.materials or 2 ** 31             # Mesh.material_ids are int32
+    material_of = f"{limits.materials} materials" if limits.materials else "must be in 0 .. 2**31-1"
 
     for t in np.flatnonzero(np.bincount(types, minlength=256)).tolist():
         lay = record_layout(t, n_uv)

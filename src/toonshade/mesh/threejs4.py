@@ -145,8 +145,9 @@ def read_buffer_geometry(js: dict, name: str, place: str = "") -> Mesh:
             for key in ("start", "count", "materialIndex"):
                 v = g.get(key, 0)
                 number = finite_number(v)
-                if number is None or number != int(number) or number < 0:
-                    raise ModelError(name, f"{gplace}[{i}].{key}", f"expected an integer >= 0, got {short(v)}")
+                if number is None or number != int(number) or not 0 <= number < 2 ** 31:
+                    raise ModelError(name, f"{gplace}[{i}].{key}",
+                                     f"expected an integer in 0 .. 2**31-1, got {short(v)}")
                 vals[key] = int(v)
             if vals["start"] + vals["count"] > count_units:
                 raise ModelError(name, f"{gplace}[{i}]", f"start {vals['start']} + count {vals['count']} "
