@@ -3,7 +3,7 @@
 // (each turned by hatching.turn from the last); layer i appears below the light level
 // uHatchLevels[i] and its strokes thicken as the tone darkens, so darker
 // bands get cross-hatching. Strokes are uHatchSpacing output pixels apart
-// (the density), wobble a little and break up along their length (toon_noise.glsl).
+// (the density), wobble a little and come in segments (toon_noise.glsl).
 // In screen space the pattern is fixed to the image; in object space
 // (HATCH_OBJECT) it is drawn in the plane of the model's projected centre
 // and scales with the model on screen.
@@ -17,6 +17,7 @@ uniform float uHatchZoom;          // object space: the model's scale on screen
 
 // coverage 0..1 of the hatching at target pixel `px` for light level `v` (0 dark .. 1 lit)
 float toon_hatching(vec2 px, float v) {
+    if (v >= max(max(uHatchLevels[0], uHatchLevels[1]), uHatchLevels[2])) return 0.0;   // lit: no strokes
 #ifdef HATCH_OBJECT
     vec2 q = (px - uHatchOrigin) / uHatchZoom;
 #else
@@ -33,9 +34,11 @@ float toon_hatching(vec2 px, float v) {
         float d = abs(fract(across) - 0.5) * uHatchSpacing;            // pixels to the stroke's centre
         float w = uHatchWidth * dark * (1.0 - 0.5 * uHatchJitter * (0.5 + 0.5 * wn[(i + 1) % 3]));
         float stroke = clamp(0.5 * w - d + 0.5, 0.0, 1.0);
-        // strokes end and restart: gaps where the slow noise along the stroke is low
-        float gap = toon_smooth_noise(vec2(along, floor(across) * 37.0), 4.0 * uHatchSpacing / uPixelScale).b;
-        stroke *= smoothstep(-0.75, -0.45, gap + 0.9 * (1.0 - uHatchJitter) + 0.6 * dark);
+        // strokes are segments about 4 spacings long: a segment is drawn when its
+        // grain value beats a bar that falls as the tone darkens (one plain fetch)
+        ivec2 cell = ivec2(int(floor(along / (4.0 * uHatchSpacing))) * 7 + i * 131, int(floor(across)) * 13 + i * 57);
+        float r = texelFetch(uNoise, cell & ivec2(int(NOISE_SIZE) - 1), 0).a;
+        stroke *= step(uHatchJitter * 0.55 * (1.0 - dark), r);
         cover = max(cover, stroke);
     }
     return cover;

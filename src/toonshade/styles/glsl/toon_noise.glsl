@@ -15,7 +15,8 @@ vec3 toon_smooth_noise(vec2 target_px, float wavelength) {
     return texture(uNoise, uv).rgb * 2.0 - 1.0;
 }
 
-// grain in 0..1 at `scale` output pixels per grain
+// grain in 0..1 at `scale` output pixels per grain (nearest texel: one plain fetch)
 float toon_grain(vec2 target_px, float scale) {
-    return texture(uNoise, target_px / uPixelScale / (scale * NOISE_SIZE)).a;
+    ivec2 t = ivec2(floor(target_px / (uPixelScale * scale)));
+    return texelFetch(uNoise, t & ivec2(int(NOISE_SIZE) - 1), 0).a;
 }
