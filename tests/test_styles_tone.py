@@ -176,3 +176,24 @@ def test_transparent_background(r, sphere):
     assert img[128, 128, 3] == 255
     alpha = img[..., 3]
     assert ((alpha > 0) & (alpha < 255)).any()          # anti-aliased outline
+
+
+def test_base_colour_from_the_model(r):
+    """Material colours, vertex colours and the base-colour texture reach the tone."""
+    from toonshade import examples
+    from toonshade.mesh.mesh import Material
+
+    from test_styles_lines import cube_mesh
+    flat = ["tone.mode=flat", "tone.rim=0", "tone.specular=0", "lines.width=0", "background=#000000"]
+    spot = examples.load("spot")                               # textured
+    textured = r.render(spot, style=apply_overrides(resolve_style("cel"), flat))
+    fixed = r.render(spot, style=apply_overrides(resolve_style("cel"), flat + ["color=#80c040"]))
+    on_model = textured[..., :3].max(axis=2) > 0
+    assert len(colours(textured, on_model)) > 50               # the texture's many colours
+    assert colours(fixed, fixed[..., :3].max(axis=2) > 0) == {(0x80, 0xC0, 0x40)}
+    cube = cube_mesh()
+    cube.colors = np.tile(np.array([1.0, 0.5, 0.0], np.float32), (len(cube.positions), 1))
+    cube.materials = [Material("m", (0.5, 1.0, 1.0))]
+    img = r.render(cube, style=apply_overrides(resolve_style("cel"), flat), yaw=0.5, pitch=0.4)
+    found = colours(img, img[..., :3].max(axis=2) > 0)         # material x vertex colour = (0.5, 0.5, 0)
+    assert found and all(max(abs(a - b) for a, b in zip(c, (128, 128, 0))) <= 1 for c in found), found
