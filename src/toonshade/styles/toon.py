@@ -1,7 +1,8 @@
 """toonshade's own styles (`cel`, `ink`, `sketch`, `gooch`, and style files):
 one parameter set, :class:`Toon`, drawn by one pipeline
-(:mod:`toonshade.styles.toon_pipeline`): a single geometry pass into a
-G-buffer, then a single full-screen pass for tone, hatching, paper and lines.
+(:mod:`toonshade.styles.toon_pipeline`): a single geometry pass that shades
+(tone, hatching, paper) and writes a line G-buffer beside it, then a single
+full-screen pass for the lines.
 
 The parameters are grouped in four tables, each a dataclass with typed,
 documented fields: ``lines`` (:class:`Lines`), ``tone`` (:class:`Tone`),
@@ -17,7 +18,7 @@ import re
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, Hashable
 
-from .base import Color, Pipeline, Style, StyleError, field_doc, parse_color
+from .base import Color, Pipeline, Style, StyleError, parse_color
 from .toon_pipeline import ToonPipeline
 
 TONE_MODES = ("bands", "ramp", "gooch", "flat", "none")
@@ -257,7 +258,8 @@ class Hatching(_ListSettings):
     color: Color = _f((0.12, 0.12, 0.16), "stroke colour")
     opacity: float = _f(0.85, "stroke opacity 0..1", min=0.0, max=1.0)
     jitter: float = _f(0.5, "hand-drawn irregularity of the strokes, 0..1", min=0.0, max=1.0)
-    space: str = _f("screen", "screen: fixed to the image; object: moves and scales with the model",
+    space: str = _f("screen", "screen: fixed to the image; object: anchored to the model's projected centre "
+                              "and scaled with its size on screen (it does not turn with the model)",
                            choices=HATCH_SPACES)
 
     def __post_init__(self) -> None:

@@ -4,17 +4,20 @@
 1. ``toon_gbuffer.frag.glsl`` draws the mesh once into two render targets:
    the shaded colour (tone from the base colour and light, hatching, paper)
    straight into the style's target, and the line G-buffer (``toon_pack.glsl``,
-   RGBA8: 16-bit log depth, 6+6-bit octahedral face normal, 4-bit material
-   id), so one cheap texel fetch gives all a neighbour's line data.
+   RGBA8: 16-bit 1/z, 6+6-bit face normal x, y, 4-bit material id), so one
+   cheap texel fetch gives all of a neighbour's line data.
 2. ``toon_composite.frag.glsl``, the full-screen pass, draws the lines from
    the G-buffer, blended over; pixels without line are discarded. It is
    scissored to the model's projected bounding box plus the line width.
 
 Each feature is a ``#define`` so a preset pays only for what it uses; the
 line search's size (``LINE_REACH``) follows the line width, so a 2-pixel line
-uses a 3x3 neighbourhood. Shading per drawn fragment in the geometry pass
-(rather than per pixel of a full-screen pass) is what keeps the styles near
-`diffuse`'s cost on a software rasteriser.
+uses a 3x3 neighbourhood. On a software rasteriser (llvmpipe) what costs is
+arithmetic and data-dependent branches, not fetches: the shaders are
+branch-free except for coherent early-outs (background blocks, lit
+fragments without hatching), which llvmpipe skips block by block, and tone
+is shaded per fragment in the geometry pass rather than per pixel of the
+full-screen pass.
 """
 from __future__ import annotations
 
