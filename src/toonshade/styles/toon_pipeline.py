@@ -213,6 +213,11 @@ class ToonPipeline(Pipeline):
         bounds = self.pixel_bounds(scene, margin=int(math.ceil(reach)) + 2)
         if bounds is not None and (bounds[2] == 0 or bounds[3] == 0):
             return
+        w, h = scene.size
+        r = int(math.ceil(reach)) + 1
+        if bounds is None or bounds[0] < r or bounds[1] < r or bounds[0] + bounds[2] > w - r \
+                or bounds[1] + bounds[3] > h - r:
+            cdefs = {**cdefs, "CLAMP_FETCH": True}            # fetches may leave the image
         comp = self.gpu.program("fullscreen.vert.glsl", "toon_composite.frag.glsl", cdefs)
         self._set_common(comp, scene, style)
         self._set_lines(comp, style, half, geom, ssaa)

@@ -44,10 +44,17 @@ bool toon_is_edge(vec4 c, float wc, vec4 a, vec4 b) {
     return e > 0.0;
 }
 
+// texel q of the G-buffer; CLAMP_FETCH (when the pass reaches the image's
+// border) clamps q into the image
+#ifdef CLAMP_FETCH
+#define TOON_FETCH(q) texelFetch(uGeom, clamp(q, ivec2(0), textureSize(uGeom, 0) - 1), 0)
+#else
+#define TOON_FETCH(q) texelFetch(uGeom, q, 0)
+#endif
+
 // coverage 0..1 of the lines at pixel p (target pixels), for a half width `half_width`
 float toon_line_coverage(ivec2 p, float half_width) {
-    ivec2 last = textureSize(uGeom, 0) - 1;
-    vec4 c = texelFetch(uGeom, clamp(p, ivec2(0), last), 0);
+    vec4 c = TOON_FETCH(p);
     float wc = toon_inverse_depth(c);
     float lim = (half_width + 1.0) * (half_width + 1.0);
     float best = lim;
@@ -59,8 +66,8 @@ float toon_line_coverage(ivec2 p, float half_width) {
         for (int x = -LINE_REACH; x <= LINE_REACH; x++) {
             if ((y == 0 && x <= 0) || x * x + y * y >= LINE_LIMIT) continue;   // each pair once, inside the disc
             ivec2 o = ivec2(x, y);
-            a[n] = texelFetch(uGeom, clamp(p + o, ivec2(0), last), 0);
-            b[n] = texelFetch(uGeom, clamp(p - o, ivec2(0), last), 0);
+            a[n] = TOON_FETCH(p + o);
+            b[n] = TOON_FETCH(p - o);
             l2[n] = float(x * x + y * y);
             any_geometry += a[n].r + a[n].g + b[n].r + b[n].g;
             n++;
