@@ -197,3 +197,15 @@ def test_base_colour_from_the_model(r):
     img = r.render(cube, style=apply_overrides(resolve_style("cel"), flat), yaw=0.5, pitch=0.4)
     found = colours(img, img[..., :3].max(axis=2) > 0)         # material x vertex colour = (0.5, 0.5, 0)
     assert found and all(max(abs(a - b) for a, b in zip(c, (128, 128, 0))) <= 1 for c in found), found
+
+
+def test_object_space_hatching_turns_with_the_model(r, sphere):
+    """A sphere turning about its vertical axis looks the same, so screen-space
+    hatching stays put while object-space hatching turns with the sphere."""
+    def pair(space):
+        style = apply_overrides(resolve_style("sketch"), [f"hatching.space={space}", "paper.grain=0", "lines.width=0",
+                                                          "hatching.jitter=0"])
+        a, b = (r.render(sphere, style=style, yaw=y).astype(int) for y in (0.0, 0.35))
+        return np.abs(a - b)[..., :3].sum(axis=2) > 60
+    screen, obj = pair("screen"), pair("object")
+    assert obj.sum() > 20 * max(screen.sum(), 10), (screen.sum(), obj.sum())

@@ -288,9 +288,10 @@ class ToonPipeline(Pipeline):
             _set_array(prog, "uHatchLevels", list(hatch.levels))
             set_uniform(prog, "uHatchJitter", hatch.jitter)
             set_uniform(prog, "uHatchColor", (*hatch.color, hatch.opacity))
-            origin, zoom = self._projected_centre(scene)
-            set_uniform(prog, "uHatchOrigin", origin)
-            set_uniform(prog, "uHatchZoom", zoom)
+            if hatch.space == "object":
+                from ..gl.program import write_matrix
+                write_matrix(prog, "uObjectFromView", np.linalg.inv(scene.model_view))
+                set_uniform(prog, "uHatchUnits", self._units_per_pixel(scene))
 
     def pixel_bounds(self, scene: Scene, margin: int) -> tuple[int, int, int, int] | None:
         """Like ``scene.pixel_bounds`` (x, y, w, h; None = everywhere), but of the
@@ -317,15 +318,11 @@ class ToonPipeline(Pipeline):
         return (x0, y0, x1 - x0, y1 - y0)
 
     @staticmethod
-    def _projected_centre(scene: Scene) -> tuple[tuple[float, float], float]:
-        """The model centre in target pixels and its projected radius / 200 pixels."""
-        mvp = scene.projection @ scene.view @ scene.model
-        clip = mvp @ np.append(scene.mesh.centre, 1.0)
-        w = max(float(clip[3]), 1e-6)
-        x = (clip[0] / w * 0.5 + 0.5) * scene.size[0]
-        y = (clip[1] / w * 0.5 + 0.5) * scene.size[1]
-        radius_px = scene.mesh.radius * abs(scene.projection[1, 1]) / w * 0.5 * scene.size[1]
-        return (float(x), float(y)), max(radius_px / 200.0, 1e-3)
+    def _units_per_pixel(scene: Scene) -> float:
+        """Model-space units per target pixel at the model's centre."""
+        centre_view = scene.model_view @ np.append(scene.mesh.centre, 1.0)
+        z = max(-float(centre_view[2]), 1e-6)
+        return 2.0 * z / (abs(float(scene.projection[1, 1])) * scene.size[1])
 
     # -- lifetime -----------------------------------------------------------
     def _release_gbuffer(self) -> None:

@@ -25,6 +25,7 @@ flat in int vMaterial;
 uniform vec3 lightDirection;       // view space, unit
 uniform vec3 uPaperColor;          // the background
 uniform vec4 uHatchColor;          // rgb, opacity
+uniform mat4 uObjectFromView;      // inverse model-view: object-space hatching
 
 layout(location = 0) out vec4 fragColor;
 layout(location = 1) out vec4 gGeom;
@@ -35,7 +36,12 @@ void main() {
     vec3 col = toon_tone(n, lightDirection, normalize(-vViewPosition), base, uPaperColor);
 #ifdef HATCH_LAYERS
     float v = clamp(dot(n, lightDirection) * 0.5 + 0.5, 0.0, 1.0);
-    col = mix(col, uHatchColor.rgb, uHatchColor.a * toon_hatching(gl_FragCoord.xy, v));
+#ifdef HATCH_OBJECT
+    vec3 obj = (uObjectFromView * vec4(vViewPosition, 1.0)).xyz;
+#else
+    vec3 obj = vec3(0.0);
+#endif
+    col = mix(col, uHatchColor.rgb, uHatchColor.a * toon_hatching(gl_FragCoord.xy, obj, v));
 #endif
 #ifdef PAPER
     col *= toon_paper(gl_FragCoord.xy);
