@@ -250,7 +250,7 @@ class ToonPipeline(Pipeline):
         set_uniform(comp, "uDepthThreshold", lines.depth_threshold)
         # the chord between unit normals crease_angle apart, in 6-bit code units (2 / 63 each)
         chord = 2.0 * math.sin(math.radians(lines.crease_angle) / 2.0) * 31.5
-        set_uniform(comp, "uCreaseCodes", chord * chord)
+        set_uniform(comp, "uInvCreaseCodes", 1.0 / (chord * chord))
         set_uniform(comp, "uLineColor", (*lines.color, lines.opacity))
         set_uniform(comp, "uWobble", lines.wobble * ssaa)
         set_uniform(comp, "uWobbleScale", lines.wobble_scale)

@@ -3,8 +3,8 @@
 // every integer offset o with |o| < half + 1 is tested, as the pair +o / -o
 // around the pixel. The nearest |o| that sees an edge gives the pixel's
 // distance to it, and so an anti-aliased coverage clamp(half + 1 - |o|, 0, 1)
-// (edges lie between pixel centres): a line `width` pixels wide, centred on
-// the edge, the same at every image size.
+// (edges lie between pixel centres), times the edge's strength: a line
+// `width` pixels wide, centred on the edge, the same at every image size.
 //   DEPTH_EDGES  the second difference of 1/depth across the pair, relative
 //                to the largest 1/depth of the three (zero on any plane)
 //   CREASES      the second difference of the face normals' screen-plane (x, y)
@@ -17,15 +17,17 @@
 uniform sampler2D uGeom;
 uniform float uLineHalf;           // half width, target pixels
 uniform float uDepthThreshold;     // relative second difference of 1/depth
-uniform float uCreaseCodes;        // crease: squared second difference of normal codes above this
+uniform float uInvCreaseCodes;     // 1 / crease threshold on the squared second difference of normal codes
 
-// a line between centre c and the pair a = c + o, b = c - o?  (wc: the centre's
-// inverse depth). Branch-free: each source gives a number > 0 at an edge.
-bool toon_is_edge(vec4 c, float wc, vec4 a, vec4 b) {
+// How strongly the pair a = c + o, b = c - o sees an edge, 0..1 (wc: the
+// centre's inverse depth): 0 up to a source's threshold, 1 from 1.5 times
+// it, so an edge that hovers about the threshold fades instead of breaking
+// into dots. Branch-free.
+float toon_edge(vec4 c, float wc, vec4 a, vec4 b) {
     float wa = toon_inverse_depth(a), wb = toon_inverse_depth(b);
-    float e = -1.0;
+    float e = 0.0;
 #ifdef DEPTH_EDGES
-    e = abs(wa + wb - 2.0 * wc) - uDepthThreshold * max(max(wa, wb), wc);
+    e = abs(wa + wb - 2.0 * wc) / (uDepthThreshold * max(max(max(wa, wb), wc), 1e-9));
 #endif
 #if defined(CREASES) || defined(ID_EDGES)
     vec2 qc = toon_normal_codes(c), qa = toon_normal_codes(a), qb = toon_normal_codes(b);
@@ -33,15 +35,15 @@ bool toon_is_edge(vec4 c, float wc, vec4 a, vec4 b) {
     float ga = step(1e-6, min(wc, wa)), gb = step(1e-6, min(wc, wb));
 #ifdef CREASES
     vec2 k = qa + qb - 2.0 * qc;
-    e = max(e, ga * gb * (dot(k, k) - uCreaseCodes));
+    e = max(e, ga * gb * dot(k, k) * uInvCreaseCodes);
 #endif
 #ifdef ID_EDGES
     vec2 ic = c.ba * 255.0 - 4.0 * qc;
     vec2 da = abs(a.ba * 255.0 - 4.0 * qa - ic), db = abs(b.ba * 255.0 - 4.0 * qb - ic);
-    e = max(e, max(ga * (da.x + da.y), gb * (db.x + db.y)) - 0.5);
+    e = max(e, 2.0 * step(0.5, max(ga * (da.x + da.y), gb * (db.x + db.y))));
 #endif
 #endif
-    return e > 0.0;
+    return clamp(2.0 * e - 2.0, 0.0, 1.0);
 }
 
 // texel q of the G-buffer; CLAMP_FETCH (when the pass reaches the image's
@@ -57,7 +59,7 @@ float toon_line_coverage(ivec2 p, float half_width) {
     vec4 c = TOON_FETCH(p);
     float wc = toon_inverse_depth(c);
     float lim = (half_width + 1.0) * (half_width + 1.0);
-    float best = lim;
+    float cover = 0.0;
     vec4 a[LINE_PAIRS], b[LINE_PAIRS];
     float l2[LINE_PAIRS];
     float any_geometry = c.r + c.g;
@@ -76,7 +78,8 @@ float toon_line_coverage(ivec2 p, float half_width) {
     // only background around: no line (a coherent branch, skipped block-wise)
     if (any_geometry == 0.0) return 0.0;
     for (int i = 0; i < LINE_PAIRS; i++) {
-        best = (l2[i] < lim && toon_is_edge(c, wc, a[i], b[i])) ? min(best, l2[i]) : best;
+        float near = clamp(half_width + 1.0 - sqrt(l2[i]), 0.0, 1.0);   // 0 beyond the half width
+        cover = max(cover, near * toon_edge(c, wc, a[i], b[i]));
     }
-    return clamp(half_width + 1.0 - sqrt(best), 0.0, 1.0);
+    return cover;
 }
