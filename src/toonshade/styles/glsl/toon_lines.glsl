@@ -6,7 +6,8 @@
 // (edges lie between pixel centres), times the edge's strength: a line
 // `width` pixels wide, centred on the edge, the same at every image size.
 //   DEPTH_EDGES  the second difference of 1/depth across the pair, relative
-//                to the largest 1/depth of the three (zero on any plane)
+//                to the centre's 1/depth (zero on any plane; on the background
+//                any geometry in the pair is an edge)
 //   CREASES      the second difference of the face normals' screen-plane (x, y)
 //                components, in 6-bit code units (uCreaseCodes): a kink in the
 //                surface; zero on a sphere, whose normal.xy is affine in screen x, y
@@ -23,11 +24,11 @@ uniform float uInvCreaseCodes;     // 1 / crease threshold on the squared second
 // centre's inverse depth): 0 up to a source's threshold, 1 from 1.5 times
 // it, so an edge that hovers about the threshold fades instead of breaking
 // into dots. Branch-free.
-float toon_edge(vec4 c, float wc, vec4 a, vec4 b) {
+float toon_edge(vec4 c, float wc, float inv_threshold, vec4 a, vec4 b) {
     float wa = toon_inverse_depth(a), wb = toon_inverse_depth(b);
     float e = 0.0;
 #ifdef DEPTH_EDGES
-    e = abs(wa + wb - 2.0 * wc) / (uDepthThreshold * max(max(max(wa, wb), wc), 1e-9));
+    e = abs(wa + wb - 2.0 * wc) * inv_threshold;
 #endif
 #if defined(CREASES) || defined(ID_EDGES)
     vec2 qc = toon_normal_codes(c), qa = toon_normal_codes(a), qb = toon_normal_codes(b);
@@ -60,6 +61,7 @@ float toon_line_coverage(ivec2 p, float half_width) {
     float wc = toon_inverse_depth(c);
     float lim = (half_width + 1.0) * (half_width + 1.0);
     float cover = 0.0;
+    float inv_threshold = 1.0 / (uDepthThreshold * max(wc, 1e-7));
     vec4 a[LINE_PAIRS], b[LINE_PAIRS];
     float l2[LINE_PAIRS];
     float any_geometry = c.r + c.g;
@@ -79,7 +81,7 @@ float toon_line_coverage(ivec2 p, float half_width) {
     if (any_geometry == 0.0) return 0.0;
     for (int i = 0; i < LINE_PAIRS; i++) {
         float near = clamp(half_width + 1.0 - sqrt(l2[i]), 0.0, 1.0);   // 0 beyond the half width
-        cover = max(cover, near * toon_edge(c, wc, a[i], b[i]));
+        cover = max(cover, near * toon_edge(c, wc, inv_threshold, a[i], b[i]));
     }
     return cover;
 }
