@@ -145,3 +145,11 @@ def test_cli_render_with_style_file_and_set(tmp_path):
     bad = CliRunner().invoke(main, ["render", "--example", "torus_knot", "--style", "cel", "--set", "lines.widht=3",
                                     "--size", "96x96", "-o", str(out)])
     assert bad.exit_code == 2 and "lines.widht" in bad.output
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_presets_pickle(name):
+    import pickle
+    style = apply_overrides(resolve_style(name), ["background=#102030"])
+    again = pickle.loads(pickle.dumps(style))
+    assert type(again) is type(style) and again == style and again.name == style.name

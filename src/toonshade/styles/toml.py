@@ -37,10 +37,20 @@ META_KEYS = ("name", "description", "base")
 @lru_cache(maxsize=None)
 def style_class(base: type, name: str, description: str) -> type:
     """A subclass of ``base`` with its own name and description (presets and
-    style files are such subclasses: replace() and copies keep them)."""
+    style files are such subclasses: replace() and copies keep them, and
+    they pickle, e.g. to the studio's render process, by their base, name,
+    description and values)."""
+    def reduce(self):
+        return (_rebuild, (base, name, description, {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}))
+
     cls = type(base)(base.__name__ + "_" + "".join(c if c.isalnum() else "_" for c in name), (base,),
-                     {"name": name, "description": description, "__module__": base.__module__})
+                     {"name": name, "description": description, "__module__": base.__module__,
+                      "__reduce__": reduce})
     return dataclasses.dataclass(cls)
+
+
+def _rebuild(base: type, name: str, description: str, values: dict) -> Style:
+    return style_class(base, name, description)(**values)
 
 
 def _is_optional(f: dataclasses.Field) -> bool:
