@@ -70,21 +70,38 @@ class Mesh:
         return self.uv_layers[0] if self.uv_layers else None
 
     # -- geometry ------------------------------------------------------------
+    def _geometry_key(self) -> tuple:
+        # Like the GPU buffer cache: replacing an array is noticed, editing
+        # one in place is not (assign a new array after changing geometry).
+        return (id(self.positions), self.positions.shape, id(self.indices), self.indices.shape)
+
     def bounds(self) -> np.ndarray:
-        """(2, 3) array: minimum and maximum corner of the axis-aligned box."""
-        if self.vertex_count == 0:
-            return np.zeros((2, 3), dtype=np.float32)
-        used = self.positions[np.unique(self.indices)] if self.triangle_count else self.positions
-        return np.stack([used.min(axis=0), used.max(axis=0)])
+        """(2, 3) array: minimum and maximum corner of the axis-aligned box
+        of the vertices that triangles use. Computed once per geometry."""
+        return self._bounds_and_sphere()[0].copy()
 
     def bounding_sphere(self) -> tuple[np.ndarray, float]:
-        """Centre and radius of a sphere enclosing every vertex (box centre)."""
-        lo, hi = self.bounds()
-        centre = (lo + hi) / 2.0
+        """Centre and radius of a sphere enclosing every vertex (box centre).
+        Computed once per geometry: cameras ask for it every frame."""
+        _, centre, radius = self._bounds_and_sphere()
+        return centre.copy(), radius
+
+    def _bounds_and_sphere(self) -> tuple[np.ndarray, np.ndarray, float]:
+        key = self._geometry_key()
+        cached = self.__dict__.get("_bounds_cache")
+        if cached is not None and cached[0] == key:
+            return cached[1]
         if self.vertex_count == 0:
-            return centre, 1.0
-        radius = float(np.sqrt(((self.positions - centre) ** 2).sum(axis=1).max()))
-        return centre, radius if radius > 0 else 1.0
+            box = np.zeros((2, 3), dtype=np.float32)
+            value = (box, box[0].copy(), 1.0)
+        else:
+            used = self.positions[np.unique(self.indices)] if self.triangle_count else self.positions
+            box = np.stack([used.min(axis=0), used.max(axis=0)])
+            centre = (box[0] + box[1]) / 2.0
+            radius = float(np.sqrt(((self.positions - centre) ** 2).sum(axis=1).max()))
+            value = (box, centre, radius if radius > 0 else 1.0)
+        self.__dict__["_bounds_cache"] = (key, value)
+        return value
 
     def face_normals(self) -> np.ndarray:
         """(F, 3) unit normals of the triangles (counter-clockwise = front)."""
