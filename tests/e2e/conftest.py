@@ -18,9 +18,12 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, chromium_or_skip
+from conftest import ARTIFACTS, ROOT, chromium_or_skip
 
-SCREENSHOTS = ROOT / "docs" / "screenshots"
+# Screenshots go to tests/_artifacts/screenshots; with TOONSHADE_UPDATE_SCREENSHOTS=1
+# they refresh the README's docs/screenshots (a test run leaves the checkout clean).
+SCREENSHOTS = (ROOT / "docs" / "screenshots" if os.environ.get("TOONSHADE_UPDATE_SCREENSHOTS")
+               else ARTIFACTS / "screenshots")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run", "--disable-quic"]
 
