@@ -14,7 +14,7 @@ PIPLOG  := 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' |
 .PHONY: demo test system-runtime system-test clean
 
 demo: $(STAMPS)/system-runtime $(STAMPS)/venv
-	@$(VENV)/bin/toonshade render --example spot -o $(DEMO_OUT)
+	@$(VENV)/bin/toonshade render --example spot --style cel --ssaa 2 -o $(DEMO_OUT)
 
 test: $(STAMPS)/system-test $(STAMPS)/venv-test $(STAMPS)/npm
 	@$(VPY) -m pytest -q

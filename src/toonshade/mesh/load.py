@@ -61,7 +61,7 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
         return "gltf" if "asset" in data and "meshes" in data else "threejs"
     if path is not None and path.suffix.lower() in _BY_EXT:
         return _BY_EXT[path.suffix.lower()]
-    head = data[:512].lstrip()
+    head = data[:512].removeprefix(b"\xef\xbb\xbf").lstrip()
     if head[:4] == b"glTF":
         return "glb"
     if head[:1] in (b"{", b"["):
