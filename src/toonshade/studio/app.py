@@ -62,6 +62,7 @@ class Studio:
         self.config = config
         self.store = WorkspaceStore(config.workspace)
         self.worker = RenderWorker(watchdog_s=config.watchdog_s)
+        self._export_worker: RenderWorker | None = None      # turntables: their own process, started on first use
         self.frames = FrameStore()
         self.sessions: set = set()
         self.default_shaders = default_shaders()
@@ -73,6 +74,13 @@ class Studio:
 
     def style_object(self, name: str) -> Any:
         return style_object(name)
+
+    @property
+    def export_worker(self) -> RenderWorker:
+        """The render process for turntables, beside the preview's (an export never holds up a tab's frames)."""
+        if self._export_worker is None:
+            self._export_worker = RenderWorker(watchdog_s=self.config.watchdog_s).start()
+        return self._export_worker
 
     # -- models
     def _default_model(self) -> tuple[LoadedModel, str | None]:
@@ -187,6 +195,8 @@ class Studio:
         for session in list(self.sessions):
             session.close()
         self.worker.close()
+        if self._export_worker is not None:
+            self._export_worker.close()
 
 
 def install(config: StudioConfig) -> Studio:

@@ -1,8 +1,10 @@
 """Export from the page: the current view as PNG, one turn as GIF or MP4 (written by toonshade.export)."""
 from __future__ import annotations
 
+import asyncio
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 from ..mesh.errors import ToonshadeError
 
@@ -41,8 +43,13 @@ def turntable_size(width: int, height: int) -> tuple[int, int]:
     return max(16, int(width * scale) // 2 * 2), max(16, int(height * scale) // 2 * 2)
 
 
-async def turntable(studio, session, suffix: str) -> Export:
-    """One full turn at 1 rad/s (2 pi seconds) from the current view."""
+async def turntable(studio, session, suffix: str, progress: Callable[[int, int], None] | None = None) -> Export:
+    """One full turn at 1 rad/s (2 pi seconds) from the current view.
+
+    It is drawn by the studio's export process (``studio.export_worker``), so
+    every tab's preview keeps its frames meanwhile; ``progress(done, frames)``
+    is called on the event loop after each frame.
+    """
     if suffix not in TURNTABLE_FPS:
         raise ExportFailed(f"unknown turntable format {suffix!r} (use {', '.join(TURNTABLE_FPS)})")
     w, h = turntable_size(*session.size)
@@ -51,7 +58,10 @@ async def turntable(studio, session, suffix: str) -> Export:
     req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",
                                 timeout=300.0, export={"suffix": suffix, "frames": frames, "fps": fps})
     req.camera = session.view.camera_for(session.bounds(), w / h)
-    result = await studio.worker.render(req)
+    if progress is not None:
+        loop = asyncio.get_running_loop()
+        req.on_progress = lambda done, total: loop.call_soon_threadsafe(progress, done, total)
+    result = await studio.export_worker.render(req)
     if result.image is None:
         raise ExportFailed("turntable failed: " + ((result.error or {}).get("text") or "no frames"))
     return Export(result.image, f"{_stem(session)}-turntable{suffix}", MIME[suffix])

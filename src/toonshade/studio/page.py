@@ -35,6 +35,10 @@ CSS = """
 .ts-preview { position: relative; flex: 1 1 auto; min-height: 0; overflow: hidden; background: #eeeefa; }
 .ts-preview > .nicegui-interactive-image, .ts-preview > div { position: absolute; inset: 0; }
 .ts-preview img { object-fit: contain; }
+.ts-shader-panel { height: 100%; display: flex; flex-direction: column; }
+.ts-shader-panel > .ts-editor { flex: 1 1 auto; min-height: 0; height: auto; }
+.ts-unused .cm-editor { opacity: 0.55; }
+.ts-mode-chip { position: absolute; top: 6px; left: 8px; z-index: 2; pointer-events: none; }
 """
 
 # Sizing and leaving hooks; the widgets are NiceGUI's.
@@ -98,11 +102,26 @@ async def build(studio, client: Client) -> None:
         unsaved = ui.badge("unsaved changes", color="orange").classes("ts-unsaved").mark("unsaved")
         ui.button("Save", icon="save", on_click=lambda: save()).props("unelevated color=green") \
             .tooltip("browser storage + workspace directory (Ctrl+S in an editor)").mark("save")
+        with ui.row().classes("items-center gap-1 no-wrap ts-export-progress").mark("export-progress") as progress_box:
+            progress_label = ui.label("").classes("text-xs").mark("export-progress-label")
+            progress_bar = ui.linear_progress(value=0.0, show_value=False, size="8px", color="amber") \
+                .classes("w-32").mark("export-progress-bar")
+        progress_box.set_visibility(False)
         with ui.button("Export", icon="download").props("unelevated").mark("export"):
             with ui.menu():
                 ui.menu_item("PNG image", on_click=lambda: export_png()).mark("export-png")
                 ui.menu_item("Turntable GIF", on_click=lambda: export_turntable(".gif")).mark("export-gif")
                 ui.menu_item("Turntable MP4", on_click=lambda: export_turntable(".mp4")).mark("export-mp4")
+
+    def unused_banner(stage: str):
+        with ui.row().classes("w-full items-center gap-2 px-2 py-1 bg-amber-100 text-amber-900 text-sm "
+                              f"ts-unused-banner ts-unused-{stage}").mark(f"shader-unused-{stage}") as row:
+            label = ui.label("")
+            ui.space()
+            ui.button("Draw with these shaders", on_click=lambda: use_shaders()) \
+                .props("dense flat no-caps color=brown").mark(f"use-shaders-{stage}")
+        row.label = label
+        return row
 
     # Ctrl/Cmd+S saves, Ctrl/Cmd+Enter renders, from inside the editors
     keys = {"Mod-s": lambda _: save(), "Mod-Enter": lambda _: s.render_still()}
@@ -117,12 +136,17 @@ async def build(studio, client: Client) -> None:
                     t_model = ui.tab("Model")
                     t_style = ui.tab("Style")
                 with ui.tab_panels(tabs, value=t_frag).props("keep-alive").classes("w-full ts-panels"):
+                    banners = []
                     with ui.tab_panel(t_vert):
-                        vert = ui.codemirror(s.vertex, language="C++", on_change=lambda e: s.set_shader("vertex", e.value), keymap=keys) \
-                            .classes("ts-editor ts-vertex").mark("vertex-editor")
+                        with ui.element("div").classes("ts-shader-panel w-full") as vert_panel:
+                            banners.append(unused_banner("vertex"))
+                            vert = ui.codemirror(s.vertex, language="C++", on_change=lambda e: s.set_shader("vertex", e.value), keymap=keys) \
+                                .classes("ts-editor ts-vertex").mark("vertex-editor")
                     with ui.tab_panel(t_frag):
-                        frag = ui.codemirror(s.fragment, language="C++", on_change=lambda e: s.set_shader("fragment", e.value), keymap=keys) \
-                            .classes("ts-editor ts-fragment").mark("fragment-editor")
+                        with ui.element("div").classes("ts-shader-panel w-full") as frag_panel:
+                            banners.append(unused_banner("fragment"))
+                            frag = ui.codemirror(s.fragment, language="C++", on_change=lambda e: s.set_shader("fragment", e.value), keymap=keys) \
+                                .classes("ts-editor ts-fragment").mark("fragment-editor")
                     with ui.tab_panel(t_model):
                         with ui.column().classes("w-full h-full gap-1 p-1"):
                             with ui.row().classes("w-full items-center gap-2"):
@@ -142,6 +166,7 @@ async def build(studio, client: Client) -> None:
         with splitter.after:
             with ui.element("div").classes("ts-right w-full"):
                 with ui.element("div").classes("ts-preview") as preview:
+                    mode_chip = ui.badge("", color="indigo").classes("ts-mode-chip text-sm").mark("mode-chip")
                     image = ui.interactive_image(events=["mousedown", "dblclick"],
                                                  on_mouse=lambda e: mouse(e)).classes("ts-image").mark("preview")
                 info = ui.label("").classes("ts-frame-info text-xs text-gray-600 px-2").mark("frame-info")
@@ -173,6 +198,31 @@ async def build(studio, client: Client) -> None:
         if client.has_socket_connection and shown_marks.get("dirty") != dirty:
             shown_marks["dirty"] = dirty
             client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};")
+        show_mode()
+
+    shown_mode: dict[str, Any] = {"mode": None}
+
+    def show_mode() -> None:
+        """Make plain what draws: a built-in style (the shader tabs say they are unused) or the user's shaders."""
+        mode = s.style_name if s.uses_style else None
+        if shown_mode.get("set") and shown_mode["mode"] == mode:
+            return
+        shown_mode["mode"], shown_mode["set"] = mode, True
+        for banner in banners:
+            banner.set_visibility(mode is not None)
+            if mode is not None:
+                banner.label.set_text(f"Not used: the built-in style '{mode}' draws the preview "
+                                      f"(Style tab). These shaders draw again when you switch back.")
+        for panel in (vert_panel, frag_panel):
+            panel.classes(add="ts-unused") if mode is not None else panel.classes(remove="ts-unused")
+        mode_chip.set_text(f"built-in style: {mode}" if mode is not None else "user shaders")
+        mode_chip.props(f"color={'deep-orange' if mode is not None else 'indigo'}")
+
+    def use_shaders() -> None:
+        from .app import EDITOR
+        s.set_style(EDITOR)
+        style_tab.build(style_box, s, show_mode)
+        show_mode()
 
     def show_shaders(vertex: str, fragment: str) -> None:
         vert.set_value(vertex)
@@ -211,9 +261,10 @@ async def build(studio, client: Client) -> None:
         finally:
             model_updating["on"] = False
 
-    style_tab.build(style_box, s)
+    style_tab.build(style_box, s, show_mode)
     refresh_model_tab()
     show_status()
+    show_mode()
 
     # -- events
     def mouse(e: events.MouseEventArguments) -> None:
@@ -293,8 +344,26 @@ async def build(studio, client: Client) -> None:
         await deliver(exports.png(studio, s))
 
     async def export_turntable(suffix: str) -> None:
-        ui.notify(f"rendering a turntable ({suffix.lstrip('.').upper()})…", type="info")
-        await deliver(exports.turntable(studio, s, suffix))
+        what = suffix.lstrip(".").upper()
+        if s.export_progress is not None:
+            ui.notify(f"a turntable {s.export_progress[0]} is being rendered; wait for it to finish", type="warning")
+            return
+        ui.notify(f"rendering a turntable ({what}); the preview stays live meanwhile", type="info")
+
+        def progress(done: int, total: int) -> None:
+            s.export_progress = (what, done, total)
+            progress_label.set_text(f"{what} {done}/{total}")
+            progress_bar.set_value(done / total if total else 0.0)
+
+        s.export_progress = (what, 0, 0)
+        progress_label.set_text(f"{what} starting…")
+        progress_bar.set_value(0.0)
+        progress_box.set_visibility(True)
+        try:
+            await deliver(exports.turntable(studio, s, suffix, progress))
+        finally:
+            s.export_progress = None
+            progress_box.set_visibility(False)
 
     async def deliver(job) -> None:
         try:
@@ -318,7 +387,8 @@ async def build(studio, client: Client) -> None:
         s.use_model(model, digest)
         s.model_text = ws.model_text if ws.model_text is not None else None
         refresh_model_tab()
-        style_tab.build(style_box, s)
+        style_tab.build(style_box, s, show_mode)
+        show_mode()
         s.mark_saved()
         ui.notify("restored the workspace saved in this browser", type="info")
 

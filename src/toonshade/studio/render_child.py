@@ -8,6 +8,7 @@ Messages (dicts over a ``multiprocessing`` pipe):
 
 * ``{"op": "mesh", "key": k, "mesh": Mesh}``: keep a mesh under a key (a few are cached);
 * ``{"op": "render", ...}``: draw a frame (see :class:`~toonshade.studio.worker.FrameRequest`);
+* ``{"op": "turntable", ...}``: a whole turn, encoded; ``{"progress": k, "total": n}`` after each frame;
 * ``{"op": "quit"}``.
 
 Each render answers ``{"ok": bool, "image": bytes | None, "error": dict | None, ...}``.
@@ -97,7 +98,7 @@ class Painter:
                 "render_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3}
 
 
-    def turntable(self, req: dict) -> dict:
+    def turntable(self, req: dict, progress=None) -> dict:
         """One full turn (2 pi about the model's axis), written by toonshade.export, as bytes."""
         import math
         import os
@@ -118,11 +119,16 @@ class Painter:
             first = self._draw(req, shaders)
         del first
         t0 = time.perf_counter()
-        frames = (self._draw(dict(req, yaw=req["yaw"] + 2 * math.pi * k / n), shaders) for k in range(n))
+        def frames():
+            for k in range(n):
+                img = self._draw(dict(req, yaw=req["yaw"] + 2 * math.pi * k / n), shaders)
+                if progress is not None:
+                    progress(k + 1, n)
+                yield img
         fd, tmp = tempfile.mkstemp(suffix=spec["suffix"])
         os.close(fd)
         try:
-            write_frames(tmp, frames, fps=float(spec["fps"]))
+            write_frames(tmp, frames(), fps=float(spec["fps"]))
             with open(tmp, "rb") as fh:
                 data = fh.read()
         finally:
@@ -150,7 +156,7 @@ def main(conn) -> None:
             if op == "render":
                 reply = painter.render(msg)
             elif op == "turntable":
-                reply = painter.turntable(msg)
+                reply = painter.turntable(msg, lambda k, n: conn.send({"progress": k, "total": n}))
             else:
                 reply = {"ok": False, "image": None, "error": {"kind": "internal", "text": f"unknown op {op!r}"}}
         except Exception as exc:           # noqa: BLE001 - the studio shows it; the process keeps serving

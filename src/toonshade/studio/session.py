@@ -16,7 +16,7 @@ from typing import Any, Callable
 from ..mesh.errors import ModelError
 from .frames import data_url
 from .models import LoadedModel, load_model
-from .params import SceneOptions, values_of, with_params
+from .params import ParamError, SceneOptions, values_of, with_params, with_value
 from .view import Bounds, View
 from .worker import FrameRequest, FrameResult, program_key
 from .workspace import Workspace
@@ -57,6 +57,8 @@ class Session:
         self.shader_error: dict[str, Any] | None = None
         self.model_error: str | None = None
         self.notice: str | None = None          # watchdog / render failures, shown with the errors
+        self.param_error: str | None = None     # a style value the style refused (the last good one is drawn)
+        self.export_progress: tuple[str, int, int] | None = None   # (what, frames done, frames) while exporting
         self.view = View()
         self.size = (640, 480)
         self.live = True
@@ -179,20 +181,42 @@ class Session:
         self.request()
         self.show_status()
 
+    @property
+    def uses_style(self) -> bool:
+        """True when a built-in style draws (the editors' shaders are not used)."""
+        return self.style_obj is not None
+
     def set_style(self, name: str) -> None:
         """Draw with the editors' shaders ("editor") or a preset style."""
         self.style_name = name
+        self.param_error = None
         self.restore_params({"scene": values_of(self.scene)})
+        if self.uses_style:                  # the user shaders' errors do not apply to a style
+            self.shader_error = None
         self.request()
         self.show_status()
 
-    def set_param(self, group: str, name: str, value: Any) -> None:
-        if group == "scene":
-            self.scene = with_params(self.scene, {name: value})
-        elif self.style_obj is not None:
-            self.style_obj = with_params(self.style_obj, {name: value})
+    def set_param(self, group: str, name: str, value: Any) -> bool:
+        """One control changed (``name`` dotted for nested groups: ``lines.width``).
+
+        A value the style refuses is reported (``param_error``, naming the key)
+        and the last good style keeps drawing; returns whether it was taken.
+        """
+        try:
+            if group == "scene":
+                self.scene = with_value(self.scene, name, value)
+            elif self.style_obj is not None:
+                self.style_obj = with_value(self.style_obj, name, value)
+            else:
+                return False
+        except ParamError as exc:
+            self.param_error = str(exc)
+            self.show_status()
+            return False
+        self.param_error = None
         self.request()
         self.show_status()
+        return True
 
     # -- view
     def render_still(self) -> None:
@@ -319,7 +343,7 @@ class Session:
             self.notice = error.get("text", "render failed")
             changed = True
         elif result.ok and result.used == "requested":
-            if req.shaders == self.applied:
+            if req.shaders is None or req.shaders == self.applied:
                 changed = self.shader_error is not None or self.notice is not None
                 self.shader_error = self.notice = None
             self.good = req.shaders
@@ -352,7 +376,9 @@ class Session:
 
     def status_text(self) -> list[str]:
         out = []
-        if self.shader_error:
+        if self.param_error:
+            out.append(f"style parameter {self.param_error} (drawing with the last good value)")
+        if self.shader_error and not self.uses_style:
             e = self.shader_error
             where = f"{e.get('stage') or 'shader'} shader" if e.get("stage") != "link" else "program link"
             if e.get("line"):

@@ -1,71 +1,133 @@
-"""The Style tab: one control per parameter (see ``params.py``), live."""
+"""The Style tab: what draws (the user's shaders or a built-in style) and one control per parameter, live.
+
+The controls come from :func:`~toonshade.studio.params.groups_of`: a style's
+own fields in a "General" card, each nested parameter group (``lines``,
+``tone``, ``hatching``, ``paper`` of the toon styles) in an expansion of its
+own. A value the style refuses is shown on its control and in the error bar,
+naming the key; the preview keeps drawing the last good style.
+"""
 from __future__ import annotations
+
+from typing import Any, Callable
 
 from nicegui import ui
 
-from .params import Param, angles_to_direction, direction_to_angles, from_hex, params_of, to_hex
+from .params import (Group, Param, angles_to_direction, direction_to_angles, from_hex, groups_of, list_text,
+                     to_hex)
+
+USER, BUILT_IN = "user", "style"
+DEFAULT_STYLE = "cel"
+OPEN_GROUPS = ("lines",)             # expanded when the tab is built
 
 
-def build(container: ui.element, session) -> None:
+def css_name(name: str) -> str:
+    """``lines.width`` -> ``lines-width`` (for CSS classes the browser tests find)."""
+    return name.replace(".", "-").replace("_", "-")
+
+
+def build(container: ui.element, session, on_mode: Callable[[], None] | None = None) -> None:
     from .app import EDITOR, style_names
     container.clear()
-    options = {EDITOR: "the shaders in the editor tabs"} | {n: f"built-in style: {n}" for n in style_names()}
+    names = [n for n in style_names()]
+    last = {"style": session.style_name if session.uses_style else
+            (DEFAULT_STYLE if DEFAULT_STYLE in names else (names[0] if names else EDITOR))}
 
-    def pick(name: str) -> None:
+    def pick(name: str | None) -> None:
+        if not name or name == session.style_name:
+            return
         session.set_style(name)
-        build(container, session)
+        build(container, session, on_mode)
+        if on_mode is not None:
+            on_mode()
+
+    def mode(value: str) -> None:
+        pick(EDITOR if value == USER else last["style"])
 
     with container:
-        ui.select(options, label="Draw with", value=session.style_name if session.style_name in options else EDITOR,
-                  on_change=lambda e: pick(e.value)).classes("w-80").mark("style-picker")
-        if session.style_obj is None:
-            ui.label("The editors' shaders set their own colours and light (thesis protocol); "
-                     "pick a built-in style to tune its parameters here.").classes("text-sm text-gray-600")
-            for p in params_of(session.scene):
-                control(session, "scene", p)
+        with ui.row().classes("w-full items-center gap-4"):
+            ui.toggle({USER: "User shaders", BUILT_IN: "Built-in style"},
+                      value=BUILT_IN if session.uses_style else USER,
+                      on_change=lambda e: mode(e.value)).props("no-caps unelevated toggle-color=primary") \
+                .classes("ts-draw-mode").mark("draw-mode")
+            ui.select({n: n for n in names}, label="Built-in style",
+                      value=session.style_name if session.uses_style else None,
+                      on_change=lambda e: pick(e.value)).props("dense outlined options-dense") \
+                .classes("w-48 ts-style-picker").mark("style-picker")
+            if session.uses_style:
+                ui.button("Reset", icon="restart_alt", on_click=lambda: reset()).props("flat dense no-caps") \
+                    .tooltip("back to the preset's own values").mark("style-reset")
+        if not session.uses_style:
+            ui.label("Drawing with the shaders in the Vertex and Fragment shader tabs (thesis protocol): they set "
+                     "their own colours and light. Pick a built-in style to draw without them and tune its "
+                     "parameters here.").classes("text-sm text-gray-700 ts-mode-note").mark("mode-note")
+            with ui.card().classes("w-full"):
+                for p in groups_of(session.scene)[0].params:
+                    control(session, "scene", p)
             return
-        ui.label(type(session.style_obj).description or session.style_name).classes("text-sm text-gray-600")
-        for p in params_of(session.style_obj):
-            control(session, "style", p)
+        description = type(session.style_obj).description or session.style_name
+        ui.label(f"Drawing with the built-in style '{session.style_name}': {description}. The Vertex and "
+                 f"Fragment shader tabs are not used while it draws.") \
+            .classes("text-sm text-gray-700 ts-mode-note").mark("mode-note")
+        for group in groups_of(session.style_obj):
+            _group(session, group)
+
+    def reset() -> None:
+        session.set_style(session.style_name)          # the preset afresh
+        build(container, session, on_mode)
+
+
+def _group(session, group: Group) -> None:
+    if not group.name:
+        with ui.card().classes("w-full gap-2 ts-group ts-group-general").mark("group-general"):
+            ui.label(group.label).classes("text-base font-medium")
+            for p in group.params:
+                control(session, "style", p)
+        return
+    with ui.expansion(group.label, caption=group.help, value=group.name in OPEN_GROUPS) \
+            .classes(f"w-full ts-group ts-group-{css_name(group.name)}") \
+            .props("dense header-class=bg-slate-100").mark(f"group-{group.name}"):
+        with ui.column().classes("w-full gap-2 px-2 pb-2"):
+            for p in group.params:
+                control(session, "style", p)
+
+
+def _flag(el: ui.element, message: str | None) -> None:
+    """Mark a control as refused (Quasar's error state with the message), or clear it."""
+    if message:
+        el.props["error"] = True
+        el.props["error-message"] = message
+    else:
+        el.props.pop("error", None)
+        el.props.pop("error-message", None)
+    el.update()
 
 
 def control(session, group: str, p: Param) -> None:
-    def set_(value) -> None:
-        session.set_param(group, p.name, value)
-
     mark = f"param-{group}-{p.name}"
-    with ui.column().classes("w-full gap-0"):
+    cls = f"ts-param ts-param-{css_name(p.name)}"
+    holder: dict[str, Any] = {"el": None}
+
+    def set_(value) -> bool:
+        ok = session.set_param(group, p.name, value)
+        el = holder["el"]
+        if el is not None and p.kind in ("list", "text", "color"):
+            _flag(el, None if ok else session.param_error)
+        return ok
+
+    with ui.column().classes(f"w-full gap-0 {cls}"):
         if p.kind in ("float", "int"):
             with ui.row().classes("w-full items-center no-wrap"):
                 ui.label(p.label).classes("w-40 text-sm")
                 slider = ui.slider(min=p.min, max=p.max, step=p.step, value=p.value,
                                    on_change=lambda e: set_(e.value)).props("label").classes("flex-grow").mark(mark)
-                ui.label().bind_text_from(slider, "value", backward=lambda v: f"{v:.3g}").classes("w-12 text-sm")
+                fmt = (lambda v: f"{int(v)}") if p.kind == "int" else (lambda v: f"{v:.3g}")
+                ui.label().bind_text_from(slider, "value", backward=fmt).classes("w-12 text-sm")
         elif p.kind == "bool":
             ui.switch(p.label, value=bool(p.value), on_change=lambda e: set_(bool(e.value))).mark(mark)
         elif p.kind == "color":
-            ui.color_input(p.label, value=to_hex(p.value),
-                           on_change=lambda e: (rgb := from_hex(e.value)) and set_(rgb + tuple(p.value[3:]))) \
-                .classes("w-64").mark(mark)
+            _color(p, mark, set_, holder)
         elif p.kind == "direction":
-            az, el = direction_to_angles(p.value)
-            state = {"az": az, "el": el}
-
-            def turn(key: str, value: float) -> None:
-                state[key] = float(value)
-                set_(angles_to_direction(state["az"], state["el"]))
-
-            ui.label(p.label).classes("text-sm")
-            with ui.row().classes("items-center gap-6"):
-                with ui.column().classes("items-center gap-0"):
-                    ui.knob(round(az) % 360, min=0, max=360, step=1, show_value=True, size="72px",
-                            on_change=lambda e: turn("az", e.value)).mark(mark + "-azimuth")
-                    ui.label("azimuth °").classes("text-xs")
-                with ui.column().classes("items-center gap-0"):
-                    ui.slider(min=-90, max=90, step=1, value=round(el),
-                              on_change=lambda e: turn("el", e.value)).props("vertical reverse label") \
-                        .style("height: 72px").mark(mark + "-elevation")
-                    ui.label("elevation °").classes("text-xs")
+            _direction(p, mark, set_)
         elif p.kind == "vector":
             values = list(p.value)
 
@@ -80,8 +142,67 @@ def control(session, group: str, p: Param) -> None:
                         ui.slider(min=p.min, max=p.max, step=p.step, value=float(v),
                                   on_change=lambda e, i=i: component(i, e.value)).props("label").mark(f"{mark}-{i}")
         elif p.kind == "choice":
-            ui.select(list(p.choices), label=p.label, value=p.value, on_change=lambda e: set_(e.value)).mark(mark)
+            ui.select(list(p.choices), label=p.label, value=p.value, on_change=lambda e: set_(e.value)) \
+                .props("dense outlined").classes("w-64").mark(mark)
+        elif p.kind == "list":
+            hint = "colours #rrggbb separated by ';' (empty: automatic)" if p.item == "color" else \
+                "numbers separated by commas (empty: automatic)"
+            holder["el"] = ui.input(p.label, value=list_text(p), placeholder=hint,
+                                    on_change=lambda e: set_(e.value)) \
+                .props(f'dense outlined hint="{hint}"').classes("w-full").mark(mark)
         elif p.kind == "text":
-            ui.input(p.label, value=p.value, on_change=lambda e: set_(e.value)).mark(mark)
+            holder["el"] = ui.input(p.label, value=p.value, on_change=lambda e: set_(e.value)) \
+                .props("dense outlined").classes("w-full").mark(mark)
+        elif p.kind == "path":
+            ui.input(p.label, value=p.value or "(none)").props(
+                'dense outlined readonly hint="a file on the server: set it in a style file (toonshade render '
+                '--style my.toml), not from the browser"').classes("w-full").mark(mark)
         if p.help:
             ui.label(p.help).classes("text-xs text-gray-500")
+
+
+def _color(p: Param, mark: str, set_, holder: dict) -> None:
+    fallback = tuple(p.value) if p.value is not None else (0.8, 0.8, 0.8)
+    state = {"rgb": fallback}
+
+    def picked(text: str) -> None:
+        rgb = from_hex(text)
+        if rgb is None or len((text or "").strip().lstrip("#")) not in (3, 6):
+            set_(text)                      # reported: not a colour
+            return
+        state["rgb"] = rgb
+        set_(rgb)
+
+    with ui.row().classes("w-full items-center gap-3"):
+        picker = ui.color_input(p.label, value=to_hex(fallback), on_change=lambda e: picked(e.value)) \
+            .props("dense outlined").classes("w-56").mark(mark)
+        holder["el"] = picker
+        if p.optional:
+            def own(on: bool) -> None:
+                picker.set_visibility(not on)
+                set_(None if on else state["rgb"])
+
+            ui.switch("the model's own colours", value=p.value is None, on_change=lambda e: own(bool(e.value))) \
+                .mark(mark + "-own")
+            picker.set_visibility(p.value is not None)
+
+
+def _direction(p: Param, mark: str, set_) -> None:
+    az, el = direction_to_angles(p.value)
+    state = {"az": az, "el": el}
+
+    def turn(key: str, value: float) -> None:
+        state[key] = float(value)
+        set_(angles_to_direction(state["az"], state["el"]))
+
+    ui.label(p.label).classes("text-sm")
+    with ui.row().classes("items-center gap-6"):
+        with ui.column().classes("items-center gap-0"):
+            ui.knob(round(az) % 360, min=0, max=360, step=1, show_value=True, size="72px",
+                    on_change=lambda e: turn("az", e.value)).mark(mark + "-azimuth")
+            ui.label("azimuth °").classes("text-xs")
+        with ui.column().classes("items-center gap-0"):
+            ui.slider(min=-90, max=90, step=1, value=round(el),
+                      on_change=lambda e: turn("el", e.value)).props("vertical reverse label") \
+                .style("height: 72px").mark(mark + "-elevation")
+            ui.label("elevation °").classes("text-xs")

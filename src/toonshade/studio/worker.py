@@ -45,6 +45,7 @@ class FrameRequest:
     export: dict[str, Any] | None = None         # turntable: {"suffix": ".gif", "frames": n, "fps": f}
     timeout: float | None = None                 # watchdog limit for this request (None: the worker's)
     on_start: Any = None                         # called (from the worker thread) when drawing begins
+    on_progress: Any = None                      # turntable: called (worker thread) with (frames done, frames)
 
     def message(self) -> dict[str, Any]:
         return {"op": self.op, "export": self.export, "mesh_key": self.mesh_key, "width": int(self.width), "height": int(self.height),
@@ -194,7 +195,8 @@ class RenderWorker:
                     self._meshes.add(req.mesh_key)
                 self._conn.send(req.message())
                 limit = self.first_frame_s if self._fresh else (req.timeout or self.watchdog_s)
-                if not self._conn.poll(limit):
+                reply = self._answer(req, limit)
+                if reply is None:
                     if req.shaders is not None and req.op == "render":
                         self.hung.add(program_key(req.shaders))
                     self._kill()
@@ -204,7 +206,6 @@ class RenderWorker:
                         "kind": "watchdog",
                         "text": f"the shader did not finish a frame within {limit:g} s and was stopped "
                                 f"(render process restarted); showing the last good program"})
-                reply = self._conn.recv()
             except (EOFError, OSError, BrokenPipeError):
                 if req.shaders is not None and req.fallback is not None and req.op == "render":
                     self.hung.add(program_key(req.shaders))   # a new program that kills the process: not again
@@ -225,6 +226,26 @@ class RenderWorker:
                                encode_ms=reply.get("encode_ms", 0.0),
                                total_ms=(time.perf_counter() - t0) * 1e3)
         return FrameResult(ok=False, error={"kind": "render", "text": "the render process could not keep the model"})
+
+    def _answer(self, req: FrameRequest, limit: float) -> dict | None:
+        """The process's answer to ``req``, or None when it gave none within ``limit`` s.
+
+        A turntable sends ``{"progress": k, "total": n}`` after each frame; those
+        go to ``req.on_progress`` and restart the watchdog (it guards each frame).
+        """
+        while True:
+            if not self._conn.poll(limit):
+                return None
+            reply = self._conn.recv()
+            if "progress" not in reply:
+                return reply
+            self._fresh = False
+            limit = req.timeout or self.watchdog_s
+            if req.on_progress is not None:
+                try:
+                    req.on_progress(int(reply["progress"]), int(reply.get("total", 0)))
+                except Exception:           # noqa: BLE001 - a progress display must not stop the export
+                    log.exception("progress callback failed")
 
 
 def program_key(shaders: tuple[str, str]) -> str:
