@@ -187,3 +187,40 @@ def test_turntables_keep_the_preview_aspect_at_most_480_px_with_even_sides():
     assert turntable_size(1440, 900) == (480, 300)
     assert turntable_size(641, 479) == (480, 358)
     assert turntable_size(201, 101) == (200, 100)
+
+
+def test_params_walk_nested_groups_and_check_values():
+    import json
+
+    from toonshade.studio.params import ParamError, groups_of, values_of, with_value
+    from toonshade.styles import resolve_style
+    cel = resolve_style("cel")
+    groups = groups_of(cel)
+    assert [g.name for g in groups] == ["", "lines", "tone", "hatching", "paper"]
+    kinds = {p.name: p.kind for p in params_of(cel)}
+    assert kinds["lines.width"] == "float" and kinds["lines.silhouettes"] == "bool"
+    assert kinds["tone.mode"] == kinds["hatching.space"] == "choice"
+    assert kinds["tone.thresholds"] == kinds["tone.colors"] == kinds["hatching.levels"] == "list"
+    assert kinds["tone.warm"] == kinds["tone.rim_color"] == kinds["lines.color"] == kinds["color"] == "color"
+    assert kinds["light"] == "direction" and kinds["tone.bands"] == kinds["seed"] == "int"
+    assert kinds["tone.ramp"] == "path", "a server file is not named from the browser"
+    width = next(p for p in params_of(cel) if p.name == "lines.width")
+    assert (width.min, width.max, width.step) == (0.0, 12.0, 0.25) and "pixels" in width.help
+    assert with_value(cel, "lines.width", 3).lines.width == 3.0
+    assert with_value(cel, "hatching.levels", "0.6 0.4 0.1").hatching.levels == (0.6, 0.4, 0.1)
+    for name, value, message in [("tone.thresholds", "1, 0", "tone.thresholds"),
+                                 ("hatching.levels", "0.5", "hatching.levels"),
+                                 ("tone.colors", "#12345", "tone.colors"),
+                                 ("tone.mode", "zigzag", "tone.mode"),
+                                 ("tone.ramp", "/etc/passwd", "tone.ramp"),
+                                 ("tone.bands", 2.5, "tone.bands")]:
+        with pytest.raises(ParamError, match=message.replace(".", r"\.")):
+            with_value(cel, name, value)
+    # saved values: nested, untrusted, applied leniently (bad ones skipped, pairs that only fit together kept)
+    edited = with_value(with_value(cel, "tone.bands", 3), "tone.thresholds", "0.1, 0.5")
+    restored = with_params(resolve_style("cel"), json.loads(json.dumps(values_of(edited))))
+    assert restored.tone.bands == 3 and restored.tone.thresholds == (0.1, 0.5)
+    junk = with_params(resolve_style("cel"), {"lines": {"width": "wide", "opacity": 0.5, "nope": 1},
+                                              "tone": "not a table", "seed": 7})
+    assert junk.lines.width == cel.lines.width and junk.lines.opacity == 0.5 and junk.seed == 7
+    assert type(junk).name == "cel"

@@ -93,6 +93,11 @@ def _group(session, group: Group) -> None:
 
 def _flag(el: ui.element, message: str | None) -> None:
     """Mark a control as refused (Quasar's error state with the message), or clear it."""
+    from nicegui.elements.mixins.validation_element import ValidationElement
+    if isinstance(el, ValidationElement):
+        el.error = message or None
+        el.update()
+        return
     if message:
         el.props["error"] = True
         el.props["error-message"] = message
@@ -110,6 +115,8 @@ def control(session, group: str, p: Param) -> None:
     def set_(value) -> bool:
         ok = session.set_param(group, p.name, value)
         el = holder["el"]
+        if el is not None and hasattr(el, "without_auto_validation"):
+            el.without_auto_validation()          # its error state is ours: the style's answer
         if el is not None and p.kind in ("list", "text", "color"):
             _flag(el, None if ok else session.param_error)
         return ok
