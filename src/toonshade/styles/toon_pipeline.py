@@ -97,6 +97,8 @@ class ToonPipeline(Pipeline):
         self._noise: dict[int, moderngl.Texture] = {}
         self._ramps: dict[tuple, moderngl.Texture] = {}
         self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> (min, max)
+        self._materials: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> id count
+        self._paper_key: tuple | None = None
 
     # -- resources ----------------------------------------------------------
     def gbuffer(self, target: Target):
@@ -114,6 +116,21 @@ class ToonPipeline(Pipeline):
         mrt = ctx.framebuffer(color_attachments=[target.color, geom], depth_attachment=depth)
         self._gbuffer = (target, geom, geom_fbo, mrt, depth)
         return self._gbuffer[1:4]
+
+    def paper(self, scene: Scene, style) -> moderngl.Framebuffer:
+        """A framebuffer holding the background with paper grain at the
+        target's size, drawn when the paper's parameters change."""
+        key = (tuple(scene.size), scene.ssaa, tuple(scene.background), style.seed, style.paper.grain,
+               style.paper.scale)
+        tex, _, fbo = self.gpu.scratch("toon:paper", scene.size)
+        if self._paper_key != (key, tex.glo):
+            fbo.use()
+            fbo.viewport = (0, 0, *scene.size)
+            fill = self.gpu.program("fullscreen.vert.glsl", "toon_paper_fill.frag.glsl")
+            self._set_common(fill, scene, style)
+            self.gpu.fullscreen(fill)
+            self._paper_key = (key, tex.glo)
+        return fbo
 
     def noise(self, seed: int) -> moderngl.Texture:
         tex = self._noise.get(seed)
@@ -142,9 +159,11 @@ class ToonPipeline(Pipeline):
 
     # -- drawing ------------------------------------------------------------
     @staticmethod
-    def defines(style, ssaa: int, output_size: tuple[int, int]) -> tuple[dict, dict, float]:
+    def defines(style, ssaa: int, output_size: tuple[int, int], materials: int = 2) -> tuple[dict, dict, float]:
         """#defines of the geometry pass and of the line pass (None: no lines),
-        and the line half width in target pixels."""
+        and the line half width in target pixels. ``materials``: how many
+        material ids the mesh uses (one: no material lines to look for, and
+        the G-buffer holds 8-bit normals instead of 6-bit normals and ids)."""
         lines, tone = style.lines, style.tone
         g: dict = {"TONE_MODE": TONE_CODES[tone.mode], "FEATHER": tone.feather > 0}
         if tone.mode == "bands":
@@ -163,16 +182,21 @@ class ToonPipeline(Pipeline):
             pairs = sum(1 for y in range(reach + 1) for x in range(-reach, reach + 1)
                         if not (y == 0 and x <= 0) and x * x + y * y < limit)
             c = {"LINE_REACH": reach, "LINE_LIMIT": limit, "LINE_PAIRS": pairs, "DEPTH_EDGES": lines.silhouettes,
-                 "CREASES": lines.creases, "ID_EDGES": lines.materials, "WOBBLE": lines.wobble > 0,
+                 "CREASES": lines.creases, "ID_EDGES": lines.materials and materials > 1,
+                 "WOBBLE": lines.wobble > 0,
                  "PRESSURE": lines.pressure > 0, "PENCIL": lines.pencil > 0}
             c = {k: v for k, v in c.items() if v is not False}
+            if reach == 1 and pairs == 4:
+                c["QUAD_FETCH"] = True                     # the 3x3 search shares fetches across 2x2 quads
+            if "ID_EDGES" in c:
+                c["LINE_IDS"] = g["LINE_IDS"] = True       # the G-buffer's layout, both passes
         return {k: v for k, v in g.items() if v is not False}, c, half
 
     def draw(self, scene: Scene, target: Target, style) -> None:
         ctx = self.ctx
         ssaa = scene.ssaa
         output_size = (scene.size[0] // ssaa, scene.size[1] // ssaa)
-        gdefs, cdefs, half = self.defines(style, ssaa, output_size)
+        gdefs, cdefs, half = self.defines(style, ssaa, output_size, self.material_count(scene.mesh))
         geom, geom_fbo, mrt = self.gbuffer(target)
         noise = self.noise(style.seed)
         noise.use(2)
@@ -185,9 +209,9 @@ class ToonPipeline(Pipeline):
         target.color_fbo.use()
         target.color_fbo.viewport = (0, 0, *scene.size)
         if "PAPER" in gdefs:
-            fill = self.gpu.program("fullscreen.vert.glsl", "toon_paper_fill.frag.glsl")
-            self._set_common(fill, scene, style)
-            self.gpu.fullscreen(fill)
+            # the same every frame: drawn once, then copied (a copy is a memcpy,
+            # a full-screen pass costs a software rasteriser a shader per pixel)
+            ctx.copy_framebuffer(target.color_fbo, self.paper(scene, style))
         else:
             self.clear(scene)
 
@@ -220,7 +244,7 @@ class ToonPipeline(Pipeline):
             cdefs = {**cdefs, "CLAMP_FETCH": True}            # fetches may leave the image
         comp = self.gpu.program("fullscreen.vert.glsl", "toon_composite.frag.glsl", cdefs)
         self._set_common(comp, scene, style)
-        self._set_lines(comp, style, half, geom, ssaa)
+        self._set_lines(comp, style, half, geom, ssaa, "LINE_IDS" in cdefs)
         fbo = target.color_fbo
         fbo.use()
         ctx.enable(ctx.BLEND)
@@ -242,14 +266,15 @@ class ToonPipeline(Pipeline):
         set_uniform(prog, "uPaperGrain", style.paper.grain)
         set_uniform(prog, "uPaperScale", style.paper.scale)
 
-    def _set_lines(self, comp, style, half: float, geom, ssaa: int) -> None:
+    def _set_lines(self, comp, style, half: float, geom, ssaa: int, ids: bool) -> None:
         lines = style.lines
         geom.use(1)
         set_uniform(comp, "uGeom", 1)
         set_uniform(comp, "uLineHalf", half)
         set_uniform(comp, "uDepthThreshold", lines.depth_threshold)
-        # the chord between unit normals crease_angle apart, in 6-bit code units (2 / 63 each)
-        chord = 2.0 * math.sin(math.radians(lines.crease_angle) / 2.0) * 31.5
+        # the chord between unit normals crease_angle apart, in code units:
+        # 6-bit (2 / 63 each) with material ids, else 8-bit unorm (2 each)
+        chord = 2.0 * math.sin(math.radians(lines.crease_angle) / 2.0) * (31.5 if ids else 0.5)
         set_uniform(comp, "uInvCreaseCodes", 1.0 / (chord * chord))
         set_uniform(comp, "uLineColor", (*lines.color, lines.opacity))
         set_uniform(comp, "uWobble", lines.wobble * ssaa)
@@ -292,6 +317,16 @@ class ToonPipeline(Pipeline):
                 from ..gl.program import write_matrix
                 write_matrix(prog, "uObjectFromView", np.linalg.inv(scene.model_view))
                 set_uniform(prog, "uHatchUnits", self._units_per_pixel(scene))
+
+    def material_count(self, mesh) -> int:
+        """How many distinct material ids a mesh's triangles use (read once)."""
+        n = self._materials.get(mesh)
+        if n is None:
+            buf = mesh.buffers.get("material_id")
+            ids = np.frombuffer(buf.read(), np.int32) if buf is not None else np.zeros(0, np.int32)
+            n = len(np.unique(ids)) if len(ids) else 1
+            self._materials[mesh] = n
+        return n
 
     def pixel_bounds(self, scene: Scene, margin: int) -> tuple[int, int, int, int] | None:
         """Like ``scene.pixel_bounds`` (x, y, w, h; None = everywhere), but of the

@@ -9,10 +9,11 @@
 //                to the centre's 1/depth (zero on any plane; on the background
 //                any geometry in the pair is an edge)
 //   CREASES      the second difference of the face normals' screen-plane (x, y)
-//                components, in 6-bit code units (uCreaseCodes): a kink in the
+//                components, in code units (uInvCreaseCodes): a kink in the
 //                surface; zero on a sphere, whose normal.xy is affine in screen x, y
 //                (faces nearly edge-on weigh less, but they lie at silhouettes)
 //   ID_EDGES     the material id of the centre differs from a neighbour's
+//                (only for meshes with more than one material: LINE_IDS)
 // LINE_REACH (a #define, so the loops unroll) is the largest |o| component,
 // LINE_LIMIT the bound on |o|^2 and LINE_PAIRS the number of pairs within it.
 uniform sampler2D uGeom;
@@ -55,11 +56,56 @@ float toon_edge(vec4 c, float wc, float inv_threshold, vec4 a, vec4 b) {
 #define TOON_FETCH(q) texelFetch(uGeom, q, 0)
 #endif
 
+#ifdef QUAD_FETCH
+// The partner of this pixel in its 2x2 quad, along x and along y: +1 when
+// this pixel is the first of its pair (derivatives are second - first), -1
+// when it is the second, found from the derivative of the coordinate's
+// parity (so it holds however the quads are aligned); and the direction, in
+// pixels, from this pixel away from its partner.
+void toon_quad(out vec2 sigma, out ivec2 outward) {
+    vec2 f = gl_FragCoord.xy;
+    vec2 parity = vec2(ivec2(f) & 1);
+    vec2 step_ = vec2(TOON_DDX(f.x), TOON_DDY(f.y));                  // second - first, +-1
+    sigma = -vec2(TOON_DDX(parity.x), TOON_DDY(parity.y)) * (2.0 * parity - 1.0);
+    outward = ivec2(-sigma * step_);
+}
+#endif
+
 // coverage 0..1 of the lines at pixel p (target pixels), for a half width `half_width`
 float toon_line_coverage(ivec2 p, float half_width) {
+#ifdef QUAD_FETCH
+    // The 3x3 neighbourhood (LINE_REACH 1) from four fetches: each pixel of a
+    // 2x2 quad fetches its own texel and the three beyond it, away from the
+    // quad, and takes the other five from its quad partners through fine
+    // derivatives (X_partner = X + sigma dX), so the quad reads its 4x4 block
+    // once instead of 36 texels. p must step by one pixel across the quad
+    // (a wobble moves whole quads).
+    vec2 sg;
+    ivec2 o;
+    toon_quad(sg, o);
+    vec4 c = TOON_FETCH(p);
+    vec4 h = TOON_FETCH(p + ivec2(o.x, 0));
+    vec4 v = TOON_FETCH(p + ivec2(0, o.y));
+    vec4 d = TOON_FETCH(p + o);
+    vec4 ch = c + sg.x * TOON_DDX(c);       // p - (o.x, 0)
+    vec4 vh = v + sg.x * TOON_DDX(v);       // p + (-o.x, o.y)
+    vec4 cv = c + sg.y * TOON_DDY(c);       // p - (0, o.y)
+    vec4 hv = h + sg.y * TOON_DDY(h);       // p + (o.x, -o.y)
+    vec4 chv = ch + sg.y * TOON_DDY(ch);    // p - o
+    float wc = toon_inverse_depth(c);
+    float any_geometry = c.r + c.g + h.r + h.g + v.r + v.g + d.r + d.g + ch.r + ch.g + vh.r + vh.g
+                       + cv.r + cv.g + hv.r + hv.g + chv.r + chv.g;
+    if (any_geometry == 0.0) return 0.0;
+    float inv_threshold = 1.0 / (uDepthThreshold * max(wc, 1e-7));
+    float diagonal = clamp(half_width + 1.0 - sqrt(2.0), 0.0, 1.0);
+    float cover = max(clamp(half_width, 0.0, 1.0) * max(toon_edge(c, wc, inv_threshold, h, ch),
+                                                         toon_edge(c, wc, inv_threshold, v, cv)),
+                      diagonal * max(toon_edge(c, wc, inv_threshold, d, chv),
+                                     toon_edge(c, wc, inv_threshold, vh, hv)));
+    return cover;
+#else
     vec4 c = TOON_FETCH(p);
     float wc = toon_inverse_depth(c);
-    float lim = (half_width + 1.0) * (half_width + 1.0);
     float cover = 0.0;
     float inv_threshold = 1.0 / (uDepthThreshold * max(wc, 1e-7));
     vec4 a[LINE_PAIRS], b[LINE_PAIRS];
@@ -84,4 +130,5 @@ float toon_line_coverage(ivec2 p, float half_width) {
         cover = max(cover, near * toon_edge(c, wc, inv_threshold, a[i], b[i]));
     }
     return cover;
+#endif
 }
