@@ -81,6 +81,23 @@ def _set_array(prog, name: str, values: list) -> None:
     member.value = values[0] if n == 1 else values[:n]
 
 
+def hull_points(pos: np.ndarray) -> np.ndarray:
+    """The vertices of the convex hull of points (n, 3): their projection's
+    bounding box is the whole set's, under any perspective. Small sets are
+    kept whole (projecting them is cheap; scipy's import is not); flat ones
+    fall back to the corners of their bounding box."""
+    if len(pos) <= 4096:
+        return pos
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    box = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    try:
+        from scipy.spatial import ConvexHull
+        hull = ConvexHull(np.asarray(pos, np.float64))
+    except Exception:                                      # flat (qhull refuses), or no scipy
+        return box
+    return hull.points[hull.vertices]
+
+
 def depth_range(projection: np.ndarray) -> tuple[float, float]:
     """(near, far) of a perspective projection matrix."""
     a, b = float(projection[2, 2]), float(projection[2, 3])
@@ -96,7 +113,7 @@ class ToonPipeline(Pipeline):
         self._gbuffer: tuple | None = None
         self._noise: dict[int, moderngl.Texture] = {}
         self._ramps: dict[tuple, moderngl.Texture] = {}
-        self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> (min, max)
+        self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> hull points, (n, 4)
         self._materials: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> id count
         self._paper_key: tuple | None = None
 
@@ -330,15 +347,15 @@ class ToonPipeline(Pipeline):
 
     def pixel_bounds(self, scene: Scene, margin: int) -> tuple[int, int, int, int] | None:
         """Like ``scene.pixel_bounds`` (x, y, w, h; None = everywhere), but of the
-        mesh's bounding box, turned with the model: tighter than its sphere's."""
-        box = self._boxes.get(scene.mesh)
-        if box is None:
+        mesh's convex hull, turned with the model: the model's own projected
+        box (a turned bounding box's can be three times its area, and the
+        line pass costs per pixel of it)."""
+        corners = self._boxes.get(scene.mesh)
+        if corners is None:
             pos = np.frombuffer(scene.mesh.buffers["position"].read(), np.float32).reshape(-1, 3)
-            box = (pos.min(axis=0), pos.max(axis=0)) if len(pos) else (np.zeros(3), np.zeros(3))
-            self._boxes[scene.mesh] = box
-        lo, hi = box
-        corners = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2], 1.0]
-                            for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+            pts = hull_points(pos) if len(pos) else np.zeros((1, 3))
+            corners = np.c_[pts, np.ones(len(pts))]
+            self._boxes[scene.mesh] = corners
         clip = corners @ (scene.projection @ scene.view @ scene.model).T
         if (clip[:, 3] <= 1e-6).any():
             return None
