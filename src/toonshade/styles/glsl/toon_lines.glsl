@@ -87,15 +87,18 @@ float toon_line_coverage(ivec2 p, float half_width) {
     vec4 h = TOON_FETCH(p + ivec2(o.x, 0));
     vec4 v = TOON_FETCH(p + ivec2(0, o.y));
     vec4 d = TOON_FETCH(p + o);
+    // only background in the quad's 4x4 block: no line (the same answer for
+    // the whole quad, so the derivatives below stay defined; llvmpipe skips
+    // blocks where every lane leaves)
+    float own = c.r + c.g + h.r + h.g + v.r + v.g + d.r + d.g;
+    float row = own + (own + sg.x * TOON_DDX(own));
+    if (row + (row + sg.y * TOON_DDY(row)) == 0.0) return 0.0;
     vec4 ch = c + sg.x * TOON_DDX(c);       // p - (o.x, 0)
     vec4 vh = v + sg.x * TOON_DDX(v);       // p + (-o.x, o.y)
     vec4 cv = c + sg.y * TOON_DDY(c);       // p - (0, o.y)
     vec4 hv = h + sg.y * TOON_DDY(h);       // p + (o.x, -o.y)
     vec4 chv = ch + sg.y * TOON_DDY(ch);    // p - o
     float wc = toon_inverse_depth(c);
-    float any_geometry = c.r + c.g + h.r + h.g + v.r + v.g + d.r + d.g + ch.r + ch.g + vh.r + vh.g
-                       + cv.r + cv.g + hv.r + hv.g + chv.r + chv.g;
-    if (any_geometry == 0.0) return 0.0;
     float inv_threshold = 1.0 / (uDepthThreshold * max(wc, 1e-7));
     float diagonal = clamp(half_width + 1.0 - sqrt(2.0), 0.0, 1.0);
     float cover = max(clamp(half_width, 0.0, 1.0) * max(toon_edge(c, wc, inv_threshold, h, ch),
