@@ -219,22 +219,26 @@ class ToonPipeline(Pipeline):
         noise.use(2)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE | ctx.BLEND)
 
-        # the background: cleared, or paper
-        geom_fbo.use()
-        geom_fbo.viewport = (0, 0, *scene.size)
-        geom_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        target.color_fbo.use()
-        target.color_fbo.viewport = (0, 0, *scene.size)
+        # the background: paper (copied), or cleared; the G-buffer and depth
+        # cleared in the same framebuffer as the geometry pass draws into
+        # (per-attachment colour masks), so the rasteriser starts one scene
         if "PAPER" in gdefs:
             # the same every frame: drawn once, then copied (a copy is a memcpy,
             # a full-screen pass costs a software rasteriser a shader per pixel)
             ctx.copy_framebuffer(target.color_fbo, self.paper(scene, style))
-        else:
-            self.clear(scene)
-
-        # the one geometry pass: shaded colour into the target, lines' G-buffer beside it
+        on, off = (True,) * 4, (False,) * 4
         mrt.use()
         mrt.viewport = (0, 0, *scene.size)
+        try:
+            mrt.color_mask = (off, on)
+            mrt.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            if "PAPER" not in gdefs:
+                mrt.color_mask = (on, off)
+                mrt.clear(*scene.background, depth=1.0)
+        finally:
+            mrt.color_mask = (on, on)
+
+        # the one geometry pass: shaded colour into the target, lines' G-buffer beside it
         ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
