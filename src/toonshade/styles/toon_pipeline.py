@@ -1,6 +1,9 @@
 """The pipeline of :class:`toonshade.styles.toon.Toon`: one geometry pass, one full-screen pass.
 
-0. The background: cleared, or (paper grain) one cheap full-screen fill.
+0. The background: cleared, or (paper grain) copied from a full-screen fill
+   drawn once per size and paper; the G-buffer and depth are cleared in the
+   geometry pass's own framebuffer (per-attachment colour masks), so the
+   rasteriser starts one scene for all of it.
 1. ``toon_gbuffer.frag.glsl`` draws the mesh once into two render targets:
    the shaded colour (tone from the base colour and light, hatching, paper)
    straight into the style's target, and the line G-buffer (``toon_pack.glsl``,
@@ -8,7 +11,11 @@
    cheap texel fetch gives all of a neighbour's line data.
 2. ``toon_composite.frag.glsl``, the full-screen pass, draws the lines from
    the G-buffer, blended over; pixels without line are discarded. It is
-   scissored to the model's projected bounding box plus the line width.
+   scissored to the box of the model's projected convex hull plus the line
+   width. For the common 3x3 search (lines 0.9 to 2 target pixels wide) each pixel of
+   a 2x2 quad fetches 4 texels and takes the rest from its quad partners
+   (``QUAD_FETCH``). Meshes with a single material skip the material-id
+   edges and keep 8-bit normals in the G-buffer.
 
 Each feature is a ``#define`` so a preset pays only for what it uses; the
 line search's size (``LINE_REACH``) follows the line width, so a 2-pixel line
