@@ -205,7 +205,7 @@ def test_upload_obj_renders_it(page, screenshots, tmp_path):
     page.get_by_role("tab", name="Model").click()
     page.locator(".q-uploader input[type=file]").set_input_files(str(obj))
     page.locator(".ts-model-name", has_text="fandisk.obj").wait_for(timeout=30000)
-    img = decode(wait_new_frame(page, before, timeout=30000))
+    img = decode(wait_new_frame(page, before, timeout=30))
     assert not_background(img) > 0.05
     time.sleep(0.5)
     page.screenshot(path=str(screenshots / "studio-upload.png"))
@@ -220,6 +220,61 @@ def test_preview_follows_the_window_size(page):
     box = page.locator(".ts-preview").bounding_box()
     assert abs(w1 - box["width"]) <= 2 and abs(h1 - box["height"]) <= 2, (w1, h1, box)
     page.set_viewport_size({"width": 1280, "height": 800})
+
+
+def dark_share(img: np.ndarray) -> float:
+    """Share of nearly black pixels (ink lines)."""
+    return float((img.astype(int).sum(axis=2) < 3 * 90).mean())
+
+
+def test_a_nested_style_parameter_changes_the_image(page, screenshots):
+    page.get_by_role("tab", name="Style").click()
+    before = frame_src(page)
+    page.locator(".ts-draw-mode").get_by_text("Built-in style").click()      # cel, the first built-in style
+    page.locator(".ts-mode-chip", has_text="built-in style: cel").wait_for(timeout=10000)
+    cel = decode(wait_new_frame(page, before, timeout=30))
+    time.sleep(1.0)                                     # the frame for the final size and view
+    cel = decode(frame_src(page))
+    group = page.locator(".ts-group-lines")
+    group.wait_for(timeout=10000)
+    assert group.get_by_text("line width in output pixels").is_visible(), "the Lines group is not open"
+    for name in ("tone", "hatching", "paper"):
+        assert page.locator(f".ts-group-{name}").count() == 1, f"no {name} group"
+    track = page.locator(".ts-param-lines-width .q-slider__track-container")
+    box = track.bounding_box()
+    before = frame_src(page)
+    track.click(position={"x": box["width"] * 0.98, "y": box["height"] / 2})    # lines.width to ~12 px
+    wide = decode(wait_new_frame(page, before, timeout=20))
+    time.sleep(0.8)
+    wide = decode(frame_src(page))
+    assert dark_share(wide) > 1.3 * dark_share(cel) + 0.005, (dark_share(cel), dark_share(wide))
+    # a refused value: named, and the preview keeps the last good image
+    field = page.locator(".ts-param-tone-thresholds input")
+    page.locator(".ts-group-tone .q-expansion-item__container > .q-item").first.click()
+    field.wait_for(state="visible", timeout=10000)
+    field.fill("0.9, 0.1")
+    errors = page.locator(".ts-errors")
+    errors.wait_for(state="visible", timeout=10000)
+    assert "tone.thresholds" in errors.inner_text()
+    kept = decode(frame_src(page))
+    assert np.abs(kept.astype(int) - wide.astype(int)).mean() < 2.0
+    field.fill("")
+    errors.wait_for(state="hidden", timeout=10000)
+    before = frame_src(page)
+    page.get_by_role("button", name="Reset").click()              # the preset's own values again
+    wait_new_frame(page, before)
+    page.evaluate("document.querySelector('.ts-group-lines').scrollIntoView({block: 'start'})")
+    time.sleep(1.0)
+    page.screenshot(path=str(screenshots / "studio-style.png"))
+    page.get_by_role("tab", name="Fragment shader").click()
+    banner = page.locator(".ts-unused-fragment")
+    banner.wait_for(state="visible", timeout=10000)
+    assert "built-in style 'cel'" in banner.inner_text()
+    before = frame_src(page)
+    banner.get_by_role("button", name="Draw with these shaders").click()
+    banner.wait_for(state="hidden", timeout=10000)
+    page.locator(".ts-mode-chip", has_text="user shaders").wait_for(timeout=10000)
+    wait_new_frame(page, before)
 
 
 def non_loopback_address() -> str | None:

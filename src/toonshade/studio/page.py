@@ -38,7 +38,7 @@ CSS = """
 .ts-shader-panel { height: 100%; display: flex; flex-direction: column; }
 .ts-shader-panel > .ts-editor { flex: 1 1 auto; min-height: 0; height: auto; }
 .ts-unused .cm-editor { opacity: 0.55; }
-.ts-mode-chip { position: absolute; top: 6px; left: 8px; z-index: 2; pointer-events: none; }
+.ts-preview > .ts-mode-chip { position: absolute; inset: 6px auto auto 8px; z-index: 2; pointer-events: none; }
 """
 
 # Sizing and leaving hooks; the widgets are NiceGUI's.
@@ -116,8 +116,7 @@ async def build(studio, client: Client) -> None:
     def unused_banner(stage: str):
         with ui.row().classes("w-full items-center gap-2 px-2 py-1 bg-amber-100 text-amber-900 text-sm "
                               f"ts-unused-banner ts-unused-{stage}").mark(f"shader-unused-{stage}") as row:
-            label = ui.label("")
-            ui.space()
+            label = ui.label("").classes("flex-1")
             ui.button("Draw with these shaders", on_click=lambda: use_shaders()) \
                 .props("dense flat no-caps color=brown").mark(f"use-shaders-{stage}")
         row.label = label
@@ -159,7 +158,7 @@ async def build(studio, client: Client) -> None:
                             model_editor = ui.codemirror("", language="JSON", on_change=lambda e: model_edited(e.value)) \
                                 .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0").mark("model-editor")
                             model_summary = ui.code("", language="text").classes("w-full").mark("model-summary")
-                    with ui.tab_panel(t_style):
+                    with ui.tab_panel(t_style).style("overflow-y: auto"):
                         style_box = ui.column().classes("w-full p-3 gap-3")
                 error_box = ui.label("").classes("ts-errors text-red-800 bg-red-50 border-t-2 border-red-400 "
                                                  "text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
