@@ -228,6 +228,10 @@ def dark_share(img: np.ndarray) -> float:
 
 
 def test_a_nested_style_parameter_changes_the_image(page, screenshots):
+    before = frame_src(page)
+    page.get_by_label("Example model").click()
+    page.get_by_role("option", name="spot").click()
+    wait_new_frame(page, before, timeout=30)
     page.get_by_role("tab", name="Style").click()
     before = frame_src(page)
     page.locator(".ts-draw-mode").get_by_text("Built-in style").click()      # cel, the first built-in style
@@ -265,6 +269,10 @@ def test_a_nested_style_parameter_changes_the_image(page, screenshots):
     wait_new_frame(page, before)
     page.evaluate("document.querySelector('.ts-group-lines').scrollIntoView({block: 'start'})")
     time.sleep(1.0)
+    try:
+        page.locator(".q-notification").first.wait_for(state="detached", timeout=10000)
+    except Exception:                                   # noqa: BLE001 - a toast in the picture is no failure
+        pass
     page.screenshot(path=str(screenshots / "studio-style.png"))
     page.get_by_role("tab", name="Fragment shader").click()
     banner = page.locator(".ts-unused-fragment")
