@@ -267,7 +267,8 @@ def test_a_nested_style_parameter_changes_the_image(page, screenshots):
     before = frame_src(page)
     page.get_by_role("button", name="Reset").click()              # the preset's own values again
     wait_new_frame(page, before)
-    page.evaluate("document.querySelector('.ts-group-lines').scrollIntoView({block: 'start'})")
+    page.locator(".ts-group-general .q-expansion-item__container > .q-item").first.click()   # the nested groups
+    page.evaluate("document.querySelector('.ts-draw-mode').scrollIntoView({block: 'start'})")
     time.sleep(1.0)
     try:
         page.locator(".q-notification").first.wait_for(state="detached", timeout=10000)

@@ -77,15 +77,11 @@ def build(container: ui.element, session, on_mode: Callable[[], None] | None = N
 
 
 def _group(session, group: Group) -> None:
-    if not group.name:
-        with ui.card().classes("w-full gap-2 ts-group ts-group-general").mark("group-general"):
-            ui.label(group.label).classes("text-base font-medium")
-            for p in group.params:
-                control(session, "style", p)
-        return
-    with ui.expansion(group.label, caption=group.help, value=group.name in OPEN_GROUPS) \
-            .classes(f"w-full ts-group ts-group-{css_name(group.name)}") \
-            .props("dense header-class=bg-slate-100").mark(f"group-{group.name}"):
+    name = group.name or "general"
+    with ui.expansion(group.label, caption=group.help or "colour, background, light",
+                      value=not group.name or group.name in OPEN_GROUPS) \
+            .classes(f"w-full ts-group ts-group-{css_name(name)}") \
+            .props("dense header-class=bg-slate-100").mark(f"group-{name}"):
         with ui.column().classes("w-full gap-2 px-2 pb-2"):
             for p in group.params:
                 control(session, "style", p)
