@@ -142,6 +142,12 @@ async def test_a_refused_value_names_the_key_and_keeps_the_last_good_style(user,
     assert s.style_obj.tone.thresholds == (0.2,)
     assert not field.props.get("error")
     await user.should_not_see("style parameter")
+    one(user, "param-style-tone.mode").set_value("ramp")          # needs a ramp image: the render says so
+    await until(lambda: "tone.ramp" in (s.notice or ""), what="the render error")
+    await user.should_see("needs tone.ramp")
+    one(user, "param-style-tone.mode").set_value("bands")
+    await until(lambda: s.notice is None, what="the render error to clear")
+    assert not s.status_text()
 
 
 async def test_the_whole_nested_style_is_saved_and_restored(user, studio_app):

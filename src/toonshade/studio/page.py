@@ -213,7 +213,10 @@ async def build(studio, client: Client) -> None:
                 banner.label.set_text(f"Not used: the built-in style '{mode}' draws the preview "
                                       f"(Style tab). These shaders draw again when you switch back.")
         for panel in (vert_panel, frag_panel):
-            panel.classes(add="ts-unused") if mode is not None else panel.classes(remove="ts-unused")
+            if mode is not None:
+                panel.classes(add="ts-unused")
+            else:
+                panel.classes(remove="ts-unused")
         mode_chip.set_text(f"built-in style: {mode}" if mode is not None else "user shaders")
         mode_chip.props(f"color={'deep-orange' if mode is not None else 'indigo'}")
 

@@ -7,6 +7,9 @@
 * Watchdog: a frame that takes longer than ``watchdog_s`` (a shader that never
   finishes) gets the process killed and a fresh one started; the caller gets
   ``error.kind == "watchdog"`` and renders on with its last good program.
+* Turntables report each frame (``FrameRequest.on_progress``); the studio
+  draws them with a second worker of their own (``Studio.export_worker``), so
+  an export never holds up any tab's preview.
 """
 from __future__ import annotations
 
