@@ -1,4 +1,4 @@
-"""The studio server: render workers (the preview's, and one for exports), the workspace directory, the page, the routes.
+"""The studio server: render workers (preview, exports), the workspace directory, the page, the routes.
 
 ``install(config)`` sets everything up on NiceGUI's app (routes, middleware,
 start-up and shut-down hooks) and returns the :class:`Studio`; ``run(config)``
