@@ -224,3 +224,19 @@ def test_params_walk_nested_groups_and_check_values():
                                               "tone": "not a table", "seed": 7})
     assert junk.lines.width == cel.lines.width and junk.lines.opacity == 0.5 and junk.seed == 7
     assert type(junk).name == "cel"
+
+
+def test_server_opened_models_keep_their_side_files(tmp_path):
+    """An example opened by the server reads its MTL and texture next to it; an upload of the same
+    bytes (no server path) cannot, and its Model text stays editable either way."""
+    from toonshade import examples
+    from toonshade.studio.models import load_model
+
+    path = examples.path("spot")
+    data = path.read_bytes()
+    opened = load_model(data, path.name, origin=path)
+    assert opened.mesh.materials and opened.mesh.materials[0].texture is not None
+    assert opened.text is not None
+    uploaded = load_model(data, path.name)
+    assert uploaded.origin is None
+    assert not any(m.texture is not None for m in uploaded.mesh.materials)

@@ -7,6 +7,7 @@ also starts the server. Tests call ``install`` inside NiceGUI's simulation.
 from __future__ import annotations
 
 import asyncio
+import hashlib
 import logging
 import re
 from importlib import resources
@@ -70,6 +71,7 @@ class Studio:
         self._watched: tuple[str, str] | None = None
         if config.watch:
             self._watched = self._read_watched()
+        self._server_models: dict[str, LoadedModel] = {}     # content hash -> model the server opened itself
         self.default_model = self._default_model()
 
     def style_object(self, name: str) -> Any:
@@ -90,7 +92,7 @@ class Studio:
                 data = path.read_bytes()
             except OSError as exc:
                 raise StudioError(f"{path}: cannot read the model: {exc.strerror or exc}") from None
-            model = load_model(data, path.name)
+            model = self._opened(load_model(data, path.name, origin=path.resolve()))
             return model, (self.store.store_model(data, path.name) if model.text is None else None)
         return self.example(self.config.default_example)
 
@@ -98,8 +100,14 @@ class Studio:
         from .. import examples
         path = examples.path(name)
         data = path.read_bytes()
-        model = load_model(data, path.name)
+        model = self._opened(load_model(data, path.name, origin=path))
         return model, (self.store.store_model(data, path.name) if model.text is None else None)
+
+    def _opened(self, model: LoadedModel) -> LoadedModel:
+        """Remember a model the server opened itself, so that a workspace holding its
+        unchanged text gets it back with its side files (textures)."""
+        self._server_models[model.key] = model
+        return model
 
     def example_names(self) -> list[str]:
         from .. import examples
@@ -132,7 +140,11 @@ class Studio:
 
     def model_of(self, ws: Workspace) -> tuple[LoadedModel, str | None]:
         if ws.model_text is not None:
-            return load_model(ws.model_text.encode("utf-8"), ws.model_name), None
+            data = ws.model_text.encode("utf-8")
+            known = self._server_models.get(hashlib.sha256(data).hexdigest())
+            if known is not None and known.name == ws.model_name:
+                return known, None
+            return load_model(data, ws.model_name), None
         data = self.store.read_model(ws.model_hash, ws.model_name)
         return load_model(data, ws.model_name), ws.model_hash
 

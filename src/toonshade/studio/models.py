@@ -23,13 +23,21 @@ class LoadedModel:
     size: int                 # bytes of the source
     text: str | None          # editable text, or None when summarised
     notes: list[str] = field(default_factory=list)   # the readers' warnings (e.g. a material library not found)
+    #: where the server itself opened the file (a shipped example, the command line's MODEL): side
+    #: files it names (an OBJ's material library and textures) are read next to it. Never set from
+    #: anything a browser sends: uploads and the Model tab's text of an upload have none.
+    origin: Path | None = None
 
 
-def load_model(data: bytes, name: str) -> LoadedModel:
-    """Read model bytes named ``name`` (its extension picks the reader); raises ModelError."""
+def load_model(data: bytes, name: str, origin: Path | None = None) -> LoadedModel:
+    """Read model bytes named ``name`` (its extension picks the reader); raises ModelError.
+
+    ``origin``: the server-side path the bytes came from, so that side files
+    (MTL, textures) resolve; only for files the server opened itself."""
     name = safe_model_name(name)
     stream = io.BytesIO(data)
-    stream.name = name            # load() names the file in its messages and picks the format from it
+    # load() names the file in its messages (by its name only) and picks the format from it
+    stream.name = str(origin) if origin is not None else name
     with warnings.catch_warnings(record=True) as caught:     # shown in the Model tab instead
         warnings.simplefilter("always")
         try:
@@ -41,7 +49,7 @@ def load_model(data: bytes, name: str) -> LoadedModel:
     if mesh.triangle_count == 0:
         raise ModelError(name, None, "the model has no triangles to draw")
     return LoadedModel(mesh=mesh, name=name, key=hashlib.sha256(data).hexdigest(), size=len(data),
-                       text=editable_text(data, name), notes=[str(w.message) for w in caught])
+                       text=editable_text(data, name), notes=[str(w.message) for w in caught], origin=origin)
 
 
 def editable_text(data: bytes, name: str) -> str | None:

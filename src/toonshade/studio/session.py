@@ -156,13 +156,13 @@ class Session:
         if self._model_task is not None:
             self._model_task.cancel()
         self._model_task = asyncio.get_running_loop().create_task(
-            self._parse_model(text.encode("utf-8"), self.model.name, debounce))
+            self._parse_model(text.encode("utf-8"), self.model.name, debounce, self.model.origin))
         self.show_status()
 
-    async def _parse_model(self, data: bytes, name: str, debounce: float) -> None:
+    async def _parse_model(self, data: bytes, name: str, debounce: float, origin=None) -> None:
         await asyncio.sleep(debounce)
         try:
-            model = await asyncio.to_thread(load_model, data, name)
+            model = await asyncio.to_thread(load_model, data, name, origin)
         except ModelError as exc:
             self.model_error = str(exc)
         else:
