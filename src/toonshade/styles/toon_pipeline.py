@@ -123,6 +123,7 @@ class ToonPipeline(Pipeline):
         self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> hull points, (n, 4)
         self._materials: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> id count
         self._paper_key: tuple | None = None
+        self._cover: tuple | None = None                   # (vbo, {program glo: vao}) of the line pass's polygon
 
     # -- resources ----------------------------------------------------------
     def gbuffer(self, target: Target):
@@ -270,7 +271,11 @@ class ToonPipeline(Pipeline):
         if bounds is None or bounds[0] < r or bounds[1] < r or bounds[0] + bounds[2] > w - r \
                 or bounds[1] + bounds[3] > h - r:
             cdefs = {**cdefs, "CLAMP_FETCH": True}            # fetches may leave the image
-        comp = self.gpu.program("fullscreen.vert.glsl", "toon_composite.frag.glsl", cdefs)
+        # the pass covers the model's projected hull grown by the reach (a
+        # polygon: the box's corners hold no line), or else the scissored screen
+        polygon = self.cover_polygon(scene, margin=int(math.ceil(reach)) + 2) if bounds is not None else None
+        vert = "fullscreen.vert.glsl" if polygon is None else "toon_polygon.vert.glsl"
+        comp = self.gpu.program(vert, "toon_composite.frag.glsl", cdefs)
         self._set_common(comp, scene, style)
         self._set_lines(comp, style, half, geom, ssaa, "LINE_IDS" in cdefs)
         fbo = target.color_fbo
@@ -279,11 +284,29 @@ class ToonPipeline(Pipeline):
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         fbo.scissor = bounds
         try:
-            self.gpu.fullscreen(comp)
+            if polygon is None:
+                self.gpu.fullscreen(comp)
+            else:
+                self._draw_polygon(comp, polygon, scene.size)
         finally:
             fbo.scissor = None
             ctx.disable(ctx.BLEND)
             ctx.blend_func = moderngl.DEFAULT_BLENDING
+
+    def _draw_polygon(self, prog, polygon: np.ndarray, size) -> None:
+        """The line pass over a convex polygon (target pixels), as a fan."""
+        set_uniform(prog, "uTargetSize", (float(size[0]), float(size[1])))
+        data = np.ascontiguousarray(polygon, dtype=np.float32).tobytes()
+        if self._cover is None or self._cover[0].size < len(data):
+            if self._cover is not None:
+                self._release_cover()
+            self._cover = (self.ctx.buffer(reserve=max(len(data), 4096), dynamic=True), {})
+        vbo, vaos = self._cover
+        vbo.write(data)
+        vao = vaos.get(prog.glo)
+        if vao is None:
+            vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, "2f", "aPixel")])
+        vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
 
     def _set_common(self, prog, scene: Scene, style) -> None:
         set_uniform(prog, "uNear", depth_range(scene.projection)[0])
@@ -380,6 +403,29 @@ class ToonPipeline(Pipeline):
             return (0, 0, 0, 0)
         return (x0, y0, x1 - x0, y1 - y0)
 
+    def cover_polygon(self, scene: Scene, margin: int) -> np.ndarray | None:
+        """The convex polygon, (n, 2) target pixels counter-clockwise, that holds
+        every pixel within ``margin`` (Chebyshev) of the model's projection:
+        the 2D hull of the projected convex hull's corners, each moved by
+        (+-margin, +-margin). None where it cannot be had (a point behind the
+        camera, no scipy): the caller draws the scissored full-screen pass."""
+        corners = self._boxes.get(scene.mesh)
+        if corners is None:
+            return None
+        clip = corners @ (scene.projection @ scene.view @ scene.model).T
+        if (clip[:, 3] <= 1e-6).any():
+            return None
+        w, h = scene.size
+        px = (clip[:, :2] / clip[:, 3:4] + 1.0) * (0.5 * np.array([w, h], np.float64))
+        m = float(margin)
+        pts = (px[None, :, :] + np.array([[-m, -m], [m, -m], [m, m], [-m, m]])[:, None, :]).reshape(-1, 2)
+        try:
+            from scipy.spatial import ConvexHull
+            hull = ConvexHull(pts)
+        except Exception:                                  # degenerate (qhull refuses), or no scipy
+            return None
+        return pts[hull.vertices]                          # counter-clockwise in 2D
+
     @staticmethod
     def _units_per_pixel(scene: Scene) -> float:
         """Model-space units per target pixel at the model's centre."""
@@ -388,6 +434,14 @@ class ToonPipeline(Pipeline):
         return 2.0 * z / (abs(float(scene.projection[1, 1])) * scene.size[1])
 
     # -- lifetime -----------------------------------------------------------
+    def _release_cover(self) -> None:
+        if self._cover is not None:
+            vbo, vaos = self._cover
+            for vao in vaos.values():
+                vao.release()
+            vbo.release()
+            self._cover = None
+
     def _release_gbuffer(self) -> None:
         if self._gbuffer is not None:
             _, geom, geom_fbo, mrt, depth = self._gbuffer
@@ -397,6 +451,7 @@ class ToonPipeline(Pipeline):
 
     def release(self) -> None:
         self._release_gbuffer()
+        self._release_cover()
         for tex in [*self._noise.values(), *self._ramps.values()]:
             tex.release()
         self._noise.clear()
