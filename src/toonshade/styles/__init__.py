@@ -6,11 +6,15 @@ from .thesis import THESIS_LIGHT, Thesis
 
 register(Thesis())
 register(Diffuse())
-#: the thesis's figures as its shipped shader drew them (MVP-transformed normals, light (6, 4, -7))
-register(Thesis(original_normals=True, light=THESIS_LIGHT), "thesis-original")
 
-from .toml import register_presets  # noqa: E402  (after the built-ins: files may name them as base)
+from .toml import register_presets, style_class  # noqa: E402  (after the built-ins: files may name them as base)
 from .toon import Toon  # noqa: E402
+
+#: the thesis's figures as its shipped shader drew them (MVP-transformed normals, light (6, 4, -7))
+register(style_class(Thesis, "thesis-original",
+                     "the thesis's shipped shader as it was: normals through the MVP matrix, "
+                     "light (6, 4, -7) untransformed; redraws its figures")(
+    original_normals=True, light=THESIS_LIGHT))
 
 register_presets()
 
