@@ -88,6 +88,40 @@ def _set_array(prog, name: str, values: list) -> None:
     member.value = values[0] if n == 1 else values[:n]
 
 
+def _glsl_float(x: float) -> str:
+    return repr(float(x))
+
+
+def _glsl_vec3(v) -> str:
+    return "vec3(" + ", ".join(_glsl_float(x) for x in v) + ")"
+
+
+def tone_constants(style, ssaa: int) -> dict:
+    """The tone parameters as GLSL literals (``TONE_CONSTANTS``, see
+    toon_tone.glsl): on llvmpipe a uniform costs far more than a constant."""
+    tone = style.tone
+    n = tone.bands
+    th = list(tone.band_thresholds()) + [2.0] * (7 - (n - 1)) if tone.mode == "bands" else [2.0] * 7
+    cols = tone.band_colors() + [(1.0, 1.0, 1.0)] * (8 - n) if tone.mode == "bands" else [(1.0, 1.0, 1.0)] * 8
+    return {
+        "TONE_CONSTANTS": True,
+        "K_THRESHOLDS": ", ".join(_glsl_float(t) for t in th[:7]),
+        "K_BAND_COLORS": ", ".join(_glsl_vec3(c) for c in cols[:8]),
+        "K_FEATHER": _glsl_float(tone.feather * ssaa),
+        "K_WARM": _glsl_vec3(tone.warm),
+        "K_COOL": _glsl_vec3(tone.cool),
+        "K_GOOCH_ALPHA": _glsl_float(tone.cool_mix),
+        "K_GOOCH_BETA": _glsl_float(tone.warm_mix),
+        "K_SPECULAR_COLOR": _glsl_vec3(tone.specular_color),
+        "K_SPECULAR": _glsl_float(tone.specular),
+        "K_SPECULAR_COS": _glsl_float(tone.specular_size ** (1.0 / tone.shininess)),
+        "K_RIM_COLOR": _glsl_vec3(tone.rim_color),
+        "K_RIM": _glsl_float(tone.rim),
+        "K_RIM_WIDTH": _glsl_float(tone.rim_width),
+        "K_RIM_LIT_ONLY": "true" if tone.rim_lit_only else "false",
+    }
+
+
 def hull_points(pos: np.ndarray) -> np.ndarray:
     """The vertices of the convex hull of points (n, 3): their projection's
     bounding box is the whole set's, under any perspective. Small sets are
@@ -199,6 +233,7 @@ class ToonPipeline(Pipeline):
             g["HATCH_LAYERS"] = style.hatching.layers
             g["HATCH_OBJECT"] = style.hatching.space == "object"
         g["PAPER"] = style.paper.grain > 0
+        g.update(tone_constants(style, ssaa))
         half = 0.5 * lines.width_px(output_size) * ssaa if lines.enabled else 0.0
         c: dict | None = None
         if half > 0:
