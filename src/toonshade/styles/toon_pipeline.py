@@ -122,6 +122,29 @@ def tone_constants(style, ssaa: int) -> dict:
     }
 
 
+def crease_codes(crease_angle: float, ids: bool) -> float:
+    """1 / the squared chord between unit normals crease_angle apart, in
+    G-buffer code units: 6-bit (2 / 63 each) with material ids, else 8-bit unorm."""
+    chord = 2.0 * math.sin(math.radians(crease_angle) / 2.0) * (31.5 if ids else 0.5)
+    return 1.0 / (chord * chord)
+
+
+def line_constants(style, half: float, ssaa: int, ids: bool) -> dict:
+    """The line parameters as GLSL literals (``LINE_CONSTANTS``, see toon_lines.glsl)."""
+    lines = style.lines
+    return {
+        "LINE_CONSTANTS": True,
+        "K_LINE_HALF": _glsl_float(half),
+        "K_DEPTH_THRESHOLD": _glsl_float(lines.depth_threshold),
+        "K_INV_CREASE_CODES": _glsl_float(crease_codes(lines.crease_angle, ids)),
+        "K_LINE_COLOR": "vec4(" + ", ".join(_glsl_float(x) for x in (*lines.color, lines.opacity)) + ")",
+        "K_WOBBLE": _glsl_float(lines.wobble * ssaa),
+        "K_WOBBLE_SCALE": _glsl_float(lines.wobble_scale),
+        "K_PRESSURE": _glsl_float(lines.pressure),
+        "K_PENCIL": _glsl_float(lines.pencil),
+    }
+
+
 def hull_points(pos: np.ndarray) -> np.ndarray:
     """The vertices of the convex hull of points (n, 3): their projection's
     bounding box is the whole set's, under any perspective. Small sets are
@@ -246,6 +269,7 @@ class ToonPipeline(Pipeline):
                  "WOBBLE": lines.wobble > 0,
                  "PRESSURE": lines.pressure > 0, "PENCIL": lines.pencil > 0}
             c = {k: v for k, v in c.items() if v is not False}
+            c.update(line_constants(style, half, ssaa, "ID_EDGES" in c))
             if reach == 1 and pairs == 4:
                 c["QUAD_FETCH"] = True                     # the 3x3 search shares fetches across 2x2 quads
             if "ID_EDGES" in c:
@@ -360,8 +384,7 @@ class ToonPipeline(Pipeline):
         set_uniform(comp, "uDepthThreshold", lines.depth_threshold)
         # the chord between unit normals crease_angle apart, in code units:
         # 6-bit (2 / 63 each) with material ids, else 8-bit unorm (2 each)
-        chord = 2.0 * math.sin(math.radians(lines.crease_angle) / 2.0) * (31.5 if ids else 0.5)
-        set_uniform(comp, "uInvCreaseCodes", 1.0 / (chord * chord))
+        set_uniform(comp, "uInvCreaseCodes", crease_codes(lines.crease_angle, ids))
         set_uniform(comp, "uLineColor", (*lines.color, lines.opacity))
         set_uniform(comp, "uWobble", lines.wobble * ssaa)
         set_uniform(comp, "uWobbleScale", lines.wobble_scale)
