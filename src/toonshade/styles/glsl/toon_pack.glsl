@@ -15,13 +15,17 @@
 uniform float uNear;               // the camera's near plane distance
 
 vec4 toon_pack_lines(float z, vec3 face_normal, int material) {
-    int d = clamp(int(uNear / max(z, uNear) * 65535.0 + 0.5), 1, 65535);
 #ifdef LINE_IDS
+    int d = clamp(int(uNear / max(z, uNear) * 65535.0 + 0.5), 1, 65535);
     ivec2 q = ivec2(clamp(face_normal.xy * 0.5 + 0.5, 0.0, 1.0) * 63.0 + 0.5);
     int m = material & 15;
     return vec4(float(d >> 8), float(d & 255), float((q.x << 2) | (m >> 2)), float((q.y << 2) | (m & 3))) / 255.0;
 #else
-    return vec4(vec2(float(d >> 8), float(d & 255)) / 255.0, face_normal.xy * 0.5 + 0.5);
+    // float arithmetic only (exact: integers below 2^24); on llvmpipe the
+    // int conversions and shifts cost more (measured: 0.06x diffuse)
+    float d = clamp(floor(uNear / max(z, uNear) * 65535.0 + 0.5), 1.0, 65535.0);
+    float hi = floor(d * (1.0 / 256.0));
+    return vec4(vec2(hi, d - 256.0 * hi) / 255.0, face_normal.xy * 0.5 + 0.5);
 #endif
 }
 
