@@ -72,7 +72,7 @@ float toon_edge(vec4 c, float wc, float inv_threshold, vec4 a, vec4 b) {
 // pixels, from this pixel away from its partner.
 void toon_quad(out vec2 sigma, out ivec2 outward) {
     vec2 f = gl_FragCoord.xy;
-    vec2 parity = vec2(ivec2(f) & 1);
+    vec2 parity = floor(f) - 2.0 * floor(f * 0.5);                   // 0 or 1 (floats: cheaper than int & on llvmpipe)
     vec2 step_ = vec2(TOON_DDX(f.x), TOON_DDY(f.y));                  // second - first, +-1
     sigma = -vec2(TOON_DDX(parity.x), TOON_DDY(parity.y)) * (2.0 * parity - 1.0);
     outward = ivec2(-sigma * step_);
