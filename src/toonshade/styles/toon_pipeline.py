@@ -180,6 +180,7 @@ class ToonPipeline(Pipeline):
         self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> hull points, (n, 4)
         self._materials: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> id count
         self._paper_key: tuple | None = None
+        self._ndc: tuple | None = None                     # (scene, projected hull corners) of the frame
         self._cover: tuple | None = None                   # (vbo, {program glo: vao}) of the line pass's polygon
 
     # -- resources ----------------------------------------------------------
@@ -319,6 +320,11 @@ class ToonPipeline(Pipeline):
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         if cdefs is None:
             return
+        # bound now, the line pass's framebuffer hands the geometry pass to
+        # llvmpipe's rasteriser threads, which draw it while Python prepares
+        # the line pass (measured: the hull and uniforms otherwise wait in line)
+        fbo = target.color_fbo
+        fbo.use()
 
         # the one full-screen pass: lines over it, where the model can be
         reach = cdefs["LINE_REACH"] + style.lines.wobble * ssaa * ("WOBBLE" in cdefs)
@@ -333,12 +339,11 @@ class ToonPipeline(Pipeline):
         # the pass covers the model's projected hull grown by the reach (a
         # polygon: the box's corners hold no line), or else the scissored screen
         polygon = self.cover_polygon(scene, margin=int(math.ceil(reach)) + 2) if bounds is not None else None
+        self._ndc = None
         vert = "fullscreen.vert.glsl" if polygon is None else "toon_polygon.vert.glsl"
         comp = self.gpu.program(vert, "toon_composite.frag.glsl", cdefs)
         self._set_common(comp, scene, style)
         self._set_lines(comp, style, half, geom, ssaa, "LINE_IDS" in cdefs)
-        fbo = target.color_fbo
-        fbo.use()
         ctx.enable(ctx.BLEND)
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         fbo.scissor = bounds
@@ -452,6 +457,7 @@ class ToonPipeline(Pipeline):
         if (clip[:, 3] <= 1e-6).any():
             return None
         ndc = clip[:, :2] / clip[:, 3:4]
+        self._ndc = (scene, ndc)                           # for cover_polygon, the same frame
         w, h = scene.size
         x0 = max(int(np.floor((ndc[:, 0].min() + 1) * 0.5 * w)) - margin, 0)
         x1 = min(int(np.ceil((ndc[:, 0].max() + 1) * 0.5 * w)) + margin, w)
@@ -467,18 +473,23 @@ class ToonPipeline(Pipeline):
         the 2D hull of the projected convex hull's corners, each moved by
         (+-margin, +-margin). None where it cannot be had (a point behind the
         camera, no scipy): the caller draws the scissored full-screen pass."""
-        corners = self._boxes.get(scene.mesh)
-        if corners is None:
-            return None
-        clip = corners @ (scene.projection @ scene.view @ scene.model).T
-        if (clip[:, 3] <= 1e-6).any():
-            return None
+        ndc = self._ndc[1] if self._ndc is not None and self._ndc[0] is scene else None
+        if ndc is None:
+            corners = self._boxes.get(scene.mesh)
+            if corners is None:
+                return None
+            clip = corners @ (scene.projection @ scene.view @ scene.model).T
+            if (clip[:, 3] <= 1e-6).any():
+                return None
+            ndc = clip[:, :2] / clip[:, 3:4]
         w, h = scene.size
-        px = (clip[:, :2] / clip[:, 3:4] + 1.0) * (0.5 * np.array([w, h], np.float64))
+        px = (ndc + 1.0) * (0.5 * np.array([w, h], np.float64))
         m = float(margin)
-        pts = (px[None, :, :] + np.array([[-m, -m], [m, -m], [m, m], [-m, m]])[:, None, :]).reshape(-1, 2)
+        square = np.array([[-m, -m], [m, -m], [m, m], [-m, m]])
         try:
             from scipy.spatial import ConvexHull
+            outline = px[ConvexHull(px).vertices]          # then the few corners, grown
+            pts = (outline[None, :, :] + square[:, None, :]).reshape(-1, 2)
             hull = ConvexHull(pts)
         except Exception:                                  # degenerate (qhull refuses), or no scipy
             return None
