@@ -122,6 +122,14 @@ def tone_constants(style, ssaa: int) -> dict:
     }
 
 
+def _without_constants(defines: dict | None) -> dict | None:
+    """The #defines that compile parameters in as constants taken out (the
+    programs then read uniforms, which draw() sets either way)."""
+    if defines is None:
+        return None
+    return {k: v for k, v in defines.items() if not (k.startswith("K_") or k.endswith("_CONSTANTS"))}
+
+
 def crease_codes(crease_angle: float, ids: bool) -> float:
     """1 / the squared chord between unit normals crease_angle apart, in
     G-buffer code units: 6-bit (2 / 63 each) with material ids, else 8-bit unorm."""
@@ -180,6 +188,7 @@ class ToonPipeline(Pipeline):
         self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> hull points, (n, 4)
         self._materials: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> id count
         self._paper_key: tuple | None = None
+        self._constants_seen: set = set()                  # parameter sets drawn before
         self._ndc: tuple | None = None                     # (scene, projected hull corners) of the frame
         self._cover: tuple | None = None                   # (vbo, {program glo: vao}) of the line pass's polygon
 
@@ -282,6 +291,18 @@ class ToonPipeline(Pipeline):
         ssaa = scene.ssaa
         output_size = (scene.size[0] // ssaa, scene.size[1] // ssaa)
         gdefs, cdefs, half = self.defines(style, ssaa, output_size, self.material_count(scene.mesh))
+        # the view-space light as a constant too (it changes with the light or
+        # the camera, not as the model turns): measured 0.05-0.07x diffuse
+        gdefs["K_LIGHT"] = "vec3(" + ", ".join(repr(float(x)) for x in np.asarray(scene.light_view, np.float32)) + ")"
+        # constants pay off once a parameter set repeats (a turntable, a
+        # benchmark): a new set first draws with the uniform programs (the same
+        # image), so a slider dragged in the studio compiles nothing new per step
+        key = (tuple(sorted(gdefs.items())), tuple(sorted(cdefs.items())) if cdefs else None)
+        if key not in self._constants_seen:                  # (one pipeline draws every toon style)
+            if len(self._constants_seen) > 256:
+                self._constants_seen.clear()
+            self._constants_seen.add(key)
+            gdefs, cdefs = _without_constants(gdefs), _without_constants(cdefs)
         geom, geom_fbo, mrt = self.gbuffer(target)
         noise = self.noise(style.seed)
         noise.use(2)
