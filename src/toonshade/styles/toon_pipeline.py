@@ -130,6 +130,19 @@ def _without_constants(defines: dict | None) -> dict | None:
     return {k: v for k, v in defines.items() if not (k.startswith("K_") or k.endswith("_CONSTANTS"))}
 
 
+def material_constants(scene: Scene) -> dict:
+    """What ``bind_base_color`` decides, as GLSL literals (``MATERIAL_CONSTANTS``,
+    see material.glsl)."""
+    mesh = scene.mesh
+    if scene.color is not None:
+        return {"MATERIAL_CONSTANTS": True, "K_COLOR_MODE": 0, "K_HAS_VERTEX_COLOR": "false", "K_TEXTURED_MATERIAL": -1}
+    textured = next((i for i in range(len(mesh.materials)) if mesh.materials[i].texture is not None), -1)
+    if not mesh.has_uv:
+        textured = -1
+    return {"MATERIAL_CONSTANTS": True, "K_COLOR_MODE": 1,
+            "K_HAS_VERTEX_COLOR": "true" if mesh.has_color else "false", "K_TEXTURED_MATERIAL": textured}
+
+
 def crease_codes(crease_angle: float, ids: bool) -> float:
     """1 / the squared chord between unit normals crease_angle apart, in
     G-buffer code units: 6-bit (2 / 63 each) with material ids, else 8-bit unorm."""
@@ -294,6 +307,7 @@ class ToonPipeline(Pipeline):
         # the view-space light as a constant too (it changes with the light or
         # the camera, not as the model turns): measured 0.05-0.07x diffuse
         gdefs["K_LIGHT"] = "vec3(" + ", ".join(repr(float(x)) for x in np.asarray(scene.light_view, np.float32)) + ")"
+        gdefs.update(material_constants(scene))
         # constants pay off once a parameter set repeats (a turntable, a
         # benchmark): a new set first draws with the uniform programs (the same
         # image), so a slider dragged in the studio compiles nothing new per step
