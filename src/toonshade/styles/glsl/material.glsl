@@ -25,7 +25,11 @@ vec3 toon_base_color(int material, vec2 uv, vec3 vertexColor) {
     }
     int last = textureSize(uMaterialColors, 0).x - 1;
     vec3 c = texelFetch(uMaterialColors, ivec2(clamp(material, 0, last), 0), 0).rgb;
+#ifdef MATERIAL_CONSTANTS
+    if (K_TEXTURED_MATERIAL >= 0 && material == uTexturedMaterial) {   // folds away without a texture
+#else
     if (material == uTexturedMaterial) {
+#endif
         c *= texture(uMaterialTexture, uv).rgb;
     }
     if (uHasVertexColor) {
