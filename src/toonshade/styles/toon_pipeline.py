@@ -19,12 +19,21 @@
 
 Each feature is a ``#define`` so a preset pays only for what it uses; the
 line search's size (``LINE_REACH``) follows the line width, so a 2-pixel line
-uses a 3x3 neighbourhood. On a software rasteriser (llvmpipe) what costs is
-arithmetic and data-dependent branches, not fetches: the shaders are
-branch-free except for coherent early-outs (background blocks, lit
-fragments without hatching), which llvmpipe skips block by block, and tone
-is shaded per fragment in the geometry pass rather than per pixel of the
-full-screen pass.
+uses a 3x3 neighbourhood. What costs on a software rasteriser (llvmpipe,
+measured against ``diffuse``): uniforms and the code they keep alive, more
+than arithmetic. Tone, line and base-colour parameters and the view-space
+light are therefore compiled in as constants (``TONE_CONSTANTS``,
+``LINE_CONSTANTS``, ``MATERIAL_CONSTANTS``, ``K_*``) once a parameter set has
+been drawn before (the first frame of a new set uses the uniform programs:
+the same image, nothing compiled while a studio slider moves); specular and
+rim cost 0.16x diffuse as uniforms, 0.04x as constants, and a constant "no
+texture" folds the base-colour texture path away (0.16x). The line pass
+costs per pixel it covers (4.6 ms full screen against 2.3 ms for the
+model's box at 800x700, most of it before any edge arithmetic), so it is
+drawn over the projected convex hull grown by the line reach, and its
+framebuffer is bound right after the geometry draw so that llvmpipe
+rasterises the geometry while Python prepares the lines. G-buffer packing
+and the quad parity use float arithmetic (int conversions cost more).
 """
 from __future__ import annotations
 
