@@ -106,7 +106,7 @@ class Mp4Writer(FfmpegWriter):
     container = "mp4"
 
     def __init__(self, target, fps, transparent=False, quality: int | None = None,
-                 preset: str = "fast"):
+                 preset: str = "veryfast"):
         if transparent:
             raise ExportError(f"{target}: MP4 (H.264) cannot store transparency; "
                               "use .webm, .apng, .gif or a directory of PNG frames")
