@@ -1,7 +1,6 @@
 """Every non-three.js format: the shared fixtures, generated files, bad input."""
 from __future__ import annotations
 
-import io
 import json
 import re
 import struct

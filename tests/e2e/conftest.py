@@ -7,7 +7,6 @@ exits with it (its pipe closes).
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import socket
 import subprocess

@@ -7,24 +7,12 @@ import json
 import pytest
 from nicegui import ui
 
-from toonshade.studio.session import Session
+
+from .helpers import session_of, until
 
 pytestmark = pytest.mark.asyncio
 
 
-def session_of(studio) -> Session:
-    assert len(studio.sessions) == 1, studio.sessions
-    return next(iter(studio.sessions))
-
-
-async def until(predicate, timeout: float = 20.0, what: str = "condition"):
-    loop = asyncio.get_running_loop()
-    deadline = loop.time() + timeout
-    while loop.time() < deadline:
-        if predicate():
-            return
-        await asyncio.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 async def test_first_start_has_shaders_a_model_and_a_frame(user, studio_app):

@@ -1,7 +1,6 @@
 """Server-side guards and options: upload limit, frame route, --watch, --host warning."""
 from __future__ import annotations
 
-import asyncio
 
 import pytest
 from click.testing import CliRunner

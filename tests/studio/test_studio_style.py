@@ -11,22 +11,11 @@ from toonshade.studio.params import groups_of, params_of
 from toonshade.studio.session import Session
 from toonshade.styles import names, resolve_style
 
+from .helpers import session_of, until
+
 pytestmark = pytest.mark.asyncio
 
 
-def session_of(studio) -> Session:
-    assert len(studio.sessions) == 1, studio.sessions
-    return next(iter(studio.sessions))
-
-
-async def until(predicate, timeout: float = 20.0, what: str = "condition"):
-    loop = asyncio.get_running_loop()
-    deadline = loop.time() + timeout
-    while loop.time() < deadline:
-        if predicate():
-            return
-        await asyncio.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def markers_of(p, group: str = "style") -> list[str]:

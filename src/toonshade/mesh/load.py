@@ -5,7 +5,6 @@ everything trimesh reads in ``trimesh_io.py``.
 """
 from __future__ import annotations
 
-import io
 import os
 from pathlib import Path
 from typing import Any, BinaryIO, Union

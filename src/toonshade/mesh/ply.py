@@ -117,7 +117,7 @@ def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str
             out[el.name] = {p.name: arr[p.name] for p in el.properties}
             continue
         # lists: try "every record like the first", fall back to record by record
-        fixed, fields, pos = [], {}, offset
+        fixed, pos = [], offset
         for p in el.properties:
             if p.count_type is None:
                 fixed.append((p.name, endian + p.type))

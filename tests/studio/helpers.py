@@ -1,0 +1,23 @@
+"""Helpers shared by the studio's user-fixture tests."""
+from __future__ import annotations
+
+import asyncio
+
+from toonshade.studio.session import Session
+
+
+def session_of(studio) -> Session:
+    """The one tab's Session of a test that opened one page."""
+    assert len(studio.sessions) == 1, studio.sessions
+    return next(iter(studio.sessions))
+
+
+async def until(predicate, timeout: float = 20.0, what: str = "condition"):
+    """Wait for ``predicate()`` to hold, polling the event loop."""
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + timeout
+    while loop.time() < deadline:
+        if predicate():
+            return
+        await asyncio.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
