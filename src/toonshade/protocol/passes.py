@@ -19,6 +19,18 @@ Drawn like a default r73 ShaderMaterial: back faces culled (counter-clockwise
 is front), depth test less-or-equal with writes, no blending. An attribute the
 mesh lacks reads 0, as in WebGL.
 
+Passes 1 and 2 run a second build of the same text: there every sampler
+the program can read is the 1x1 transparent black dummy (``tNormal`` and
+``tToon`` are bound to it on units 0 and 1, and a user's own sampler2D,
+never set, reads unit 0), so any ``texture2D*`` lookup returns exactly
+vec4(0). The second build's preamble (:data:`ZERO_SAMPLING`) maps the
+``texture2D*`` names onto functions returning vec4(0) instead of sampling:
+the user's text is untouched and the pixels are the same, but llvmpipe,
+which runs every branch of the shader under a mask, no longer pays pass 3's
+texture fetches in the two mesh passes (monkey, 800x700: about 10 -> 5 ms a
+pass). Should that build fail to compile, the ordinary program serves all
+three passes.
+
 The plane of pass 3 lies exactly on the orthographic camera's near plane
 (z = -1 in view space), where float rounding can clip it; depth clamping is
 on for that pass so it is never lost (the matrices stay the original's).
@@ -60,6 +72,25 @@ FRAGMENT_PREFIX = "\n".join([
     "uniform vec3 cameraPosition;",
 ]) + "\n"
 
+#: Fragment preamble of the pass-1/2 build: every 2D lookup is vec4(0),
+#: what sampling the dummy gives (cube lookups keep their meaning).
+ZERO_SAMPLING = "\n".join([
+    "#undef texture2D",
+    "#undef texture2DProj",
+    "#undef texture2DLod",
+    "#undef texture2DProjLod",
+    "vec4 toonshade_zero2D(sampler2D s, vec2 c) { return vec4(0.0); }",
+    "vec4 toonshade_zero2D(sampler2D s, vec2 c, float b) { return vec4(0.0); }",
+    "vec4 toonshade_zero2DProj(sampler2D s, vec3 c) { return vec4(0.0); }",
+    "vec4 toonshade_zero2DProj(sampler2D s, vec3 c, float b) { return vec4(0.0); }",
+    "vec4 toonshade_zero2DProj(sampler2D s, vec4 c) { return vec4(0.0); }",
+    "vec4 toonshade_zero2DProj(sampler2D s, vec4 c, float b) { return vec4(0.0); }",
+    "#define texture2D toonshade_zero2D",
+    "#define texture2DProj toonshade_zero2DProj",
+    "#define texture2DLod toonshade_zero2D",
+    "#define texture2DProjLod toonshade_zero2DProj",
+]) + "\n"
+
 GL_DEPTH_CLAMP = 0x864F
 CACHE_SIZE = 8
 
@@ -96,6 +127,18 @@ def compile_user_program(ctx: moderngl.Context, vertex_shader: str, fragment_sha
                            vertex_name=vertex_name, fragment_name=fragment_name)
 
 
+def compile_mesh_pass_program(ctx: moderngl.Context, vertex_shader: str,
+                              fragment_shader: str) -> moderngl.Program | None:
+    """The build of a user program for passes 1 and 2 (see the module
+    docstring), or None when it does not compile."""
+    vs, _ = translate(vertex_shader, "vertex", VERTEX_PREFIX)
+    fs, _ = translate(fragment_shader, "fragment", FRAGMENT_PREFIX + ZERO_SAMPLING)
+    try:
+        return ctx.program(vertex_shader=vs, fragment_shader=fs)
+    except moderngl.Error:
+        return None
+
+
 def plane_mesh(width: int, height: int) -> Mesh:
     """three.js r73 ``PlaneGeometry(width, height)``: four vertices, uv 0..1,
     normal +z, triangles (0, 2, 1) and (2, 3, 1), counter-clockwise."""
@@ -121,6 +164,9 @@ class ProtocolRunner:
         self.ctx = gpu.ctx
         self.meshes = meshes                 # the Renderer's MeshCache
         self._programs: OrderedDict[tuple[str, str], moderngl.Program] = OrderedDict()
+        # program glo -> (its pass-1/2 build or None when that failed to compile, its key)
+        self._mesh_pass: dict[int, tuple[moderngl.Program | None, tuple[str, str]]] = {}
+        self._keys: dict[int, tuple[str, str]] = {}
         self._plane: tuple[tuple[int, int], Mesh] | None = None
         self.dummy = self.ctx.texture((1, 1), 4, bytes(4))
 
@@ -132,11 +178,33 @@ class ProtocolRunner:
             return prog
         prog = compile_user_program(self.ctx, vertex_shader, fragment_shader)
         self._programs[key] = prog
+        self._keys[prog.glo] = key
         while len(self._programs) > CACHE_SIZE:
             _, old = self._programs.popitem(last=False)
-            self.meshes.forget_program(old)
-            old.release()
+            self._release(old)
         return prog
+
+    def mesh_pass_program(self, prog: moderngl.Program) -> moderngl.Program:
+        """The program passes 1 and 2 draw with: ``prog``'s zero-sampling
+        build, compiled on first use (``prog`` itself when that fails or
+        ``prog`` is not one of this runner's)."""
+        entry = self._mesh_pass.get(prog.glo)
+        if entry is None:
+            key = self._keys.get(prog.glo)
+            if key is None or self._programs.get(key) is not prog:
+                return prog
+            entry = (compile_mesh_pass_program(self.ctx, *key), key)
+            self._mesh_pass[prog.glo] = entry
+        return entry[0] if entry[0] is not None else prog
+
+    def _release(self, prog: moderngl.Program) -> None:
+        entry = self._mesh_pass.pop(prog.glo, None)
+        self._keys.pop(prog.glo, None)
+        if entry is not None and entry[0] is not None:
+            self.meshes.forget_program(entry[0])
+            entry[0].release()
+        self.meshes.forget_program(prog)
+        prog.release()
 
     def _plane_for(self, size: tuple[int, int]) -> Mesh:
         if self._plane is None or self._plane[0] != size:
@@ -173,16 +241,17 @@ class ProtocolRunner:
         ctx = self.ctx
         size = target.size
         images = []
+        mesh_prog = self.mesh_pass_program(prog)
         for pass_no in (1, 2):
             tex, _, fbo = self.gpu.scratch(f"protocol.pass{pass_no}", size, 4, "f1", depth=True, filter_linear=True)
             fbo.use()
             fbo.viewport = (0, 0, *size)
             ctx.clear(*scene.background, depth=1.0)
             self._state()
-            self._matrices(prog, scene.model, scene.view, scene.projection, scene.normal_matrix,
+            self._matrices(mesh_prog, scene.model, scene.view, scene.projection, scene.normal_matrix,
                            scene.camera_position)
-            self._uniforms(prog, pass_no, size, self.dummy, self.dummy)
-            scene.mesh.draw(prog)
+            self._uniforms(mesh_prog, pass_no, size, self.dummy, self.dummy)
+            scene.mesh.draw(mesh_prog)
             images.append(tex)
         # pass 3: the plane through the orthographic camera, onto the output
         target.use()
@@ -199,7 +268,6 @@ class ProtocolRunner:
 
     def release(self) -> None:
         for prog in self._programs.values():
-            self.meshes.forget_program(prog)
-            prog.release()
+            self._release(prog)
         self._programs.clear()
         self.dummy.release()
