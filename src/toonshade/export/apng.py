@@ -11,7 +11,7 @@ from fractions import Fraction
 
 from PIL import Image
 
-from .base import Writer
+from .base import StreamWriter
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -38,14 +38,13 @@ def frame_delay(fps: float) -> tuple[int, int]:
     return delay.numerator, delay.denominator
 
 
-class ApngWriter(Writer):
+class ApngWriter(StreamWriter):
     suffix = ".apng"
 
     def __init__(self, target, fps, transparent=False, loop: int = 0, compress_level: int = 6):
         super().__init__(target, fps, transparent)
         self.loop = int(loop)
         self.compress_level = int(compress_level)
-        self._file = None
         self._actl_at = 0
         self._sequence = 0
 
@@ -56,7 +55,7 @@ class ApngWriter(Writer):
         return buffer.getvalue()
 
     def _start(self, frame):
-        self._file = open(self._make_temp(), "wb")
+        self._open()
         self._file.write(SIGNATURE)
 
     def _encode(self, frame):
@@ -84,10 +83,5 @@ class ApngWriter(Writer):
         self._file.write(chunk(b"IEND", b""))
         self._file.seek(self._actl_at)
         self._file.write(chunk(b"acTL", struct.pack(">II", self.count, self.loop)))
-        self._file.close()
-        self._file = None
+        self._close()
 
-    def _discard(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None

@@ -178,6 +178,26 @@ class Writer:
         pass
 
 
+class StreamWriter(Writer):
+    """A writer that streams its own bytes into the temporary file (GIF, APNG)."""
+
+    def __init__(self, target: Path, fps: float, transparent: bool = False):
+        super().__init__(target, fps, transparent)
+        self._file = None
+
+    def _open(self):
+        self._file = open(self._make_temp(), "wb")
+        return self._file
+
+    def _close(self) -> None:
+        self._file.close()
+        self._file = None
+
+    def _discard(self) -> None:
+        if self._file is not None:
+            self._close()
+
+
 class BackgroundWriter:
     """Runs another writer in a thread fed by a bounded queue, so that encoding
     overlaps rendering while at most ``queue_size`` frames wait in memory."""

@@ -8,7 +8,7 @@ import struct
 import numpy as np
 from PIL import GifImagePlugin, Image
 
-from .base import ExportError, Writer
+from .base import ExportError, StreamWriter
 
 MAX_FPS = 50.0      # GIF delays are whole 1/100 s; browsers slow down delays under 2/100 s
 
@@ -59,7 +59,7 @@ def palettize(frame: np.ndarray, transparent: bool) -> tuple[Image.Image, int | 
     return image, 255 if clear is not None else None
 
 
-class GifWriter(Writer):
+class GifWriter(StreamWriter):
     suffix = ".gif"
 
     def __init__(self, target, fps, transparent=False, loop: int = 0):
@@ -71,12 +71,10 @@ class GifWriter(Writer):
             raise ExportError(f"{self.target}: GIF frames last at most 655.35 s; "
                               f"{self.fps:g} fps is too slow")
         self.loop = int(loop)
-        self._file = None
         self._elapsed_cs = 0
 
     def _start(self, frame):
-        path = self._make_temp()
-        self._file = open(path, "wb")
+        self._open()
         width, height = self.size
         self._file.write(b"GIF89a" + struct.pack("<HHBBB", width, height, 0, 0, 0))
         # NETSCAPE2.0 application extension: loop count (0 = forever)
@@ -97,10 +95,5 @@ class GifWriter(Writer):
 
     def _finish(self):
         self._file.write(b";")
-        self._file.close()
-        self._file = None
+        self._close()
 
-    def _discard(self):
-        if self._file is not None:
-            self._file.close()
-            self._file = None

@@ -221,24 +221,23 @@ def _object_material(entry: dict, name: str, place: str, js: dict, folder: Path 
                     extras={k: v for k, v in entry.items() if k not in ("name", "materials")})
 
 
+def _by_uuid(js: dict, key: str, name: str) -> dict[str, tuple[dict, str]]:
+    """The entries of the list ``js[key]`` by uuid, each with its place in the file."""
+    entries = js.get(key, [])
+    if not isinstance(entries, list):
+        raise ModelError(name, key, f"expected a list, got {kind(entries)}")
+    out: dict[str, tuple[dict, str]] = {}
+    for i, entry in enumerate(entries):
+        if not isinstance(entry, dict) or not isinstance(entry.get("uuid"), str):
+            raise ModelError(name, f"{key}[{i}]", "expected an object with a 'uuid'")
+        out[entry["uuid"]] = (entry, f"{key}[{i}]")
+    return out
+
+
 def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
     """Object JSON: flatten every visible Mesh node of ``object`` into one Mesh."""
-    geometries: dict[str, tuple[dict, str]] = {}
-    glist = js.get("geometries", [])
-    if not isinstance(glist, list):
-        raise ModelError(name, "geometries", f"expected a list, got {kind(glist)}")
-    for i, g in enumerate(glist):
-        if not isinstance(g, dict) or not isinstance(g.get("uuid"), str):
-            raise ModelError(name, f"geometries[{i}]", "expected an object with a 'uuid'")
-        geometries[g["uuid"]] = (g, f"geometries[{i}]")
-    materials: dict[str, tuple[dict, str]] = {}
-    mlist = js.get("materials", [])
-    if not isinstance(mlist, list):
-        raise ModelError(name, "materials", f"expected a list, got {kind(mlist)}")
-    for i, m in enumerate(mlist):
-        if not isinstance(m, dict) or not isinstance(m.get("uuid"), str):
-            raise ModelError(name, f"materials[{i}]", "expected an object with a 'uuid'")
-        materials[m["uuid"]] = (m, f"materials[{i}]")
+    geometries = _by_uuid(js, "geometries", name)
+    materials = _by_uuid(js, "materials", name)
 
     parsed: dict[str, Mesh] = {}
 
