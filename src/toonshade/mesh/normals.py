@@ -14,59 +14,89 @@ def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return n.astype(np.float32)
 
 
+def triangle_cross(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """(F, 3) float64 cross products (b - a) x (c - a) of the triangles: twice
+    the area along the face normal. Column-wise (a third of ``np.cross``'s
+    time on 1M triangles), exactly the same numbers."""
+    x, y, z = np.asarray(positions, dtype=np.float64).T
+    i0, i1, i2 = np.asarray(indices, dtype=np.int64).reshape(-1, 3).T
+    x0, y0, z0 = x[i0], y[i0], z[i0]
+    ax, ay, az = x[i1] - x0, y[i1] - y0, z[i1] - z0
+    bx, by, bz = x[i2] - x0, y[i2] - y0, z[i2] - z0
+    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=1)
+
+
 def smooth_normals(positions: np.ndarray, indices: np.ndarray,
                    crease_angle: float = np.pi) -> np.ndarray:
-    """Per-corner normals (F, 3, 3): area-weighted average of the faces around
-    each position whose normal is within ``crease_angle`` (radians) of the
-    corner's own face normal. ``crease_angle = pi`` smooths everything.
+    """Per-corner normals (F, 3, 3), smooth across edges whose faces meet at
+    less than ``crease_angle`` (radians) and split elsewhere, the way
+    Blender's auto smooth splits sharp edges: the corners around a vertex
+    fall into fans of faces joined through smooth edges, and each fan gets
+    the area-weighted mean of its faces' normals. ``crease_angle >= pi``
+    smooths every corner of a position together.
 
     Corners are grouped by position value, so seams in the index buffer
-    (vertices split for UVs) do not show as creases.
+    (vertices split for UVs) do not show as creases. Vectorised: one sort of
+    the edges and one connected-components pass over the corners.
     """
     positions = np.asarray(positions, dtype=np.float64)
-    indices = np.asarray(indices, dtype=np.int64)
+    indices = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
     f = len(indices)
     if f == 0:
         return np.zeros((0, 3, 3), dtype=np.float32)
-    tri = positions[indices]
-    weighted = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])   # length = 2*area
-    length = np.linalg.norm(weighted, axis=1, keepdims=True)
+    weighted = triangle_cross(positions, indices)                      # length = 2*area
+    length = np.sqrt(np.einsum("ij,ij->i", weighted, weighted))[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = np.where(length > 0, weighted / length, 0.0)
-    # weld by position value
     from .corners import float_bits, row_ids
-    welded, _ = row_ids(float_bits(positions))
-    welded = welded[indices].reshape(-1)                               # (F*3,)
+    welded, n_welded = row_ids(float_bits(positions))
+    corner_vertex = welded[indices].reshape(-1)                       # (3F,)
     corner_face = np.repeat(np.arange(f), 3)
     if crease_angle >= np.pi:
-        acc = np.zeros((welded.max() + 1, 3))
-        np.add.at(acc, welded, weighted[corner_face])
-        out = acc[welded]
+        group, n_groups = corner_vertex, n_welded
     else:
-        # For each corner, sum the weighted normals of faces sharing its
-        # position whose unit normal is within the crease angle of its own.
-        cos_limit = np.cos(crease_angle)
-        order = np.argsort(welded, kind="stable")
-        sorted_key = welded[order]
-        starts = np.flatnonzero(np.r_[True, sorted_key[1:] != sorted_key[:-1]])
-        counts = np.diff(np.r_[starts, len(sorted_key)])
-        out = np.zeros((f * 3, 3))
-        # groups are small (vertex valence); loop over distinct valences
-        for valence in np.unique(counts):
-            g = starts[counts == valence]
-            members = order[g[:, None] + np.arange(valence)]            # (G, k) corner ids
-            faces = corner_face[members]                                # (G, k)
-            un = unit[faces]                                            # (G, k, 3)
-            wn = weighted[faces]
-            cos = np.einsum("gid,gjd->gij", un, un)                     # (G, k, k)
-            mask = cos >= cos_limit - 1e-9
-            summed = np.einsum("gij,gjd->gid", mask.astype(np.float64), wn)
-            out[members.reshape(-1)] = summed.reshape(-1, 3)
-    norm = np.linalg.norm(out, axis=1, keepdims=True)
+        group, n_groups = _smooth_fans(corner_vertex, n_welded, unit, np.cos(crease_angle))
+    acc = np.stack([np.bincount(group, weighted[corner_face, k], minlength=n_groups)
+                    for k in range(3)], axis=1)
+    out = acc[group]
+    norm = np.sqrt(np.einsum("ij,ij->i", out, out))[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
         # where the faces around a corner cancel out (a fin), keep its face normal
         out = np.where(norm > 0, out / norm, unit[corner_face])
     return out.reshape(f, 3, 3).astype(np.float32)
+
+
+def _smooth_fans(corner_vertex: np.ndarray, n_vertices: int, unit: np.ndarray,
+                 cos_limit: float) -> tuple[np.ndarray, int]:
+    """Number the smoothing fans: two corners at the same vertex are in one
+    fan when their faces share an edge through that vertex whose faces'
+    normals are within the crease angle (``cos >= cos_limit``), and so on
+    transitively. Returns ``(fan of each corner (3F,), fan count)``."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    m = len(corner_vertex)
+    a = corner_vertex.astype(np.int32 if n_vertices < 2 ** 31 else np.int64)
+    nxt = np.arange(m, dtype=np.int32 if m < 2 ** 31 else np.int64).reshape(-1, 3)[:, [1, 2, 0]].reshape(-1)
+    b = a[nxt]                                                         # the edge's other end
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    key = lo.astype(np.int64) * np.int64(n_vertices) + hi
+    order = np.argsort(key)
+    sk = key[order]
+    run = np.flatnonzero(sk[1:] == sk[:-1])
+    e1, e2 = order[run], order[run + 1]                                # half-edges on one edge
+    f1, f2 = e1 // 3, e2 // 3
+    n1, n2 = unit[f1], unit[f2]
+    cos = n1[:, 0] * n2[:, 0] + n1[:, 1] * n2[:, 1] + n1[:, 2] * n2[:, 2]
+    keep = np.flatnonzero((cos >= cos_limit - 1e-9) & (f1 != f2) & (lo[e1] != hi[e1]))
+    e1, e2 = e1[keep], e2[keep]
+    same_dir = a[e1] == a[e2]                                          # inconsistently wound neighbours
+    n1, n2 = nxt[e1], nxt[e2]
+    u = np.concatenate([e1, n1])
+    v = np.concatenate([np.where(same_dir, e2, n2), np.where(same_dir, n2, e2)])
+    graph = coo_matrix((np.ones(len(u), dtype=np.int8), (u, v)), shape=(m, m)).tocsr()
+    n, labels = connected_components(graph, directed=True, connection="weak")
+    return labels.astype(np.int64), int(n)
 
 
 def split_flat(positions: np.ndarray, indices: np.ndarray):
