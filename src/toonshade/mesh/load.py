@@ -85,7 +85,8 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
     raise ModelError(name, None, "unknown model format (expected three.js JSON, OBJ, PLY, STL, OFF, glTF/GLB or 3MF)")
 
 
-def load(source: Source, format: str | None = None, *, crease_angle: float | None = None) -> Mesh:
+def load(source: Source, format: str | None = None, *, crease_angle: float | None = None,
+         side_files=None) -> Mesh:
     """Load a model into a :class:`Mesh`.
 
     ``source``: a path, a binary file object, bytes, or an already parsed
@@ -94,8 +95,15 @@ def load(source: Source, format: str | None = None, *, crease_angle: float | Non
     content. ``crease_angle`` (degrees) replaces the normals with smooth
     normals that stay sharp across edges sharper than that angle.
 
+    ``side_files``: a lookup ``name -> bytes | None`` asked for every side file
+    (MTL, textures, glTF buffers) instead of the disk; see ``mesh/sidefiles.py``.
+
     Raises :class:`ModelError` naming the file and the place on bad input.
     """
+    if side_files is not None:
+        from .sidefiles import serving
+        with serving(side_files):
+            return load(source, format, crease_angle=crease_angle)
     data, name, path = _read_source(source)
     if format is not None:
         format = format.lower().lstrip(".")

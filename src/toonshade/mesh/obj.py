@@ -6,12 +6,14 @@ records by line number, and gives per-face material ids for ``usemtl``.
 """
 from __future__ import annotations
 
+import io
 import re
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+from . import sidefiles
 from .build import check_finite, image_to_rgba, triangulate
 from .errors import ModelError
 from .mesh import Material, Mesh
@@ -215,6 +217,14 @@ def _sidecar_texture(name: str, path: Path) -> list[Material]:
     """An OBJ with UVs but no materials often ships its texture beside it
     (``spot.obj`` + ``spot_texture.png``): use such a file as the texture of
     one default material."""
+    if sidefiles.active() is not None:                         # load(side_files=...): never the disk
+        for suffix in ("_texture", "_diffuse", "_albedo", ""):
+            for ext in (".png", ".jpg", ".jpeg"):
+                if sidefiles.lookup(path.stem + suffix + ext) is not None:
+                    texture = _read_texture(name, 0, None, path.stem + suffix + ext)
+                    return [Material(name=path.stem, texture=texture,
+                                     extras={"texture_beside_model": path.stem + suffix + ext})]
+        return []
     for suffix in ("_texture", "_diffuse", "_albedo", ""):
         for ext in (".png", ".jpg", ".jpeg"):
             file = path.with_name(path.stem + suffix + ext)
@@ -229,6 +239,13 @@ def _sidecar_texture(name: str, path: Path) -> list[Material]:
 def _read_mtllibs(name: str, path: Path | None, mtllibs: list[str]) -> dict[str, Material]:
     library: dict[str, Material] = {}
     for lib in mtllibs:
+        if sidefiles.active() is not None:                     # load(side_files=...): never the disk
+            found = next(((c, d) for c in [lib] + lib.split() if (d := sidefiles.lookup(c)) is not None), None)
+            if found is None:
+                warnings.warn(f"{name}: material library {lib!r} not found next to the model")
+            else:
+                library.update(read_mtl(found[1], Path(found[0]).name, None))
+            continue
         if path is None:
             warnings.warn(f"{name}: material library {lib!r} not read (model given as bytes, no folder to look in)")
             continue
@@ -274,10 +291,16 @@ def read_mtl(data: bytes, name: str, folder: Path | None) -> dict[str, Material]
 
 
 def _read_texture(name: str, lineno: int, folder: Path | None, file: str) -> np.ndarray | None:
-    if folder is None:
+    if sidefiles.active() is not None:                         # load(side_files=...): never the disk
+        data = sidefiles.lookup(file)
+        if data is None:
+            warnings.warn(f"{name}: line {lineno}: texture {file!r} not found")
+            return None
+        folder, file = None, io.BytesIO(data)
+    elif folder is None:
         return None
-    target = folder / file.replace("\\", "/")
-    if not target.is_file():
+    target = file if folder is None else folder / file.replace("\\", "/")
+    if folder is not None and not target.is_file():
         warnings.warn(f"{name}: line {lineno}: texture {file!r} not found")
         return None
     from PIL import Image, UnidentifiedImageError

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from . import sidefiles
 from .errors import ModelError
 from .jsonparse import short
 from .mesh import Material
@@ -49,6 +50,12 @@ def read_image(name: str, place: str, folder: Path | None, url: Any) -> np.ndarr
         except (binascii.Error, UnicodeEncodeError, ValueError):
             raise ModelError(name, place, "texture data: URL is not valid base64") from None
         return _decode(name, place, "data: URL", data)
+    if sidefiles.active() is not None:                         # load(side_files=...): never the disk
+        data = sidefiles.lookup(url)
+        if data is None:
+            warnings.warn(f"{name}: {place}: texture {url!r} not found next to the model")
+            return None
+        return _decode(name, place, repr(url), data)
     if folder is None:
         warnings.warn(f"{name}: {place}: texture {url!r} not read (model given without a folder to look in)")
         return None

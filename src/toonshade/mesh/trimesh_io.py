@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .build import check_finite, check_indices, color_to_unit, corner_mesh_arrays, image_to_rgba
+from . import sidefiles
 from .errors import ModelError
 from .mesh import Material, Mesh
 
@@ -161,6 +162,8 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
     elif data[:2] != b"PK":
         raise ModelError(name, None, "not a 3MF file (3MF is a ZIP archive; this file is not one)")
     resolver = FilePathResolver(path) if path is not None else None
+    if sidefiles.active() is not None:                         # load(side_files=...): never the disk
+        resolver = sidefiles.trimesh_resolver(sidefiles.lookup)
     kwargs = {"merge_primitives": False} if format in ("gltf", "glb") else {}
     try:
         with _quiet_trimesh():
