@@ -99,3 +99,12 @@ def test_load_passes_options(monkeypatch):
     monkeypatch.setattr(load_module, "load", spy)
     examples.load("teapot", crease_angle=45)
     assert seen == {"crease_angle": 45}
+
+
+def test_examples_are_reachable_after_import_toonshade_alone():
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", "import toonshade; print(toonshade.examples.names())"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert "spot" in out.stdout
