@@ -97,3 +97,34 @@ def test_fit_camera_encloses_the_bounding_sphere():
         extreme = np.array(extreme)
         assert extreme[:, :2].max() <= 1.0 and extreme[:, :2].max() > 0.8   # fills, never cut
         assert extreme[:, 2].max() <= 1.0                                     # inside near/far
+
+
+def _ndc(cam, aspect, points):
+    h = np.c_[points, np.ones(len(points))] @ (cam.projection(aspect) @ cam.view).T
+    return h[:, :3] / h[:, 3:]
+
+
+def test_frame_points_centres_the_projected_bounds_and_fills_the_limiting_side():
+    from toonshade.camera import FIT_FILL, frame_points
+    rng = np.random.default_rng(1)
+    for shape in ([3, 1, 0.5], [0.1, 3, 0.5], [1, 1, 8]):
+        pts = rng.normal(size=(500, 3)) * shape + [5, -2, 1]
+        for aspect in (0.5, 1.0, 16 / 9):
+            n = _ndc(frame_points(pts, aspect), aspect, pts)
+            lo, hi = n.min(axis=0), n.max(axis=0)
+            assert np.allclose((lo[:2] + hi[:2]) / 2, 0, atol=2e-3)          # centred
+            assert abs(max(hi[0] - lo[0], hi[1] - lo[1]) / 2 - FIT_FILL) < 2e-3   # fills its share
+            assert lo[2] > -1 and hi[2] < 1                                   # inside near / far
+
+
+def test_frame_sphere_keeps_the_sphere_inside_its_share_whatever_turns_inside():
+    from toonshade.camera import FIT_FILL, frame_sphere
+    centre, radius = np.array([1.0, 2.0, 3.0]), 2.0
+    for aspect in (0.5, 1.0, 2.0):
+        cam = frame_sphere(centre, radius, aspect)
+        dirs = np.random.default_rng(2).normal(size=(4000, 3))
+        pts = centre + radius * dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
+        n = _ndc(cam, aspect, pts)
+        extent = max(np.abs(n[:, 0]).max(), np.abs(n[:, 1]).max())
+        assert FIT_FILL - 0.01 < extent <= FIT_FILL + 1e-6
+        assert np.abs(n[:, 2]).max() < 1

@@ -14,7 +14,7 @@ import numpy as np
 __all__ = [
     "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",
     "look_at", "frustum", "perspective", "orthographic", "normal_matrix",
-    "Camera", "thesis_camera", "fit_camera", "CAMERAS",
+    "Camera", "thesis_camera", "fit_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
 ]
 
 
@@ -161,6 +161,84 @@ def fit_camera(mesh, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0
     near = max(distance - radius * 1.05, distance * 1e-3)
     far = distance + radius * 1.05
     return Camera(position=tuple(eye), target=tuple(centre), fov=fov, near=near, far=far)
+
+
+#: The share of the limiting side of the image that the fit camera fills with
+#: the model (its projected bounds for a still, its bounding sphere for a turntable).
+FIT_FILL = 0.85
+
+
+def _view_basis(direction, up=(0.0, 1.0, 0.0)):
+    z = np.asarray(direction, dtype=np.float64)
+    z = z / np.linalg.norm(z)
+    x = np.cross(np.asarray(up, dtype=np.float64), z)
+    if np.linalg.norm(x) < 1e-12:
+        x = np.cross((0.0, 0.0, 1.0) if abs(z[2]) < 0.9 else (1.0, 0.0, 0.0), z)
+    x /= np.linalg.norm(x)
+    return x, np.cross(z, x), z
+
+
+def frame_sphere(centre, radius: float, aspect: float = 1.0, fov: float = 45.0,
+                 direction=(0.0, 1.0, 2.5), fill: float = FIT_FILL) -> Camera:
+    """A camera looking at ``centre`` from ``direction`` whose view the sphere
+    fills to ``fill`` of the limiting side: the same scale at every turn of a
+    turntable, and nothing inside the sphere is ever cut."""
+    centre = np.asarray(centre, dtype=np.float64)
+    radius = float(radius)
+    half_v = math.radians(fov) / 2.0
+    half = min(half_v, math.atan(math.tan(half_v) * aspect))
+    distance = radius / math.sin(math.atan(fill * math.tan(half)))
+    _, _, z = _view_basis(direction)
+    eye = centre + z * distance
+    near = max(distance - radius * 1.05, distance * 1e-3)
+    far = distance + radius * 1.05
+    return Camera(position=tuple(eye), target=tuple(centre), fov=fov, near=near, far=far)
+
+
+def frame_points(points, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
+                 fill: float = FIT_FILL) -> Camera:
+    """A camera looking along ``-direction`` whose image the points' projected
+    bounds fill to ``fill`` of the limiting side, centred.
+
+    The view direction is kept; the eye is moved sideways to centre the
+    projected box and along the view axis to scale it (a few fixed-point
+    steps: perspective makes the projected box depend on the distance).
+    Near and far hug the points' depths.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    x, y, z = _view_basis(direction)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    centre = (lo + hi) / 2.0
+    radius = max(float(np.sqrt(((p - centre) ** 2).sum(axis=1).max())), 1e-12)
+    tan_v = math.tan(math.radians(fov) / 2.0)
+    tan_h = tan_v * aspect
+    local = p - centre
+    px, py, pz = local @ x, local @ y, local @ z          # camera axes, centre at the origin
+    # the eye at (ex, ey, d) in that frame; start where the bounding sphere fits
+    ex = ey = 0.0
+    d = frame_sphere(centre, radius, aspect, fov, direction, fill).position
+    d = float(np.dot(np.asarray(d) - centre, z))
+    for _ in range(12):
+        depth = d - pz                                     # > 0: in front of the eye
+        u = (px - ex) / depth / tan_h
+        v = (py - ey) / depth / tan_v
+        umin, umax, vmin, vmax = u.min(), u.max(), v.min(), v.max()
+        du, dv = (umin + umax) / 2.0, (vmin + vmax) / 2.0
+        extent = max((umax - umin) / 2.0, (vmax - vmin) / 2.0)
+        if abs(du) < 1e-4 and abs(dv) < 1e-4 and abs(extent - fill) < 1e-4:
+            break
+        # a shift of the eye by s at the model's depth moves its image by s / (d tan)
+        ex += du * d * tan_h
+        ey += dv * d * tan_v
+        # move along the axis so that the extent, as seen from the centre's depth, becomes `fill`
+        d_new = d * extent / fill
+        d = max(d_new, float(pz.max()) + radius * 1e-3)   # never past the nearest point
+    eye = centre + x * ex + y * ey + z * d
+    depth = d - pz
+    near = max(float(depth.min()) * 0.98, float(depth.max()) * 1e-4)
+    far = float(depth.max()) * 1.02
+    target = eye - z * d
+    return Camera(position=tuple(eye), target=tuple(target), fov=fov, near=near, far=far)
 
 
 #: camera name -> factory(mesh, aspect) -> Camera
