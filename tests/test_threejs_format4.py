@@ -148,7 +148,11 @@ def test_object_instancing_beyond_memory_is_refused_before_allocating():
                           index={"type": "Uint32Array", "array": [0, 1, 2] * 200_000})
     children = [{"uuid": f"n{i}", "type": "Mesh", "geometry": "g"} for i in range(3000)]
     with pytest.raises(toonshade.ModelError, match=r"object: flattening 3000 mesh instances would need"):
-        toonshade.load(object_doc(children, geometry))
+        toonshade.load(object_doc(children, geometry), max_triangles=10 ** 9)
+    # by default the triangle limit refuses it at the instance that passes it, while walking the tree
+    with pytest.raises(toonshade.ModelError, match=r"object.children\[99\]: flattening 100 mesh instances "
+                                                   r"would have 20,000,000 triangles"):
+        toonshade.load(object_doc(children, geometry), max_triangles=19_999_999)
 
 
 @pytest.mark.parametrize("doc, pattern", [

@@ -10,6 +10,7 @@ threads at once.
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import replace as _replace
 from importlib import resources
 from typing import Any
@@ -62,17 +63,24 @@ class Renderer:
     """
 
     def __init__(self, width: int = 800, height: int = 700, *, context=None):
-        self.ctx = context if context is not None else create_context()
-        self._owns_context = context is None
+        ctx = context if context is not None else create_context()
+        gl = _GLResources(ctx, context is None)
+        # from here on the context is freed when the Renderer is closed or garbage-collected
+        self._finalizer = weakref.finalize(self, gl.release)
+        self._finalizer.atexit = False        # at exit the process frees it; EGL may already be torn down
+        self._gl = gl
+        self.ctx = ctx
         self.max_size = max_size(self.ctx)
         self._size = self._check_size((width, height), 1)
         glsl = resources.files("toonshade") / "styles" / "glsl"
-        self.gpu = GPU(self.ctx, ShaderLibrary([str(glsl)]))
-        self.meshes = MeshCache(self.ctx)
-        self._pipelines: dict[Any, Any] = {}
-        self._target: Target | None = None
-        self._protocol = None
-        self._closed = False
+        self.gpu = gl.gpu = GPU(self.ctx, ShaderLibrary([str(glsl)]))
+        self.meshes = gl.meshes = MeshCache(self.ctx)
+        self._pipelines: dict[Any, Any] = gl.pipelines
+
+    # what the finaliser frees lives in self._gl (it must not refer to the Renderer itself)
+    _target = property(lambda self: self._gl.target, lambda self, value: setattr(self._gl, "target", value))
+    _protocol = property(lambda self: self._gl.protocol, lambda self, value: setattr(self._gl, "protocol", value))
+    _closed = property(lambda self: not self._finalizer.alive)
 
     # -- size -------------------------------------------------------------
     @property
@@ -255,22 +263,10 @@ class Renderer:
 
     # -- lifetime ---------------------------------------------------------
     def close(self) -> None:
-        """Free every GPU resource and the context. Idempotent."""
-        if self._closed:
-            return
-        self._closed = True
-        with current(self.ctx):
-            for pipe in self._pipelines.values():
-                pipe.release()
-            self._pipelines.clear()
-            if self._protocol is not None:
-                self._protocol.release()
-            self.meshes.release()
-            if self._target is not None:
-                self._target.release()
-            self.gpu.release()
-        if self._owns_context:
-            self.ctx.release()
+        """Free every GPU resource and the context. Idempotent; also done when
+        the Renderer is garbage-collected (``with Renderer() as r:`` frees them
+        at the end of the block)."""
+        self._finalizer()
 
     def __enter__(self) -> "Renderer":
         return self
@@ -280,3 +276,33 @@ class Renderer:
 
     def __repr__(self) -> str:
         return f"Renderer({self.width}x{self.height}, {'closed' if self._closed else self.device})"
+
+
+class _GLResources:
+    """The GL objects of one Renderer, apart from it so that ``weakref.finalize``
+    can free them when the Renderer is garbage-collected (a Renderer never
+    closed kept its EGL context, ~7-10 MB on llvmpipe, for the life of the process)."""
+
+    def __init__(self, ctx, owns_context: bool):
+        self.ctx = ctx
+        self.owns_context = owns_context
+        self.gpu = None
+        self.meshes = None
+        self.pipelines: dict[Any, Any] = {}
+        self.target: Target | None = None
+        self.protocol = None
+
+    def release(self) -> None:
+        """Free everything, then the context if the Renderer created it (called once)."""
+        try:
+            with current(self.ctx):
+                for pipe in self.pipelines.values():
+                    pipe.release()
+                self.pipelines.clear()
+                for part in (self.protocol, self.meshes, self.target, self.gpu):
+                    if part is not None:
+                        part.release()
+                self.protocol = self.target = None
+        finally:
+            if self.owns_context:
+                self.ctx.release()

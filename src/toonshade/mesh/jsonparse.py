@@ -16,6 +16,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from .errors import ModelError
+from .limits import check_json_depth, check_long_number
 
 try:  # orjson is a declared dependency; the json module is the fallback
     import orjson as _orjson
@@ -40,11 +41,14 @@ def parse_json(data: bytes, name: str) -> Any:
     """
     if data.startswith(_BOM):
         data = data[len(_BOM):]
+    check_json_depth(data, name)
     if _orjson is not None:
         try:
             return _orjson.loads(data)
         except _orjson.JSONDecodeError:
             pass
+    # Python's int() refuses more than 4300 digits, float() reads any: no number is that long
+    check_long_number(data, name)
     # Either orjson refused the document, or it is not installed: the json
     # module gives the position (and parses what orjson parses).
     try:

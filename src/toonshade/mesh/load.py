@@ -10,7 +10,9 @@ from pathlib import Path
 from typing import Any, BinaryIO, Union
 
 from .errors import ModelError
+from .limits import MAX_TRIANGLES, applying, check_limit_value, check_triangles
 from .mesh import Mesh
+from .sidefiles import serving
 
 Source = Union[str, os.PathLike, bytes, bytearray, memoryview, BinaryIO, dict]
 
@@ -86,7 +88,7 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
 
 
 def load(source: Source, format: str | None = None, *, crease_angle: float | None = None,
-         side_files=None) -> Mesh:
+         max_triangles: int = MAX_TRIANGLES, side_files=None) -> Mesh:
     """Load a model into a :class:`Mesh`.
 
     ``source``: a path, a binary file object, bytes, or an already parsed
@@ -94,16 +96,18 @@ def load(source: Source, format: str | None = None, *, crease_angle: float | Non
     (see :data:`FORMATS`); by default it follows the extension, then the
     content. ``crease_angle`` (degrees) replaces the normals with smooth
     normals that stay sharp across edges sharper than that angle.
+    ``max_triangles``: a model that would expand to more triangles is refused,
+    from the counts the file declares, before it is built
+    (:data:`~toonshade.mesh.limits.MAX_TRIANGLES` by default; see
+    :mod:`toonshade.mesh.limits` for the limits on numbers and JSON nesting).
 
     ``side_files``: a lookup ``name -> bytes | None`` asked for every side file
-    (MTL, textures, glTF buffers) instead of the disk; see ``mesh/sidefiles.py``.
+    (MTL, textures, glTF buffers) instead of the disk; see :mod:`toonshade.mesh.sidefiles`.
 
-    Raises :class:`ModelError` naming the file and the place on bad input.
+    Raises :class:`ModelError` naming the file and the place on bad input;
+    every failure to read a model is one.
     """
-    if side_files is not None:
-        from .sidefiles import serving
-        with serving(side_files):
-            return load(source, format, crease_angle=crease_angle)
+    max_triangles = check_limit_value(max_triangles)
     data, name, path = _read_source(source)
     if format is not None:
         format = format.lower().lstrip(".")
@@ -112,12 +116,19 @@ def load(source: Source, format: str | None = None, *, crease_angle: float | Non
     else:
         format = detect_format(data, path, name)
 
-    if format == "threejs":
-        from .threejs import read_threejs
-        mesh = read_threejs(data, name, path)
-    else:
-        from .trimesh_io import read_trimesh
-        mesh = read_trimesh(data, format, name, path)
+    try:
+        with applying(max_triangles), serving(side_files):
+            if format == "threejs":
+                from .threejs import read_threejs
+                mesh = read_threejs(data, name, path)
+            else:
+                from .trimesh_io import read_trimesh
+                mesh = read_trimesh(data, format, name, path)
+            check_triangles(mesh.triangle_count, name, None)
+    except RecursionError:
+        raise ModelError(name, None, "nested too deeply to be read") from None
+    except MemoryError:
+        raise ModelError(name, None, "too large to be read into this process's memory") from None
     if not mesh.name:
         mesh.name = path.stem if path is not None else format
     if crease_angle is not None:

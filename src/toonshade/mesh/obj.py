@@ -16,6 +16,8 @@ import numpy as np
 from . import sidefiles
 from .build import check_finite, image_to_rgba, triangulate
 from .errors import ModelError
+from .jsonparse import short
+from .limits import MAX_NUMBER_CHARS, check_number_tokens, check_triangles
 from .mesh import Material, Mesh
 from .normals import face_normals
 
@@ -25,7 +27,7 @@ def _floats(source: str, lineno: int, key: str, parts: list[str]) -> list[float]
         return [float(x) for x in parts]
     except ValueError:
         bad = next(x for x in parts if not _is_float(x))
-        raise ModelError(source, f"line {lineno}", f"bad number {bad!r} in {key!r} record") from None
+        raise ModelError(source, f"line {lineno}", f"bad number {short(bad)} in {key!r} record") from None
 
 
 def _is_float(text: str) -> bool:
@@ -44,6 +46,9 @@ _CORNER_PATTERNS = [   # (regex for every corner, fields per corner, which of v/
 ]
 
 
+_NUMBER_RECORDS = ("v", "vt", "vn", "f")
+
+
 def _vectors(name: str, key: str, records: list[list[str]], lines: list[int], need: int) -> np.ndarray:
     """The numbers of 'v'/'vt'/'vn' records as an (N, k) float array, k the
     smallest count any record has (>= need)."""
@@ -55,7 +60,7 @@ def _vectors(name: str, key: str, records: list[list[str]], lines: list[int], ne
         raise ModelError(name, f"line {lines[row]}",
                          f"{key!r} record needs {need} numbers, has {len(records[row]) - 1}")
     try:
-        return np.array([r[1:width + 1] for r in records]).astype(np.float64)
+        return np.array([r[1:width + 1] for r in records], dtype=np.float64)
     except ValueError:
         for row, r in enumerate(records):
             _floats(name, lines[row], key, r[1:width + 1])
@@ -67,7 +72,10 @@ def _corners(name: str, tokens: list[str], face_len: list[int], face_line: list[
     text = "\n".join(tokens)
     for pattern, width, columns in _CORNER_PATTERNS:
         if pattern.fullmatch(text):
-            numbers = np.array(text.replace("/", " ").split(), dtype=np.int64).reshape(-1, width)
+            try:
+                numbers = np.array(text.replace("/", " ").split(), dtype=np.int64).reshape(-1, width)
+            except (OverflowError, ValueError):              # an index beyond int64: found below
+                break
             out = np.zeros((len(tokens), 3), dtype=np.int64)
             out[:, columns] = numbers
             return out
@@ -78,9 +86,12 @@ def _corners(name: str, tokens: list[str], face_len: list[int], face_line: list[
         try:
             if len(fields) > 3 or not fields[0]:
                 raise ValueError
-            out[i] = [int(f) if f else 0 for f in fields] + [0] * (3 - len(fields))
+            values = [int(f) if f else 0 for f in fields] + [0] * (3 - len(fields))
         except ValueError:
-            raise ModelError(name, f"line {line_of[i]}", f"bad face corner {token!r}") from None
+            raise ModelError(name, f"line {line_of[i]}", f"bad face corner {short(token)}") from None
+        if any(abs(v) >= 2 ** 62 for v in values):
+            raise ModelError(name, f"line {line_of[i]}", f"index {short(token)} is too large")
+        out[i] = values
     return out
 
 
@@ -98,11 +109,14 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     current = -1
     v_rec, vt_rec, vn_rec = records["v"], records["vt"], records["vn"]
 
+    long_line = MAX_NUMBER_CHARS + 4          # shorter lines cannot hold a too long number
     for lineno, raw in enumerate(text.splitlines(), 1):
         parts = raw.split()
         if not parts:
             continue
         key = parts[0]
+        if len(raw) > long_line and key in _NUMBER_RECORDS:
+            check_number_tokens(parts[1:], name, lambda i: f"line {lineno}", 3 if key == "f" else 1)
         if key == "v" or key == "vt" or key == "vn":
             records[key].append(parts)
             record_lines[key].append(lineno)
@@ -133,6 +147,7 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
         raise ModelError(name, None, f"{what} (empty model)")
 
     lengths = np.asarray(face_len, dtype=np.int64)
+    check_triangles(int(lengths.sum()) - 2 * len(lengths), name, None, f"{len(lengths):,} faces")
     corner_face = np.repeat(np.arange(len(lengths)), lengths)
     written = _corners(name, tokens, face_len, face_line)
     zero_v = np.flatnonzero(written[:, 0] == 0)

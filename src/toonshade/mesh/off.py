@@ -7,6 +7,7 @@ import numpy as np
 
 from .build import check_finite, corner_mesh_arrays, triangulate
 from .errors import ModelError
+from .limits import check_long_number, check_triangles
 from .mesh import Mesh
 
 
@@ -34,6 +35,8 @@ def read_off(data: bytes, name: str) -> Mesh:
     if nv < 0 or nf < 0 or nv + nf > len(rest):
         raise ModelError(name, "counts line",
                          f"declares {nv:,} vertices and {nf:,} faces but the file has only {len(rest):,} more records")
+    check_triangles(nf, name, "counts line", f"{nf:,} faces")
+    check_long_number(data, name)
     width = 3 + 3 * has_normals
     values = []
     colors = []
@@ -66,6 +69,7 @@ def read_off(data: bytes, name: str) -> Mesh:
         flat.extend(corners)
     if not lengths:
         raise ModelError(name, None, "no faces (empty model)")
+    check_triangles(sum(lengths) - 2 * len(lengths), name, None, f"{len(lengths):,} faces")
     tri, _ = triangulate(np.asarray(lengths))
     faces = np.asarray(flat, dtype=np.int64)[tri]
     normals = vertex[:, 3:6] if has_normals else None

@@ -16,6 +16,7 @@ import numpy as np
 
 from .build import check_finite, corner_mesh_arrays, triangulate
 from .errors import ModelError
+from .limits import check_long_number, check_triangles
 from .mesh import Mesh
 from .normals import face_normals
 
@@ -117,7 +118,7 @@ def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str
             out[el.name] = {p.name: arr[p.name] for p in el.properties}
             continue
         # lists: try "every record like the first", fall back to record by record
-        fixed, pos = [], offset
+        fixed, pos, n = [], offset, 0
         for p in el.properties:
             if p.count_type is None:
                 fixed.append((p.name, endian + p.type))
@@ -126,10 +127,13 @@ def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str
                 if pos + np.dtype(p.count_type).itemsize > len(data):
                     raise ModelError(name, f"{where} record 0", "file truncated")
                 n = int(np.frombuffer(data, endian + p.count_type, 1, pos)[0]) if el.count else 0
+                if n < 0 or pos + n * np.dtype(p.type).itemsize > len(data):
+                    n = -1                             # cannot be: the record-by-record path says where
+                    break
                 fixed += [(p.name + "#n", endian + p.count_type), (p.name, endian + p.type, (n,))]
                 pos += np.dtype(p.count_type).itemsize + n * np.dtype(p.type).itemsize
-        dtype = np.dtype(fixed)
-        if el.count and offset + el.count * dtype.itemsize <= len(data):
+        dtype = np.dtype(fixed) if n >= 0 else None
+        if dtype is not None and el.count and offset + el.count * dtype.itemsize <= len(data):
             arr = np.frombuffer(data, dtype, el.count, offset)
             lengths = {p.name: dtype[p.name].shape[0] for p in el.properties if p.count_type}
             if all((arr[n + "#n"] == lengths[n]).all() for n in lengths):
@@ -146,6 +150,9 @@ def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str
                     else:
                         n = int(np.frombuffer(data, endian + p.count_type, 1, offset)[0])
                         offset += np.dtype(p.count_type).itemsize
+                        if n < 0 or offset + n * np.dtype(p.type).itemsize > len(data):
+                            raise ModelError(name, f"{where} record {record}",
+                                             f"list of {n:,} items runs past the end of the file")
                         value = np.frombuffer(data, endian + p.type, n, offset)
                         offset += n * np.dtype(p.type).itemsize
                 except ValueError:
@@ -157,6 +164,7 @@ def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str
 
 
 def _read_ascii(data: bytes, offset: int, elements: list[_Element], name: str) -> dict:
+    check_long_number(data[offset:], name, "body")
     tokens = data[offset:].split()
     pos = 0
     out = {}
@@ -181,9 +189,11 @@ def _read_ascii(data: bytes, offset: int, elements: list[_Element], name: str) -
                     probe += 1
                 else:
                     n = int(float(tokens[probe]))
+                    if not 0 <= n <= len(tokens):
+                        raise ValueError
                     layout.append((p, n))
                     probe += 1 + n
-        except (IndexError, ValueError):
+        except (IndexError, ValueError, OverflowError):
             raise ModelError(name, f"{where} record 0", "bad or missing list length") from None
         stride = probe - pos
         block = tokens[pos:pos + el.count * stride]
@@ -213,7 +223,7 @@ def _read_ascii(data: bytes, offset: int, elements: list[_Element], name: str) -
                         pos += 1
                     else:
                         n = int(float(tokens[pos]))
-                        if n < 0:
+                        if not 0 <= n <= len(tokens):
                             raise ValueError
                         columns[p.name].append(np.array([float(t) for t in tokens[pos + 1:pos + 1 + n]]))
                         if len(columns[p.name][-1]) != n:
@@ -221,7 +231,7 @@ def _read_ascii(data: bytes, offset: int, elements: list[_Element], name: str) -
                         pos += 1 + n
             except IndexError:
                 raise ModelError(name, f"{where} record {record}", "file truncated") from None
-            except ValueError:
+            except (ValueError, OverflowError):
                 raise ModelError(name, f"{where} record {record}", "bad number") from None
         out[el.name] = {p.name: (np.asarray(v) if p.count_type is None else v)
                         for p, v in ((p, columns[p.name]) for p in el.properties)}
@@ -254,6 +264,10 @@ def _column(data: dict, names) -> np.ndarray | None:
 
 def read_ply(data: bytes, name: str) -> Mesh:
     fmt, elements, body = parse_header(data, name)
+    for element in elements:                     # every face is at least one triangle
+        if element.name == "face":
+            check_triangles(element.count, name, f"header line {element.line} (element face)",
+                            f"{element.count:,} faces")
     if fmt == "ascii":
         raw = _read_ascii(data, body, elements, name)
     else:
@@ -278,6 +292,7 @@ def read_ply(data: bytes, name: str) -> Mesh:
     short = np.flatnonzero(lengths < 3)
     if len(short):
         raise ModelError(name, f"face {int(short[0])}", f"face with {int(lengths[short[0]])} corners (needs at least 3)")
+    check_triangles(int(lengths.sum()) - 2 * len(lengths), name, "element face", f"{len(lengths):,} faces")
     corner_face = np.repeat(np.arange(len(lengths)), lengths)
     bad = np.flatnonzero((flat < 0) | (flat >= len(positions)) | (flat != np.floor(flat)))
     if len(bad):

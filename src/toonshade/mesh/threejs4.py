@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ModelError
+from .limits import check_triangles
 from .jsonparse import FLOAT32_MAX, check_float32, finite_number, int_array, kind, number_array, short
 from .mesh import Material, Mesh
 from .threejs3 import _flat_normals, hex_to_rgb, is_format3, read_format3
@@ -292,6 +293,7 @@ def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
 
     root = js["object"]
     instances: list[tuple[Mesh, np.ndarray, Any, str]] = []
+    total = 0                                            # triangles of the flattened model so far
     stack: list[tuple[Any, np.ndarray, str]] = [(root, np.eye(4), "object")]
     while stack:
         node, parent, place = stack.pop()
@@ -304,6 +306,8 @@ def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
             raise ModelError(name, place, "transform is not finite")
         if node.get("type") == "Mesh":
             instances.append((geometry(node.get("geometry"), place), world, node.get("material"), place))
+            total += instances[-1][0].triangle_count     # refused before anything is flattened
+            check_triangles(total, name, place, f"flattening {len(instances):,} mesh instances")
         children = node.get("children", [])
         if not isinstance(children, list):
             raise ModelError(name, f"{place}.children", f"expected a list, got {kind(children)}")
