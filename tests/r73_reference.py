@@ -84,16 +84,23 @@ def _decode(b64: str, width: int, height: int) -> np.ndarray:
     return flat.reshape(height, width, 4)[::-1].copy()
 
 
-class R73Reference:
-    """One headless Chromium with the r73 page loaded; reuse it for many renders."""
+class BrowserPage:
+    """A page of ``tests/js`` served from 127.0.0.1 and loaded in one headless
+    Chromium (Playwright, SwiftShader WebGL); ``ready`` is the JavaScript
+    condition that says the page is set up. Subclasses add ``render``."""
+
+    page_path: str = APP_PAGE
+    ready: str = "() => window.r73app && window.r73app.ready === true"
+    revision_expr: str = "() => window.r73app.revision"
+    needs: tuple[tuple[Path, str], ...] = ((THREE_JS, "three@0.73.0"),)
 
     def __init__(self, chromium: str | None = None, timeout_ms: int = 60_000):
         self.chromium = chromium or find_chromium()
         if self.chromium is None:
             raise R73Unavailable("Chromium is not installed (apt-get install chromium; .ci/run installs it)")
-        if not THREE_JS.exists():
-            raise R73Unavailable(f"three@0.73.0 is not installed: {THREE_JS} is missing "
-                                 "(npm install in tests/js)")
+        for path, what in self.needs:
+            if not path.exists():
+                raise R73Unavailable(f"{what} is not installed: {path} is missing (npm install in tests/js)")
         try:
             from playwright.sync_api import sync_playwright
         except ImportError:
@@ -102,7 +109,7 @@ class R73Reference:
         self.console: list[str] = []
         self._server = http.server.ThreadingHTTPServer(
             ("127.0.0.1", 0), functools.partial(_QuietHandler, directory=str(JS_ROOT)))
-        self._thread = threading.Thread(target=self._server.serve_forever, name="r73-http", daemon=True)
+        self._thread = threading.Thread(target=self._server.serve_forever, name="js-http", daemon=True)
         self._thread.start()
         self._playwright = None
         self._browser = None
@@ -115,14 +122,37 @@ class R73Reference:
             self.page.on("console", lambda msg: self.console.append(f"{msg.type}: {msg.text}"))
             self.page.on("pageerror", lambda exc: self.console.append(f"pageerror: {exc}"))
             port = self._server.server_address[1]
-            self.page.goto(f"http://127.0.0.1:{port}/{APP_PAGE}")
-            self.page.wait_for_function("() => window.r73app && window.r73app.ready === true")
-            self.revision = self.page.evaluate("() => window.r73app.revision")
+            self.page.goto(f"http://127.0.0.1:{port}/{self.page_path}")
+            self.page.wait_for_function(self.ready)
+            self.revision = self.page.evaluate(self.revision_expr)
         except Exception as exc:
             self.close()
             if "Executable doesn't exist" in str(exc) or "Failed to launch" in str(exc):
                 raise R73Unavailable(f"Chromium at {self.chromium} did not start: {exc}") from exc
             raise
+
+    def close(self) -> None:
+        for step in (lambda: self._browser and self._browser.close(),
+                     lambda: self._playwright and self._playwright.stop()):
+            try:
+                step()
+            except Exception:
+                pass
+        self._browser = self._playwright = None
+        if self._server is not None:
+            self._server.shutdown()
+            self._server.server_close()
+            self._server = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+class R73Reference(BrowserPage):
+    """One headless Chromium with the r73 page loaded; reuse it for many renders."""
 
     def render(self, model: str | dict, vertex_shader: str, fragment_shader: str,
                width: int, height: int, *, yaw: float = 0.0, passes: bool = False) -> R73Result:
@@ -143,22 +173,3 @@ class R73Reference:
             pass1=_decode(out["pass1"], width, height) if passes else None,
             pass2=_decode(out["pass2"], width, height) if passes else None,
             gl=out["gl"], info=out["info"], log=out.get("log", []))
-
-    def close(self) -> None:
-        for step in (lambda: self._browser and self._browser.close(),
-                     lambda: self._playwright and self._playwright.stop()):
-            try:
-                step()
-            except Exception:
-                pass
-        self._browser = self._playwright = None
-        if self._server is not None:
-            self._server.shutdown()
-            self._server.server_close()
-            self._server = None
-
-    def __enter__(self) -> "R73Reference":
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.close()
