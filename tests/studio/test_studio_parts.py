@@ -140,7 +140,7 @@ def test_models_that_break_a_reader_are_reported_as_model_errors(monkeypatch):
     from toonshade.mesh import ModelError
     from toonshade.studio import models
 
-    def broken(stream):
+    def broken(stream, **options):
         raise IndexError("list index out of range")
 
     monkeypatch.setattr(models, "load", broken)
@@ -230,13 +230,13 @@ def test_server_opened_models_keep_their_side_files(tmp_path):
     """An example opened by the server reads its MTL and texture next to it; an upload of the same
     bytes (no server path) cannot, and its Model text stays editable either way."""
     from toonshade import examples
-    from toonshade.studio.models import load_model
+    from toonshade.studio.models import load_model, open_server_model
 
     path = examples.path("spot")
-    data = path.read_bytes()
-    opened = load_model(data, path.name, origin=path)
+    opened, data = open_server_model(path)
     assert opened.mesh.materials and opened.mesh.materials[0].texture is not None
     assert opened.text is not None
+    assert opened.side_files.names() == ["spot.mtl", "spot_texture.png"]
     uploaded = load_model(data, path.name)
-    assert uploaded.origin is None
+    assert uploaded.side_files is None
     assert not any(m.texture is not None for m in uploaded.mesh.materials)

@@ -17,7 +17,7 @@ from typing import Any
 from ..mesh.errors import ModelError, ToonshadeError
 from .config import StudioConfig, exposure_warning
 from .frames import ROUTE, FrameStore
-from .models import LoadedModel, load_model
+from .models import LoadedModel, load_model, open_server_model
 from .upload_limit import UploadLimit
 from .worker import RenderWorker
 from .workspace import Workspace, WorkspaceError, WorkspaceStore
@@ -88,26 +88,34 @@ class Studio:
     def _default_model(self) -> tuple[LoadedModel, str | None]:
         if self.config.model is not None:
             path = Path(self.config.model)
-            try:
-                data = path.read_bytes()
-            except OSError as exc:
-                raise StudioError(f"{path}: cannot read the model: {exc.strerror or exc}") from None
-            model = self._opened(load_model(data, path.name, origin=path.resolve()))
+            model, data = open_server_model(path.resolve(), self.config.max_triangles)
+            model = self._opened(model)
             return model, (self.store.store_model(data, path.name) if model.text is None else None)
         return self.example(self.config.default_example)
 
     def example(self, name: str) -> tuple[LoadedModel, str | None]:
         from .. import examples
-        path = examples.path(name)
-        data = path.read_bytes()
-        model = self._opened(load_model(data, path.name, origin=path))
-        return model, (self.store.store_model(data, path.name) if model.text is None else None)
+        model, data = open_server_model(examples.path(name), self.config.max_triangles)
+        model = self._opened(model)
+        return model, (self.store.store_model(data, model.name) if model.text is None else None)
 
     def _opened(self, model: LoadedModel) -> LoadedModel:
         """Remember a model the server opened itself, so that a workspace holding its
-        unchanged text gets it back with its side files (textures)."""
+        text (unchanged, or edited) gets it back with its captured side files (textures)."""
         self._server_models[model.key] = model
         return model
+
+    def _captured_for(self, name: str):
+        """The side files captured for the server-opened model of this display name, if any."""
+        for model in reversed(list(self._server_models.values())):
+            if model.name == name:
+                return model.side_files
+        return None
+
+    def read_model(self, data: bytes, name: str, side_files=None) -> LoadedModel:
+        """Model bytes from a browser (upload, Model tab, saved workspace): no server path, the
+        studio's triangle limit, side files only from ``side_files`` (captured by the server)."""
+        return load_model(data, name, side_files, self.config.max_triangles)
 
     def example_names(self) -> list[str]:
         from .. import examples
@@ -144,9 +152,12 @@ class Studio:
             known = self._server_models.get(hashlib.sha256(data).hexdigest())
             if known is not None and known.name == ws.model_name:
                 return known, None
-            return load_model(data, ws.model_name), None
+            return self.read_model(data, ws.model_name, self._captured_for(ws.model_name)), None
+        known = self._server_models.get(ws.model_hash)
+        if known is not None and known.name == ws.model_name:
+            return known, ws.model_hash
         data = self.store.read_model(ws.model_hash, ws.model_name)
-        return load_model(data, ws.model_name), ws.model_hash
+        return self.read_model(data, ws.model_name), ws.model_hash
 
     # -- --watch
     def _read_watched(self) -> tuple[str, str]:

@@ -8,6 +8,8 @@ from pathlib import Path
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
 DEFAULT_MAX_UPLOAD = 200 * 10**6
+#: the most triangles a model may expand to in the studio (the CLI allows more)
+DEFAULT_MAX_TRIANGLES = 2_000_000
 
 
 @dataclass
@@ -23,6 +25,8 @@ class StudioConfig:
     transport: str = "data"                    # data | route (measured in bench/studio.py)
     watchdog_s: float = 5.0
     default_example: str = "spot"
+    max_triangles: int = DEFAULT_MAX_TRIANGLES
+    connect_timeout_s: float = 30.0            # a page whose browser never connects is closed after this
 
     def __post_init__(self) -> None:
         if self.frame_format not in ("jpeg", "png"):

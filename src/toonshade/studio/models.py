@@ -8,11 +8,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..mesh import Mesh, ModelError, load
+from ..mesh.sidefiles import CapturedFiles, FolderFiles, no_side_files
+from .config import DEFAULT_MAX_TRIANGLES
 from .workspace import safe_model_name
 
 #: models whose text is larger than this are summarised in the Model tab, not shown
 EDITABLE_LIMIT = 2 * 1024 * 1024
 TEXT_FORMATS = {".json", ".js", ".obj", ".ply", ".stl", ".off", ".gltf"}
+
+
 
 
 @dataclass
@@ -23,33 +27,66 @@ class LoadedModel:
     size: int                 # bytes of the source
     text: str | None          # editable text, or None when summarised
     notes: list[str] = field(default_factory=list)   # the readers' warnings (e.g. a material library not found)
-    #: where the server itself opened the file (a shipped example, the command line's MODEL): side
-    #: files it names (an OBJ's material library and textures) are read next to it. Never set from
-    #: anything a browser sends: uploads and the Model tab's text of an upload have none.
-    origin: Path | None = None
+    #: the side files (an OBJ's material library and textures...) that the file named when the server
+    #: opened it itself (a shipped example, the command line's MODEL), read into memory then, from that
+    #: file's own folder. The Model tab's edited text of such a model may name these and nothing else;
+    #: uploads and anything else a browser sends have none. Never filled from a browser's bytes.
+    side_files: CapturedFiles | None = None
 
 
-def load_model(data: bytes, name: str, origin: Path | None = None) -> LoadedModel:
+def load_model(data: bytes, name: str, side_files: CapturedFiles | None = None,
+               max_triangles: int = DEFAULT_MAX_TRIANGLES) -> LoadedModel:
     """Read model bytes named ``name`` (its extension picks the reader); raises ModelError.
 
-    ``origin``: the server-side path the bytes came from, so that side files
-    (MTL, textures) resolve; only for files the server opened itself."""
-    name = safe_model_name(name)
+    Nothing is read from the server's disk: side files come from ``side_files``
+    only (those captured when the server opened the model itself), else none."""
+    return _load(data, safe_model_name(name), side_files if side_files is not None else no_side_files,
+                 side_files, max_triangles)
+
+
+def open_server_model(path: Path, max_triangles: int = DEFAULT_MAX_TRIANGLES) -> tuple[LoadedModel, bytes]:
+    """A model file the server opens itself: the side files it names, from its own folder only,
+    are read now and kept in memory (:attr:`LoadedModel.side_files`). Returns (model, its bytes)."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ModelError(path.name, None, f"cannot read the model: {exc.strerror or exc}") from None
+    folder = FolderFiles(path.parent)
+    model = _load(data, safe_model_name(path.name), folder, None, max_triangles)
+    model.side_files = CapturedFiles(folder.served)
+    return model, data
+
+
+def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_triangles: int) -> LoadedModel:
     stream = io.BytesIO(data)
-    # load() names the file in its messages (by its name only) and picks the format from it
-    stream.name = str(origin) if origin is not None else name
+    stream.name = name                       # load() names the file by it and picks the format from it
     with warnings.catch_warnings(record=True) as caught:     # shown in the Model tab instead
         warnings.simplefilter("always")
         try:
-            mesh = load(stream)
+            mesh = load(stream, side_files=lookup, **_limit(max_triangles))
         except ModelError:
             raise
+        except RecursionError:
+            raise ModelError(name, None, "nested too deeply to be read") from None
+        except MemoryError:
+            raise ModelError(name, None, "too large to be read in memory") from None
         except Exception as exc:             # noqa: BLE001 - a reader's own failure is still the file's problem
-            raise ModelError(name, None, f"cannot be read ({type(exc).__name__}: {exc})") from exc
+            raise ModelError(name, None, f"cannot be read ({type(exc).__name__}: {str(exc)[:200]})") from exc
     if mesh.triangle_count == 0:
         raise ModelError(name, None, "the model has no triangles to draw")
+    if mesh.triangle_count > max_triangles:  # a reader that does not check the limit itself
+        raise ModelError(name, None, f"{mesh.triangle_count:,} triangles, more than the studio's limit "
+                                     f"of {max_triangles:,} (--max-triangles)")
     return LoadedModel(mesh=mesh, name=name, key=hashlib.sha256(data).hexdigest(), size=len(data),
-                       text=editable_text(data, name), notes=[str(w.message) for w in caught], origin=origin)
+                       text=editable_text(data, name), notes=[str(w.message) for w in caught],
+                       side_files=captured)
+
+
+def _limit(max_triangles: int) -> dict:
+    """``max_triangles=`` for ``load`` where this version of it takes one (the readers then refuse
+    an expansion past it before building anything)."""
+    import inspect
+    return {"max_triangles": max_triangles} if "max_triangles" in inspect.signature(load).parameters else {}
 
 
 def editable_text(data: bytes, name: str) -> str | None:

@@ -8,10 +8,11 @@ import re
 from typing import Any
 
 from nicegui import Client, app, events, ui
+from nicegui.client import ClientConnectionTimeout
 
 from ..mesh.errors import ModelError
 from . import exports, style_tab
-from .models import EDITABLE_LIMIT, language_for, load_model, summary
+from .models import EDITABLE_LIMIT, language_for, summary
 from .session import Session
 from .upload_limit import human_size
 from .workspace import Workspace, WorkspaceError
@@ -192,6 +193,8 @@ async def build(studio, client: Client) -> None:
                 # editor value, which would undo keystrokes typed since (the user is typing right now)
                 editor.run_method("setDecorations", [{"kind": "line", "line": want, "class": "ts-error-line"}] if want else [])
                 editor.run_method("setLineTooltips", {str(want): message} if want else {})
+        if shown_marks.get("model") is not s.model:        # the Model tab's text was parsed again
+            show_model_label()
         dirty = s.unsaved
         unsaved.set_visibility(dirty)
         if client.has_socket_connection and shown_marks.get("dirty") != dirty:
@@ -231,13 +234,26 @@ async def build(studio, client: Client) -> None:
         frag.set_value(fragment)
 
     s.show_frame, s.show_status, s.show_shaders = show_frame, show_status, show_shaders
-    s.notify = lambda text, kind: ui.notify(text, type=kind, position="top", timeout=6000)
+    def notify_tab(text: str, kind: str) -> None:
+        """A toast from the tab's background render loop: NiceGUI finds no slot there, so in the
+        page's own client (its layout) explicitly."""
+        if s.closed or client.is_deleted:
+            return
+        with client:
+            ui.notify(text, type=kind, position="top", timeout=6000)
+
+    s.notify = notify_tab
+
+    def show_model_label() -> None:
+        """The model's name, counts and the readers' warnings (a material library not found...)."""
+        shown_marks["model"] = s.model
+        notes = "".join(f" · {n}" for n in s.model.notes)
+        model_label.set_text(f"{s.model.name}: {s.model.mesh.vertex_count:,} vertices, "
+                             f"{s.model.mesh.triangle_count:,} triangles{notes}")
 
     def show_model() -> None:
         name = s.model.name
-        notes = "".join(f" · {n}" for n in s.model.notes)
-        model_label.set_text(f"{name}: {s.model.mesh.vertex_count:,} vertices, "
-                             f"{s.model.mesh.triangle_count:,} triangles{notes}")
+        show_model_label()
         if s.model_text is not None:
             model_editor.set_language(language_for(name))
             model_editor.set_value(s.model_text)
@@ -310,7 +326,7 @@ async def build(studio, client: Client) -> None:
             return
         data = await f.read()
         try:
-            model = await asyncio.to_thread(load_model, data, f.name)
+            model = await asyncio.to_thread(studio.read_model, data, f.name)     # no side files: never the disk
         except ModelError as exc:
             ui.notify(f"could not read the upload: {exc}", type="negative", multi_line=True, timeout=10000)
             s.model_error = str(exc)
@@ -399,8 +415,15 @@ async def build(studio, client: Client) -> None:
     client.on_delete(s.close)
     s.start()
 
-    # -- after the page is up: size, local storage, first-run notices
-    await client.connected()
+    # -- after the page is up: size, local storage, first-run notices. A page whose browser never
+    # connects (a script that fetched it to post an upload) is closed with its model.
+    try:
+        await client.connected(timeout=studio.config.connect_timeout_s)
+    except ClientConnectionTimeout:
+        log.info("a page was never connected to within %g s: closed", studio.config.connect_timeout_s)
+        if not client.is_deleted:
+            client.delete()
+        return
     client.run_javascript(f"tsObserve('c{preview.id}')")
     if problem:
         ui.notify(problem, type="warning", multi_line=True, timeout=10000)

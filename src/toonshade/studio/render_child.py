@@ -7,6 +7,7 @@ killing the process; the parent (``worker.py``) then starts a fresh one.
 Messages (dicts over a ``multiprocessing`` pipe):
 
 * ``{"op": "mesh", "key": k, "mesh": Mesh}``: keep a mesh under a key (a few are cached);
+* ``{"op": "forget", "keys": [k, ...]}``: drop these meshes (their tabs closed);
 * ``{"op": "render", ...}``: draw a frame (see :class:`~toonshade.studio.worker.FrameRequest`);
 * ``{"op": "turntable", ...}``: a whole turn, encoded; ``{"progress": k, "total": n}`` after each frame;
 * ``{"op": "quit"}``.
@@ -153,6 +154,10 @@ def main(conn) -> None:
             if op == "mesh":
                 painter.keep_mesh(msg["key"], msg["mesh"])
                 continue                      # no answer: the render that follows answers
+            if op == "forget":                # a closed tab's models
+                for key in msg.get("keys", ()):
+                    painter.meshes.pop(key, None)
+                continue                      # no answer
             if op == "render":
                 reply = painter.render(msg)
             elif op == "turntable":

@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 from ..mesh.errors import ModelError
 from .frames import data_url
-from .models import LoadedModel, load_model
+from .models import LoadedModel
 from .params import ParamError, SceneOptions, values_of, with_params, with_value
 from .view import Bounds, View
 from .worker import FrameRequest, FrameResult, program_key
@@ -53,7 +53,8 @@ class Session:
         self.restore_params(workspace.params)
         self.saved = self._snapshot()
         self.good: tuple[str, str] | None = None
-        self.hung: set[str] = set()
+        #: the watchdog's verdicts for this tab only: (program, model, width, height) that did not finish
+        self.hung: set[tuple[str, str, int, int]] = set()
         self.shader_error: dict[str, Any] | None = None
         self.model_error: str | None = None
         self.notice: str | None = None          # watchdog / render failures, shown with the errors
@@ -91,9 +92,14 @@ class Session:
             self.request()
 
     def close(self) -> None:
+        """The tab left (or never connected): stop, and free its model here and in the render process."""
+        if self.closed:
+            return
         self.closed = True
         self.studio.sessions.discard(self)
         self.studio.frames.drop(self.token)
+        in_use = {s.model.key for s in self.studio.sessions}
+        self.studio.worker.forget(self.token, {self.model.key} - in_use)
         for task in (self._task, self._model_task):
             if task is not None:
                 task.cancel()
@@ -156,13 +162,15 @@ class Session:
         if self._model_task is not None:
             self._model_task.cancel()
         self._model_task = asyncio.get_running_loop().create_task(
-            self._parse_model(text.encode("utf-8"), self.model.name, debounce, self.model.origin))
+            self._parse_model(text.encode("utf-8"), self.model.name, debounce, self.model.side_files))
         self.show_status()
 
-    async def _parse_model(self, data: bytes, name: str, debounce: float, origin=None) -> None:
+    async def _parse_model(self, data: bytes, name: str, debounce: float, side_files=None) -> None:
+        """The edited text names side files only among those captured when the server opened
+        the model (``side_files``); an upload's text has none. Nothing is read from disk."""
         await asyncio.sleep(debounce)
         try:
-            model = await asyncio.to_thread(load_model, data, name, origin)
+            model = await asyncio.to_thread(self.studio.read_model, data, name, side_files)
         except ModelError as exc:
             self.model_error = str(exc)
         else:
@@ -258,10 +266,10 @@ class Session:
         applied = self.applied
         good = self.good or self.studio.default_shaders
         shaders: tuple[str, str] | None = applied
-        if program_key(applied) in self.hung:
+        w, h = self.size
+        if (program_key(applied), self.model.key, w, h) in self.hung:
             shaders = good
         fallback = good if shaders != good else None
-        w, h = self.size
         if self.style_obj is not None:            # a preset style: its parameters, no user shaders
             shaders = fallback = None
             style, options = self.style_obj, {}
@@ -334,7 +342,7 @@ class Session:
             self.shader_error, self.notice = None, error["text"]
         elif error is not None and error.get("kind") == "watchdog":
             if req.shaders is not None:
-                self.hung.add(program_key(req.shaders))
+                self.hung.add((program_key(req.shaders), req.mesh_key, req.width, req.height))
             self.shader_error, self.notice = None, error["text"]
             self.notify(error["text"], "warning")
             self._dirty = True                     # draw again now, with the last good program

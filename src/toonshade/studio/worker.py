@@ -6,7 +6,11 @@
   replaces it (the replaced caller gets ``superseded``).
 * Watchdog: a frame that takes longer than ``watchdog_s`` (a shader that never
   finishes) gets the process killed and a fresh one started; the caller gets
-  ``error.kind == "watchdog"`` and renders on with its last good program.
+  ``error.kind == "watchdog"`` and renders on with its last good program. The
+  verdict is the caller's own: that tab's (program, model, size) is not drawn
+  again; other tabs, other models and other sizes still draw that program (the
+  built-in default included), so a slow upload in one tab disables nothing for
+  anyone else.
 * Turntables report each frame (``FrameRequest.on_progress``); the studio
   draws them with a second worker of their own (``Studio.export_worker``), so
   an export never holds up any tab's preview.
@@ -50,6 +54,13 @@ class FrameRequest:
     on_start: Any = None                         # called (from the worker thread) when drawing begins
     on_progress: Any = None                      # turntable: called (worker thread) with (frames done, frames)
 
+    def verdict_key(self) -> tuple[str, str, str, int, int] | None:
+        """What a watchdog verdict on this request applies to: (tab, program, model, width, height)."""
+        if self.shaders is None:
+            return None
+        return (self.session.split(":", 1)[0], program_key(self.shaders), self.mesh_key,
+                int(self.width), int(self.height))
+
     def message(self) -> dict[str, Any]:
         return {"op": self.op, "export": self.export, "mesh_key": self.mesh_key, "width": int(self.width), "height": int(self.height),
                 "shaders": self.shaders, "fallback": self.fallback, "style": self.style,
@@ -80,11 +91,13 @@ class RenderWorker:
         self._proc = None
         self._conn = None
         self._meshes: set[str] = set()
+        self._forget: set[str] = set()          # meshes to drop from the render process (closed tabs)
         self._fresh = True
         self._closed = False
         self._thread: threading.Thread | None = None
         self.restarts = 0
-        self.hung: set[str] = set()              # programs the watchdog stopped: never drawn again
+        #: the watchdog's verdicts, each for one (tab, program, model, width, height): see verdict_key
+        self.hung: set[tuple[str, str, str, int, int]] = set()
 
     # -- life cycle
     def start(self) -> "RenderWorker":
@@ -145,6 +158,14 @@ class RenderWorker:
         if self._thread is not None:
             self._thread.join(5)
 
+    def forget(self, session: str, mesh_keys: set[str] = frozenset()) -> None:
+        """A tab closed: drop its verdicts, and these meshes from the render process (they are
+        sent again if another tab draws them)."""
+        with self._cond:
+            self.hung = {k for k in self.hung if k[0] != session}
+            self._forget |= set(mesh_keys)
+            self._cond.notify()
+
     @property
     def pid(self) -> int | None:
         return self._proc.pid if self._proc is not None else None
@@ -166,10 +187,14 @@ class RenderWorker:
     def _run(self) -> None:
         while True:
             with self._cond:
-                while not self._pending and not self._closed:
+                while not self._pending and not self._closed and not self._forget:
                     self._cond.wait()
                 if self._closed:
                     return
+                forget, self._forget = self._forget, set()
+                self._drop_meshes(forget - {r.mesh_key for r, _, _ in self._pending.values()})
+                if not self._pending:
+                    continue
                 _, (req, loop, fut) = self._pending.popitem(last=False)
             try:
                 result = self._serve(req)
@@ -178,11 +203,21 @@ class RenderWorker:
                 result = FrameResult(ok=False, error={"kind": "render", "text": f"{type(exc).__name__}: {exc}"})
             _resolve(loop, fut, result)
 
+    def _drop_meshes(self, keys: set[str]) -> None:
+        keys &= self._meshes
+        if not keys or self._conn is None:
+            return
+        self._meshes -= keys
+        try:
+            self._conn.send({"op": "forget", "keys": sorted(keys)})
+        except (OSError, BrokenPipeError):
+            pass                                  # the process is gone; the next frame starts a new one
+
     def _serve(self, req: FrameRequest) -> FrameResult:
         t0 = time.perf_counter()
         if req.on_start is not None:
             req.on_start()
-        stopped_before = req.shaders is not None and program_key(req.shaders) in self.hung
+        stopped_before = req.verdict_key() in self.hung
         if stopped_before:                      # e.g. a request queued before the watchdog fired
             if req.fallback is None:
                 return FrameResult(ok=False, error=_hung_error())
@@ -201,7 +236,7 @@ class RenderWorker:
                 reply = self._answer(req, limit)
                 if reply is None:
                     if req.shaders is not None and req.op == "render":
-                        self.hung.add(program_key(req.shaders))
+                        self.hung.add(req.verdict_key())
                     self._kill()
                     self._spawn()
                     self.restarts += 1
@@ -211,7 +246,7 @@ class RenderWorker:
                                 f"(render process restarted); showing the last good program"})
             except (EOFError, OSError, BrokenPipeError):
                 if req.shaders is not None and req.fallback is not None and req.op == "render":
-                    self.hung.add(program_key(req.shaders))   # a new program that kills the process: not again
+                    self.hung.add(req.verdict_key())   # a new program that kills the process: not again
                 self._kill()
                 self._spawn()
                 self.restarts += 1
