@@ -7,6 +7,9 @@ from pathlib import Path
 
 import pytest
 
+# a uniform name no shader declares raises (toonshade.gl.program.set_uniform)
+os.environ.setdefault("TOONSHADE_DEBUG", "1")
+
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("TOONSHADE_SHARED", ROOT.parent / "shared"))
 MODELS = SHARED / "models"

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..mesh.mesh import Material, Mesh
 from ..mesh.normals import face_normals
+from .resources import on_release
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "color": "3f", "material_id": "1i"}
 
@@ -113,6 +114,8 @@ class MeshBuffers:
                        if name in self.buffers and isinstance(program.get(name, None), moderngl.Attribute)]
             vao = self.ctx.vertex_array(program, content, self.index_buffer, index_element_size=4)
             self._vaos[key] = vao
+            mesh = weakref.ref(self)                 # freed with the program (gl.resources.release_program)
+            on_release(program, lambda prog: (m := mesh()) is not None and m.forget_program(prog))
         return vao
 
     def draw(self, program: moderngl.Program) -> None:

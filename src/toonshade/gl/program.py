@@ -2,7 +2,9 @@
 compiling any source into a program with errors as :class:`ShaderError`.
 
 Composition of built-in shaders: a file may contain ``#include "name.glsl"``
-lines (resolved in the same search path, each file included once), and
+lines (resolved in the same search path, each file included once; a name
+ending ``.params.glsl`` is a generated parameter table, see
+:mod:`toonshade.gl.params`, or text the caller passes in ``sources``), and
 :meth:`ShaderLibrary.program` puts ``#version 330 core`` and one
 ``#define NAME VALUE`` per entry of ``defines`` in front, so variants of one
 shader are chosen with ``#ifdef`` instead of copies. Errors in composed text
@@ -10,6 +12,7 @@ are reported in the file and line they come from.
 """
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 from typing import Iterable, Mapping
@@ -21,6 +24,17 @@ from .dialect import VERSION
 from .errors import ShaderError, split_moderngl_error
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def source_names(*sources: str) -> frozenset[str]:
+    """Every identifier in shader source text (what a uniform name may be)."""
+    return frozenset(name for text in sources for name in _IDENTIFIER.findall(text))
+
+
+def debug() -> bool:
+    """``TOONSHADE_DEBUG=1`` (the test suite sets it): misspelt uniform names raise."""
+    return os.environ.get("TOONSHADE_DEBUG", "") not in ("", "0")
 
 
 def compile_program(ctx: moderngl.Context, vertex: str, fragment: str, *,
@@ -33,7 +47,9 @@ def compile_program(ctx: moderngl.Context, vertex: str, fragment: str, *,
     of the user's line 1; ``line_maps`` (stage -> per-line (file, line)) maps
     composed text back to its files instead."""
     try:
-        return ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+        prog = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+        prog.extra = {"names": source_names(vertex, fragment)}     # for set_uniform's check
+        return prog
     except moderngl.Error as exc:
         stage, log = split_moderngl_error(str(exc))
         if stage == "link":
@@ -64,9 +80,13 @@ class ShaderLibrary:
                 return path
         raise FileNotFoundError(f"shader file {name!r} not found in {', '.join(map(str, self.dirs))}")
 
-    def compose(self, name: str, defines: Mapping[str, object] | None = None) -> tuple[str, list[tuple[str, int]]]:
+    def compose(self, name: str, defines: Mapping[str, object] | None = None,
+                sources: Mapping[str, str] | None = None) -> tuple[str, list[tuple[str, int]]]:
         """(text, line map): version line, defines, then the file with its
-        includes expanded. ``line_map[i]`` is the (file, line) of line i+1."""
+        includes expanded. ``line_map[i]`` is the (file, line) of line i+1.
+        ``sources`` (include name -> text) are included instead of files; a
+        parameter table's include not among them is its uniform build."""
+        from .params import uniform_source
         out: list[str] = [VERSION]
         where: list[tuple[str, int]] = [("<preamble>", 1)]
         for key, value in (defines or {}).items():
@@ -74,40 +94,77 @@ class ShaderLibrary:
                 continue
             out.append(f"#define {key}" if value is True else f"#define {key} {value}")
             where.append(("<preamble>", len(out)))
-        seen: set[Path] = set()
+        seen: set[str] = set()
 
-        def expand(path: Path) -> None:
-            if path in seen:
+        def expand(include: str) -> None:
+            text = (sources or {}).get(include)
+            if text is None and include.endswith(".params.glsl"):
+                text = uniform_source(include)
+            if text is None:
+                path = self.find(include)
+                key, label, text = str(path), path.name, None
+            else:
+                key, label = include, include
+            if key in seen:
                 return
-            seen.add(path)
-            for number, line in enumerate(path.read_text().splitlines(), start=1):
+            seen.add(key)
+            if text is None:
+                text = path.read_text()
+            for number, line in enumerate(text.splitlines(), start=1):
                 m = _INCLUDE.match(line)
                 if m:
-                    expand(self.find(m.group(1)))
+                    expand(m.group(1))
                 else:
                     out.append(line)
-                    where.append((path.name, number))
+                    where.append((label, number))
 
-        expand(self.find(name))
+        expand(name)
         return "\n".join(out) + "\n", where
 
     def program(self, ctx: moderngl.Context, vertex: str, fragment: str,
-                defines: Mapping[str, object] | None = None) -> moderngl.Program:
-        vs, vmap = self.compose(vertex, defines)
-        fs, fmap = self.compose(fragment, defines)
+                defines: Mapping[str, object] | None = None,
+                sources: Mapping[str, str] | None = None) -> moderngl.Program:
+        vs, vmap = self.compose(vertex, defines, sources)
+        fs, fmap = self.compose(fragment, defines, sources)
         return compile_program(ctx, vs, fs, vertex_name=vertex, fragment_name=fragment,
                                line_maps={"vertex": vmap, "fragment": fmap})
 
 
+class UnknownUniformError(KeyError):
+    """A uniform name the program's source never mentions (a misspelling)."""
+
+
 def set_uniform(program: moderngl.Program, name: str, value) -> None:
-    """Set a uniform if the program uses it (unused ones are optimised away)."""
+    """Set a uniform if the program uses it (unused ones are optimised away).
+    With ``TOONSHADE_DEBUG=1`` a name the program's source does not contain
+    at all raises :class:`UnknownUniformError` (one the compiler optimised away
+    does not); use :func:`set_uniform_if_declared` for a uniform that only
+    some programs declare."""
+    member = program.get(name, None)
+    if member is not None:
+        member.value = value
+    elif debug():
+        _check_declared(program, name)
+
+
+def set_uniform_if_declared(program: moderngl.Program, name: str, value) -> None:
+    """Set a uniform if the program has it; never raise (shared set-up code
+    that serves programs declaring different subsets)."""
     member = program.get(name, None)
     if member is not None:
         member.value = value
 
 
+def _check_declared(program: moderngl.Program, name: str) -> None:
+    names = program.extra.get("names") if isinstance(program.extra, dict) else None
+    if names is not None and name.split("[", 1)[0] not in names:
+        raise UnknownUniformError(f"uniform {name!r}: the program's source declares no such name")
+
+
 def write_matrix(program: moderngl.Program, name: str, matrix) -> None:
-    """Upload a numpy matrix (row-major, column vectors) as a GLSL matN."""
+    """Upload a numpy matrix (row-major, column vectors) as a GLSL matN, if
+    the program has it (shared set-up code: the matrix uniforms a program
+    declares among the three.js names)."""
     member = program.get(name, None)
     if member is None:
         return

@@ -45,7 +45,8 @@ import numpy as np
 
 from ..camera import orthographic, translation
 from ..gl.dialect import translate
-from ..gl.program import compile_program, set_uniform, write_matrix
+from ..gl.program import compile_program, write_matrix
+from ..gl.program import set_uniform_if_declared as set_uniform   # the r73 built-ins a user shader may omit
 from ..mesh.mesh import Mesh
 from ..styles.base import GPU, Scene, Target
 

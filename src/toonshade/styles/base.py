@@ -49,10 +49,12 @@ from __future__ import annotations
 import dataclasses
 import re
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar, Hashable, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar, Hashable
 
 import numpy as np
 
+from ..gl.params import ParamTable, ShaderParam
+from ..gl.resources import GPU
 from ..mesh.errors import ToonshadeError
 
 if TYPE_CHECKING:                         # pragma: no cover
@@ -208,143 +210,59 @@ class Scene:
         """Set the uniforms a program declares among: modelMatrix, viewMatrix,
         projectionMatrix, modelViewMatrix, normalMatrix, cameraPosition (the
         three.js names), lightDirection (view space, unit), viewport (pixels)."""
-        from ..gl.program import set_uniform, write_matrix
+        from ..gl.program import set_uniform_if_declared, write_matrix
         write_matrix(program, "modelMatrix", self.model)
         write_matrix(program, "viewMatrix", self.view)
         write_matrix(program, "projectionMatrix", self.projection)
         write_matrix(program, "modelViewMatrix", self.model_view)
         write_matrix(program, "normalMatrix", self.normal_matrix)
-        set_uniform(program, "cameraPosition", tuple(self.camera_position))
-        set_uniform(program, "lightDirection", tuple(self.light_view))
-        set_uniform(program, "viewport", tuple(float(s) for s in self.size))
+        set_uniform_if_declared(program, "cameraPosition", tuple(self.camera_position))
+        set_uniform_if_declared(program, "lightDirection", tuple(self.light_view))
+        set_uniform_if_declared(program, "viewport", tuple(float(s) for s in self.size))
 
 
-def bind_base_color(program: "moderngl.Program", scene: Scene, texture_unit: int, gpu: "GPU") -> None:
+def material_values(scene: Scene) -> dict:
+    """The values of the :data:`MATERIAL` parameters for a scene: a fixed
+    colour when ``scene.color`` is set, else the model's own."""
+    mesh = scene.mesh
+    if scene.color is not None:
+        return {"uColorMode": 0, "uHasVertexColor": False, "uTexturedMaterial": -1}
+    textured = next((i for i in range(len(mesh.materials)) if mesh.materials[i].texture is not None), -1)
+    if not mesh.has_uv:
+        textured = -1
+    return {"uColorMode": 1, "uHasVertexColor": bool(mesh.has_color), "uTexturedMaterial": textured}
+
+
+#: ``material.glsl``'s parameters (uniforms, or constants in a style's constants build)
+MATERIAL = ParamTable("material.params.glsl", [
+    ShaderParam("uColorMode", "int", lambda v: v["uColorMode"], doc="0: uBaseColor, 1: the model's own"),
+    ShaderParam("uHasVertexColor", "bool", lambda v: v["uHasVertexColor"]),
+    ShaderParam("uTexturedMaterial", "int", lambda v: v["uTexturedMaterial"], doc="-1: no texture"),
+])
+
+
+def bind_base_color(program: "moderngl.Program", scene: Scene, texture_unit: int, gpu: "GPU",
+                    values: dict | None = None) -> None:
     """Set the uniforms of ``material.glsl``: a fixed colour when
     ``scene.color`` is set, else the model's own (material colours, the base
     colour texture, vertex colours). Uses texture units ``texture_unit`` and
-    ``texture_unit + 1``."""
+    ``texture_unit + 1``. ``values``: :func:`material_values` of the scene,
+    when the caller has them already."""
     from ..gl.program import set_uniform
-    mesh = scene.mesh
+    values = material_values(scene) if values is None else values
+    MATERIAL.set(program, values)
     if scene.color is not None:
-        set_uniform(program, "uColorMode", 0)
         set_uniform(program, "uBaseColor", tuple(scene.color))
         return
-    set_uniform(program, "uColorMode", 1)
-    set_uniform(program, "uHasVertexColor", bool(mesh.has_color))
+    mesh = scene.mesh
     gpu.material_colors(mesh).use(texture_unit)
     set_uniform(program, "uMaterialColors", texture_unit)
-    textured = next((i for i in range(len(mesh.materials)) if mesh.materials[i].texture is not None), -1)
-    if textured >= 0 and mesh.has_uv:
+    textured = values["uTexturedMaterial"]
+    if textured >= 0:
         mesh.texture(textured).use(texture_unit + 1)
-        set_uniform(program, "uMaterialTexture", texture_unit + 1)
-        set_uniform(program, "uTexturedMaterial", textured)
     else:
         gpu.white.use(texture_unit + 1)
-        set_uniform(program, "uMaterialTexture", texture_unit + 1)
-        set_uniform(program, "uTexturedMaterial", -1)
-
-
-class GPU:
-    """Resources one Renderer shares between its pipelines: the context, the
-    shader library, compiled programs, scratch targets, a full-screen draw."""
-
-    def __init__(self, ctx: "moderngl.Context", library: "ShaderLibrary"):
-        self.ctx = ctx
-        self.library = library
-        self._programs: dict[Hashable, "moderngl.Program"] = {}
-        self._scratch: dict[str, Any] = {}
-        self._empty_vaos: dict[int, Any] = {}
-        self.white = ctx.texture((1, 1), 4, b"\xff\xff\xff\xff")
-
-    def program(self, vertex: str, fragment: str, defines: dict | None = None) -> "moderngl.Program":
-        """A program composed from library files, compiled once per (files, defines)."""
-        key = (vertex, fragment, tuple(sorted((defines or {}).items())))
-        prog = self._programs.get(key)
-        if prog is None:
-            prog = self.library.program(self.ctx, vertex, fragment, defines)
-            self._programs[key] = prog
-        return prog
-
-    def fullscreen(self, program: "moderngl.Program") -> None:
-        """Draw one triangle covering the viewport; the vertex shader places
-        it from ``gl_VertexID`` (see ``fullscreen.vert.glsl``)."""
-        import moderngl
-        vao = self._empty_vaos.get(program.glo)
-        if vao is None:
-            vao = self.ctx.vertex_array(program, [])
-            self._empty_vaos[program.glo] = vao
-        vao.render(moderngl.TRIANGLES, vertices=3)
-
-    def scratch(self, name: str, size: tuple[int, int], components: int = 4, dtype: str = "f1",
-                depth: bool = False, filter_linear: bool = False):
-        """A named (texture, depth texture or None, framebuffer), kept between
-        frames and reallocated when the size or format changes."""
-        import moderngl
-        entry = self._scratch.get(name)
-        spec = (tuple(size), components, dtype, depth, filter_linear)
-        if entry is not None and entry[0] == spec:
-            return entry[1]
-        if entry is not None:
-            self._release_entry(entry)
-        tex = self.ctx.texture(size, components, dtype=dtype)
-        f = moderngl.LINEAR if filter_linear else moderngl.NEAREST
-        tex.filter = (f, f)
-        tex.repeat_x = tex.repeat_y = False
-        dep = self.ctx.depth_texture(size) if depth else None
-        fbo = self.ctx.framebuffer(color_attachments=[tex], depth_attachment=dep)
-        self._scratch[name] = (spec, (tex, dep, fbo))
-        return tex, dep, fbo
-
-    def gbuffer(self, name: str, size: tuple[int, int], formats: Sequence[tuple[int, str]], depth: bool = True):
-        """A named multiple-render-target framebuffer: one texture per
-        (components, dtype) in ``formats`` (e.g. ``[(4, "f1"), (1, "f2")]``),
-        nearest filtering, clamped; plus a depth texture. Returns (textures,
-        depth texture or None, framebuffer); kept and resized like scratch().
-        In GLSL write ``layout(location = i) out ...`` for texture i."""
-        import moderngl
-        key = f"gbuffer:{name}"
-        spec = (tuple(size), tuple((int(c), str(d)) for c, d in formats), depth)
-        entry = self._scratch.get(key)
-        if entry is not None and entry[0] == spec:
-            return entry[1]
-        if entry is not None:
-            self._release_entry(entry)
-        textures = []
-        for components, dtype in spec[1]:
-            tex = self.ctx.texture(size, components, dtype=dtype)
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            tex.repeat_x = tex.repeat_y = False
-            textures.append(tex)
-        dep = self.ctx.depth_texture(size) if depth else None
-        if dep is not None:
-            dep.repeat_x = dep.repeat_y = False
-        fbo = self.ctx.framebuffer(color_attachments=textures, depth_attachment=dep)
-        self._scratch[key] = (spec, (textures, dep, fbo))
-        return textures, dep, fbo
-
-    @staticmethod
-    def _release_entry(entry) -> None:
-        for obj in entry[1]:
-            for item in (obj if isinstance(obj, list) else [obj]):
-                if item is not None:
-                    item.release()
-
-    def material_colors(self, mesh: "MeshBuffers"):
-        """(M x 1) RGBA float texture of a mesh's material colours."""
-        return mesh.material_colors_texture()
-
-    def release(self) -> None:
-        for vao in self._empty_vaos.values():
-            vao.release()
-        for prog in self._programs.values():
-            prog.release()
-        for entry in self._scratch.values():
-            self._release_entry(entry)
-        self.white.release()
-        self._programs.clear()
-        self._scratch.clear()
-        self._empty_vaos.clear()
+    set_uniform(program, "uMaterialTexture", texture_unit + 1)
 
 
 class Pipeline:
@@ -411,5 +329,5 @@ def field_doc(default: Any, doc: str, **kwargs: Any):
     return field(default=default, metadata={"doc": doc, **kwargs.pop("metadata", {})}, **kwargs)
 
 
-__all__ = ["Color", "DEFAULT_LIGHT", "GPU", "Pipeline", "Scene", "Style", "StyleError", "Target",
-           "THESIS_BACKGROUND", "THESIS_COLOR", "bind_base_color", "field_doc", "parse_color", "parse_vector"]
+__all__ = ["Color", "DEFAULT_LIGHT", "GPU", "MATERIAL", "Pipeline", "Scene", "Style", "StyleError", "Target",
+           "THESIS_BACKGROUND", "THESIS_COLOR", "bind_base_color", "field_doc", "material_values", "parse_color", "parse_vector"]

@@ -12,7 +12,10 @@ from .base import Pipeline, Scene, Style, Target, bind_base_color, field_doc
 class DiffusePipeline(Pipeline):
     def __init__(self, gpu, style):
         super().__init__(gpu, style)
-        self.program = gpu.program("mesh.vert.glsl", "diffuse.frag.glsl")
+        self.program()                               # compiled up front (and kept by gpu's cache)
+
+    def program(self):
+        return self.gpu.program("mesh.vert.glsl", "diffuse.frag.glsl")
 
     def draw(self, scene: Scene, target: Target, style: "Diffuse") -> None:
         ctx = self.ctx
@@ -21,7 +24,7 @@ class DiffusePipeline(Pipeline):
         ctx.depth_func = "<="
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.program
+        prog = self.program()
         scene.set_matrices(prog)
         bind_base_color(prog, scene, 0, self.gpu)
         set_uniform(prog, "uAmbient", float(style.ambient))

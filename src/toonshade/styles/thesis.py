@@ -35,12 +35,18 @@ THESIS_DISTANCE = float(np.hypot(1.0, 2.5))
 class ThesisPipeline(Pipeline):
     def __init__(self, gpu, style):
         super().__init__(gpu, style)
-        self.geometries = {original: gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl",
-                                                 {"ORIGINAL_NORMALS": original})
-                           for original in (False, True)}
-        self.merges = {(remap, strided): gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl",
-                                                     {"REMAP_DEPTH": remap, "STRIDED": strided})
-                       for remap in (False, True) for strided in (False, True)}
+        for original in (False, True):               # compiled up front (and kept by gpu's cache)
+            self.geometry(original)
+        for remap in (False, True):
+            for strided in (False, True):
+                self.merge(remap, strided)
+
+    def geometry(self, original: bool):
+        return self.gpu.program("mesh.vert.glsl", "thesis_geometry.frag.glsl", {"ORIGINAL_NORMALS": original})
+
+    def merge(self, remap: bool, strided: bool):
+        return self.gpu.program("fullscreen.vert.glsl", "thesis_merge.frag.glsl",
+                                {"REMAP_DEPTH": remap, "STRIDED": strided})
 
     def draw(self, scene: Scene, target: Target, style: "Thesis") -> None:
         ctx = self.ctx
@@ -51,7 +57,7 @@ class ThesisPipeline(Pipeline):
         ctx.depth_func = "<="
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.geometries[style.original_normals]
+        prog = self.geometry(style.original_normals)
         scene.set_matrices(prog)
         if style.original_normals:                   # the original used its light vector untransformed
             set_uniform(prog, "lightDirection", tuple(scene.light))
@@ -70,7 +76,7 @@ class ThesisPipeline(Pipeline):
         fbo.scissor = bounds
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         remap = scene.framing == "fit"
-        merge = self.merges[remap, scene.ssaa > 1]
+        merge = self.merge(remap, scene.ssaa > 1)
         set_uniform(merge, "uStride", int(scene.ssaa))
         target.depth.compare_func = ""
         target.depth.repeat_x = target.depth.repeat_y = False      # clamp to edge, as the original's textures

@@ -22,10 +22,12 @@ line search's size (``LINE_REACH``) follows the line width, so a 2-pixel line
 uses a 3x3 neighbourhood. What costs on a software rasteriser (llvmpipe,
 measured against ``diffuse``): uniforms and the code they keep alive, more
 than arithmetic. Tone, line and base-colour parameters and the view-space
-light are therefore compiled in as constants (``TONE_CONSTANTS``,
-``LINE_CONSTANTS``, ``MATERIAL_CONSTANTS``, ``K_*``) once a parameter set has
-been drawn before (the first frame of a new set uses the uniform programs:
-the same image, nothing compiled while a studio slider moves); specular and
+light are therefore compiled in as constants once a parameter set has been
+drawn before (the first frame of a new set uses the uniform programs: the
+same image, nothing compiled while a studio slider moves). Each parameter is
+declared once, in a table (:data:`TONE`, :data:`LINES` here,
+:data:`~toonshade.styles.base.MATERIAL`; :mod:`toonshade.gl.params`) that
+generates both builds' GLSL declarations and sets the uniforms; specular and
 rim cost 0.16x diffuse as uniforms, 0.04x as constants, and a constant "no
 texture" folds the base-colour texture path away (0.16x). The line pass
 costs per pixel it covers (4.6 ms full screen against 2.3 ms for the
@@ -44,12 +46,16 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from ..gl.program import set_uniform
-from .base import GPU, Pipeline, Scene, StyleError, Target, bind_base_color
+from ..gl.params import ParamTable, ShaderParam
+from ..gl.program import set_uniform, set_uniform_if_declared
+from ..gl.resources import LRU, on_release
+from .base import GPU, MATERIAL, Pipeline, Scene, StyleError, Target, bind_base_color, material_values
 
 TONE_CODES = {"bands": 0, "ramp": 1, "gooch": 2, "flat": 3, "none": 4}
 NOISE_SIZE = 256          # keep in step with toon_noise.glsl
 NOISE_FEATURE = 16.0
+#: noise textures (one per seed) and ramp images a pipeline keeps
+TEXTURE_CACHE_SIZE = 8
 
 
 def _normalised(x: np.ndarray, spread: float) -> np.ndarray:
@@ -97,59 +103,72 @@ def _set_array(prog, name: str, values: list) -> None:
     member.value = values[0] if n == 1 else values[:n]
 
 
-def _glsl_float(x: float) -> str:
-    return repr(float(x))
+def _band_thresholds(tone) -> list[float]:
+    """7 thresholds (unused ones 2.0: never crossed)."""
+    th = list(tone.band_thresholds()) if tone.mode == "bands" else []
+    return (th + [2.0] * 7)[:7]
 
 
-def _glsl_vec3(v) -> str:
-    return "vec3(" + ", ".join(_glsl_float(x) for x in v) + ")"
+def _band_colors(tone) -> list[tuple]:
+    """8 band colours (unused ones white)."""
+    cols = [tuple(c) for c in tone.band_colors()] if tone.mode == "bands" else []
+    return (cols + [(1.0, 1.0, 1.0)] * 8)[:8]
 
 
-def tone_constants(style, ssaa: int) -> dict:
-    """The tone parameters as GLSL literals (``TONE_CONSTANTS``, see
-    toon_tone.glsl): on llvmpipe a uniform costs far more than a constant."""
-    tone = style.tone
-    n = tone.bands
-    th = list(tone.band_thresholds()) + [2.0] * (7 - (n - 1)) if tone.mode == "bands" else [2.0] * 7
-    cols = tone.band_colors() + [(1.0, 1.0, 1.0)] * (8 - n) if tone.mode == "bands" else [(1.0, 1.0, 1.0)] * 8
-    return {
-        "TONE_CONSTANTS": True,
-        "K_THRESHOLDS": ", ".join(_glsl_float(t) for t in th[:7]),
-        "K_BAND_COLORS": ", ".join(_glsl_vec3(c) for c in cols[:8]),
-        "K_FEATHER": _glsl_float(tone.feather * ssaa),
-        "K_WARM": _glsl_vec3(tone.warm),
-        "K_COOL": _glsl_vec3(tone.cool),
-        "K_GOOCH_ALPHA": _glsl_float(tone.cool_mix),
-        "K_GOOCH_BETA": _glsl_float(tone.warm_mix),
-        "K_SPECULAR_COLOR": _glsl_vec3(tone.specular_color),
-        "K_SPECULAR": _glsl_float(tone.specular),
-        "K_SPECULAR_COS": _glsl_float(tone.specular_size ** (1.0 / tone.shininess)),
-        "K_RIM_COLOR": _glsl_vec3(tone.rim_color),
-        "K_RIM": _glsl_float(tone.rim),
-        "K_RIM_WIDTH": _glsl_float(tone.rim_width),
-        "K_RIM_LIT_ONLY": "true" if tone.rim_lit_only else "false",
-    }
+class ToneFrame:
+    """What the tone parameters are computed from: the style, the
+    supersampling factor and the view-space light."""
+
+    __slots__ = ("style", "ssaa", "light")
+
+    def __init__(self, style, ssaa: int, light):
+        self.style, self.ssaa, self.light = style, ssaa, light
 
 
-def _without_constants(defines: dict | None) -> dict | None:
-    """The #defines that compile parameters in as constants taken out (the
-    programs then read uniforms, which draw() sets either way)."""
-    if defines is None:
-        return None
-    return {k: v for k, v in defines.items() if not (k.startswith("K_") or k.endswith("_CONSTANTS"))}
+class LineFrame:
+    """What the line parameters are computed from."""
+
+    __slots__ = ("style", "half", "ssaa", "ids")
+
+    def __init__(self, style, half: float, ssaa: int, ids: bool):
+        self.style, self.half, self.ssaa, self.ids = style, half, ssaa, ids
 
 
-def material_constants(scene: Scene) -> dict:
-    """What ``bind_base_color`` decides, as GLSL literals (``MATERIAL_CONSTANTS``,
-    see material.glsl)."""
-    mesh = scene.mesh
-    if scene.color is not None:
-        return {"MATERIAL_CONSTANTS": True, "K_COLOR_MODE": 0, "K_HAS_VERTEX_COLOR": "false", "K_TEXTURED_MATERIAL": -1}
-    textured = next((i for i in range(len(mesh.materials)) if mesh.materials[i].texture is not None), -1)
-    if not mesh.has_uv:
-        textured = -1
-    return {"MATERIAL_CONSTANTS": True, "K_COLOR_MODE": 1,
-            "K_HAS_VERTEX_COLOR": "true" if mesh.has_color else "false", "K_TEXTURED_MATERIAL": textured}
+P = ShaderParam
+#: the geometry pass's parameters (toon_tone.glsl, toon_gbuffer.frag.glsl)
+TONE = ParamTable("toon_tone.params.glsl", [
+    P("uThresholds", "float", lambda f: _band_thresholds(f.style.tone), length=7, doc="increasing N.L"),
+    P("uBandColors", "vec3", lambda f: _band_colors(f.style.tone), length=8, doc="factor x shade colour"),
+    P("uFeather", "float", lambda f: f.style.tone.feather * f.ssaa, doc="target pixels"),
+    P("uWarm", "vec3", lambda f: f.style.tone.warm, doc="k_warm = warm + beta * base"),
+    P("uCool", "vec3", lambda f: f.style.tone.cool, doc="k_cool = cool + alpha * base"),
+    P("uGoochAlpha", "float", lambda f: f.style.tone.cool_mix),
+    P("uGoochBeta", "float", lambda f: f.style.tone.warm_mix),
+    P("uSpecularColor", "vec3", lambda f: f.style.tone.specular_color),
+    P("uSpecular", "float", lambda f: f.style.tone.specular, doc="strength 0..1"),
+    P("uSpecularCos", "float", lambda f: f.style.tone.specular_size ** (1.0 / f.style.tone.shininess),
+      doc="N.H above which (N.H)^shininess > specular_size"),
+    P("uRimColor", "vec3", lambda f: f.style.tone.rim_color),
+    P("uRim", "float", lambda f: f.style.tone.rim, doc="strength 0..1"),
+    P("uRimWidth", "float", lambda f: f.style.tone.rim_width, doc="band width in 1 - N.V"),
+    P("uRimLitOnly", "bool", lambda f: f.style.tone.rim_lit_only),
+    P("lightDirection", "vec3", lambda f: tuple(f.light), doc="view space, unit"),
+])
+
+#: the line pass's parameters (toon_lines.glsl, toon_composite.frag.glsl)
+LINES = ParamTable("toon_lines.params.glsl", [
+    P("uLineHalf", "float", lambda f: f.half, doc="half width, target pixels"),
+    P("uDepthThreshold", "float", lambda f: f.style.lines.depth_threshold,
+      doc="relative second difference of 1/depth"),
+    P("uInvCreaseCodes", "float", lambda f: crease_codes(f.style.lines.crease_angle, f.ids),
+      doc="1 / crease threshold on the squared second difference of normal codes"),
+    P("uLineColor", "vec4", lambda f: (*f.style.lines.color, f.style.lines.opacity), doc="rgb, opacity"),
+    P("uWobble", "float", lambda f: f.style.lines.wobble * f.ssaa, doc="target pixels of displacement"),
+    P("uWobbleScale", "float", lambda f: f.style.lines.wobble_scale, doc="output pixels between wobbles"),
+    P("uPressure", "float", lambda f: f.style.lines.pressure, doc="0..1: how much the width varies along a line"),
+    P("uPencil", "float", lambda f: f.style.lines.pencil, doc="0..1: grain in the lines"),
+])
+del P
 
 
 def crease_codes(crease_angle: float, ids: bool) -> float:
@@ -157,22 +176,6 @@ def crease_codes(crease_angle: float, ids: bool) -> float:
     G-buffer code units: 6-bit (2 / 63 each) with material ids, else 8-bit unorm."""
     chord = 2.0 * math.sin(math.radians(crease_angle) / 2.0) * (31.5 if ids else 0.5)
     return 1.0 / (chord * chord)
-
-
-def line_constants(style, half: float, ssaa: int, ids: bool) -> dict:
-    """The line parameters as GLSL literals (``LINE_CONSTANTS``, see toon_lines.glsl)."""
-    lines = style.lines
-    return {
-        "LINE_CONSTANTS": True,
-        "K_LINE_HALF": _glsl_float(half),
-        "K_DEPTH_THRESHOLD": _glsl_float(lines.depth_threshold),
-        "K_INV_CREASE_CODES": _glsl_float(crease_codes(lines.crease_angle, ids)),
-        "K_LINE_COLOR": "vec4(" + ", ".join(_glsl_float(x) for x in (*lines.color, lines.opacity)) + ")",
-        "K_WOBBLE": _glsl_float(lines.wobble * ssaa),
-        "K_WOBBLE_SCALE": _glsl_float(lines.wobble_scale),
-        "K_PRESSURE": _glsl_float(lines.pressure),
-        "K_PENCIL": _glsl_float(lines.pencil),
-    }
 
 
 def hull_points(pos: np.ndarray) -> np.ndarray:
@@ -202,11 +205,16 @@ def depth_range(projection: np.ndarray) -> tuple[float, float]:
 
 
 class ToonPipeline(Pipeline):
+    #: which build draws: "auto" (the uniform build for a parameter set's
+    #: first frame, the constants build once it repeats), "uniforms" or
+    #: "constants" (every frame; for tests comparing the two)
+    constants = "auto"
+
     def __init__(self, gpu: GPU, style):
         super().__init__(gpu, style)
         self._gbuffer: tuple | None = None
-        self._noise: dict[int, moderngl.Texture] = {}
-        self._ramps: dict[tuple, moderngl.Texture] = {}
+        self._noise: LRU[int, moderngl.Texture] = LRU(TEXTURE_CACHE_SIZE, lambda t: t.release())
+        self._ramps: LRU[tuple, moderngl.Texture] = LRU(TEXTURE_CACHE_SIZE, lambda t: t.release())
         self._boxes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> hull points, (n, 4)
         self._materials: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # MeshBuffers -> id count
         self._paper_key: tuple | None = None
@@ -252,7 +260,7 @@ class ToonPipeline(Pipeline):
             tex = self.ctx.texture((NOISE_SIZE, NOISE_SIZE), 4, noise_image(seed).tobytes())
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = True
-            self._noise[seed] = tex
+            self._noise.put(seed, tex)
         return tex
 
     def ramp(self, path: str) -> moderngl.Texture:
@@ -268,7 +276,7 @@ class ToonPipeline(Pipeline):
             row = ramp_row(path)
             tex = self.ctx.texture((len(row), 1), 3, row.tobytes(), dtype="f4")
             tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            self._ramps[key] = tex
+            self._ramps.put(key, tex)
         return tex
 
     # -- drawing ------------------------------------------------------------
@@ -288,7 +296,6 @@ class ToonPipeline(Pipeline):
             g["HATCH_LAYERS"] = style.hatching.layers
             g["HATCH_OBJECT"] = style.hatching.space == "object"
         g["PAPER"] = style.paper.grain > 0
-        g.update(tone_constants(style, ssaa))
         half = 0.5 * lines.width_px(output_size) * ssaa if lines.enabled else 0.0
         c: dict | None = None
         if half > 0:
@@ -301,7 +308,6 @@ class ToonPipeline(Pipeline):
                  "WOBBLE": lines.wobble > 0,
                  "PRESSURE": lines.pressure > 0, "PENCIL": lines.pencil > 0}
             c = {k: v for k, v in c.items() if v is not False}
-            c.update(line_constants(style, half, ssaa, "ID_EDGES" in c))
             if reach == 1 and pairs == 4:
                 c["QUAD_FETCH"] = True                     # the 3x3 search shares fetches across 2x2 quads
             if "ID_EDGES" in c:
@@ -313,19 +319,24 @@ class ToonPipeline(Pipeline):
         ssaa = scene.ssaa
         output_size = (scene.size[0] // ssaa, scene.size[1] // ssaa)
         gdefs, cdefs, half = self.defines(style, ssaa, output_size, self.material_count(scene.mesh))
-        # the view-space light as a constant too (it changes with the light or
-        # the camera, not as the model turns): measured 0.05-0.07x diffuse
-        gdefs["K_LIGHT"] = "vec3(" + ", ".join(repr(float(x)) for x in np.asarray(scene.light_view, np.float32)) + ")"
-        gdefs.update(material_constants(scene))
+        # the parameters: set as uniforms, or compiled in as constants (the
+        # view-space light too: it changes with the light or the camera, not
+        # as the model turns; measured 0.05-0.07x diffuse)
+        material = material_values(scene)
+        tone = TONE.values(ToneFrame(style, ssaa, np.asarray(scene.light_view, np.float32)))
+        lines = LINES.values(LineFrame(style, half, ssaa, "LINE_IDS" in cdefs)) if cdefs is not None else None
+        gsources = {**MATERIAL.sources(material), **TONE.sources(tone)}
+        csources = LINES.sources(lines) if lines is not None else None
         # constants pay off once a parameter set repeats (a turntable, a
         # benchmark): a new set first draws with the uniform programs (the same
         # image), so a slider dragged in the studio compiles nothing new per step
-        key = (tuple(sorted(gdefs.items())), tuple(sorted(cdefs.items())) if cdefs else None)
-        if key not in self._constants_seen:                  # (one pipeline draws every toon style)
-            if len(self._constants_seen) > 256:
+        key = (tuple(sorted(gdefs.items())), tuple(sorted(cdefs.items())) if cdefs else None,
+               tuple(gsources.values()), tuple(csources.values()) if csources else None)
+        if self.constants == "uniforms" or self.constants == "auto" and key not in self._constants_seen:
+            if len(self._constants_seen) > 256:              # (one pipeline draws every toon style)
                 self._constants_seen.clear()
             self._constants_seen.add(key)
-            gdefs, cdefs = _without_constants(gdefs), _without_constants(cdefs)
+            gsources = csources = None                       # the uniform build
         geom, geom_fbo, mrt = self.gbuffer(target)
         noise = self.noise(style.seed)
         noise.use(2)
@@ -355,10 +366,11 @@ class ToonPipeline(Pipeline):
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.gpu.program("mesh.vert.glsl", "toon_gbuffer.frag.glsl", gdefs)
+        prog = self.gpu.program("mesh.vert.glsl", "toon_gbuffer.frag.glsl", gdefs, gsources)
         scene.set_matrices(prog)
-        bind_base_color(prog, scene, 0, self.gpu)
+        bind_base_color(prog, scene, 0, self.gpu, material)
         self._set_common(prog, scene, style)
+        TONE.set(prog, tone)
         self._set_tone(prog, scene, style)
         scene.mesh.draw(prog)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
@@ -385,9 +397,11 @@ class ToonPipeline(Pipeline):
         polygon = self.cover_polygon(scene, margin=int(math.ceil(reach)) + 2) if bounds is not None else None
         self._ndc = None
         vert = "fullscreen.vert.glsl" if polygon is None else "toon_polygon.vert.glsl"
-        comp = self.gpu.program(vert, "toon_composite.frag.glsl", cdefs)
+        comp = self.gpu.program(vert, "toon_composite.frag.glsl", cdefs, csources)
         self._set_common(comp, scene, style)
-        self._set_lines(comp, style, half, geom, ssaa, "LINE_IDS" in cdefs)
+        geom.use(1)
+        set_uniform(comp, "uGeom", 1)
+        LINES.set(comp, lines)
         ctx.enable(ctx.BLEND)
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         fbo.scissor = bounds
@@ -414,55 +428,24 @@ class ToonPipeline(Pipeline):
         vao = vaos.get(prog.glo)
         if vao is None:
             vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, "2f", "aPixel")])
+            on_release(prog, self._forget_cover_vao)
         vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
 
     def _set_common(self, prog, scene: Scene, style) -> None:
-        set_uniform(prog, "uNear", depth_range(scene.projection)[0])
-        set_uniform(prog, "uNoise", 2)
-        set_uniform(prog, "uPixelScale", float(scene.ssaa))
-        set_uniform(prog, "uBackground", tuple(scene.background))
-        set_uniform(prog, "uPaperColor", tuple(scene.background[:3]))
-        set_uniform(prog, "uPaperGrain", style.paper.grain)
-        set_uniform(prog, "uPaperScale", style.paper.scale)
-
-    def _set_lines(self, comp, style, half: float, geom, ssaa: int, ids: bool) -> None:
-        lines = style.lines
-        geom.use(1)
-        set_uniform(comp, "uGeom", 1)
-        set_uniform(comp, "uLineHalf", half)
-        set_uniform(comp, "uDepthThreshold", lines.depth_threshold)
-        # the chord between unit normals crease_angle apart, in code units:
-        # 6-bit (2 / 63 each) with material ids, else 8-bit unorm (2 each)
-        set_uniform(comp, "uInvCreaseCodes", crease_codes(lines.crease_angle, ids))
-        set_uniform(comp, "uLineColor", (*lines.color, lines.opacity))
-        set_uniform(comp, "uWobble", lines.wobble * ssaa)
-        set_uniform(comp, "uWobbleScale", lines.wobble_scale)
-        set_uniform(comp, "uPressure", lines.pressure)
-        set_uniform(comp, "uPencil", lines.pencil)
+        """What the toon programs share (each declares its own subset)."""
+        depth_range(scene.projection)                        # a perspective camera, or a StyleError
+        for name, value in (("uNoise", 2), ("uPixelScale", float(scene.ssaa)),
+                            ("uBackground", tuple(scene.background)), ("uPaperColor", tuple(scene.background[:3])),
+                            ("uPaperGrain", style.paper.grain), ("uPaperScale", style.paper.scale)):
+            set_uniform_if_declared(prog, name, value)
 
     def _set_tone(self, prog, scene: Scene, style) -> None:
+        """The geometry pass's uniforms beside the TONE table: the ramp image, hatching."""
         ssaa = float(scene.ssaa)
         tone, hatch = style.tone, style.hatching
-        if tone.mode == "bands":
-            th = list(tone.band_thresholds()) + [2.0] * (7 - (tone.bands - 1))
-            cols = tone.band_colors() + [(1.0, 1.0, 1.0)] * (8 - tone.bands)
-            _set_array(prog, "uThresholds", th)
-            _set_array(prog, "uBandColors", [tuple(c) for c in cols])
         if tone.mode == "ramp":
             self.ramp(tone.ramp).use(3)
             set_uniform(prog, "uRamp", 3)
-        set_uniform(prog, "uFeather", tone.feather * ssaa)
-        set_uniform(prog, "uWarm", tone.warm)
-        set_uniform(prog, "uCool", tone.cool)
-        set_uniform(prog, "uGoochAlpha", tone.cool_mix)
-        set_uniform(prog, "uGoochBeta", tone.warm_mix)
-        set_uniform(prog, "uSpecular", tone.specular)
-        set_uniform(prog, "uSpecularCos", tone.specular_size ** (1.0 / tone.shininess))
-        set_uniform(prog, "uSpecularColor", tone.specular_color)
-        set_uniform(prog, "uRim", tone.rim)
-        set_uniform(prog, "uRimWidth", tone.rim_width)
-        set_uniform(prog, "uRimColor", tone.rim_color)
-        set_uniform(prog, "uRimLitOnly", tone.rim_lit_only)
         if hatch.layers:
             set_uniform(prog, "uHatchSpacing", hatch.spacing * ssaa)
             set_uniform(prog, "uHatchWidth", hatch.width * ssaa)
@@ -547,6 +530,12 @@ class ToonPipeline(Pipeline):
         return 2.0 * z / (abs(float(scene.projection[1, 1])) * scene.size[1])
 
     # -- lifetime -----------------------------------------------------------
+    def _forget_cover_vao(self, prog) -> None:
+        if self._cover is not None:
+            vao = self._cover[1].pop(prog.glo, None)
+            if vao is not None:
+                vao.release()
+
     def _release_cover(self) -> None:
         if self._cover is not None:
             vbo, vaos = self._cover
@@ -565,7 +554,5 @@ class ToonPipeline(Pipeline):
     def release(self) -> None:
         self._release_gbuffer()
         self._release_cover()
-        for tex in [*self._noise.values(), *self._ramps.values()]:
-            tex.release()
         self._noise.clear()
         self._ramps.clear()

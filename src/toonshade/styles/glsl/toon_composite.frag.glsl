@@ -13,21 +13,9 @@
 #endif
 #include "toon_pack.glsl"
 #include "toon_noise.glsl"
+#include "toon_lines.params.glsl"
 #include "toon_lines.glsl"
 
-#ifdef LINE_CONSTANTS
-#define uLineColor K_LINE_COLOR
-#define uWobble K_WOBBLE
-#define uWobbleScale K_WOBBLE_SCALE
-#define uPressure K_PRESSURE
-#define uPencil K_PENCIL
-#else
-uniform vec4 uLineColor;           // rgb, opacity
-uniform float uWobble;             // target pixels of displacement
-uniform float uWobbleScale;        // output pixels between wobbles
-uniform float uPressure;           // 0..1: how much the width varies along a line
-uniform float uPencil;             // 0..1: grain in the lines
-#endif
 
 out vec4 fragColor;
 

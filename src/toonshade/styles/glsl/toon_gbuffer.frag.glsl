@@ -22,11 +22,6 @@ in vec2 vUv;
 in vec3 vColor;
 flat in int vMaterial;
 
-#ifdef K_LIGHT
-const vec3 lightDirection = K_LIGHT;   // view space, unit: a constant (see toon_tone.glsl's TONE_CONSTANTS)
-#else
-uniform vec3 lightDirection;       // view space, unit
-#endif
 uniform vec3 uPaperColor;          // the background
 uniform vec4 uHatchColor;          // rgb, opacity
 uniform mat4 uObjectFromView;      // inverse model-view: object-space hatching

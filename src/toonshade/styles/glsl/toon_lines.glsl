@@ -16,18 +16,11 @@
 //                (only for meshes with more than one material: LINE_IDS)
 // LINE_REACH (a #define, so the loops unroll) is the largest |o| component,
 // LINE_LIMIT the bound on |o|^2 and LINE_PAIRS the number of pairs within it.
-// With LINE_CONSTANTS the parameters are compile-time constants (K_*
-// #defines; on llvmpipe a uniform costs more than a literal, see toon_tone.glsl).
+// The parameters (uLineHalf, uDepthThreshold, uInvCreaseCodes, uLineColor, ...)
+// are the table toon_pipeline.LINES: uniforms, or compile-time constants in
+// the constants build (on llvmpipe a uniform costs more than a literal, see toon_tone.glsl).
+#include "toon_lines.params.glsl"
 uniform sampler2D uGeom;
-#ifdef LINE_CONSTANTS
-#define uLineHalf K_LINE_HALF
-#define uDepthThreshold K_DEPTH_THRESHOLD
-#define uInvCreaseCodes K_INV_CREASE_CODES
-#else
-uniform float uLineHalf;           // half width, target pixels
-uniform float uDepthThreshold;     // relative second difference of 1/depth
-uniform float uInvCreaseCodes;     // 1 / crease threshold on the squared second difference of normal codes
-#endif
 
 // How strongly the pair a = c + o, b = c - o sees an edge, 0..1 (wc: the
 // centre's inverse depth): 0 up to a source's threshold, 1 from 1.5 times
