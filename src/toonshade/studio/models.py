@@ -89,6 +89,16 @@ def _limit(max_triangles: int) -> dict:
     return {"max_triangles": max_triangles} if "max_triangles" in inspect.signature(load).parameters else {}
 
 
+_RELEASED: list[LoadedModel] = []
+
+
+def released_model() -> LoadedModel:
+    """A one-triangle stand-in a closed tab holds instead of its model (so that its memory is freed)."""
+    if not _RELEASED:
+        _RELEASED.append(load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "released.obj"))
+    return _RELEASED[0]
+
+
 def editable_text(data: bytes, name: str) -> str | None:
     """The model's text for the Model tab, or None for binary or large models."""
     if len(data) > EDITABLE_LIMIT or Path(name).suffix.lower() not in TEXT_FORMATS:

@@ -193,7 +193,7 @@ async def build(studio, client: Client) -> None:
                 # editor value, which would undo keystrokes typed since (the user is typing right now)
                 editor.run_method("setDecorations", [{"kind": "line", "line": want, "class": "ts-error-line"}] if want else [])
                 editor.run_method("setLineTooltips", {str(want): message} if want else {})
-        if shown_marks.get("model") is not s.model:        # the Model tab's text was parsed again
+        if shown_marks.get("model") != s.model.key:        # the Model tab's text was parsed again
             show_model_label()
         dirty = s.unsaved
         unsaved.set_visibility(dirty)
@@ -246,7 +246,7 @@ async def build(studio, client: Client) -> None:
 
     def show_model_label() -> None:
         """The model's name, counts and the readers' warnings (a material library not found...)."""
-        shown_marks["model"] = s.model
+        shown_marks["model"] = s.model.key
         notes = "".join(f" · {n}" for n in s.model.notes)
         model_label.set_text(f"{s.model.name}: {s.model.mesh.vertex_count:,} vertices, "
                              f"{s.model.mesh.triangle_count:,} triangles{notes}")
@@ -424,6 +424,9 @@ async def build(studio, client: Client) -> None:
         if not client.is_deleted:
             client.delete()
         return
+    if client.is_deleted:
+        return
+    s.set_connected(True)
     client.run_javascript(f"tsObserve('c{preview.id}')")
     if problem:
         ui.notify(problem, type="warning", multi_line=True, timeout=10000)

@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 from ..mesh.errors import ModelError
 from .frames import data_url
-from .models import LoadedModel
+from .models import LoadedModel, released_model
 from .params import ParamError, SceneOptions, values_of, with_params, with_value
 from .view import Bounds, View
 from .worker import FrameRequest, FrameResult, program_key
@@ -74,7 +74,7 @@ class Session:
         self.notify: Callable[[str, str], None] = lambda text, kind: None
         self.show_shaders: Callable[[str, str], None] = lambda vertex, fragment: None
         self._dirty = True
-        self.connected = True                    # a tab that lost its connection gets no frames until it is back
+        self.connected = False                   # frames only while the tab's browser is connected (set by the page)
         self._wake = asyncio.Event()
         self._loaded = asyncio.Event()
         self._model_task: asyncio.Task | None = None
@@ -100,6 +100,9 @@ class Session:
         self.studio.frames.drop(self.token)
         in_use = {s.model.key for s in self.studio.sessions}
         self.studio.worker.forget(self.token, {self.model.key} - in_use)
+        # whatever still refers to this tab (its widgets' handlers until NiceGUI lets go of them)
+        # holds no model and no image any more
+        self.model, self.model_text, self.last_image, self._bounds = released_model(), None, None, None
         for task in (self._task, self._model_task):
             if task is not None:
                 task.cancel()
@@ -174,6 +177,8 @@ class Session:
         except ModelError as exc:
             self.model_error = str(exc)
         else:
+            if self.closed:
+                return
             self.model, self.model_error = model, None
             if self.live:
                 self.request()
@@ -181,6 +186,8 @@ class Session:
 
     def use_model(self, model: LoadedModel, stored_hash: str | None) -> None:
         """A model picked or uploaded (already read)."""
+        if self.closed:                        # an upload that finished after its tab left
+            return
         self.model = model
         self.model_text = model.text
         self.model_hash = stored_hash if model.text is None else None

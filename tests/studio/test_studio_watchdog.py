@@ -1,0 +1,181 @@
+"""One visitor cannot stop the studio for others (issue 13, items 2-4).
+
+The watchdog's verdict is per tab and per (program, model, size); its notice
+reaches the page; a model past the studio's triangle limit is refused before
+it is built; a page whose browser never connects (a script posting an
+upload) is closed and its model freed.
+"""
+from __future__ import annotations
+
+import asyncio
+import gc
+import json
+import weakref
+
+import pytest
+
+from toonshade.mesh import ModelError
+from toonshade.studio.app import default_shaders
+from toonshade.studio.config import StudioConfig
+from toonshade.studio.worker import FrameRequest, FrameResult, RenderWorker, program_key
+
+from .helpers import session_of, until
+
+pytestmark = pytest.mark.asyncio
+
+TRI = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+
+
+def slow_when_wide() -> str:
+    """The default fragment shader with a loop that never ends on images wider than 1.2:1
+    (``aspect`` is the image size): slow for one size, fine for another."""
+    _, fs = default_shaders()
+    end = fs.rindex("}")
+    return fs[:end] + ("    float x = 0.0;\n    if (aspect.x > 1.2 * aspect.y) {\n"
+                       "      for (int i = 0; i >= 0; i++) { for (int j = 0; j >= 0; j++) { x += sin(x + float(j)); } }\n"
+                       "    }\n    if (x < -1e30) gl_FragColor = vec4(1.0);\n}\n")
+
+
+async def test_a_verdict_holds_for_one_tab_program_model_and_size_only():
+    from toonshade.studio.models import load_model
+    vs, fs = default_shaders()
+    slow = (vs, slow_when_wide())
+    model = load_model(TRI, "tri.obj")
+    worker = RenderWorker(watchdog_s=2.0).start()
+    try:
+        def req(session, w, h, shaders=slow, fallback=None):
+            return FrameRequest(session=session, mesh_key=model.key, mesh=model.mesh, width=w, height=h,
+                                shaders=shaders, fallback=fallback, camera="fit")
+        assert (await worker.render(req("a", 64, 64, (vs, fs)))).ok          # the process is warm
+        stopped = await worker.render(req("a", 320, 240))
+        assert stopped.error["kind"] == "watchdog"
+        assert worker.hung == {("a", program_key(slow), model.key, 320, 240)}
+        assert (await worker.render(req("a", 240, 240))).ok, "another size of the same program still draws"
+        assert (await worker.render(req("b", 240, 240))).ok, "another tab still draws it"
+        assert (await worker.render(req("b:export", 240, 240))).ok
+        again = await worker.render(req("a", 320, 240, fallback=(vs, fs)))      # not tried again: no 2 s wait
+        assert again.error["kind"] == "hung" and again.used == "fallback" and again.image is not None
+        assert again.total_ms < 1500
+        worker.forget("a")
+        assert not worker.hung, "a closed tab's verdicts go with it"
+    finally:
+        worker.close()
+
+
+async def test_one_tab_s_slow_frame_disables_nothing_for_another_and_its_notice_is_shown(tmp_path):
+    from .conftest import studio_simulation
+    config = StudioConfig(workspace=tmp_path / "ws", show=False, watchdog_s=2.0)
+    async with studio_simulation(config) as (studio, new_user):
+        alice, bob = new_user(), new_user()
+        await alice.open("/")
+        a = session_of(studio)
+        await until(lambda: a.last_image is not None, what="alice's first frame")
+        await bob.open("/")
+        b = next(s for s in studio.sessions if s is not a)
+        await until(lambda: b.last_image is not None, what="bob's first frame")
+        slow = slow_when_wide()
+        alice.find(marker="fragment-editor").elements.pop().set_value(slow)        # 640x480: never ends
+        await until(lambda: a.hung, timeout=30, what="the watchdog")
+        await until(lambda: a.notice and "stopped" in a.notice, what="alice's notice")
+        await alice.should_see("was stopped")                # the status line (the toast: the next test)
+        assert a.hung == {(program_key((a.vertex, slow)), a.model.key, 640, 480)}
+        assert not b.hung and b.notice is None and not b.status_text()
+        frames = b.stats.frames
+        b.request()
+        await until(lambda: b.stats.frames > frames, what="bob's next frame with the default program")
+        assert b.good == studio.default_shaders
+        b.resize(480, 480)                                   # bob draws the same program at another size
+        bob.find(marker="fragment-editor").elements.pop().set_value(slow)
+        await until(lambda: b.good is not None and b.good[1] == slow, timeout=30, what="bob drawing it")
+        assert not b.hung
+        a.resize(480, 480)                                   # and so does alice, at that size
+        await until(lambda: a.good is not None and a.good[1] == slow, timeout=30, what="alice at 480x480")
+
+
+async def test_the_watchdog_notice_from_the_render_loop_reaches_the_page(tmp_path):
+    """The render loop is a background task: ui.notify there finds no slot unless the page
+    enters its client (the RuntimeError of the issue)."""
+    from nicegui import ui
+    from nicegui.functions.notify import notify as real_notify
+
+    from .conftest import studio_simulation
+    config = StudioConfig(workspace=tmp_path / "ws", show=False)
+    async with studio_simulation(config) as (studio, new_user):
+        user = new_user()
+        client = await user.open("/")
+        s = session_of(studio)
+        sent = []
+        original = client.outbox.enqueue_message
+        client.outbox.enqueue_message = lambda kind, data, target: (sent.append((kind, data)), original(kind, data, target))
+        req = s.frame_request()
+        ui.notify = real_notify                   # the real one, not the simulation's recorder
+        try:
+            result = FrameResult(ok=False, error={"kind": "watchdog", "text": "the shader did not finish (test)"})
+            task = asyncio.get_running_loop().create_task(_later(lambda: s._take(req, result)))
+            await task                                # raises if notify found no slot
+        finally:
+            client.outbox.enqueue_message = original
+        assert any(k == "notify" and d["message"] == "the shader did not finish (test)" for k, d in sent), sent
+        assert s.notice == "the shader did not finish (test)"
+
+
+async def _later(fn):
+    await asyncio.sleep(0)
+    fn()
+
+
+async def test_models_past_the_studio_s_triangle_limit_are_refused_before_they_are_built():
+    from toonshade.studio.models import load_model
+    geometry = {"uuid": "g", "type": "Geometry",
+                "data": {"vertices": [0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0], "faces": [0, 0, 1, 2, 0, 1, 3, 2] * 50}}
+    children = [{"uuid": f"c{i}", "type": "Mesh", "geometry": "g", "matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}
+                for i in range(200)]
+    js = {"metadata": {"version": 4.3, "type": "Object"}, "geometries": [geometry], "materials": [],
+          "object": {"uuid": "root", "type": "Scene", "matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1],
+                     "children": children}}
+    data = json.dumps(js).encode()
+    assert load_model(data, "shared.json", max_triangles=20_000).mesh.triangle_count == 20_000
+    with pytest.raises(ModelError, match=r"shared\.json: .*(19,999|limit)") as info:
+        load_model(data, "shared.json", max_triangles=19_999)
+    assert len(str(info.value).splitlines()) == 1
+
+
+async def test_an_upload_from_a_page_no_browser_connects_to_is_freed(tmp_path):
+    """curl fetches the page, posts a model to its upload URL and never connects: the page is
+    closed after the connect timeout, its model freed here and in the render process."""
+    from nicegui import Client, ui
+
+    from .conftest import studio_simulation
+    config = StudioConfig(workspace=tmp_path / "ws", show=False, connect_timeout_s=2.0)
+    async with studio_simulation(config) as (studio, new_user):
+        user = new_user()
+        await user.open("/")                                     # a real tab, for the render process to be busy
+        tab = session_of(studio)
+        await until(lambda: tab.last_image is not None, what="the tab's first frame")
+        before = set(Client.instances)
+        r = await user.http_client.get("/")                      # a script, no socket.io
+        assert r.status_code == 200
+        client = next(Client.instances[c] for c in set(Client.instances) - before)
+        upload = next(e for e in client.elements.values() if isinstance(e, ui.upload))
+        big = b"".join(f"v {i} 0 0\nv {i} 1 0\nv {i} 0 1\n".encode() for i in range(2000)) + \
+            b"".join(f"f {3 * i + 1} {3 * i + 2} {3 * i + 3}\n".encode() for i in range(2000))
+        r = await user.http_client.post(upload.props["url"], files={"file": ("big.obj", big, "text/plain")})
+        assert r.status_code == 200
+        await until(lambda: any(s.model.name == "big.obj" for s in studio.sessions), what="the upload read")
+        ghost = next(s for s in studio.sessions if s.model.name == "big.obj")
+        assert ghost.stats.frames == 0, "a page nobody looks at is not rendered"
+        mesh = weakref.ref(ghost.model.mesh)
+        await until(lambda: ghost.closed and client.is_deleted, timeout=10, what="the page to be closed")
+        assert studio.sessions == {tab}
+        del ghost, client, upload
+        for _ in range(20):
+            gc.collect()
+            if mesh() is None:
+                break
+            await asyncio.sleep(0.1)
+        assert mesh() is None
+        key = tab.model.key                                      # a tab that leaves: its model leaves the
+        assert key in studio.worker._meshes                      # render process too
+        user.client.delete()
+        await until(lambda: tab.closed and key not in studio.worker._meshes, what="the tab's model dropped")
+        assert not studio.sessions
