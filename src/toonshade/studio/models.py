@@ -63,7 +63,7 @@ def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_tr
     with warnings.catch_warnings(record=True) as caught:     # shown in the Model tab instead
         warnings.simplefilter("always")
         try:
-            mesh = load(stream, side_files=lookup, **_limit(max_triangles))
+            mesh = load(stream, side_files=lookup, max_triangles=max_triangles)
         except ModelError:
             raise
         except RecursionError:
@@ -80,13 +80,6 @@ def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_tr
     return LoadedModel(mesh=mesh, name=name, key=hashlib.sha256(data).hexdigest(), size=len(data),
                        text=editable_text(data, name), notes=[str(w.message) for w in caught],
                        side_files=captured)
-
-
-def _limit(max_triangles: int) -> dict:
-    """``max_triangles=`` for ``load`` where this version of it takes one (the readers then refuse
-    an expansion past it before building anything)."""
-    import inspect
-    return {"max_triangles": max_triangles} if "max_triangles" in inspect.signature(load).parameters else {}
 
 
 _RELEASED: list[LoadedModel] = []
