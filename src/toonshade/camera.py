@@ -11,10 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .mesh.errors import ToonshadeError
+
 __all__ = [
     "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",
     "look_at", "frustum", "perspective", "orthographic", "normal_matrix",
-    "Camera", "thesis_camera", "fit_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
+    "Camera", "CameraError", "MAX_EXTENT", "check_extent", "thesis_camera", "fit_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
 ]
 
 
@@ -138,6 +140,24 @@ def thesis_camera(mesh=None, aspect: float = 1.0) -> Camera:
     return THESIS_CAMERA
 
 
+#: The largest model (bounding-sphere radius) the cameras frame: their matrices
+#: (distance, near, far ~ 4x the radius) and GL's 32-bit arithmetic must stay finite.
+MAX_EXTENT = 1e36
+
+
+class CameraError(ToonshadeError, ValueError):
+    """A model cannot be framed (coordinates too large for 32-bit GL)."""
+
+
+def check_extent(mesh, source: str | None = None) -> None:
+    """Refuse a mesh too large to frame, naming ``source`` (its file) or its name."""
+    _, radius = mesh.bounding_sphere()
+    if not (math.isfinite(radius) and radius <= MAX_EXTENT):
+        what = source or f"model {mesh.name!r}" if (source or mesh.name) else "the model"
+        raise CameraError(f"{what}: coordinates span {radius:.3g} units, too large to render with "
+                          f"32-bit GL (at most {MAX_EXTENT:.0e})")
+
+
 def fit_camera(mesh, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
                margin: float = 1.02) -> Camera:
     """A camera whose view the mesh's bounding sphere fills.
@@ -148,6 +168,7 @@ def fit_camera(mesh, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0
     and far hug the sphere for depth precision. The model turns about the
     vertical axis through the sphere's centre, so it stays framed while turning.
     """
+    check_extent(mesh)
     centre, radius = mesh.bounding_sphere()
     centre = np.asarray(centre, dtype=np.float64)
     radius = float(radius) * margin

@@ -9,6 +9,7 @@ import click
 import numpy as np
 
 from ..mesh.load import FORMATS
+from .options import load_kwargs, load_options
 
 
 def describe(mesh, file: str) -> dict:
@@ -70,7 +71,9 @@ def _text(facts: dict) -> str:
 @click.option("--list-examples", is_flag=True, help="print the names of the shipped example models")
 @click.option("--format", "format", type=click.Choice(sorted(FORMATS)), help="read as this format (default: by extension, then content)")
 @click.option("--json", "as_json", is_flag=True, help="print machine-readable JSON")
-def command(model: Path | None, example: str | None, list_examples: bool, format: str | None, as_json: bool) -> None:
+@load_options
+def command(model: Path | None, example: str | None, list_examples: bool, format: str | None, as_json: bool,
+            **options) -> None:
     """Print what MODEL holds: format, triangle and vertex counts, attributes,
     UV layers, materials and bounds."""
     from .. import examples
@@ -92,7 +95,7 @@ def command(model: Path | None, example: str | None, list_examples: bool, format
             mesh = examples.load(example) if format is None else load(examples.path(example), format)
             file = f"example {example} ({examples.path(example).name})"
         else:
-            mesh = load(model, format)
+            mesh = load(model, format, **load_kwargs(options))
             file = str(model)
     for w in caught:
         click.echo(f"toonshade: warning: {w.message}", err=True)

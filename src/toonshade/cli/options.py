@@ -19,9 +19,11 @@ from pathlib import Path
 
 import click
 
+from ..mesh.limits import MAX_TRIANGLES
+
 
 OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera", "vertex_shader",
-                "fragment_shader", "light", "color", "background", "transparent", "ssaa")
+                "fragment_shader", "light", "color", "background", "transparent", "ssaa", "max_triangles")
 
 
 def _size(ctx, param, value):
@@ -52,6 +54,28 @@ def _color(ctx, param, value):
         return parse_color(value, param.name)
     except StyleError as exc:
         raise click.BadParameter(str(exc)) from None
+
+
+# -- options of loading a model (every command that loads one takes them: @load_options) --
+
+LOAD_OPTIONS = [
+    click.option("--max-triangles", "max_triangles", type=click.IntRange(1), default=MAX_TRIANGLES,
+                 show_default=f"{MAX_TRIANGLES:,}", metavar="N",
+                 help="Refuse a model that would expand to more triangles (checked from the counts "
+                      "the file declares, before it is built)."),
+]
+
+
+def load_options(command):
+    """Add the options of loading a model (``max_triangles``) to a click command."""
+    for option in reversed(LOAD_OPTIONS):
+        command = option(command)
+    return command
+
+
+def load_kwargs(options: dict) -> dict:
+    """Parsed load options -> keyword arguments of ``toonshade.load``."""
+    return {"max_triangles": options.get("max_triangles") or MAX_TRIANGLES}
 
 
 _OPTIONS = [
@@ -90,7 +114,7 @@ def render_options(command):
     """Add every render option to a click command (keyword names: OPTION_NAMES)."""
     for option in reversed(_OPTIONS):
         command = option(command)
-    return command
+    return load_options(command)
 
 
 def _read_shader(path: Path) -> str:
@@ -139,8 +163,11 @@ def load_model(model: str | None, options: dict):
     if example is not None:
         from .. import examples
         return examples.load(example)
+    from ..camera import check_extent
     from ..mesh.load import load
-    return load(model)
+    mesh = load(model, **load_kwargs(options))
+    check_extent(mesh, str(model))          # before any GL work: say which file cannot be framed
+    return mesh
 
 
 def model_stem(model: str | None, options: dict) -> str:
@@ -148,4 +175,5 @@ def model_stem(model: str | None, options: dict) -> str:
     return Path(model).stem if model is not None else str(options.get("example"))
 
 
-__all__ = ["OPTION_NAMES", "load_model", "model_stem", "render_kwargs", "render_options"]
+__all__ = ["LOAD_OPTIONS", "OPTION_NAMES", "load_kwargs", "load_model", "load_options", "model_stem",
+           "render_kwargs", "render_options"]

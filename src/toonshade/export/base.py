@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import os
 import queue
+import re
+import shutil
 import tempfile
 import threading
 import time
@@ -39,6 +41,69 @@ def check_parent(target: Path) -> Path:
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ExportError(f"cannot write {target}: directory {parent} is not writable")
     return parent
+
+
+#: A temporary file or folder a writer left (a run killed by SIGKILL or a power cut
+#: cannot remove its own) is removed by the next writer in that folder once its
+#: process is gone, or once nothing has written to it for this long.
+STALE_PART_SECONDS = 15 * 60
+
+# ".<target>.<pid>.<random>.part[.ext]": files (GIF, APNG, MP4, WebM) and frame folders;
+# names without the pid come from earlier versions and go by age only
+_PART = re.compile(r"^\.(?P<target>.+?)\.(?:(?P<pid>\d+)\.)?[A-Za-z0-9_]{8}\.part(?:\.[a-z0-9]+)?$"
+                   r"|^\.(?P<dtarget>.+?)\.part-(?:(?P<dpid>\d+)-)?[A-Za-z0-9_]{8}$")
+
+
+def part_prefix(target: Path) -> str:
+    """The start of a temporary name for ``target`` (the writer's pid in it)."""
+    return f".{target.name}.{os.getpid()}."
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True                        # another user's live process
+    except OverflowError:
+        return False
+    try:                                   # a killed process its parent has not reaped yet
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rpartition(")")[2].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+def sweep_stale_parts(folder: Path, now: float | None = None) -> list[Path]:
+    """Remove the temporary files and folders writers left in ``folder``: only
+    names of our own pattern, whose process is gone or that nothing has
+    touched for STALE_PART_SECONDS. Returns what was removed; never raises."""
+    removed = []
+    now = time.time() if now is None else now
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _PART.match(entry.name)
+        if match is None:
+            continue
+        try:
+            age = now - entry.stat(follow_symlinks=False).st_mtime
+            pid = match.group("pid") or match.group("dpid")
+            if age < STALE_PART_SECONDS and (pid is None or _pid_alive(int(pid))):
+                continue
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path)
+            else:
+                os.unlink(entry.path)
+            removed.append(Path(entry.path))
+        except OSError:
+            continue
+    return removed
 
 
 def current_umask() -> int:
@@ -79,11 +144,12 @@ class Writer:
         self._parent = check_parent(self.target)
         self._temp: Path | None = None
         self._done = False
+        sweep_stale_parts(self._parent)
 
     # -- temporary files ----------------------------------------------------
     def _make_temp(self) -> Path:
         try:
-            fd, name = tempfile.mkstemp(dir=self._parent, prefix=f".{self.target.name}.",
+            fd, name = tempfile.mkstemp(dir=self._parent, prefix=part_prefix(self.target),
                                         suffix=f".part{self.suffix}")
         except OSError as exc:
             raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
@@ -133,11 +199,19 @@ class Writer:
             raise ExportError(f"{self.target}: writer already closed")
         array = self._check_frame(frame)
         start = time.perf_counter()
-        if self.count == 0:
-            self._start(array)
-        self._encode(array)
+        try:
+            if self.count == 0:
+                self._start(array)
+            self._encode(array)
+        except OSError as exc:                 # a full disk, a lost permission...
+            self.abort()
+            raise self._os_error(exc) from None
         self.encode_seconds += time.perf_counter() - start
         self.count += 1
+
+    def _os_error(self, exc: OSError) -> ExportError:
+        what = exc.strerror or " ".join(str(exc).split()) or type(exc).__name__
+        return ExportError(f"cannot write {self.target}: {what}")
 
     def close(self) -> None:
         if self._done:
@@ -149,6 +223,9 @@ class Writer:
         try:
             self._finish()
             self._move_into_place()
+        except OSError as exc:
+            self.abort()
+            raise self._os_error(exc) from None
         except BaseException:
             self.abort()
             raise
@@ -161,8 +238,13 @@ class Writer:
         self._done = True
         try:
             self._discard()
+        except OSError:
+            pass                               # closing a file on a full disk fails again
         finally:
-            self._remove_temp()
+            try:
+                self._remove_temp()
+            except OSError:
+                pass
 
     # -- for subclasses -----------------------------------------------------
     def _start(self, frame: np.ndarray) -> None:
@@ -190,8 +272,8 @@ class StreamWriter(Writer):
         return self._file
 
     def _close(self) -> None:
-        self._file.close()
-        self._file = None
+        file, self._file = self._file, None
+        file.close()                  # on a full disk this raises, and still closes the file
 
     def _discard(self) -> None:
         if self._file is not None:

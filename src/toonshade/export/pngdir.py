@@ -2,6 +2,7 @@
 hidden temporary directory beside the target and renamed when complete."""
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -29,7 +30,7 @@ class PngDirWriter(Writer):
 
     def _start(self, frame):
         try:
-            self._temp = Path(tempfile.mkdtemp(dir=self._parent, prefix=f".{self.target.name}.part-"))
+            self._temp = Path(tempfile.mkdtemp(dir=self._parent, prefix=f".{self.target.name}.part-{os.getpid()}-"))
         except OSError as exc:
             raise ExportError(f"cannot write {self.target}: {exc.strerror}") from None
         publish_mode(self._temp, directory=True)

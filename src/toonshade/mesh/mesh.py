@@ -98,7 +98,10 @@ class Mesh:
             used = self.positions[np.unique(self.indices)] if self.triangle_count else self.positions
             box = np.stack([used.min(axis=0), used.max(axis=0)])
             centre = (box[0] + box[1]) / 2.0
-            radius = float(np.sqrt(((self.positions - centre) ** 2).sum(axis=1).max()))
+            with np.errstate(over="ignore"):
+                radius = float(np.sqrt(((self.positions - centre) ** 2).sum(axis=1).max()))
+            if not np.isfinite(radius):            # float32 squares overflow past 1.8e19: again in float64
+                radius = float(np.sqrt(((self.positions.astype(np.float64) - centre) ** 2).sum(axis=1).max()))
             value = (box, centre, radius if radius > 0 else 1.0)
         self.__dict__["_bounds_cache"] = (key, value)
         return value

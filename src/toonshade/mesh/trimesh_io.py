@@ -20,6 +20,8 @@ import numpy as np
 from .build import check_finite, check_indices, color_to_unit, corner_mesh_arrays, image_to_rgba
 from . import sidefiles
 from .errors import ModelError
+from .jsonparse import short
+from .limits import MAX_ARCHIVE_BYTES, check_json_depth, check_long_number, check_triangles
 from .mesh import Material, Mesh
 
 
@@ -81,6 +83,7 @@ def _is_ascii_stl(data: bytes) -> bool:
 def _read_stl(data: bytes, name: str) -> Mesh:
     from trimesh.exchange import stl
     if _is_ascii_stl(data):
+        check_long_number(data, name, "ASCII STL")
         try:
             with _quiet_trimesh():
                 loaded = stl.load_stl_ascii(io.BytesIO(data))
@@ -91,6 +94,7 @@ def _read_stl(data: bytes, name: str) -> Mesh:
             raise ModelError(name, "header", f"binary STL needs an 84-byte header, the file has {len(data)} bytes")
         (count,) = struct.unpack_from("<I", data, 80)
         expected = 84 + 50 * count
+        check_triangles(count, name, "header", "the binary STL")
         if len(data) < expected:
             whole = (len(data) - 84) // 50
             raise ModelError(name, f"triangle {whole} (byte {84 + 50 * whole})",
@@ -137,6 +141,8 @@ def _check_glb(data: bytes, name: str) -> None:
 
 
 def _check_json(text: bytes, name: str, where: str) -> None:
+    check_json_depth(text, name, where)
+    check_long_number(text, name, where)
     try:
         doc = json.loads(text.decode("utf-8"))
     except UnicodeDecodeError as exc:
@@ -150,6 +156,65 @@ def _check_json(text: bytes, name: str, where: str) -> None:
         raise ModelError(name, f"{where} asset.version", f"glTF version {version!r} (only 2.0 is read)")
     if not doc.get("meshes"):
         raise ModelError(name, where, "no meshes (empty model)")
+    _check_gltf_nodes(doc, name, where)
+
+
+def _gltf_index(value, size: int) -> int | None:
+    return value if isinstance(value, int) and not isinstance(value, bool) and 0 <= value < size else None
+
+
+def _check_gltf_nodes(doc: dict, name: str, where: str) -> None:
+    """The node graph, from the counts the document declares: no node may be its
+    own ancestor, and the mesh instances it places may not pass the triangle
+    limit (a node shared by many parents is placed once per path to it)."""
+    nodes, meshes, accessors = (doc.get(k) if isinstance(doc.get(k), list) else []
+                                for k in ("nodes", "meshes", "accessors"))
+
+    def mesh_triangles(index) -> int:
+        mesh = meshes[index] if _gltf_index(index, len(meshes)) is not None else None
+        total = 0
+        for prim in (mesh.get("primitives") if isinstance(mesh, dict) else None) or []:
+            if not isinstance(prim, dict):
+                continue
+            attributes = prim.get("attributes") if isinstance(prim.get("attributes"), dict) else {}
+            which = prim.get("indices", attributes.get("POSITION"))
+            accessor = accessors[which] if _gltf_index(which, len(accessors)) is not None else None
+            count = accessor.get("count") if isinstance(accessor, dict) else None
+            if isinstance(count, int) and count > 0:
+                total += count // 3 if prim.get("mode", 4) == 4 else max(count - 2, 0)
+        return total
+
+    def children(i: int) -> list[int]:
+        node = nodes[i] if isinstance(nodes[i], dict) else {}
+        kids = node.get("children") if isinstance(node.get("children"), list) else []
+        return [k for k in kids if _gltf_index(k, len(nodes)) is not None]
+
+    placed: dict[int, int] = {}              # node -> triangles it and its subtree place
+    state: dict[int, int] = {}               # 1: on the current path, 2: done
+    for root in range(len(nodes)):
+        if root in state:
+            continue
+        stack = [(root, iter(children(root)))]
+        state[root] = 1
+        while stack:
+            node, kids = stack[-1]
+            kid = next(kids, None)
+            if kid is None:
+                stack.pop()
+                state[node] = 2
+                mesh = nodes[node].get("mesh") if isinstance(nodes[node], dict) else None
+                placed[node] = mesh_triangles(mesh) + sum(placed[k] for k in children(node))
+                check_triangles(placed[node], name, f"{where} nodes[{node}]", "the glTF scene")
+            elif state.get(kid) == 1:
+                raise ModelError(name, f"{where} nodes[{kid}]", "node is its own ancestor (a cycle in 'children')")
+            elif kid not in state:
+                state[kid] = 1
+                stack.append((kid, iter(children(kid))))
+    scenes = doc.get("scenes") if isinstance(doc.get("scenes"), list) else []
+    for k, scene in enumerate(scenes):
+        roots = scene.get("nodes") if isinstance(scene, dict) and isinstance(scene.get("nodes"), list) else []
+        total = sum(placed.get(r, 0) for r in roots if _gltf_index(r, len(nodes)) is not None)
+        check_triangles(total, name, f"{where} scenes[{k}]", "the glTF scene")
 
 
 def _load_scene(data: bytes, format: str, name: str, path: Path | None):
@@ -161,6 +226,8 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
         _check_json(data, name, "glTF JSON")
     elif data[:2] != b"PK":
         raise ModelError(name, None, "not a 3MF file (3MF is a ZIP archive; this file is not one)")
+    else:
+        _check_archive(data, name)
     resolver = FilePathResolver(path) if path is not None else None
     if sidefiles.active() is not None:                         # load(side_files=...): never the disk
         resolver = sidefiles.trimesh_resolver(sidefiles.lookup)
@@ -172,6 +239,21 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
     except Exception as exc:   # trimesh raises anything from KeyError to zipfile.BadZipFile
         raise ModelError(name, format.upper() if format != "3mf" else "3MF archive",
                          f"cannot be read ({type(exc).__name__}: {exc})") from None
+
+
+def _check_archive(data: bytes, name: str) -> None:
+    """A 3MF's ZIP directory must be readable and must not inflate past MAX_ARCHIVE_BYTES."""
+    import zipfile
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            members = archive.infolist()
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, ValueError, OSError, EOFError) as exc:
+        raise ModelError(name, "3MF archive", f"not a readable ZIP archive ({exc})") from None
+    total = sum(m.file_size for m in members)
+    if total > MAX_ARCHIVE_BYTES:
+        big = max(members, key=lambda m: m.file_size)
+        raise ModelError(name, f"3MF archive member {short(big.filename)}",
+                         f"the archive would inflate to {total:,} bytes (limit {MAX_ARCHIVE_BYTES:,})")
 
 
 def _material_of(visual) -> Material | None:
@@ -203,16 +285,20 @@ def _material_of(visual) -> Material | None:
 
 def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
     import trimesh
+    from PIL import Image
     scene = _load_scene(data, format, name, path)
     parts = []
     materials: list[Material] = []
     seen: dict[int, int] = {}
+    total = 0
     for node in scene.graph.nodes_geometry:
         transform, geometry_name = scene.graph[node]
         geom = scene.geometry.get(geometry_name)
         if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
             continue                      # point clouds and lines are not drawn
-        place = f"node {node!r} (mesh {geometry_name!r})"
+        place = f"node {short(node)} (mesh {short(geometry_name)})"
+        total += len(geom.faces)                 # refused before this instance is built
+        check_triangles(total, name, place, f"the scene's {len(parts) + 1:,} mesh instances")
         positions = np.asarray(geom.vertices, dtype=np.float64)
         faces = np.asarray(geom.faces, dtype=np.int64)
         check_finite(name, positions, "vertex", lambda r: f"{place} vertex {r}")
@@ -237,7 +323,10 @@ def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
             colors = color_to_unit(np.asarray(visual.vertex_attributes["color"]))
         if colors is not None and len(colors) != len(positions):
             colors = None
-        material = _material_of(visual)
+        try:                                  # textures are decoded here, lazily, by Pillow
+            material = _material_of(visual)
+        except (OSError, ValueError, SyntaxError, struct.error, Image.DecompressionBombError) as exc:
+            raise ModelError(name, f"{place} texture", f"cannot be read ({type(exc).__name__}: {exc})") from None
         mid = 0
         if material is not None:
             key = id(visual.material)
