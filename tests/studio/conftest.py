@@ -59,7 +59,7 @@ async def _simulation(config: StudioConfig, install):
             ui.run(storage_secret="simulated secret")
             async with core.app.router.lifespan_context(core.app):
                 def new_user() -> User:
-                    return User(httpx.AsyncClient(transport=httpx.ASGITransport(core.app), base_url="http://test"))
+                    return User(httpx.AsyncClient(transport=httpx.ASGITransport(core.app), base_url="http://127.0.0.1:8765"))
                 yield studio, new_user
         finally:
             os.environ.pop("NICEGUI_USER_SIMULATION", None)

@@ -105,8 +105,9 @@ def test_cli_passes_the_host_explicitly_and_warns_beyond_loopback(monkeypatch, t
     from nicegui import ui
 
     calls = {}
-    monkeypatch.setattr(app_module, "install", lambda config: type("S", (), {"store": type("T", (), {
-        "secret": staticmethod(lambda: "s" * 40)})})())
+    configs = []
+    monkeypatch.setattr(app_module, "install", lambda config: configs.append(config) or type("S", (), {"store": type("T", (), {
+        "secret": staticmethod(lambda: "s" * 40), "root": tmp_path})})())
     monkeypatch.setattr(ui, "run", lambda **kw: calls.update(kw))
     monkeypatch.setattr(app_module, "_check_port", lambda host, port: None)
     from toonshade.cli import main
@@ -117,3 +118,9 @@ def test_cli_passes_the_host_explicitly_and_warns_beyond_loopback(monkeypatch, t
     r = CliRunner().invoke(main, ["studio", "--no-browser", "--host", "0.0.0.0", "--workspace", str(tmp_path)])
     assert calls["host"] == "0.0.0.0"
     assert "anyone who can reach this address can run shaders" in r.output
+    token = configs[-1].token                     # beyond loopback: a token, generated, printed in the URL
+    assert token and len(token) >= 24 and f"/?token={token} " in r.output
+    assert configs[0].token is None
+    r = CliRunner().invoke(main, ["studio", "--no-browser", "--host", "0.0.0.0", "--token", "my-own-token-123",
+                                  "--workspace", str(tmp_path)])
+    assert r.exit_code == 0 and configs[-1].token == "my-own-token-123" and "/?token=my-own-token-123 " in r.output

@@ -20,6 +20,9 @@ def _size(ctx, param, value):
 @click.argument("model", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--host", default=DEFAULT_HOST, show_default=True,
               help="Address to listen on. Anything but a loopback address lets others run shaders here.")
+@click.option("--token", default=None, metavar="TOKEN",
+              help="Require this token of every browser (?token=TOKEN once, then a cookie). "
+                   "Generated and printed when --host is not a loopback address.")
 @click.option("--port", default=DEFAULT_PORT, show_default=True, type=click.IntRange(1, 65535))
 @click.option("--no-browser", is_flag=True, help="Do not open a browser.")
 @click.option("--workspace", "workspace", type=click.Path(file_okay=False, path_type=Path),
@@ -33,7 +36,7 @@ def _size(ctx, param, value):
 @click.option("--transport", type=click.Choice(["data", "route"]), default="data", hidden=True)
 @click.option("--watchdog", type=click.FloatRange(0.1), default=5.0, show_default=True,
               help="Seconds a frame may take before the shader is stopped.")
-def command(model, host, port, no_browser, workspace, watch, max_upload, frame_format, transport, watchdog):
+def command(model, host, token, port, no_browser, workspace, watch, max_upload, frame_format, transport, watchdog):
     """Open the studio: edit shaders, model and style, see the render live.
 
     MODEL (any format `toonshade info` reads) is shown first; by default a
@@ -43,5 +46,6 @@ def command(model, host, port, no_browser, workspace, watch, max_upload, frame_f
     from ..studio import run
     config = StudioConfig(workspace=workspace.expanduser(), model=model, host=host, port=port,
                           show=not no_browser, watch=tuple(watch) if watch else None, max_upload=max_upload,
-                          frame_format=frame_format, transport=transport, watchdog_s=watchdog)
+                          frame_format=frame_format, transport=transport, watchdog_s=watchdog,
+                          token=token or None)
     run(config)

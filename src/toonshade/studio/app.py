@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from ..mesh.errors import ModelError, ToonshadeError
-from .config import StudioConfig, exposure_warning
+from .config import StudioConfig, exposure_warning, is_loopback, workspace_root
+from .guard import RequestGuard, new_token
 from .frames import ROUTE, FrameStore
 from .models import LoadedModel, load_model, open_server_model
 from .upload_limit import UploadLimit
@@ -61,7 +62,7 @@ def style_object(name: str) -> Any:
 class Studio:
     def __init__(self, config: StudioConfig):
         self.config = config
-        self.store = WorkspaceStore(config.workspace)
+        self.store = WorkspaceStore(workspace_root(config))
         self.worker = RenderWorker(watchdog_s=config.watchdog_s)
         self._export_worker: RenderWorker | None = None      # turntables: their own process, started on first use
         self.frames = FrameStore()
@@ -232,6 +233,8 @@ def install(config: StudioConfig) -> Studio:
     app.on_startup(studio.startup)
     app.on_shutdown(studio.shutdown)
     app.add_middleware(UploadLimit, max_bytes=config.max_upload)
+    app.add_middleware(RequestGuard, host=config.host, port=config.port, token=config.token,   # outermost
+                       extra_hosts=tuple(config.allowed_hosts))
 
     token_ok = re.compile(r"^[A-Za-z0-9_-]{10,64}$")
 
@@ -271,6 +274,8 @@ def run(config: StudioConfig) -> None:
     if warning:
         import click
         click.echo(warning, err=True)
+    if config.token is None and not is_loopback(config.host):
+        config.token = new_token()             # beyond loopback a token is required (printed in the URL)
     from nicegui import app
     from nicegui.storage import Storage
     Storage.path = Path(config.workspace).expanduser().resolve() / ".nicegui"   # never the current directory
@@ -278,7 +283,11 @@ def run(config: StudioConfig) -> None:
     studio = install(config)
     import click
     shown = config.host if ":" not in config.host else f"[{config.host}]"
-    click.echo(f"toonshade studio on http://{shown}:{config.port}/ (workspace {config.workspace}; Ctrl+C stops)")
+    if config.host.strip("[]") in ("0.0.0.0", "::"):
+        import socket
+        shown = socket.gethostname()
+    query = f"?token={config.token}" if config.token else ""
+    click.echo(f"toonshade studio on http://{shown}:{config.port}/{query} (workspace {studio.store.root}; Ctrl+C stops)")
     ui.run(host=config.host, port=config.port, show=config.show, reload=False, title="toonshade studio",
            storage_secret=studio.store.secret(), show_welcome_message=False, favicon="🎨",
            reconnect_timeout=10.0)

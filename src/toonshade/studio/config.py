@@ -27,6 +27,8 @@ class StudioConfig:
     default_example: str = "spot"
     max_triangles: int = DEFAULT_MAX_TRIANGLES
     connect_timeout_s: float = 30.0            # a page whose browser never connects is closed after this
+    token: str | None = None                   # required of every request when set (--token; generated beyond loopback)
+    allowed_hosts: tuple[str, ...] = ()        # Host names accepted besides loopback and --host (a proxy's)
 
     def __post_init__(self) -> None:
         if self.frame_format not in ("jpeg", "png"):
@@ -42,6 +44,15 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
+
+
+def workspace_root(config: "StudioConfig") -> Path:
+    """Where Save writes: the --workspace directory, or with a token its own folder in it (so that
+    holders of one token never overwrite the workspace another's browsers open)."""
+    if config.token is None:
+        return Path(config.workspace)
+    import hashlib
+    return Path(config.workspace) / "tokens" / hashlib.sha256(config.token.encode("utf-8")).hexdigest()[:16]
 
 
 def exposure_warning(host: str, port: int) -> str | None:
