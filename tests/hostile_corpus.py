@@ -357,6 +357,9 @@ def _special_cases(files: dict[str, dict[str, bytes]]) -> list[tuple[str, str, d
     for k, junk in enumerate((b"\x00" * 40, b"\xff" * 40, b"IHDR\x7f\xff\xff\xff\x7f\xff\xff\xff")):
         add("glb", f"texture-corrupt-{k}", None, glb[:png_at + 8] + junk + glb[png_at + 8 + len(junk):])
     add("glb", "texture-truncated", None, glb[:png_at + 30] + b"\x00" * (len(glb) - png_at - 30))
+    idat = glb.find(b"IDAT")                     # a valid header, a broken stream: fails only when decoded
+    for k in range(6):
+        add("glb", f"texture-stream-{k}", None, glb[:idat + 6 + k] + b"\xff" * (k + 2) + glb[idat + 8 + 2 * k:])
     # 3MF: mutate the model XML inside the archive
     with zipfile.ZipFile(io.BytesIO(files["3mf"]["m.3mf"])) as z:
         members = {n: z.read(n) for n in z.namelist()}

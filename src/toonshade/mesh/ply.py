@@ -155,6 +155,8 @@ def _read_binary(data: bytes, offset: int, elements: list[_Element], endian: str
                                              f"list of {n:,} items runs past the end of the file")
                         value = np.frombuffer(data, endian + p.type, n, offset)
                         offset += n * np.dtype(p.type).itemsize
+                except ModelError:
+                    raise
                 except ValueError:
                     raise ModelError(name, f"{where} record {record}", "file truncated") from None
                 columns[p.name].append(value)

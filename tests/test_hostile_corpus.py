@@ -1,0 +1,46 @@
+"""The hostile corpus (issue 13): >= 1,000 mutated files over every format,
+each through `toonshade info` under a 3 GB address-space limit and a timeout:
+exit 0, or exit 2 with one line on stderr. See tests/hostile_corpus.py."""
+from __future__ import annotations
+
+import json
+import resource
+import subprocess
+import sys
+from pathlib import Path
+
+import hostile_corpus
+
+ROOT = Path(__file__).resolve().parents[1]
+TOONSHADE = Path(sys.executable).with_name("toonshade")
+
+
+def test_hostile_corpus_every_case_exits_0_or_2_with_one_line(tmp_path):
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
+                          "--jobs", "2", "--json"], capture_output=True, text=True, timeout=600)
+    print(run.stdout)
+    facts = json.loads(run.stdout.strip().splitlines()[-1])
+    assert facts["failures"] == 0, run.stdout
+    assert run.returncode == 0, run.stderr
+    assert facts["cases"] >= 1000 and facts["exit_0"] > 0 and facts["exit_2"] > 0
+    assert len(facts["formats"]) == 13
+
+
+def _limited():
+    resource.setrlimit(resource.RLIMIT_AS, (hostile_corpus.ADDRESS_SPACE, hostile_corpus.ADDRESS_SPACE))
+
+
+def test_the_real_toonshade_command_on_a_sample(tmp_path):
+    """The runner calls the CLI's main() in forked children; the installed
+    `toonshade` script, one process per file, behaves the same."""
+    cases = hostile_corpus.corpus(per_base=2)
+    wanted = {"unmodified", "20MB-number-v", "20-digit-index", "deep-100000", "amplified", "node-cycle",
+              "list-uint", "texture-stream-2", "huge-coordinates"}
+    sample = [c for c in cases if c[1] in wanted or c[1].startswith(("flip", "truncate"))]
+    assert len(sample) >= 30
+    for base, label, path in hostile_corpus.write_cases(sample, tmp_path):
+        run = subprocess.run([str(TOONSHADE), "info", str(path)], capture_output=True, text=True,
+                             timeout=hostile_corpus.TIMEOUT_S, preexec_fn=_limited)
+        lines = run.stderr.splitlines()
+        assert run.returncode == 0 or (run.returncode == 2 and len(lines) == 1), (base, label, run.stderr)
+        assert "Traceback" not in run.stderr
