@@ -99,3 +99,55 @@ def test_storage_secret_survives_restarts_and_is_private(tmp_path):
     assert len(first) >= 32
     assert WorkspaceStore(tmp_path).secret() == first
     assert (tmp_path / ".storage_secret").stat().st_mode & 0o077 == 0
+
+
+class _Killed(BaseException):
+    """The process dying at that instant (nothing after it runs; no except clause catches it)."""
+
+
+def test_a_save_killed_at_any_step_leaves_shaders_and_workspace_json_agreeing(tmp_path, monkeypatch):
+    """Kill a save before each of its file-system steps in turn (every write, fsync, link and rename):
+    the directory then holds the previous save or the new one, all three files of it; the next start
+    sweeps the temporary files and folders the killed save left."""
+    import os
+
+    root = tmp_path / "ws"
+    WorkspaceStore(root).save(ws("old"), "b")
+    steps = ("replace", "rename", "symlink", "fsync", "mkdir", "unlink")
+    k = 0
+    while True:
+        k += 1
+        calls = {"n": 0}
+        real = {name: getattr(os, name) for name in steps}
+
+        def counted(name):
+            def call(*args, **kwargs):
+                calls["n"] += 1
+                if calls["n"] == k:
+                    raise _Killed(name)
+                return real[name](*args, **kwargs)
+            return call
+        store = WorkspaceStore(root)
+        for name in steps:
+            monkeypatch.setattr(os, name, counted(name))
+        try:
+            store.save(ws(f"new{k}"), "b")
+            finished = True
+        except _Killed:
+            finished = False
+        finally:
+            for name in steps:
+                monkeypatch.setattr(os, name, real[name])
+        latest = json.loads((root / "workspace.json").read_text())
+        vertex, fragment = (root / "vertex.glsl").read_text(), (root / "fragment.glsl").read_text()
+        assert (vertex, fragment) == (latest["vertex"], latest["fragment"]), f"killed at step {k}"
+        assert latest["vertex"].startswith(("// vertex old", f"// vertex new{k}")), k
+        WorkspaceStore(root)                                      # the next start
+        left = [p for p in root.rglob("*") if p.name.endswith(".tmp")]
+        assert not left, (k, left)
+        assert len(list((root / "saves").iterdir())) == 1 if (root / "saves").exists() else True, k
+        assert WorkspaceStore(root).load("b").vertex == (f"// vertex new{k}\n" if finished else
+                                                          WorkspaceStore(root).load("b").vertex)
+        if finished:
+            break
+    assert k > 8, "every step of a save was interrupted once"

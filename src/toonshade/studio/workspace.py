@@ -8,6 +8,14 @@ newest save of any browser is also the directory's ``workspace.json`` (with the
 shaders beside it as ``vertex.glsl`` / ``fragment.glsl`` for your own editor),
 which is what a browser with nothing saved yet starts from.
 
+Those three are one unit: each save writes them into a new folder
+``saves/<id>/`` and then swaps one symbolic link, ``current -> saves/<id>``,
+with a single rename; ``workspace.json``, ``vertex.glsl`` and ``fragment.glsl``
+are fixed links through ``current``. A save killed at any point leaves the
+previous three or the new three, never a mixture; what a killed save left
+behind (``.*.tmp`` files, a ``saves/`` folder no link names) is swept when the
+directory is next opened.
+
 Models too large to keep as text (or binary formats) are stored once by content
 hash under ``models/``; the workspace names them by hash only, so neither the
 client nor a saved file ever names a server path.
@@ -19,6 +27,7 @@ import hashlib
 import json
 import os
 import re
+import shutil
 import tempfile
 import threading
 import time
@@ -99,6 +108,15 @@ def safe_model_name(name: str) -> str:
     return base or "model"
 
 
+def _fsync_dir(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
 def atomic_write(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` so that readers see the old or the new file, never a part."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -126,6 +144,7 @@ class WorkspaceStore:
         except OSError as exc:
             raise WorkspaceError(f"{self.root}: cannot create the workspace directory: {exc.strerror or exc}") from None
         self._lock = threading.Lock()
+        self.sweep()
 
     # -- locking: one save at a time, also across studio processes sharing the directory
     @contextlib.contextmanager
@@ -144,12 +163,43 @@ class WorkspaceStore:
             raise WorkspaceError(f"invalid session id {session!r}")
         return self.root / "sessions" / f"{session}.json"
 
+    def sweep(self) -> None:
+        """Remove what interrupted writes left: ``.*.tmp`` files and save folders no link names."""
+        with self._locked():
+            for folder in (self.root, self.root / "sessions", self.root / "models", self.root / "saves"):
+                try:
+                    entries = list(folder.iterdir())
+                except OSError:
+                    continue
+                for entry in entries:
+                    if entry.name.startswith(".") and entry.name.endswith(".tmp") and \
+                            (entry.is_symlink() or not entry.is_dir()):
+                        with contextlib.suppress(OSError):
+                            entry.unlink()
+            self._drop_old_saves()
+
+    def _drop_old_saves(self) -> None:
+        saves = self.root / "saves"
+        try:
+            keep = os.readlink(self.root / "current")
+        except OSError:
+            keep = None
+        keep_name = Path(keep).name if keep else None
+        try:
+            entries = list(saves.iterdir())
+        except OSError:
+            return
+        for entry in entries:
+            if entry.is_dir() and not entry.is_symlink() and entry.name != keep_name:
+                shutil.rmtree(entry, ignore_errors=True)
+
     # -- models stored by content
     def store_model(self, data: bytes, name: str) -> str:
         digest = hashlib.sha256(data).hexdigest()
         path = self.model_path(digest, name)
         if not path.exists():
-            atomic_write(path, data)
+            with self._locked():             # (the sweep of another process never takes its temporary file)
+                atomic_write(path, data)
         return digest
 
     def model_path(self, digest: str, name: str) -> Path:
@@ -172,12 +222,46 @@ class WorkspaceStore:
     def save(self, workspace: Workspace, session: str) -> Workspace:
         workspace.saved_at = time.time()
         blob = json.dumps(workspace.to_json(), indent=1).encode("utf-8")
+        files = {"workspace.json": blob, "vertex.glsl": workspace.vertex.encode("utf-8"),
+                 "fragment.glsl": workspace.fragment.encode("utf-8")}
         with self._locked():
-            atomic_write(self._session_file(session), blob)
-            atomic_write(self.root / "workspace.json", blob)
-            atomic_write(self.root / "vertex.glsl", workspace.vertex.encode("utf-8"))
-            atomic_write(self.root / "fragment.glsl", workspace.fragment.encode("utf-8"))
+            atomic_write(self._session_file(session), blob)     # this browser's own save: one file
+            self._publish(files)
         return workspace
+
+    def _publish(self, files: dict[str, bytes]) -> None:
+        """Make ``files`` the directory's latest save, all of them with one rename."""
+        saves = self.root / "saves"
+        saves.mkdir(exist_ok=True)
+        folder = Path(tempfile.mkdtemp(prefix=f"{time.time_ns():020d}-", dir=saves))
+        for name, data in files.items():
+            with open(folder / name, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+        _fsync_dir(folder)
+        link = self.root / f".current.{os.getpid()}.{threading.get_ident()}.tmp"
+        with contextlib.suppress(FileNotFoundError):
+            link.unlink()
+        try:
+            os.symlink(os.path.join("saves", folder.name), link)
+        except (OSError, NotImplementedError):      # no symbolic links here: file by file, as before
+            shutil.rmtree(folder, ignore_errors=True)
+            for name, data in files.items():
+                atomic_write(self.root / name, data)
+            return
+        os.replace(link, self.root / "current")     # the one step that publishes the save
+        _fsync_dir(self.root)
+        for name in files:                          # fixed links through `current` (made once)
+            top = self.root / name
+            if top.is_symlink() and os.readlink(top) == os.path.join("current", name):
+                continue
+            tmp = self.root / f".{name}.{os.getpid()}.link.tmp"
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+            os.symlink(os.path.join("current", name), tmp)
+            os.replace(tmp, top)
+        self._drop_old_saves()
 
     def load(self, session: str | None) -> Workspace | None:
         """This browser's last save, else the directory's latest save, else None."""
