@@ -22,7 +22,7 @@ if TYPE_CHECKING:                         # pragma: no cover
     from .program import ShaderLibrary
 
 #: the most compiled programs one Renderer keeps (least recently used go first)
-PROGRAM_CACHE_SIZE = 64
+PROGRAM_CACHE_SIZE = 32
 #: the most named scratch render targets one Renderer keeps
 TARGET_CACHE_SIZE = 16
 
