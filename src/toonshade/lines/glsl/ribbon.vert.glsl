@@ -1,0 +1,32 @@
+// One stroke segment per instance, drawn as a quad around its capsule:
+// the segment from aEnds.xy to aEnds.zw (target pixels, y up) with radii
+// aShape.xy at its ends, grown by one pixel for the anti-aliased rim.
+in vec4 aEnds;          // x0, y0, x1, y1
+in vec4 aShape;         // r0, r1, arc length at both ends (target pixels)
+in vec4 aColor;         // rgb, alpha (opacity of this stroke)
+in vec2 aDash;          // dash on, off (target pixels); on = 0: solid
+
+uniform vec2 uTargetSize;
+
+flat out vec4 vEnds;
+flat out vec4 vShape;
+flat out vec4 vColor;
+flat out vec2 vDash;
+
+void main() {
+    vec2 p0 = aEnds.xy, p1 = aEnds.zw;
+    vec2 d = p1 - p0;
+    float len = length(d);
+    vec2 dir = len > 1e-6 ? d / len : vec2(1.0, 0.0);
+    vec2 nrm = vec2(-dir.y, dir.x);
+    float r = max(aShape.x, aShape.y) + 1.0;
+    // triangle strip: (0,-1) (0,1) (1,-1) (1,1)
+    float u = float(gl_VertexID >> 1);
+    float v = float(gl_VertexID & 1) * 2.0 - 1.0;
+    vec2 pos = mix(p0 - dir * r, p1 + dir * r, u) + nrm * (v * r);
+    gl_Position = vec4(pos / uTargetSize * 2.0 - 1.0, 0.0, 1.0);
+    vEnds = aEnds;
+    vShape = aShape;
+    vColor = aColor;
+    vDash = aDash;
+}

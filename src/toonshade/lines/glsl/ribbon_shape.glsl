@@ -1,0 +1,22 @@
+flat in vec4 vEnds;
+flat in vec4 vShape;
+flat in vec4 vColor;
+flat in vec2 vDash;
+
+// Coverage of pixel centre p by the capsule (varying radius, round caps) of
+// this segment, dashes cut along the arc length with round ends.
+float ribbon_coverage(vec2 p) {
+    vec2 a = vEnds.xy, ba = vEnds.zw - vEnds.xy;
+    float l2 = dot(ba, ba);
+    float t = l2 > 0.0 ? clamp(dot(p - a, ba) / l2, 0.0, 1.0) : 0.0;
+    float d = length(p - a - ba * t);
+    float r = mix(vShape.x, vShape.y, t);
+    if (vDash.x > 0.0) {
+        float period = vDash.x + vDash.y;
+        float s = mix(vShape.z, vShape.w, l2 > 0.0 ? dot(p - a, ba) / l2 : 0.0);
+        float m = mod(s, period);
+        float outside = m < vDash.x ? 0.0 : min(m - vDash.x, period - m);
+        d = length(vec2(d, outside));
+    }
+    return clamp(r - d + 0.5, 0.0, 1.0);
+}

@@ -1,0 +1,241 @@
+"""Strokes drawn as anti-aliased ribbons in GL.
+
+Each segment of each stroke is one instance of a quad around its capsule
+(``glsl/ribbon.vert.glsl``): the segment with the radii of its two ends and
+round caps, so consecutive segments join round. The fragment shader
+computes coverage from the distance to the centre line (1 in the core, so
+the core is exactly the line colour; falling to 0 over one pixel at the
+rim: anti-aliasing without MSAA; dashes cut along the arc length).
+
+Two passes, so that the union of the capsules is drawn once per pixel
+(overlapping rims at the joins would otherwise darken, and a translucent
+line would show its joints): pass 1 writes coverage x alpha into a
+one-channel texture with MAX blending; pass 2 draws the same quads again
+and blends the stroke colour at that coverage over the image, a depth
+buffer of its own letting only the first fragment of each pixel through.
+Cost is per pixel the ribbons cover, not per pixel of the image.
+"""
+from __future__ import annotations
+
+import weakref
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from ..gl.program import ShaderLibrary, set_uniform
+from .strokes import Strokes
+from .topology import KINDS
+
+GLSL = Path(__file__).resolve().parent / "glsl"
+HIDDEN_MODES = ("off", "dashed", "faint")
+#: record per segment: ends (4), radii and arc (4), colour (4), dash (2)
+RECORD = 14
+
+
+def segment_records(strokes: Strokes, colors, opacity: float, scale: float, target_height: int,
+                    hidden: str = "off", dash: tuple[float, float] = (6.0, 4.0),
+                    faint: float = 0.3) -> np.ndarray:
+    """(K, 14) float32 instance records of every segment of ``strokes``
+    (visible strokes first), in target pixels (output pixels x ``scale``, y up).
+    ``colors``: one (r, g, b) for all, or a dict kind name -> (r, g, b)."""
+    if len(strokes) == 0 or len(strokes.points) < 2:
+        return np.zeros((0, RECORD), np.float32)
+    off = strokes.offsets
+    n = len(strokes.points)
+    start = np.ones(n - 1, bool)
+    start[off[1:-1] - 1] = False                                # no segment between strokes
+    vis_stroke = strokes.stroke_visible
+    if hidden == "off":
+        keep_stroke = vis_stroke
+    else:
+        keep_stroke = np.ones(len(strokes), bool)
+    line = np.repeat(np.arange(len(strokes)), np.diff(off))[:-1]
+    seg = np.flatnonzero(start & keep_stroke[line])
+    if len(seg) == 0:
+        return np.zeros((0, RECORD), np.float32)
+    # visible strokes first: pass 2 gives a pixel the colour of the first stroke drawn there
+    seg = seg[np.argsort(~vis_stroke[line[seg]], kind="stable")]
+    a, b = seg, seg + 1
+    pts = strokes.points * scale
+    y = target_height - pts[:, 1]
+    rec = np.empty((len(seg), RECORD), np.float32)
+    rec[:, 0], rec[:, 1] = pts[a, 0], y[a]
+    rec[:, 2], rec[:, 3] = pts[b, 0], y[b]
+    rec[:, 4] = 0.5 * strokes.width[a] * scale
+    rec[:, 5] = 0.5 * strokes.width[b] * scale
+    rec[:, 6] = strokes.arc[a] * scale
+    rec[:, 7] = strokes.arc[b] * scale
+    table = np.empty((len(KINDS), 3), np.float32)
+    for k, name in enumerate(KINDS):
+        c = colors.get(name, colors.get("default", (0.0, 0.0, 0.0))) if isinstance(colors, dict) else colors
+        table[k] = c
+    kind = strokes.kind[line[seg]].astype(np.int64)
+    rec[:, 8:11] = table[kind]
+    hid = ~vis_stroke[line[seg]]
+    rec[:, 11] = np.where(hid & (hidden == "faint"), opacity * faint, opacity)
+    dashed = hid & (hidden == "dashed")
+    rec[:, 12] = np.where(dashed, dash[0] * scale, 0.0)
+    rec[:, 13] = np.where(dashed, dash[1] * scale, 0.0)
+    return rec
+
+
+class RibbonRenderer:
+    """Draws strokes into framebuffers of one context (resources kept between frames)."""
+
+    def __init__(self, ctx: moderngl.Context):
+        self.ctx = ctx
+        self.library = ShaderLibrary([GLSL])
+        self.cover_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_coverage.frag.glsl")
+        self.resolve_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_resolve.frag.glsl")
+        self._vbo: moderngl.Buffer | None = None
+        self._vaos: dict[int, moderngl.VertexArray] = {}
+        self._cov: tuple | None = None                       # (size, texture, fbo)
+        self._out: dict[int, tuple] = {}                     # colour attachment glo -> (depth rb, fbo)
+
+    def _buffers(self, data: bytes):
+        if self._vbo is None or self._vbo.size < len(data):
+            self._release_vbo()
+            self._vbo = self.ctx.buffer(reserve=max(len(data), 1 << 16), dynamic=True)
+        self._vbo.write(data)
+        return self._vbo
+
+    def _vao(self, prog):
+        vao = self._vaos.get(prog.glo)
+        if vao is None:
+            # attributes a program does not use (optimised away) become padding
+            parts, names = [], []
+            for name, fmt, size in (("aEnds", "4f", 16), ("aShape", "4f", 16), ("aColor", "4f", 16),
+                                    ("aDash", "2f", 8)):
+                if isinstance(prog.get(name, None), moderngl.Attribute):
+                    parts.append(fmt)
+                    names.append(name)
+                else:
+                    parts.append(f"{size}x")
+            vao = self._vaos[prog.glo] = self.ctx.vertex_array(
+                prog, [(self._vbo, " ".join(parts) + "/i", *names)])
+        return vao
+
+    def _coverage(self, size):
+        if self._cov is None or self._cov[0] != size:
+            if self._cov is not None:
+                self._cov[2].release()
+                self._cov[1].release()
+            tex = self.ctx.texture(size, 1)
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._cov = (size, tex, self.ctx.framebuffer(color_attachments=[tex]))
+        return self._cov[1], self._cov[2]
+
+    def _output(self, fbo: moderngl.Framebuffer):
+        color = fbo.color_attachments[0]
+        entry = self._out.get(color.glo)
+        if entry is None or entry[2] != tuple(fbo.size):
+            if entry is not None:
+                entry[1].release()
+                entry[0].release()
+            if len(self._out) > 4:
+                self._release_outputs()
+            depth = self.ctx.depth_renderbuffer(fbo.size)
+            out = self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+            entry = self._out[color.glo] = (depth, out, tuple(fbo.size))
+        return entry[1]
+
+    def draw(self, fbo: moderngl.Framebuffer, strokes: Strokes, colors=(0.0, 0.0, 0.0), opacity: float = 1.0,
+             scale: float = 1.0, hidden: str = "off", dash: tuple[float, float] = (6.0, 4.0),
+             faint: float = 0.3) -> int:
+        """Blend ``strokes`` over ``fbo``'s first colour attachment. ``scale``:
+        target pixels per output pixel (the supersampling factor). Returns the
+        number of segments drawn."""
+        if hidden not in HIDDEN_MODES:
+            raise ValueError(f"hidden = {hidden!r}: must be one of {', '.join(HIDDEN_MODES)}")
+        size = tuple(fbo.size)
+        rec = segment_records(strokes, colors, opacity, scale, size[1], hidden, dash, faint)
+        if len(rec) == 0:
+            return 0
+        ctx = self.ctx
+        self._buffers(rec.tobytes())
+        # the box the ribbons cover (target pixels), for clearing and scissoring
+        r = np.maximum(rec[:, 4], rec[:, 5]) + 2.0
+        x0 = int(max(0, np.floor(min((rec[:, 0] - r).min(), (rec[:, 2] - r).min()))))
+        y0 = int(max(0, np.floor(min((rec[:, 1] - r).min(), (rec[:, 3] - r).min()))))
+        x1 = int(min(size[0], np.ceil(max((rec[:, 0] + r).max(), (rec[:, 2] + r).max()))))
+        y1 = int(min(size[1], np.ceil(max((rec[:, 1] + r).max(), (rec[:, 3] + r).max()))))
+        if x1 <= x0 or y1 <= y0:
+            return 0
+        box = (x0, y0, x1 - x0, y1 - y0)
+        tex, cov_fbo = self._coverage(size)
+        out = self._output(fbo)
+        try:
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+            cov_fbo.use()
+            cov_fbo.viewport = (0, 0, *size)
+            cov_fbo.clear(0.0, 0.0, 0.0, 0.0, viewport=box)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.ONE, moderngl.ONE
+            ctx.blend_equation = moderngl.MAX
+            for prog in (self.cover_prog, self.resolve_prog):
+                set_uniform(prog, "uTargetSize", (float(size[0]), float(size[1])))
+            self._vao(self.cover_prog).render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(rec))
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
+                              moderngl.ONE_MINUS_SRC_ALPHA)
+            out.use()
+            out.viewport = (0, 0, *size)
+            _clear_depth(out, box)
+            out.use()                                    # (re-applies its colour mask)
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
+            tex.use(0)
+            set_uniform(self.resolve_prog, "uCoverage", 0)
+            self._vao(self.resolve_prog).render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(rec))
+        finally:
+            ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = moderngl.DEFAULT_BLENDING
+            fbo.use()
+        return len(rec)
+
+    def _release_vbo(self):
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        if self._vbo is not None:
+            self._vbo.release()
+            self._vbo = None
+
+    def _release_outputs(self):
+        for depth, out, _ in self._out.values():
+            out.release()
+            depth.release()
+        self._out.clear()
+
+    def release(self) -> None:
+        self._release_vbo()
+        self._release_outputs()
+        if self._cov is not None:
+            self._cov[2].release()
+            self._cov[1].release()
+            self._cov = None
+        self.cover_prog.release()
+        self.resolve_prog.release()
+
+
+def _clear_depth(fbo: moderngl.Framebuffer, box) -> None:
+    """Clear only the depth of ``fbo`` within ``box`` (colour kept)."""
+    mask = fbo.color_mask
+    fbo.color_mask = (False, False, False, False)
+    try:
+        fbo.clear(depth=1.0, viewport=box)
+    finally:
+        fbo.color_mask = mask
+
+
+_RENDERERS: "weakref.WeakKeyDictionary[moderngl.Context, RibbonRenderer]" = weakref.WeakKeyDictionary()
+
+
+def ribbon_renderer(ctx: moderngl.Context) -> RibbonRenderer:
+    """The :class:`RibbonRenderer` of ``ctx`` (made on first use)."""
+    r = _RENDERERS.get(ctx)
+    if r is None:
+        r = _RENDERERS[ctx] = RibbonRenderer(ctx)
+    return r

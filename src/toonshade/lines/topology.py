@@ -1,0 +1,249 @@
+"""What the line engine needs from a mesh that does not depend on the view.
+
+Computed once per Mesh (and crease angle) and cached, like the GPU buffers of
+:class:`toonshade.gl.meshbuffers.MeshCache`: a mesh is recognised by identity
+and the identity and shape of its position and index arrays (replace an
+array after changing geometry, or call :func:`forget`).
+
+* **Welded vertices**: corners are one vertex where their positions are equal
+  (bit for bit), so vertices split for UVs, colours or normals do not count as
+  edges of the surface (:func:`toonshade.mesh.corners.row_ids`).
+* **Edges**: every pair of welded vertices joined by a triangle side, with the
+  triangles on it (``edge_faces``, -1 where there is none: a boundary) and the
+  angle between their normals (``dihedral``, radians; NaN on boundaries).
+  Edges with three or more faces (non-manifold) keep their first two.
+* **Kinds of static line**: ``crease`` (dihedral above the crease angle),
+  ``boundary`` (one face), ``border`` (faces of different ``material_ids``);
+  each edge gets at most one, in that priority: boundary, border, crease.
+* **Smoothing fans** for the contour: the corners around a welded vertex fall
+  into fans of faces joined through edges sharper than the crease angle
+  (Blender's auto smooth, :func:`toonshade.mesh.normals.smooth_normals`), each
+  with the area-weighted normal of its faces. The contour is interpolated from
+  these normals, so it runs smoothly over smooth parts and stops at creases;
+  across an edge whose two sides have different normals (``edge_smooth``
+  False) the flat-shaded *face contour* is drawn instead.
+"""
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mesh.corners import float_bits, row_ids
+from ..mesh.normals import smooth_normals, triangle_cross
+
+#: Line kinds, in the order of their codes (``Segments.kind``, ``Stroke.kind``).
+KINDS = ("contour", "crease", "boundary", "border")
+CONTOUR, CREASE, BOUNDARY, BORDER = range(4)
+
+
+@dataclass(eq=False)
+class Topology:
+    """The view-independent line data of one mesh at one crease angle (see the module)."""
+
+    crease_angle: float                 # degrees
+    positions: np.ndarray               # (Vw, 3) float64, welded vertices, model space
+    welded: np.ndarray                  # (V,) int64: welded vertex of each mesh vertex
+    corners: np.ndarray                 # (F, 3) int64: welded vertex of each triangle corner
+    face_normals: np.ndarray            # (F, 3) float64 unit (0 for degenerate triangles)
+    face_d: np.ndarray                  # (F,) n_f . p on the face plane
+    edge_vertices: np.ndarray           # (E, 2) int64 welded vertices, low first
+    edge_faces: np.ndarray              # (E, 2) int64, -1 where missing
+    face_edges: np.ndarray              # (F, 3) int64: edge of side k (corner k -> k+1)
+    dihedral: np.ndarray                # (E,) radians between face normals, NaN on boundaries
+    edge_smooth: np.ndarray             # (E,) bool: both faces have the same corner normals at both ends
+    static_edges: np.ndarray            # (K,) edge ids with a static kind
+    static_kind: np.ndarray             # (K,) int8: CREASE, BOUNDARY or BORDER
+    fan_of_corner: np.ndarray           # (F, 3) int64
+    fan_normals: np.ndarray             # (Nf, 3) float64 unit
+    fan_d: np.ndarray                   # (Nf,) n . p of each fan's vertex
+    sharp_edges: np.ndarray             # (S,) ids of two-faced edges that are not smooth
+    sharp_fans: np.ndarray              # (S, 2, 2): fan of face side s (edge_faces order) at edge end j
+    sharp_half: np.ndarray              # (S, 2): half-edge 3f + k of each side's face on the edge
+    material_ids: np.ndarray            # (F,) int32
+
+    @property
+    def vertex_count(self) -> int:
+        return len(self.positions)
+
+    @property
+    def edge_count(self) -> int:
+        return len(self.edge_vertices)
+
+    @property
+    def face_count(self) -> int:
+        return len(self.corners)
+
+    def kind_counts(self) -> dict[str, int]:
+        """How many edges carry each static kind (for tests and `info`)."""
+        return {KINDS[k]: int((self.static_kind == k).sum()) for k in (CREASE, BOUNDARY, BORDER)}
+
+
+@dataclass(eq=False)
+class _Base:
+    """Edges and welding: independent of the crease angle."""
+
+    positions: np.ndarray
+    welded: np.ndarray
+    corners: np.ndarray
+    face_normals: np.ndarray
+    face_d: np.ndarray
+    edge_vertices: np.ndarray
+    edge_faces: np.ndarray
+    face_edges: np.ndarray
+    dihedral: np.ndarray
+    border: np.ndarray
+    material_ids: np.ndarray
+
+
+def _base(mesh) -> _Base:
+    pos = np.asarray(mesh.positions, dtype=np.float64)
+    idx = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
+    f = len(idx)
+    if len(pos):
+        welded, vw = row_ids(float_bits(mesh.positions))
+    else:
+        welded, vw = np.zeros(0, np.int64), 0
+    rep = np.zeros(vw, np.int64)
+    rep[welded] = np.arange(len(welded))
+    wpos = pos[rep]
+    corners = welded[idx] if f else np.zeros((0, 3), np.int64)
+    cross = triangle_cross(wpos, corners) if f else np.zeros((0, 3))
+    length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fn = np.where(length[:, None] > 0, cross / length[:, None], 0.0)
+    face_d = np.einsum("ij,ij->i", fn, wpos[corners[:, 0]]) if f else np.zeros(0)
+
+    # half-edges: side k of face i runs corner k -> corner k+1
+    a = corners.reshape(-1)
+    b = corners[:, [1, 2, 0]].reshape(-1)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    key = lo * np.int64(max(vw, 1)) + hi
+    uniq, inverse = np.unique(key, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    e = len(uniq)
+    edge_vertices = np.stack([uniq // max(vw, 1), uniq % max(vw, 1)], axis=1).astype(np.int64)
+    half_face = np.repeat(np.arange(f, dtype=np.int64), 3)
+    # the first two faces of each edge, in face order
+    order = np.argsort(inverse, kind="stable")
+    se = inverse[order]
+    start = np.searchsorted(se, np.arange(e))
+    count = np.bincount(inverse, minlength=e)
+    edge_faces = np.full((e, 2), -1, np.int64)
+    edge_faces[:, 0] = half_face[order[start]]
+    two = np.flatnonzero(count >= 2)
+    edge_faces[two, 1] = half_face[order[start[two] + 1]]
+    # degenerate sides (both ends one welded vertex) are not edges of the surface
+    degenerate = edge_vertices[:, 0] == edge_vertices[:, 1]
+    edge_faces[degenerate] = -1
+    n0 = fn[edge_faces[:, 0].clip(0)]
+    n1 = fn[edge_faces[:, 1].clip(0)]
+    cos = np.clip(np.einsum("ij,ij->i", n0, n1), -1.0, 1.0)
+    dihedral = np.where(edge_faces[:, 1] >= 0, np.arccos(cos), np.nan)
+    mids = np.asarray(mesh.material_ids, dtype=np.int32).reshape(-1)
+    if len(mids) != f:
+        mids = np.zeros(f, np.int32)
+    border = (edge_faces[:, 1] >= 0) & (mids[edge_faces[:, 0].clip(0)] != mids[edge_faces[:, 1].clip(0)])
+    return _Base(wpos, welded, corners, fn, face_d, edge_vertices, edge_faces, inverse.reshape(f, 3),
+                 dihedral, border & ~degenerate, mids)
+
+
+def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
+    f = len(base.corners)
+    e = len(base.edge_vertices)
+    # smoothing fans: the mesh module's auto-smooth normals, one per corner
+    if f:
+        cn = smooth_normals(base.positions, base.corners, math.radians(min(crease_angle, 180.0)))
+        cn = cn.astype(np.float64).reshape(-1, 3)
+        keys = np.concatenate([base.corners.reshape(-1, 1), float_bits(cn.astype(np.float32))], axis=1)
+        fan, nf = row_ids(keys)
+        rep = np.zeros(nf, np.int64)
+        rep[fan] = np.arange(len(fan))
+        fan_normals = cn[rep]
+        fan_vertex = base.corners.reshape(-1)[rep]
+        fan_d = np.einsum("ij,ij->i", fan_normals, base.positions[fan_vertex])
+        fan_of_corner = fan.reshape(f, 3)
+    else:
+        fan_normals, fan_d = np.zeros((0, 3)), np.zeros(0)
+        fan_of_corner = np.zeros((0, 3), np.int64)
+    # an edge is smooth when both its faces use the same fans at both its ends
+    ef = base.edge_faces
+    two = ef[:, 1] >= 0
+    smooth = np.zeros(e, bool)
+    if two.any():
+        ev = base.edge_vertices[two]
+        f0, f1 = ef[two, 0], ef[two, 1]
+
+        def fan_at(face, vertex):
+            c = base.corners[face]
+            k = np.argmax(c == vertex[:, None], axis=1)
+            return fan_of_corner[face, k]
+
+        smooth[two] = (fan_at(f0, ev[:, 0]) == fan_at(f1, ev[:, 0])) & (fan_at(f0, ev[:, 1]) == fan_at(f1, ev[:, 1]))
+    sharp_edges = np.flatnonzero(two & ~smooth)
+    # per sharp edge and side (its two faces): the fans at its two ends and the half-edge on it
+    sf = ef[sharp_edges]                                              # (S, 2)
+    sv = base.edge_vertices[sharp_edges]                              # (S, 2)
+    sharp_fans = np.zeros((len(sharp_edges), 2, 2), np.int64)
+    sharp_half = np.zeros((len(sharp_edges), 2), np.int64)
+    for side in (0, 1):
+        c = base.corners[sf[:, side]]                                 # (S, 3)
+        for j in (0, 1):
+            k = np.argmax(c == sv[:, j:j + 1], axis=1)
+            sharp_fans[:, side, j] = fan_of_corner[sf[:, side], k]
+        sharp_half[:, side] = 3 * sf[:, side] + np.argmax(base.face_edges[sf[:, side]] == sharp_edges[:, None], axis=1)
+
+    kind = np.full(e, -1, np.int8)
+    crease = two & (base.dihedral > math.radians(crease_angle))
+    kind[crease] = CREASE
+    kind[base.border] = BORDER
+    boundary = (ef[:, 0] >= 0) & ~two
+    kind[boundary] = BOUNDARY
+    static_edges = np.flatnonzero(kind >= 0)
+    return Topology(crease_angle, base.positions, base.welded, base.corners, base.face_normals, base.face_d,
+                    base.edge_vertices, ef, base.face_edges, base.dihedral, smooth, static_edges,
+                    kind[static_edges], fan_of_corner, fan_normals, fan_d, sharp_edges, sharp_fans, sharp_half,
+                    base.material_ids)
+
+
+# -- the cache ------------------------------------------------------------------
+_CACHE: dict[int, tuple[weakref.ref, tuple, _Base, dict[float, Topology]]] = {}
+
+
+def _fingerprint(mesh) -> tuple:
+    arrays = (mesh.positions, mesh.indices, mesh.material_ids)
+    return tuple((id(a), None if a is None else a.shape) for a in arrays)
+
+
+def topology(mesh, crease_angle: float = 50.0) -> Topology:
+    """The :class:`Topology` of ``mesh`` at ``crease_angle`` degrees, computed
+    on first use and cached while the mesh lives (the welding and edge table
+    are shared between crease angles)."""
+    _sweep()
+    key = id(mesh)
+    fp = _fingerprint(mesh)
+    entry = _CACHE.get(key)
+    if entry is None or entry[0]() is not mesh or entry[1] != fp:
+        entry = (weakref.ref(mesh), fp, _base(mesh), {})
+        _CACHE[key] = entry
+    angles = entry[3]
+    angle = float(crease_angle)
+    topo = angles.get(angle)
+    if topo is None:
+        if len(angles) >= 8:
+            angles.clear()
+        topo = angles[angle] = _with_angle(entry[2], mesh, angle)
+    return topo
+
+
+def forget(mesh) -> None:
+    """Drop the cached topology of ``mesh`` (after editing its arrays in place)."""
+    _CACHE.pop(id(mesh), None)
+
+
+def _sweep() -> None:
+    dead = [k for k, v in _CACHE.items() if v[0]() is None]
+    for k in dead:
+        del _CACHE[k]

@@ -1,0 +1,223 @@
+"""Which parts of the feature segments are seen: a test against the depth of
+the geometry pass, then a split where visibility changes.
+
+The depth image is what GL's depth buffer holds (window depth 0..1, 1 where
+nothing was drawn), rows bottom first, as ``Framebuffer.read(attachment=-1,
+dtype="f4")`` returns it, at the target's resolution (``scale`` target
+pixels per output pixel when supersampling), possibly only a window of it
+(``origin``: the target pixel of its first element; outside it counts as
+empty). :func:`toonshade.lines.depth.render_depth` draws one.
+
+Each segment is sampled at least every ``step`` output pixels. A sample is
+visible when some depth within ``reach`` output pixels of it lies at or
+beyond its own depth less a bias: the nearest-depth rule of lines.md. A
+contour lies where the surface turns away, so the surface beside it is at
+its depth or nearer and only the far side shows whether it is seen; a
+naive test at the sample's own pixel hides half of every contour. The bias
+is ``bias`` pixel footprints at the sample's depth, plus ``reach`` footprints
+times the tangent of the angle at which the surface is seen (how far its
+depth moves over the neighbourhood), the tangent capped at ``max_tan``.
+Runs of one visibility shorter than ``min_run`` pixels inside a segment are
+given to their neighbours (a stub of a hidden edge poking out at a corner,
+a speck of a visible one behind a silhouette), then segments are cut where
+visibility changes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .features import EDGE_ON, Segments
+
+#: node ids from here on are cut points (ends that meet nothing)
+CUT_NODE = np.int64(1) << np.int64(60)
+
+
+@dataclass(eq=False)
+class Pieces:
+    """Feature segments cut where their visibility changes."""
+
+    p0: np.ndarray          # (P, 3) model space
+    p1: np.ndarray
+    q0: np.ndarray          # (P, 2) output pixels, x right, y down, (0, 0) the image's top-left corner
+    q1: np.ndarray
+    node0: np.ndarray       # (P,) int64 (cut ends get unique ids >= CUT_NODE)
+    node1: np.ndarray
+    kind: np.ndarray        # (P,) int8
+    element: np.ndarray     # (P,) int64
+    visible: np.ndarray     # (P,) bool
+
+    def __len__(self) -> int:
+        return len(self.kind)
+
+    def take(self, index) -> "Pieces":
+        return Pieces(*(getattr(self, n)[index] for n in
+                        ("p0", "p1", "q0", "q1", "node0", "node1", "kind", "element", "visible")))
+
+
+@dataclass
+class Projector:
+    """Model space -> output pixels (y down) and eye depth, for one frame."""
+
+    mvp: np.ndarray                 # (4, 4) projection @ view @ model
+    projection: np.ndarray          # (4, 4)
+    size: tuple[int, int]           # output pixels (width, height)
+
+    @property
+    def perspective(self) -> bool:
+        return abs(float(self.projection[3, 3])) < 0.5
+
+    def clip(self, p: np.ndarray) -> np.ndarray:
+        m = self.mvp
+        return p @ m[:, :3].T + m[:, 3]
+
+    def pixels(self, clip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(output pixels (n, 2) y down, eye depth (n,)) of clip coordinates."""
+        w = clip[:, 3]
+        inv = 1.0 / np.where(np.abs(w) > 1e-30, w, 1e-30)
+        x = (clip[:, 0] * inv + 1.0) * (0.5 * self.size[0])
+        y = (1.0 - clip[:, 1] * inv) * (0.5 * self.size[1])
+        return np.stack([x, y], axis=1), self.eye_depth_of_clip(clip)
+
+    def eye_depth_of_clip(self, clip: np.ndarray) -> np.ndarray:
+        if self.perspective:
+            return clip[:, 3]
+        a, b = float(self.projection[2, 2]), float(self.projection[2, 3])
+        return (b - clip[:, 2]) / a if a else np.zeros(len(clip))
+
+    def eye_depth_of_window(self, z: np.ndarray) -> np.ndarray:
+        """Eye depth (distance along the view axis) of window depths 0..1."""
+        a, b = float(self.projection[2, 2]), float(self.projection[2, 3])
+        ndc = 2.0 * z - 1.0
+        if self.perspective:
+            with np.errstate(divide="ignore"):
+                return b / (ndc + a)
+        return (ndc - b) / -a
+
+    def footprint(self, depth: np.ndarray) -> np.ndarray:
+        """Eye-space length of one output pixel at eye depth ``depth``."""
+        k = 2.0 / (abs(float(self.projection[1, 1])) * self.size[1])
+        return depth * k if self.perspective else np.full_like(depth, k)
+
+
+def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale: float = 1.0,
+             origin: tuple[int, int] = (0, 0), step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
+             max_tan: float = 4.0, min_run: float = 2.5, jump: float = 3.0, max_samples: int = 512) -> Pieces:
+    """Cut ``segs`` into visible and hidden pieces (see the module). With
+    ``depth`` None every piece not ``behind`` counts as visible."""
+    c0, c1 = proj.clip(segs.p0), proj.clip(segs.p1)
+    near = 1e-9
+    ok = (c0[:, 3] > near) & (c1[:, 3] > near) if proj.perspective else np.ones(len(segs), bool)
+    if not ok.all():                                   # behind the camera: not drawn
+        keep = np.flatnonzero(ok)
+        segs = Segments(*(getattr(segs, n)[keep] for n in
+                          ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind")))
+        c0, c1 = c0[keep], c1[keep]
+    s = len(segs)
+    if s == 0:
+        z2, zi = np.zeros((0, 2)), np.zeros(0, np.int64)
+        return Pieces(segs.p0, segs.p1, z2, z2, zi, zi, segs.kind, segs.element, np.zeros(0, bool))
+    q0, _ = proj.pixels(c0)
+    q1, _ = proj.pixels(c1)
+    length = np.sqrt(((q1 - q0) ** 2).sum(axis=1))
+    n = np.clip(np.ceil(length / step), 1, max_samples).astype(np.int64)
+    if depth is None:
+        vis = ~segs.behind
+        return _whole(segs, q0, q1, vis)
+    total = int(n.sum())
+    start = np.cumsum(n) - n
+    sid = np.repeat(np.arange(s), n)
+    k = np.arange(total) - start[sid]
+    t = (k + 0.5) / n[sid]
+    clip = c0[sid] + t[:, None] * (c1 - c0)[sid]
+    q, d = proj.pixels(clip)
+    contour = segs.tan[sid] >= EDGE_ON
+    vis = _test(q, d, segs.tan[sid], depth, proj, scale, origin, reach, bias, max_tan, contour, jump)
+    vis &= ~segs.behind[sid]
+    # fast path: segments of one visibility throughout
+    if not ((vis[1:] != vis[:-1]) & (sid[1:] == sid[:-1])).any():
+        return _whole(segs, q0, q1, vis[start])
+    vis = _clean_runs(vis, sid, length / n, min_run)
+    # runs: cut points where visibility changes within a segment
+    brk = np.ones(total, bool)
+    brk[1:] = (sid[1:] != sid[:-1]) | (vis[1:] != vis[:-1])
+    rstart = np.flatnonzero(brk)
+    rend = np.append(rstart[1:], total)
+    rs = sid[rstart]
+    ta = k[rstart] / n[rs]
+    tb = (k[rend - 1] + 1) / n[rs]
+    dp = segs.p1[rs] - segs.p0[rs]
+    p0 = segs.p0[rs] + ta[:, None] * dp
+    p1 = segs.p0[rs] + tb[:, None] * dp
+    qa, _ = proj.pixels(c0[rs] + ta[:, None] * (c1 - c0)[rs])
+    qb, _ = proj.pixels(c0[rs] + tb[:, None] * (c1 - c0)[rs])
+    r = np.arange(len(rs), dtype=np.int64)
+    node0 = np.where(ta == 0, segs.node0[rs], CUT_NODE + 2 * r)
+    node1 = np.where(tb == 1, segs.node1[rs], CUT_NODE + 2 * r + 1)
+    return Pieces(p0, p1, qa, qb, node0, node1, segs.kind[rs], segs.element[rs], vis[rstart])
+
+
+def _whole(segs: Segments, q0, q1, vis) -> Pieces:
+    return Pieces(segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind, segs.element, vis)
+
+
+def _test(q, d, tan, depth, proj: Projector, scale, origin, reach, bias, max_tan, contour, jump) -> np.ndarray:
+    """Visible flags of samples at output pixels ``q`` (y down), eye depth ``d``;
+    ``contour`` samples must also have something at least ``jump`` footprints
+    deeper beside them (what they occlude)."""
+    h_out = proj.size[1]
+    tx = q[:, 0] * scale - origin[0]
+    ty = (h_out - q[:, 1]) * scale - origin[1]                    # GL rows, bottom first
+    ix = np.floor(tx).astype(np.int64)
+    iy = np.floor(ty).astype(np.int64)
+    r = max(1, int(round(reach * scale)))
+    hgt, wid = depth.shape
+    best = np.full(len(q), -np.inf, dtype=np.float32)
+    outside = np.zeros(len(q), bool)
+    for oy in range(-r, r + 1):
+        y = iy + oy
+        yin = (y >= 0) & (y < hgt)
+        yc = y.clip(0, hgt - 1)
+        for ox in range(-r, r + 1):
+            x = ix + ox
+            inside = yin & (x >= 0) & (x < wid)
+            outside |= ~inside
+            np.maximum(best, depth[yc, x.clip(0, wid - 1)], out=best)
+    far = proj.eye_depth_of_window(best.astype(np.float64))
+    far = np.where(outside | (best >= 1.0), np.inf, far)
+    foot = proj.footprint(d)
+    allow = foot * (bias + reach * np.minimum(tan, max_tan))
+    vis = far >= d - allow
+    if jump > 0:
+        vis &= ~contour | (far >= d + jump * foot)
+    return vis
+
+
+def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray:
+    """Flip runs of one visibility shorter than ``min_run`` pixels that have
+    a neighbour run in the same segment (so whole segments keep theirs)."""
+    total = len(vis)
+    brk = np.ones(total, bool)
+    brk[1:] = (sid[1:] != sid[:-1]) | (vis[1:] != vis[:-1])
+    run = np.cumsum(brk) - 1
+    rstart = np.flatnonzero(brk)
+    rsid = sid[rstart]
+    rlen = np.bincount(run, weights=sample_len[sid], minlength=len(rstart))
+    runs_per_seg = np.bincount(rsid)
+    short = (rlen < min_run) & (runs_per_seg[rsid] > 1)
+    if not short.any():
+        return vis
+    # flip the shortest first; never both neighbours of a flipped run
+    out = vis.copy()
+    flip = short.copy()
+    # a short run next to a short run of the same segment: keep the longer one
+    same_prev = np.zeros(len(rstart), bool)
+    same_prev[1:] = rsid[1:] == rsid[:-1]
+    both = flip[1:] & flip[:-1] & same_prev[1:]
+    if both.any():
+        i = np.flatnonzero(both)
+        longer_first = rlen[i] >= rlen[i + 1]
+        flip[np.where(longer_first, i, i + 1)] = False
+    out[flip[run]] = ~out[flip[run]]
+    return out
