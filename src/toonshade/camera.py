@@ -219,48 +219,48 @@ def frame_sphere(centre, radius: float, aspect: float = 1.0, fov: float = 45.0,
 def frame_points(points, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
                  fill: float = FIT_FILL) -> Camera:
     """A camera looking along ``-direction`` whose image the points' projected
-    bounds fill to ``fill`` of the limiting side, centred.
+    bounds fill to ``fill`` of the limiting side, centred on both axes.
 
-    The view direction is kept; the eye is moved sideways to centre the
-    projected box and along the view axis to scale it (a few fixed-point
-    steps: perspective makes the projected box depend on the distance).
+    Exact, for perspective: a point at (x, z) in the camera's axes stays
+    within ``±fill`` of the image across when the eye (e, d) satisfies
+    ``|x - e| <= fill·tan(half fov)·(d - z)``, linear in (e, d); the nearest
+    eye that keeps every point inside is where the two extreme constraints
+    meet, which also centres that side. The other side is centred at that
+    distance (a bisection: its offset is monotone in the eye's shift).
     Near and far hug the points' depths.
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     x, y, z = _view_basis(direction)
     lo, hi = p.min(axis=0), p.max(axis=0)
     centre = (lo + hi) / 2.0
-    radius = max(float(np.sqrt(((p - centre) ** 2).sum(axis=1).max())), 1e-12)
-    tan_v = math.tan(math.radians(fov) / 2.0)
-    tan_h = tan_v * aspect
     local = p - centre
     px, py, pz = local @ x, local @ y, local @ z          # camera axes, centre at the origin
-    # the eye at (ex, ey, d) in that frame; start where the bounding sphere fits
-    ex = ey = 0.0
-    d = frame_sphere(centre, radius, aspect, fov, direction, fill).position
-    d = float(np.dot(np.asarray(d) - centre, z))
-    for _ in range(12):
-        depth = d - pz                                     # > 0: in front of the eye
-        u = (px - ex) / depth / tan_h
-        v = (py - ey) / depth / tan_v
-        umin, umax, vmin, vmax = u.min(), u.max(), v.min(), v.max()
-        du, dv = (umin + umax) / 2.0, (vmin + vmax) / 2.0
-        extent = max((umax - umin) / 2.0, (vmax - vmin) / 2.0)
-        if abs(du) < 1e-4 and abs(dv) < 1e-4 and abs(extent - fill) < 1e-4:
-            break
-        # a shift of the eye by s at the model's depth moves its image by s / (d tan)
-        ex += du * d * tan_h
-        ey += dv * d * tan_v
-        # move along the axis so that the extent, as seen from the centre's depth, becomes `fill`
-        d_new = d * extent / fill
-        d = max(d_new, float(pz.max()) + radius * 1e-3)   # never past the nearest point
+    radius = max(float(np.sqrt((local ** 2).sum(axis=1).max())), 1e-12)
+    tan_v = math.tan(math.radians(fov) / 2.0)
+    spans = []
+    for q, t in ((px, tan_v * aspect), (py, tan_v)):
+        ft = fill * t
+        a, b = float((q / ft + pz).max()), float((-q / ft + pz).max())
+        spans.append(((a + b) / 2.0, q))
+    d = max(spans[0][0], spans[1][0], float(pz.max()) + radius * 1e-3)
+    depth = d - pz                                        # > 0: every point in front of the eye
+
+    def centred(q: np.ndarray) -> float:
+        e_lo, e_hi = float(q.min()), float(q.max())
+        for _ in range(60):
+            e = (e_lo + e_hi) / 2.0
+            s = (q - e) / depth
+            if s.max() + s.min() > 0:
+                e_lo = e
+            else:
+                e_hi = e
+        return (e_lo + e_hi) / 2.0
+
+    ex, ey = centred(px), centred(py)
     eye = centre + x * ex + y * ey + z * d
-    depth = d - pz
     near = max(float(depth.min()) * 0.98, float(depth.max()) * 1e-4)
     far = float(depth.max()) * 1.02
-    target = eye - z * d
-    return Camera(position=tuple(eye), target=tuple(target), fov=fov, near=near, far=far)
-
+    return Camera(position=tuple(eye), target=tuple(eye - z * d), fov=fov, near=near, far=far)
 
 #: camera name -> factory(mesh, aspect) -> Camera
 CAMERAS = {"thesis": thesis_camera, "fit": fit_camera}
