@@ -15,6 +15,11 @@ def sphere(radius: float = 1.0, rings: int = 48, segments: int = 96, split_seam:
     th, ph = np.meshgrid(theta, phi, indexing="ij")
     pos = np.stack([np.sin(th) * np.cos(ph), np.cos(th), -np.sin(th) * np.sin(ph)], axis=-1).reshape(-1, 3)
     pos = pos * radius
+    grid = pos.reshape(rings + 1, cols, 3)
+    grid[0] = (0.0, radius, 0.0)                       # poles and seam exactly shared, as exported
+    grid[-1] = (0.0, -radius, 0.0)
+    if split_seam:
+        grid[:, -1] = grid[:, 0]
     idx = []
     for i in range(rings):
         for j in range(segments):

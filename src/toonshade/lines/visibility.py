@@ -171,7 +171,7 @@ def _test(q, d, tan, depth, proj: Projector, scale, origin, reach, bias, max_tan
     ty = (h_out - q[:, 1]) * scale - origin[1]                    # GL rows, bottom first
     ix = np.floor(tx).astype(np.int64)
     iy = np.floor(ty).astype(np.int64)
-    r = max(1, int(round(reach * scale)))
+    r = max(1, int(round(reach * scale))) if reach > 0 else 0
     hgt, wid = depth.shape
     best = np.full(len(q), -np.inf, dtype=np.float32)
     outside = np.zeros(len(q), bool)

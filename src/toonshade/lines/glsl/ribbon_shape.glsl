@@ -15,7 +15,10 @@ float ribbon_coverage(vec2 p) {
         float period = vDash.x + vDash.y;
         float s = mix(vShape.z, vShape.w, l2 > 0.0 ? dot(p - a, ba) / l2 : 0.0);
         float m = mod(s, period);
-        float outside = m < vDash.x ? 0.0 : min(m - vDash.x, period - m);
+        // the centre line of a dash is cut short by the cap radius at both
+        // ends, so a dash covers `on` pixels with its round caps included
+        float a = min(r, 0.5 * vDash.x), b = max(vDash.x - r, 0.5 * vDash.x);
+        float outside = m < a ? min(a - m, m + period - b) : (m > b ? min(m - b, period - m + a) : 0.0);
         d = length(vec2(d, outside));
     }
     return clamp(r - d + 0.5, 0.0, 1.0);

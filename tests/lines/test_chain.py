@@ -1,0 +1,113 @@
+"""Chaining: list ranking, joins on the mesh and across gaps, junctions, litter."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from toonshade import lines
+from toonshade.lines.chain import chain, order_chains
+from toonshade.lines.visibility import CUT_NODE, Pieces
+
+from .conftest import corner_view, front_view
+from .meshes import cube, sphere
+
+
+def _pieces(q0, q1, node0, node1, kind=0, visible=True):
+    q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+    n = len(q0)
+    z = np.zeros((n, 1))
+    return Pieces(np.hstack([q0, z]), np.hstack([q1, z]), q0, q1, np.asarray(node0, np.int64),
+                  np.asarray(node1, np.int64), np.full(n, kind, np.int8), np.arange(n, dtype=np.int64),
+                  np.full(n, visible))
+
+
+def test_order_chains_path_in_any_order_and_orientation():
+    rng = np.random.default_rng(1)
+    # a path of 7 items: item i joins nodes i and i+1, shuffled and some flipped
+    perm = rng.permutation(7)
+    flip = rng.random(7) < 0.5
+    a, b = np.arange(7), np.arange(1, 8)
+    n0 = np.where(flip, b, a)[perm]
+    n1 = np.where(flip, a, b)[perm]
+    p = _pieces(np.c_[n0, np.zeros(7)], np.c_[n1, np.zeros(7)], n0 + 100, n1 + 100)
+    lines_ = chain(p, gap=0, min_length=0)
+    assert len(lines_) == 1 and not lines_.closed[0]
+    xs = lines_.q[:, 0]
+    assert list(xs) == list(range(8)) or list(xs) == list(range(7, -1, -1))
+
+
+def test_order_chains_cycle_and_singletons():
+    # items 0-1-2 in a cycle, 3 alone
+    link = np.array([5, 2, 1, 4, 3, 0, -1, -1])
+    item, rev, ch, closed = order_chains(link)
+    assert sorted(item) == [0, 1, 2, 3]
+    assert ch.max() == 1
+    assert list(closed) == [True, False]
+
+
+def test_junction_pairs_straightest():
+    # a plus sign: four arms from the centre node 0; two straight strokes result
+    c = np.zeros((4, 2))
+    arms = np.array([[10.0, 0], [-10, 0], [0, 10], [0, -10]]) + 50
+    p = _pieces(c + 50, arms, [0, 0, 0, 0], [1, 2, 3, 4])
+    out = chain(p, gap=0, min_length=0)
+    assert len(out) == 2
+    for i in range(2):
+        pts = out.q[out.offsets[i]:out.offsets[i + 1]]
+        d = pts[-1] - pts[0]
+        assert np.isclose(np.abs(d).max(), 20.0) and np.isclose(np.abs(d).min(), 0.0)
+
+
+def test_gap_join_and_min_length():
+    # two collinear pieces 2 px apart (no shared node), and a 3 px speck far away
+    q0 = [[0.0, 0.0], [22.0, 0.0], [100.0, 100.0]]
+    q1 = [[20.0, 0.0], [40.0, 0.0], [103.0, 100.0]]
+    nodes = CUT_NODE + np.arange(6)
+    p = _pieces(q0, q1, nodes[::2], nodes[1::2])
+    assert len(chain(p, gap=1.0, min_length=0)) == 3
+    joined = chain(p, gap=3.0, min_length=0)
+    assert len(joined) == 2
+    assert sorted(np.round(joined.lengths(), 6)) == [3.0, 40.0]
+    assert len(chain(p, gap=3.0, min_length=8.0)) == 1          # the speck is litter
+    # a join that turns back on itself is refused
+    p2 = _pieces([[0.0, 0.0], [18.0, 2.0]], [[20.0, 0.0], [0.0, 2.0]], nodes[:2], nodes[2:4])
+    assert len(chain(p2, gap=3.0, min_length=0)) == 2
+
+
+def test_kinds_and_visibility_chain_apart():
+    p = _pieces([[0.0, 0], [10, 0]], [[10.0, 0], [20, 0]], [0, 1], [1, 2])
+    p.kind[1] = 1
+    assert len(chain(p, gap=5, min_length=0)) == 2
+    p = _pieces([[0.0, 0], [10, 0]], [[10.0, 0], [20, 0]], [0, 1], [1, 2])
+    p.visible[1] = False
+    assert len(chain(p, gap=5, min_length=0)) == 2
+
+
+def test_sphere_contour_is_one_closed_stroke(preview):
+    m = sphere(rings=48, segments=96)
+    s = lines.compute_strokes(m, *front_view(), (512, 512), ctx=preview.ctx)
+    assert len(s) == 1
+    st = s[0]
+    assert st.closed and st.kind == "contour" and st.visible.all()
+    assert np.allclose(st.points[0], st.points[-1])
+    radius = np.tan(np.arcsin(0.2)) / np.tan(np.radians(22.5)) * 256
+    r = np.sqrt(((st.points - 256) ** 2).sum(axis=1))
+    assert np.allclose(r, radius, atol=0.3)
+    assert st.length == pytest.approx(2 * np.pi * radius, rel=0.01)
+
+
+def test_min_length_drops_litter(preview):
+    m = cube(0.04)                                    # a speck: a few pixels across
+    model, view, proj = front_view()
+    assert len(lines.compute_strokes(m, model, view, proj, (512, 512), ctx=preview.ctx, min_length=0)) >= 1
+    assert len(lines.compute_strokes(m, model, view, proj, (512, 512), ctx=preview.ctx, min_length=20)) == 0
+
+
+def test_cube_corner_view_chains(preview):
+    s = lines.compute_strokes(cube(), *corner_view(), (512, 512), ctx=preview.ctx)
+    kinds = sorted(st.kind for st in s)
+    # the silhouette hexagon is one closed contour; the three inner creases meet at the
+    # near corner: two chained straightest, one alone
+    assert kinds == ["contour", "crease", "crease"]
+    hexagon = [st for st in s if st.kind == "contour"][0]
+    assert hexagon.closed and len(hexagon.points) == 7

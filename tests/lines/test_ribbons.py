@@ -1,0 +1,86 @@
+"""Ribbons: exact core colour, width, joins counted once, dashes, round caps."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from toonshade import lines
+from toonshade.lines.strokes import Strokes
+
+
+def _strokes(polys, widths, size=(200, 100), visible=True):
+    pts = np.concatenate(polys).astype(float)
+    off = np.concatenate([[0], np.cumsum([len(p) for p in polys])]).astype(np.int64)
+    n, m = len(pts), len(polys)
+    w = np.concatenate([np.full(len(p), wd, float) for p, wd in zip(polys, widths)])
+    seg = np.sqrt(((pts[1:] - pts[:-1]) ** 2).sum(axis=1))
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    arc = cum - np.repeat(cum[off[:-1]], np.diff(off))
+    return Strokes(pts, w, np.full(n, visible), arc, np.zeros((n, 3)), np.zeros(n), off, np.zeros(m, np.int8),
+                   np.zeros(m, np.uint32), np.zeros(m, bool), size)
+
+
+def _draw(pv, strokes, size=(200, 100), color=(0.0, 0.0, 0.0), **kw):
+    tex = pv.ctx.texture(size, 4)
+    fbo = pv.ctx.framebuffer(color_attachments=[tex])
+    fbo.use()
+    fbo.viewport = (0, 0, *size)
+    fbo.clear(1.0, 1.0, 1.0, 1.0)
+    lines.draw_strokes(pv.ctx, fbo, strokes, color, **kw)
+    img = np.frombuffer(fbo.read(components=4), np.uint8).reshape(size[1], size[0], 4)[::-1]
+    fbo.release()
+    tex.release()
+    return img[..., :3].astype(float) / 255.0
+
+
+@pytest.mark.parametrize("width", [1.0, 2.0, 3.5])
+def test_width_and_black_core(preview, width):
+    img = _draw(preview, _strokes([np.array([[20.0, 50.3], [180.0, 50.3]])], [width]))
+    ink = 1.0 - img[..., 0]
+    column = ink[:, 60:140].sum(axis=0)             # coverage across the line
+    assert np.allclose(column, width, atol=0.12)
+    if width >= 2:
+        assert img[50, 100].max() == 0.0            # the core is exactly the line colour
+
+
+def test_joins_count_once(preview):
+    # the same straight line as 160 one-pixel segments: no darker than as one segment
+    xs = np.linspace(20, 180, 161)
+    many = _strokes([np.c_[xs, np.full(161, 50.3)]], [2.0])
+    one = _strokes([np.array([[20.0, 50.3], [180.0, 50.3]])], [2.0])
+    a, b = _draw(preview, many), _draw(preview, one)
+    assert np.abs(a - b).max() <= 2 / 255
+    # translucent: a bent polyline shows no darker joints
+    zig = _strokes([np.array([[20.0, 20.0], [60.0, 60.0], [100.0, 20.0], [140.0, 60.0]])], [6.0])
+    c = _draw(preview, zig, opacity=0.5)
+    core = c[np.abs(c[..., 0] - 0.5) < 0.25]
+    assert core.min() >= 0.5 - 2 / 255              # nowhere covered twice
+
+
+def test_round_caps_and_colour(preview):
+    img = _draw(preview, _strokes([np.array([[50.0, 50.0], [150.0, 50.0]])], [10.0]), color=(1.0, 0.0, 0.0))
+    assert np.allclose(img[50, 100], (1.0, 0.0, 0.0))
+    assert img[50, 46].tolist() == [1.0, 0.0, 0.0]  # the cap reaches r beyond the end...
+    assert img[50, 43].tolist() == [1.0, 1.0, 1.0]  # ...and no further
+    assert img[46, 46].min() < 1.0 and img[42, 42].min() == 1.0   # round, not square
+
+
+def test_hidden_modes(preview):
+    s = _strokes([np.array([[10.0, 50.3], [190.0, 50.3]])], [2.0], visible=False)
+    assert (_draw(preview, s) == 1.0).all()                         # off: hidden strokes not drawn
+    faint = _draw(preview, s, hidden="faint")
+    assert faint[50, 100, 0] == pytest.approx(0.7, abs=0.01)
+    dashed = 1.0 - _draw(preview, s, hidden="dashed", dash=(6.0, 4.0))[50, 12:188, 0]
+    on = dashed > 0.5
+    assert 0.45 < on.mean() < 0.75                                 # 6 on, 4 off, round ends
+    runs = np.flatnonzero(np.diff(on.astype(int)) != 0)
+    assert len(runs) >= 30                                          # ~17 dashes
+    with pytest.raises(ValueError):
+        _draw(preview, s, hidden="dotted")
+
+
+def test_supersampled_widths(preview):
+    s = _strokes([np.array([[10.0, 25.3], [90.0, 25.3]])], [2.0], size=(100, 50))
+    img = _draw(preview, s, size=(200, 100), scale=2.0)
+    column = (1.0 - img[..., 0])[:, 60:140].sum(axis=0)
+    assert np.allclose(column, 4.0, atol=0.15)                      # 2 output px = 4 target px
