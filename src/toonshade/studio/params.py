@@ -6,9 +6,15 @@ choice or checked text (lists), so richer styles appear in the studio without
 studio code. Fields that are themselves dataclasses (``Toon``'s ``lines``,
 ``tone``, ``hatching``, ``paper``) are walked too: their parameters get dotted
 names (``lines.width``) and a ``group``, which the tab shows as one card each.
-A field may steer its control through ``dataclasses.field(metadata=...)`` keys
-``min``, ``max``, ``step``, ``label``, ``choices``, ``kind`` and ``help`` /
-``doc``.
+
+A field declared with a descriptor (:mod:`toonshade.styles.fields`: ``Range``,
+``Choice``, ``Color``, ``ServerPath``, ...) gets the control its descriptor
+names, the slider range and step it states, and its valid range for values
+from the browser; a ``ServerPath`` is shown, never taken from the browser.
+A plain dataclass field (``SceneOptions``, a style of one's own) gets a
+control from its type and value, steered by ``dataclasses.field(metadata=...)``
+keys ``min``, ``max``, ``step``, ``label``, ``choices``, ``kind`` and ``help`` /
+``doc``; a plain text field is text, never a server path.
 
 :func:`with_value` applies one edit and lets the dataclass validate it (a bad
 value is a :class:`ParamError` naming the key); :func:`with_params` applies
@@ -23,6 +29,10 @@ import types
 import typing
 from dataclasses import dataclass
 from typing import Any
+
+from ..styles import fields as typed
+from ..styles.fields import parse_hex as from_hex        # the one hex parser
+from ..styles.fields import to_hex
 
 
 class ParamError(ValueError):
@@ -51,6 +61,8 @@ class Param:
     group: str = ""                # "" for top-level fields, else the nested dataclass's field name
     optional: bool = False         # None is a value (e.g. colour None: the model's own colours)
     item: str = "number"           # list items: number | color
+    lo: float = -math.inf          # the valid range of a number (the slider spans min..max)
+    hi: float = math.inf
 
     @property
     def key(self) -> str:          # the last part of the name
@@ -134,9 +146,7 @@ def _kind(name: str, value: Any, hint: Any, meta: dict) -> str:
     if _numbers_only(value) and value:
         return "vector"
     if isinstance(value, str):
-        doc = str(meta.get("doc") or meta.get("help") or "").lower()
-        # a file on the server (e.g. tone.ramp): never named by the browser
-        return "path" if ("path" in doc or "image" in doc or "file" in doc) else "text"
+        return "text"               # a server path is a ServerPath descriptor, never guessed
     return "unsupported"
 
 
@@ -147,7 +157,38 @@ def _hints(obj: Any) -> dict:
         return {}
 
 
+def _typed_param(f: dataclasses.Field, kind: typed.Param, value: Any, prefix: str, group: str) -> Param:
+    """The control a descriptor states."""
+    meta = f.metadata
+    label = meta.get("label") or f.name.replace("_", " ").capitalize()
+    p = Param(prefix + f.name, label, kind.control, value, help=meta.get("help") or meta.get("doc", ""), group=group)
+    if isinstance(kind, typed.Range):
+        p.min, p.max = (float(x) for x in kind.slider_range)
+        p.min, p.max = min(p.min, float(value)), max(p.max, float(value))   # a style file may go beyond the slider
+        p.step = float(kind.slider_step)
+        p.lo = -math.inf if kind.lo is None else float(kind.lo)
+        p.hi = math.inf if kind.hi is None else float(kind.hi)
+    elif isinstance(kind, typed.Choice):
+        p.choices = kind.options
+    elif isinstance(kind, typed.Color):
+        p.optional = kind.optional
+    elif isinstance(kind, typed.Colors):
+        p.item = "color"
+    elif isinstance(kind, typed.Numbers):
+        if kind.slider is not None:
+            p.min, p.max = (float(x) for x in kind.slider)
+            p.min = min([p.min, *map(float, value)])
+            p.max = max([p.max, *map(float, value)])
+            p.step = (p.max - p.min) / 200
+        p.lo = -math.inf if kind.lo is None else float(kind.lo)
+        p.hi = math.inf if kind.hi is None else float(kind.hi)
+    return p
+
+
 def _param(f: dataclasses.Field, value: Any, hint: Any, prefix: str, group: str) -> Param | None:
+    descriptor = typed.kind_of(f)
+    if descriptor is not None:
+        return _typed_param(f, descriptor, value, prefix, group)
     meta = dict(f.metadata)
     kind = _kind(f.name, value, hint, meta)
     if kind == "unsupported":
@@ -170,6 +211,8 @@ def _param(f: dataclasses.Field, value: Any, hint: Any, prefix: str, group: str)
         p.max = float(meta.get("max", 1.0 if 0.0 <= default <= 1.0 else max(1.0, 2 * abs(default))))
         p.min, p.max = min(p.min, default), max(p.max, default)    # a style file may go beyond the slider
         p.step = float(meta.get("step", 1 if kind == "int" else (p.max - p.min) / 200))
+    if kind in ("float", "int", "vector"):
+        p.lo, p.hi = p.min, p.max                  # an untyped field: the slider is all we know
     return p
 
 
@@ -347,14 +390,14 @@ def convert(p: Param, v: Any) -> Any:
         if p.kind == "int":
             if isinstance(v, bool) or float(v) != int(float(v)):
                 raise ParamError(f"{p.name} = {v!r}: expected a whole number")
-            return int(min(max(int(float(v)), p.min), p.max))
+            return int(min(max(int(float(v)), p.lo), p.hi))
         if p.kind == "float":
             x = float(v)
             if not math.isfinite(x):
                 raise ParamError(f"{p.name} = {v!r}: expected a finite number")
-            return float(min(max(x, p.min), p.max))
+            return float(min(max(x, p.lo), p.hi))
         if p.kind == "vector":
-            t = tuple(min(max(float(c), p.min), p.max) for c in v)
+            t = tuple(min(max(float(c), p.lo), p.hi) for c in v)
             if len(t) != len(p.value) or not all(math.isfinite(c) for c in t):
                 raise ParamError(f"{p.name}: expected {len(p.value)} finite numbers")
             return t
@@ -419,23 +462,7 @@ def list_text(p: Param) -> str:
     return ", ".join(f"{float(x):g}" for x in p.value)
 
 
-# -- conversions the controls need
-def to_hex(rgb) -> str:
-    return "#" + "".join(f"{int(round(min(max(c, 0.0), 1.0) * 255)):02x}" for c in rgb[:3])
-
-
-def from_hex(text: str) -> tuple[float, float, float] | None:
-    text = (text or "").strip().lstrip("#")
-    if len(text) == 3:
-        text = "".join(c * 2 for c in text)
-    if len(text) < 6:
-        return None
-    try:
-        return tuple(int(text[i:i + 2], 16) / 255 for i in (0, 2, 4))
-    except ValueError:
-        return None
-
-
+# -- conversions the controls need (to_hex, from_hex: toonshade.styles.fields)
 def direction_to_angles(d) -> tuple[float, float]:
     """Direction -> (azimuth, elevation) in degrees; azimuth 0 = +Z (towards the viewer), 90 = +X."""
     n = math.sqrt(sum(float(c) * float(c) for c in d[:3])) or 1.0

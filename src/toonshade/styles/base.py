@@ -47,7 +47,6 @@ current while ``draw`` runs.
 from __future__ import annotations
 
 import dataclasses
-import re
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Hashable
 
@@ -56,6 +55,8 @@ import numpy as np
 from ..gl.params import ParamTable, ShaderParam
 from ..gl.resources import GPU
 from ..mesh.errors import ToonshadeError
+from .fields import Color as RGB
+from .fields import Direction, check_fields, param, parse_color, parse_vector
 
 if TYPE_CHECKING:                         # pragma: no cover
     import moderngl
@@ -78,49 +79,6 @@ DEFAULT_LIGHT: tuple[float, float, float] = (-2.0, 1.5, 1.0)
 
 class StyleError(ToonshadeError, ValueError):
     """A style name, file or parameter value is not valid."""
-
-
-_HEX = re.compile(r"^#?([0-9a-fA-F]{6}|[0-9a-fA-F]{3})$")
-
-
-def parse_color(value: Any, what: str = "colour") -> Color:
-    """'#rrggbb', '#rgb', 'r,g,b' or a sequence of 3 floats in 0..1 -> (r, g, b)."""
-    if isinstance(value, str):
-        text = value.strip()
-        m = _HEX.match(text)
-        if m:
-            h = m.group(1)
-            if len(h) == 3:
-                h = "".join(c * 2 for c in h)
-            return tuple(int(h[i:i + 2], 16) / 255.0 for i in (0, 2, 4))  # type: ignore[return-value]
-        parts = text.split(",")
-        if len(parts) == 3:
-            try:
-                value = [float(p) for p in parts]
-            except ValueError:
-                pass
-        if isinstance(value, str):
-            raise StyleError(f"{what} {text!r} is not a colour (use '#rrggbb' or r,g,b in 0..1)")
-    try:
-        rgb = tuple(float(c) for c in value)
-    except (TypeError, ValueError):
-        raise StyleError(f"{what} {value!r} is not a colour (use '#rrggbb' or (r, g, b) in 0..1)") from None
-    if len(rgb) != 3 or not all(np.isfinite(rgb)) or min(rgb) < 0 or max(rgb) > 1:
-        raise StyleError(f"{what} {value!r} must be three numbers in 0..1 (or '#rrggbb')")
-    return rgb  # type: ignore[return-value]
-
-
-def parse_vector(value: Any, what: str = "light") -> tuple[float, float, float]:
-    """'x,y,z' or a sequence of 3 finite numbers, not all zero."""
-    if isinstance(value, str):
-        value = value.split(",")
-    try:
-        v = tuple(float(c) for c in value)
-    except (TypeError, ValueError):
-        raise StyleError(f"{what} {value!r} is not a direction (use x,y,z)") from None
-    if len(v) != 3 or not all(np.isfinite(v)) or not any(v):
-        raise StyleError(f"{what} {value!r} must be three finite numbers, not all zero")
-    return v  # type: ignore[return-value]
 
 
 class Target:
@@ -294,17 +252,14 @@ class Style:
     pipeline: ClassVar[type[Pipeline]] = Pipeline
 
     #: base colour, or None for the model's own colours (materials, texture, vertex colours)
-    color: Color | None = None
+    color: Color | None = param(None, "", RGB(optional=True))
     #: background colour (the image is opaque unless rendered with transparent=True)
-    background: Color = THESIS_BACKGROUND
+    background: Color = param(THESIS_BACKGROUND, "", RGB())
     #: direction towards the light, world space (need not be unit)
-    light: tuple[float, float, float] = DEFAULT_LIGHT
+    light: tuple[float, float, float] = param(DEFAULT_LIGHT, "", Direction())
 
     def __post_init__(self) -> None:
-        if self.color is not None:
-            self.color = parse_color(self.color, f"{self.name or 'style'}.color")
-        self.background = parse_color(self.background, f"{self.name or 'style'}.background")
-        self.light = parse_vector(self.light, f"{self.name or 'style'}.light")
+        check_fields(self, f"{self.name or 'style'}.")
 
     def pipeline_key(self) -> Hashable:
         """Styles with equal keys share one compiled pipeline."""
@@ -325,7 +280,9 @@ class Style:
 
 
 def field_doc(default: Any, doc: str, **kwargs: Any):
-    """A dataclass field carrying its documentation in ``metadata['doc']``."""
+    """An untyped dataclass field carrying its documentation in
+    ``metadata['doc']`` (prefer :func:`~toonshade.styles.fields.param` with a
+    descriptor: then validation, ``--set``, TOML and the studio know its type)."""
     return field(default=default, metadata={"doc": doc, **kwargs.pop("metadata", {})}, **kwargs)
 
 

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from ..gl.program import set_uniform
-from .base import Pipeline, Scene, Style, Target, bind_base_color, field_doc
+from .base import Pipeline, Scene, Style, Target, bind_base_color
+from .fields import Range, param
 
 
 class DiffusePipeline(Pipeline):
@@ -37,8 +38,5 @@ class Diffuse(Style):
     description: ClassVar[str] = "plain one-pass Lambert shading C = (N.L)B (the thesis's simpler shader)"
     pipeline: ClassVar[type[Pipeline]] = DiffusePipeline
 
-    ambient: float = field_doc(0.0, "added to N.L before it multiplies the base colour (0 = the thesis's formula)")
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        self.ambient = float(self.ambient)
+    ambient: float = param(0.0, "added to N.L before it multiplies the base colour (0 = the thesis's formula)",
+                           Range(slider=(0.0, 1.0)))

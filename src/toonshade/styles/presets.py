@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Callable
 
 from .base import Style, StyleError
+from .fields import kind_of
 
 #: name -> Style with its default parameters (resolve_style returns copies)
 STYLES: dict[str, Style] = {}
@@ -54,7 +55,8 @@ _FALSE = {"0", "false", "no", "off"}
 
 
 def _parse_like(current, text: str, key: str):
-    """Parse ``text`` as a value of the same kind as ``current``."""
+    """Parse ``text`` as a value of the same kind as ``current`` (for a field
+    declared without a descriptor; typed fields parse with theirs)."""
     from .base import parse_color
     text = text.strip()
     try:
@@ -101,13 +103,14 @@ def apply_overrides(style: Style, settings) -> Style:
                 raise StyleError(f"--set {key}: style {style.name!r} has no parameter {part!r}")
             chain.append(getattr(parent, part))
         leaf = chain[-1]
-        names = {f.name for f in dataclasses.fields(leaf)} if dataclasses.is_dataclass(leaf) else set()
-        if path[-1] not in names:
+        by_name = {f.name: f for f in dataclasses.fields(leaf)} if dataclasses.is_dataclass(leaf) else {}
+        if path[-1] not in by_name:
             raise StyleError(f"--set {key}: style {style.name!r} has no parameter {key!r} "
-                             f"(it has: {', '.join(sorted(names))})")
-        parse = getattr(leaf, "parse_setting", None)          # a parameter group may parse its own values
-        value = parse(path[-1], text) if parse is not None else NotImplemented
-        if value is NotImplemented:
+                             f"(it has: {', '.join(sorted(by_name))})")
+        kind = kind_of(by_name[path[-1]])
+        if kind is not None:
+            value = kind.parse(text, key)
+        else:
             value = _parse_like(getattr(leaf, path[-1]), text, key)
         for obj, part in zip(reversed(chain), reversed(path)):
             value = dataclasses.replace(obj, **{part: value})

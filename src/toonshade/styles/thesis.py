@@ -22,8 +22,9 @@ from typing import ClassVar
 import numpy as np
 
 from ..gl.program import set_uniform
-from .base import (THESIS_BACKGROUND, THESIS_COLOR, Color, Pipeline, Scene, Style, StyleError, Target,
-                   bind_base_color, field_doc, parse_color)
+from .base import THESIS_BACKGROUND, THESIS_COLOR, Color, Pipeline, Scene, Style, Target, bind_base_color
+from .fields import Choice, Flag, Numbers, Range, param
+from .fields import Color as RGB
 
 DEPTH_BITS = (8, 16, 24)
 #: The thesis's own light direction (towards the light), used untransformed by its shader.
@@ -103,32 +104,18 @@ class Thesis(Style):
     default_camera: ClassVar[str] = "thesis"
     pipeline: ClassVar[type[Pipeline]] = ThesisPipeline
 
-    color: Color | None = THESIS_COLOR
-    background: Color = THESIS_BACKGROUND
-    bands: tuple[float, float, float] = field_doc((-0.6, 0.1, 0.97), "upper bounds of t = N.L of the first three tones")
-    factors: tuple[float, float, float, float] = field_doc((0.5, 0.7, 1.0, 3.0),
-                                                          "factor of the base colour in each tone (clamped to 1)")
-    threshold: float = field_doc(0.02, "Sobel magnitude of the depth image above which a pixel is an edge")
-    depth_bits: int = field_doc(8, "precision of the depth image the edges are found in: 8 (the thesis), 16 or 24")
-    edge_color: Color = field_doc((0.0, 0.0, 0.0), "colour of the edges")
-    original_normals: bool = field_doc(False, "shade as the thesis's shipped shader did: normals through the "
-                                              "whole MVP matrix as points (w = 1), the light vector untransformed "
-                                              "(with light=(6, 4, -7) this reproduces the thesis's figures)")
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        try:
-            self.bands = tuple(float(b) for b in self.bands)
-            self.factors = tuple(float(f) for f in self.factors)
-            self.threshold = float(self.threshold)
-        except (TypeError, ValueError):
-            raise StyleError("thesis: bands, factors and threshold must be numbers") from None
-        if len(self.bands) != 3 or list(self.bands) != sorted(self.bands):
-            raise StyleError(f"thesis.bands must be three increasing numbers, not {self.bands!r}")
-        if len(self.factors) != 4 or min(self.factors) < 0:
-            raise StyleError(f"thesis.factors must be four numbers >= 0, not {self.factors!r}")
-        if int(self.depth_bits) not in DEPTH_BITS:
-            raise StyleError(f"thesis.depth_bits must be one of {DEPTH_BITS}, not {self.depth_bits!r}")
-        self.depth_bits = int(self.depth_bits)
-        self.edge_color = parse_color(self.edge_color, "thesis.edge_color")
-        self.original_normals = bool(self.original_normals)
+    color: Color | None = param(THESIS_COLOR, "", RGB(optional=True))
+    background: Color = param(THESIS_BACKGROUND, "", RGB())
+    bands: tuple[float, float, float] = param((-0.6, 0.1, 0.97), "upper bounds of t = N.L of the first three tones",
+                                              Numbers(3, increasing=True, slider=(-1.0, 1.0)))
+    factors: tuple[float, float, float, float] = param((0.5, 0.7, 1.0, 3.0),
+                                                       "factor of the base colour in each tone (clamped to 1)",
+                                                       Numbers(4, lo=0.0, slider=(0.0, 4.0)))
+    threshold: float = param(0.02, "Sobel magnitude of the depth image above which a pixel is an edge",
+                             Range(slider=(0.0, 1.0)))
+    depth_bits: int = param(8, "precision of the depth image the edges are found in: 8 (the thesis), 16 or 24",
+                            Choice(*DEPTH_BITS))
+    edge_color: Color = param((0.0, 0.0, 0.0), "colour of the edges", RGB())
+    original_normals: bool = param(False, "shade as the thesis's shipped shader did: normals through the "
+                                          "whole MVP matrix as points (w = 1), the light vector untransformed "
+                                          "(with light=(6, 4, -7) this reproduces the thesis's figures)", Flag())

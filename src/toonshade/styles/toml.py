@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from .base import Style, StyleError
+from .fields import kind_of
 
 META_KEYS = ("name", "description", "base")
 
@@ -58,6 +59,9 @@ def _is_optional(f: dataclasses.Field) -> bool:
 
 
 def _convert(value: Any, f: dataclasses.Field, key: str) -> Any:
+    kind = kind_of(f)
+    if kind is not None:
+        return kind.from_toml(value, key)
     if isinstance(value, str) and value.lower() in ("model", "none") and _is_optional(f):
         return None
     if isinstance(value, list):
@@ -143,16 +147,16 @@ def loads(text: str, where: str = "<style>", default_name: str = "style", relati
 
 
 # -- writing ------------------------------------------------------------------
-def _hex(rgb) -> str | None:
-    h = "#" + "".join(f"{round(c * 255):02x}" for c in rgb)
-    return h if all(abs(round(c * 255) / 255 - c) < 1e-9 for c in rgb) else None
-
-
-def _is_color_field(name: str) -> bool:
-    return any(w in name for w in ("color", "background", "warm", "cool"))
+def _field_value(f: dataclasses.Field, value: Any) -> str:
+    kind = kind_of(f)
+    try:
+        return kind.to_toml(value) if kind is not None else _value(value, f.name)
+    except ValueError as exc:
+        raise ValueError(f"{f.name}: {exc}") from None
 
 
 def _value(value: Any, name: str) -> str:
+    """A value of a field declared without a descriptor (and the meta keys)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -166,10 +170,6 @@ def _value(value: Any, name: str) -> str:
     if value is None:
         return '"model"'
     if isinstance(value, tuple):
-        if _is_color_field(name) and len(value) == 3 and all(isinstance(v, float) for v in value):
-            h = _hex(value)
-            if h:
-                return f'"{h}"'
         return "[" + ", ".join(_value(v, name) for v in value) + "]"
     raise ValueError(f"{name}: cannot write {value!r} to TOML")
 
@@ -191,12 +191,12 @@ def dump(style: Style, comments: bool = True) -> str:
         if dataclasses.is_dataclass(value):
             tables.append((f.name, value))
             continue
-        lines.append((_comment(f) if comments else "") + f"{f.name} = {_value(value, f.name)}")
+        lines.append((_comment(f) if comments else "") + f"{f.name} = {_field_value(f, value)}")
     out = "\n".join(lines) + "\n"
     for name, table in tables:
         body = [f"\n[{name}]"]
         for f in dataclasses.fields(table):
-            body.append((_comment(f) if comments else "") + f"{f.name} = {_value(getattr(table, f.name), f.name)}")
+            body.append((_comment(f) if comments else "") + f"{f.name} = {_field_value(f, getattr(table, f.name))}")
         out += "\n".join(body) + "\n"
     return out
 
