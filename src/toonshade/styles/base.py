@@ -6,15 +6,28 @@ How to add a style
 A style is two things:
 
 1. a **dataclass of typed parameters**, subclass of :class:`Style`
-   (``color``, ``background`` and ``light`` are inherited; add your own typed,
-   documented fields). Class attributes ``name``, ``description``,
+   (``color``, ``background`` and ``light`` are inherited). Declare each of
+   your fields once, with its doc and a descriptor from
+   :mod:`toonshade.styles.fields`: ``strength: float = param(0.5, "how
+   strong", Range(0.0, 4.0, slider=(0.0, 1.0)))``, ``Int``, ``Flag``,
+   ``Choice("a", "b")``, ``Color()``, ``Numbers(3)``, ``Colors()``,
+   ``ServerPath()`` (a file only style files and the command line name; the
+   studio never takes one from the browser). Validation (``Style``'s
+   ``__post_init__``; add cross-field checks in your own, after
+   ``super().__post_init__()``), ``--set``, TOML files, ``toonshade styles
+   --show`` and the studio's controls all follow the descriptor; a nested
+   dataclass of such fields is a parameter group (``[lines]``; validate it
+   with ``check_fields(self, "lines.")``). Class attributes ``name``, ``description``,
    ``default_camera`` (``"fit"`` unless you mimic the thesis) and ``pipeline``
    (the class below) complete it. Override :meth:`Style.pipeline_key` when a
    parameter changes the *compiled* program (e.g. a ``#define``); the default
    key is the class, so one pipeline serves every parameter value.
 2. a **pipeline**, subclass of :class:`Pipeline`: built once per Renderer and
-   key (compile programs, allocate scratch targets there, through ``self.gpu``),
-   then ``draw(scene, target, style)`` is called for every frame. It draws into
+   key, then ``draw(scene, target, style)`` is called for every frame. Ask
+   ``self.gpu.program(...)`` for a program when you draw (a cache hit is a
+   dict look-up): programs live in a bounded LRU cache
+   (:mod:`toonshade.gl.resources`) and one kept from ``__init__`` may have been
+   released. It draws into
    ``target`` (already bound, viewport set, NOT cleared: clear it to
    ``scene.background``). Use ``scene.mesh.draw(program)`` for the geometry
    (attributes ``position normal uv color material_id``, see
@@ -34,7 +47,13 @@ Shaders live in ``.glsl`` files in ``toonshade/styles/glsl`` (or a folder you
 add to ``gpu.library.dirs``): ``self.gpu.program("mesh.vert.glsl",
 "my.frag.glsl", defines={"LINES": 1})`` composes ``#include "x.glsl"`` and
 ``#define``\\s (see :mod:`toonshade.gl.program`). ``common.glsl`` and
-``material.glsl`` hold helpers.
+``material.glsl`` hold helpers. Shader parameters are declared once in a
+:class:`~toonshade.gl.params.ParamTable` (GLSL name, type, value from the
+style): the shader ``#include "my.params.glsl"``\\s it; ``table.set(program,
+table.values(frame))`` sets the uniforms, and ``sources=table.sources(values)``
+compiles the same shader with the values as constants instead (faster on
+llvmpipe; ``toon_pipeline.TONE`` and ``LINES`` are examples). A uniform set by
+name that no shader declares raises under ``TOONSHADE_DEBUG=1``.
 
 Then register it: ``toonshade.styles.register(MyStyle())``; the registry is a
 dict name -> Style (:data:`toonshade.styles.STYLES`), ``resolve_style`` turns
