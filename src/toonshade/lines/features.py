@@ -72,16 +72,16 @@ def smooth_contours(topo: Topology, eye: np.ndarray, g_fan: np.ndarray | None = 
     if g_fan is None:
         g_fan = topo.fan_d - topo.fan_normals @ eye
     pos = g_fan > 0
-    s = pos[topo.fan_of_corner]                                   # (F, 3)
-    mixed = np.flatnonzero(s.any(axis=1) & ~s.all(axis=1))
+    fc = topo.fan_of_corner
+    s0, s1, s2 = pos[fc[:, 0]], pos[fc[:, 1]], pos[fc[:, 2]]      # (column-wise: reductions over
+    mixed = np.flatnonzero((s0 != s1) | (s0 != s2))               #  a length-3 axis are slow)
     if len(mixed) == 0:
         return _empty()
-    g = g_fan[topo.fan_of_corner[mixed]]                          # (M, 3)
-    sm = s[mixed]
+    g = g_fan[fc[mixed]]                                          # (M, 3)
+    a0, a1, a2 = s0[mixed], s1[mixed], s2[mixed]
     # side k joins corner k and k+1; exactly two sides change sign: the one
     # that does not is where corners k and k+1 agree
-    same = sm == sm[:, [1, 2, 0]]
-    k_same = np.argmax(same, axis=1)
+    k_same = np.where(a0 == a1, 0, np.where(a1 == a2, 1, 2))
     ka, kb = (k_same + 1) % 3, (k_same + 2) % 3
     rows = np.arange(len(mixed))
     corners = topo.corners[mixed]
