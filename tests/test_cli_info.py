@@ -104,3 +104,24 @@ def test_console_script_garbage_is_one_line_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == "toonshade: junk.glb: GLB header: missing the 'glTF' magic"
     assert "Traceback" not in proc.stderr
+
+
+def test_normals_and_up_options_reach_the_loader():
+    import json as _json
+    from click.testing import CliRunner
+    from toonshade.cli import main
+    bunny = shared_path("models", "classic", "bunny.ply")
+    teapot = shared_path("models", "classic", "teapot.stl")
+
+    def info(*args):
+        res = CliRunner().invoke(main, ["info", "--json", *map(str, args)])
+        assert res.exit_code == 0, res.output
+        return _json.loads(res.stdout)
+
+    assert info(bunny, "--normals", "file")["vertices"] == 3 * 16301          # faceted, as stored
+    assert info(bunny)["vertices"] < 16301 * 3 // 2                           # auto: smooth where none
+    assert info(bunny, "--crease-angle", "0", "--normals", "auto")["vertices"] > 2.9 * 16301   # all sharp
+    y, z = info(teapot)["bounds"]["size"], info(teapot, "--up", "z")["bounds"]["size"]
+    assert z[1] == pytest.approx(y[2]) and z[2] == pytest.approx(y[1])
+    res = CliRunner().invoke(main, ["info", str(teapot), "--up", "w"])
+    assert res.exit_code == 2 and "--up" in res.output

@@ -59,8 +59,9 @@ def test_options_reach_the_renderer(tmp_path):
 def test_set_overrides_a_style_parameter(tmp_path):
     model = shared_path("models", "thesis", "monkey.json")
     a, b = tmp_path / "a.png", tmp_path / "b.png"
-    assert run(model, "-o", a, "--size", "100x90").exit_code == 0
-    assert run(model, "-o", b, "--size", "100x90", "--set", "threshold=0.5", "--set", "edge_color=#ff0000").exit_code == 0
+    assert run(model, "-o", a, "--size", "100x90", "--style", "thesis").exit_code == 0
+    assert run(model, "-o", b, "--size", "100x90", "--style", "thesis", "--set", "threshold=0.5",
+               "--set", "edge_color=#ff0000").exit_code == 0
     black = lambda img: (img[..., :3] == 0).all(axis=2).sum()
     assert black(load_png(b)) < black(load_png(a)) / 2
     res = run(model, "-o", b, "--set", "thickness=3")
@@ -76,7 +77,7 @@ def test_user_shaders(tmp_path):
     res = run(model, "-o", tmp_path / "u.png", "--size", "100x90",
               "--vertex-shader", tmp_path / "v.glsl", "--fragment-shader", tmp_path / "f.glsl")
     assert res.exit_code == 0, res.output
-    assert run(model, "-o", tmp_path / "t.png", "--size", "100x90").exit_code == 0
+    assert run(model, "-o", tmp_path / "t.png", "--size", "100x90", "--style", "thesis").exit_code == 0
     assert np.array_equal(load_png(tmp_path / "u.png"), load_png(tmp_path / "t.png"))
 
 

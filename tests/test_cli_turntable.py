@@ -84,11 +84,11 @@ def test_turns_one_frames_are_the_stills_at_2pi_k_over_n(tmp_path, stills):
 def test_gif_frames_keep_the_toon_colours_exactly(tmp_path, stills, ssaa):
     out = tmp_path / "spin.gif"
     assert turntable(tmp_path, "-o", str(out), "--frames", "6", "--turns", "1", "--ssaa", ssaa,
-                     "-q").exit_code == 0
+                     "--style", "thesis", "-q").exit_code == 0
     with Image.open(out) as gif:
         for k in range(6):
             gif.seek(k)
-            want = stills(2 * math.pi * k / 6, ssaa=int(ssaa))[..., :3]
+            want = stills(2 * math.pi * k / 6, ssaa=int(ssaa), style="thesis")[..., :3]
             np.testing.assert_array_equal(np.asarray(gif.convert("RGB")), want)
 
 

@@ -35,7 +35,7 @@ def _assert_sane(mesh):
 # -- the shared fixtures ----------------------------------------------------------
 
 def test_bunny_ply():
-    mesh = toonshade.load(shared_path("models", "classic", "bunny.ply"))
+    mesh = toonshade.load(shared_path("models", "classic", "bunny.ply"), normals="file")
     _assert_sane(mesh)
     assert mesh.source_format == "ply" and mesh.name == "bunny"
     assert mesh.triangle_count == 16301
@@ -97,9 +97,9 @@ def test_fandisk_obj_uses_the_file_normals():
 
 
 def test_teapot_stl_is_flat_shaded():
-    mesh = toonshade.load(shared_path("models", "classic", "teapot.stl"))
+    mesh = toonshade.load(shared_path("models", "classic", "teapot.stl"), normals="file")
     _assert_sane(mesh)
-    assert mesh.source_format == "stl" and mesh.triangle_count == 894
+    assert mesh.source_format == "stl" and mesh.triangle_count == 894 and not mesh.normals_from_file
     for k in range(3):
         np.testing.assert_allclose(mesh.normals[mesh.indices[:, k]], _face_normals(mesh), atol=1e-5)
 
@@ -268,9 +268,11 @@ def test_3mf(tmp_path):
     import trimesh
     box = trimesh.creation.box(extents=(1, 2, 3))
     (tmp_path / "box.3mf").write_bytes(trimesh.exchange.threemf.export_3MF(box))
-    mesh = toonshade.load(tmp_path / "box.3mf")
+    mesh = toonshade.load(tmp_path / "box.3mf", up="y")
     assert mesh.source_format == "3mf" and mesh.triangle_count == 12
     np.testing.assert_allclose(mesh.bounds()[1] - mesh.bounds()[0], [1, 2, 3], atol=1e-6)
+    upright = toonshade.load(tmp_path / "box.3mf")           # 3MF is Z up: its Z becomes the screen's Y
+    np.testing.assert_allclose(upright.bounds()[1] - upright.bounds()[0], [1, 3, 2], atol=1e-6)
 
 
 # -- bad input -------------------------------------------------------------------
@@ -539,3 +541,56 @@ if given is not None:
             assert uv.shape == (mesh.vertex_count, 2) and np.isfinite(uv).all()
         if mesh.colors is not None:
             assert mesh.colors.min() >= 0 and mesh.colors.max() <= 1
+
+
+# -- normals and up axis ---------------------------------------------------------
+
+def test_auto_normals_smooth_files_without_normals_and_keep_the_files_own():
+    bunny = toonshade.load(shared_path("models", "classic", "bunny.ply"))
+    assert not bunny.normals_from_file
+    assert bunny.vertex_count < 16301 * 3 // 2                   # welded: shared corners, not faceted
+    face = _face_normals(bunny)
+    # smooth: the corners of a triangle disagree (flat normals would all equal the face normal)
+    spread = np.abs(bunny.normals[bunny.indices[:, 0]] - bunny.normals[bunny.indices[:, 1]]).sum(axis=1)
+    assert np.median(spread) > 1e-3
+    assert ((bunny.normals[bunny.indices[:, 0]] * face).sum(axis=1) > 0.3).mean() > 0.99
+    fandisk_file = toonshade.load(shared_path("models", "classic", "fandisk.obj"), normals="file")
+    fandisk = toonshade.load(shared_path("models", "classic", "fandisk.obj"))
+    assert fandisk.normals_from_file
+    np.testing.assert_array_equal(fandisk.normals, fandisk_file.normals)      # the file's, untouched
+
+
+def test_auto_normals_keep_creases_sharper_than_the_angle():
+    cube = toonshade.load(shared_path("models", "threejs", "cube_fvc.js"))       # no normals in the file
+    flat = toonshade.load(shared_path("models", "threejs", "cube_fvc.js"), normals="file")
+    np.testing.assert_allclose(cube.normals[cube.indices], flat.normals[flat.indices], atol=1e-6)   # 90° > 40°
+    round_ = toonshade.load(shared_path("models", "threejs", "cube_fvc.js"), normals="auto", crease_angle=100)
+    assert not np.allclose(round_.normals[round_.indices], flat.normals[flat.indices], atol=1e-3)
+
+
+def test_normals_modes_and_bad_values():
+    path = shared_path("models", "classic", "fandisk.obj")
+    smooth = toonshade.load(path, normals="smooth")
+    flat = toonshade.load(path, normals="flat")
+    for k in range(3):
+        np.testing.assert_allclose(flat.normals[flat.indices[:, k]], _face_normals(flat), atol=1e-5)
+    assert smooth.vertex_count < flat.vertex_count
+    with pytest.raises(ModelError, match="normals.*unknown normals mode 'shiny'"):
+        toonshade.load(path, normals="shiny")
+    with pytest.raises(ModelError, match="crease_angle.*-3"):
+        toonshade.load(path, crease_angle=-3)
+
+
+def test_up_axis_turns_the_model_without_mirroring():
+    path = shared_path("models", "classic", "teapot.stl")
+    y = toonshade.load(path)
+    z = toonshade.load(path, up="z")
+    ext_y, ext_z = np.ptp(y.positions, axis=0), np.ptp(z.positions, axis=0)
+    np.testing.assert_allclose(ext_z, ext_y[[0, 2, 1]], rtol=1e-6)           # Z up: its height is now Y
+    assert ext_z[1] < ext_z[0]                                               # a teapot is wider than tall
+    np.testing.assert_allclose(z.face_normals(), y.face_normals() @ np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]]),
+                               atol=1e-5)                                      # a rotation: windings kept
+    for axis in ("x", "-x", "-y", "-z", "+Z", "Y"):
+        toonshade.load(path, up=axis)
+    with pytest.raises(ModelError, match="up.*unknown up axis 'w'"):
+        toonshade.load(path, up="w")

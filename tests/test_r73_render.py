@@ -180,7 +180,7 @@ def test_toonshade_matches_r73(r73, renderer, model, shaders, yaw, artifacts):
     path, text = model_text(model)
     vs, fs = shader_texts(shaders)
     reference = r73.render(text, vs, fs, W, H, yaw=yaw).image
-    mesh = toonshade.load(path)
+    mesh = toonshade.load(path, normals="file")          # r73's JSONLoader: flat normals where none
     if yaw:
         image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, yaw=yaw)
     else:
@@ -208,7 +208,7 @@ def test_each_pass_matches_r73(r73, renderer, show, artifacts):
     vs, fs = shader_texts("own")
     fs = f"#define SHOW_PASS {show}\n" + fs
     reference = r73.render(text, vs, fs, W, H).image
-    image = renderer.render(toonshade.load(path), vertex_shader=vs, fragment_shader=fs)
+    image = renderer.render(toonshade.load(path, normals="file"), vertex_shader=vs, fragment_shader=fs)
     stem = f"r73_monkey_pass{show}"
     save(artifacts / f"{stem}_r73.png", reference)
     save(artifacts / f"{stem}_toonshade.png", image)

@@ -40,7 +40,7 @@ def golden_renderer():
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_golden(golden_renderer, artifacts, name):
     (folder, file), kwargs = CASES[name]
-    mesh = load(shared_path("models", folder, file))
+    mesh = load(shared_path("models", folder, file), normals="file")     # the renderer's goldens, not the loader's
     kwargs = dict(kwargs)
     if "depth_bits" in kwargs:
         from toonshade.styles import Thesis

@@ -164,7 +164,7 @@ def test_record_starts_runs_and_doubling_agree_with_a_plain_walk(seed):
 
 
 def test_crease_angle_option_smooths_and_keeps_sharp_edges():
-    cube = toonshade.load(shared_path("models", "threejs", "cube_fvc.js"))
+    cube = toonshade.load(shared_path("models", "threejs", "cube_fvc.js"), normals="file")
     assert cube.vertex_count == 36                             # flat normals: every triangle its own corners
     sharp = toonshade.load(shared_path("models", "threejs", "cube_fvc.js"), crease_angle=30)
     np.testing.assert_allclose(sharp.normals[sharp.indices], cube.normals[cube.indices], atol=1e-6)

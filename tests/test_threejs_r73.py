@@ -69,11 +69,11 @@ def test_fixtures_match_r73(tmp_path):
     assert len(paths) >= 6
     refs = run_r73([{"path": str(p)} for p in paths], tmp_path)
     for path, ref in zip(paths, refs):
-        assert_same(toonshade.load(path), ref, path.name)
+        assert_same(toonshade.load(path, normals="file"), ref, path.name)
 
 
 def test_every_face_type_matches_r73(tmp_path):
     models = every_type_models()
     refs = run_r73([{"model": m} for m in models], tmp_path)
     for i, (model, ref) in enumerate(zip(models, refs)):
-        assert_same(toonshade.load(model), ref, f"generated model {i}")
+        assert_same(toonshade.load(model, normals="file"), ref, f"generated model {i}")

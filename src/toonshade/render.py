@@ -33,6 +33,8 @@ class RenderError(ToonshadeError, ValueError):
 
 
 SSAA = (1, 2, 3, 4)
+#: the style of ``render()``, the CLI and the studio when none is named
+DEFAULT_STYLE = "cel"
 
 
 def parse_size(value: Any) -> tuple[int, int]:
@@ -51,6 +53,38 @@ def parse_size(value: Any) -> tuple[int, int]:
     if w < 1 or h < 1:
         raise RenderError(f"size {w}x{h}: width and height must be at least 1 pixel")
     return w, h
+
+
+def _dolly(cam: Camera, zoom) -> Camera:
+    """``cam`` moved towards its target by ``zoom`` (1: unchanged); near and far
+    shift with the eye (never past it), so whatever ``cam`` saw is still in range."""
+    try:
+        zoom = float(zoom)
+    except (TypeError, ValueError):
+        raise RenderError(f"zoom must be a number, not {zoom!r}") from None
+    if not (np.isfinite(zoom) and zoom > 0):
+        raise RenderError(f"zoom must be a finite number above 0, not {zoom}")
+    if zoom == 1.0:
+        return cam
+    target = np.asarray(cam.target, dtype=np.float64)
+    offset = np.asarray(cam.position, dtype=np.float64) - target
+    distance = float(np.linalg.norm(offset))
+    moved = distance - distance / zoom              # > 0 closer, < 0 farther
+    near = max(cam.near - moved, distance / zoom * 1e-4)
+    far = max(cam.far - moved, near * 2)
+    return _replace(cam, position=tuple(target + offset / zoom), near=near, far=far)
+
+
+def _thesis_depth_range(cam: Camera) -> Camera:
+    """User shaders under the fit camera: near and far of the thesis's camera (1, 10000) for the
+    scene scaled to the thesis camera's distance, so the window depth their passes see is the
+    one the thesis camera gives a model of its size (what ``thesis``'s REMAP_DEPTH computes;
+    the fitted planes' tight range turned their 8-bit depth edges into black bands). Near
+    comes no closer than ``cam``'s own (a zoomed-in camera cuts nothing)."""
+    from .styles.thesis import THESIS_DISTANCE
+    distance = float(np.linalg.norm(np.subtract(cam.position, cam.target)))
+    scale = distance / THESIS_DISTANCE
+    return _replace(cam, near=min(1.0 * scale, cam.near), far=max(10000.0 * scale, cam.far))
 
 
 class Renderer:
@@ -109,10 +143,10 @@ class Renderer:
         return w, h
 
     # -- rendering --------------------------------------------------------
-    def render(self, mesh: Mesh, style: str | Style = "thesis", *, vertex_shader: str | None = None,
+    def render(self, mesh: Mesh, style: str | Style = DEFAULT_STYLE, *, vertex_shader: str | None = None,
                fragment_shader: str | None = None, yaw: float = 0.0, pitch: float = 0.0, roll: float = 0.0,
                camera: str | Camera | None = None, light=None, color=None, background=None,
-               transparent: bool = False, ssaa: int = 1, size=None) -> np.ndarray:
+               transparent: bool = False, ssaa: int = 1, size=None, zoom: float = 1.0) -> np.ndarray:
         """Render ``mesh``; returns an (H, W, 4) uint8 RGBA array, row 0 = top.
 
         ``style``: a preset name, a style file or a :class:`Style`.
@@ -131,7 +165,10 @@ class Renderer:
         their pass 3 writes is kept; otherwise the output is opaque, as the
         thesis's canvas was). ``ssaa`` 1-4:
         supersampling factor (user shaders see the supersampled size as
-        ``aspect``). ``size``: (w, h) for this call only.
+        ``aspect``). ``size``: (w, h) for this call only. ``zoom``: a dolly of
+        the camera towards its target (2: twice as close, 0.5: twice as far; 1:
+        the camera as ``camera`` gives it), e.g. the studio's wheel over the fit
+        camera; near and far follow so nothing the camera saw is cut.
         """
         if self._closed:
             raise RenderError("this Renderer is closed")
@@ -162,7 +199,7 @@ class Renderer:
         with current(self.ctx):
             buffers = self.meshes.get(mesh)
             scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa,
-                                roll)
+                                roll, zoom, user)
             target = self._target_for(target_size)
             target.use()
             self._reset_state()
@@ -186,7 +223,7 @@ class Renderer:
         return frames(self, mesh, **kwargs)
 
     def _scene(self, mesh, buffers, style: Style, camera, yaw, pitch, transparent, size, ssaa,
-               roll=0.0) -> Scene:
+               roll=0.0, zoom=1.0, user=False) -> Scene:
         aspect = size[0] / size[1]
         if camera is None:
             camera = style.default_camera
@@ -199,6 +236,9 @@ class Renderer:
             name, cam = "custom", camera
         else:
             raise RenderError(f"camera must be 'fit', 'thesis' or a Camera, not {camera!r}")
+        cam = _dolly(cam, zoom)
+        if user and name == "fit":
+            cam = _thesis_depth_range(cam)
         pitch, yaw, roll = float(pitch), float(yaw), float(roll)
         if not all(np.isfinite((pitch, yaw, roll))):
             raise RenderError(f"yaw, pitch and roll must be finite numbers, not {yaw}, {pitch}, {roll}")

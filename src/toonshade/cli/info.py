@@ -92,7 +92,8 @@ def command(model: Path | None, example: str | None, list_examples: bool, format
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         if example is not None:
-            mesh = examples.load(example) if format is None else load(examples.path(example), format)
+            mesh = (examples.load(example, **load_kwargs(options)) if format is None
+                    else load(examples.path(example), format, **load_kwargs(options)))
             file = f"example {example} ({examples.path(example).name})"
         else:
             mesh = load(model, format, **load_kwargs(options))

@@ -20,10 +20,14 @@ from pathlib import Path
 import click
 
 from ..mesh.limits import MAX_TRIANGLES
+from ..mesh.load import NORMALS
+from ..mesh.orient import UP_AXES
+from ..render import DEFAULT_STYLE
 
 
 OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera", "vertex_shader",
-                "fragment_shader", "light", "color", "background", "transparent", "ssaa", "max_triangles")
+                "fragment_shader", "light", "color", "background", "transparent", "ssaa", "max_triangles",
+                "normals", "crease_angle", "up")
 
 
 def _size(ctx, param, value):
@@ -63,6 +67,15 @@ LOAD_OPTIONS = [
                  show_default=f"{MAX_TRIANGLES:,}", metavar="N",
                  help="Refuse a model that would expand to more triangles (checked from the counts "
                       "the file declares, before it is built)."),
+    click.option("--normals", type=click.Choice(NORMALS), default=None,
+                 help="auto: the file's normals, or smooth ones split at --crease-angle where it has none; "
+                      "file: as stored (flat where none); smooth; flat. [default: auto; file for the thesis style]"),
+    click.option("--crease-angle", "crease_angle", type=click.FloatRange(0, 180), default=None, metavar="DEG",
+                 help="Where normals are smoothed, edges sharper than this stay sharp. "
+                      "[default: 40 for auto, 180 for smooth]"),
+    click.option("--up", type=click.Choice(UP_AXES, case_sensitive=False), default=None,
+                 help="The model's up axis; it is turned to point up on screen. "
+                      "[default: the format's: Z for 3MF, Y for the others]"),
 ]
 
 
@@ -73,15 +86,18 @@ def load_options(command):
     return command
 
 
-def load_kwargs(options: dict) -> dict:
-    """Parsed load options -> keyword arguments of ``toonshade.load``."""
-    return {"max_triangles": options.get("max_triangles") or MAX_TRIANGLES}
+def load_kwargs(options: dict, style=None) -> dict:
+    """Parsed load options -> keyword arguments of ``toonshade.load``; the
+    normals default to the style's (``Style.default_normals``: r73's for thesis)."""
+    normals = options.get("normals") or getattr(style, "default_normals", "auto")
+    return {"max_triangles": options.get("max_triangles") or MAX_TRIANGLES, "normals": normals,
+            "crease_angle": options.get("crease_angle"), "up": options.get("up")}
 
 
 _OPTIONS = [
     click.option("--example", metavar="NAME", help="Render a shipped example model instead of MODEL "
                  "(see `toonshade info --list-examples`)."),
-    click.option("--style", "-s", default="thesis", show_default=True, metavar="NAME|FILE",
+    click.option("--style", "-s", default=DEFAULT_STYLE, show_default=True, metavar="NAME|FILE",
                  help="A style preset (`toonshade styles`) or a style file."),
     click.option("--set", "settings", multiple=True, metavar="KEY=VALUE",
                  help="Override a style parameter, e.g. --set threshold=0.05 (repeatable)."),
@@ -150,22 +166,28 @@ def render_kwargs(options: dict) -> dict:
         kwargs["vertex_shader"] = _read_shader(vs_path)
         kwargs["fragment_shader"] = _read_shader(fs_path)
     else:
-        style = resolve_style(options.get("style") or "thesis")
+        style = resolve_style(options.get("style") or DEFAULT_STYLE)
         kwargs["style"] = apply_overrides(style, options.get("settings"))
     return kwargs
 
 
-def load_model(model: str | None, options: dict):
-    """MODEL path or ``--example NAME`` (exactly one) -> Mesh."""
+def load_model(model: str | None, options: dict, render: dict | None = None):
+    """MODEL path or ``--example NAME`` (exactly one) -> Mesh, loaded the way
+    the style of ``render`` (the ``render_kwargs``) wants: user shaders and the
+    thesis style see r73's normals."""
+    style = None
+    if render is not None:
+        from ..styles import resolve_style
+        style = resolve_style("thesis") if "vertex_shader" in render else render.get("style")
     example = options.get("example")
     if (model is None) == (example is None):
         raise click.UsageError("give a MODEL file or --example NAME (one of the two)")
     if example is not None:
         from .. import examples
-        return examples.load(example)
+        return examples.load(example, **load_kwargs(options, style))
     from ..camera import check_extent
     from ..mesh.load import load
-    mesh = load(model, **load_kwargs(options))
+    mesh = load(model, **load_kwargs(options, style))
     check_extent(mesh, str(model))          # before any GL work: say which file cannot be framed
     return mesh
 

@@ -18,7 +18,7 @@ def command(model, output, **options):
     from ..image import save_png
     from ..render import Renderer
     kwargs = render_kwargs(options)
-    mesh = load_model(model, options)
+    mesh = load_model(model, options, kwargs)
     out = output if output is not None else Path(model_stem(model, options) + ".png")
     width, height = kwargs.pop("size")
     with Renderer(width, height) as renderer:

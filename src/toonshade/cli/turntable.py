@@ -53,7 +53,7 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, **opt
     width, height = kwargs.pop("size")
     writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto")
     try:
-        mesh = load_model(model, options)
+        mesh = load_model(model, options, kwargs)
         with Renderer(width, height) as renderer:
             frames = renderer.frames(mesh, count=n, fps=fps, speed=speed, turns=turns, axis=axis,
                                      **kwargs)

@@ -70,14 +70,15 @@ def corner_mesh_arrays(positions: np.ndarray, faces: np.ndarray,
     """
     if normals is not None:
         return dict(positions=positions, indices=faces, normals=normals,
-                    uv_layers=[uvs] if uvs is not None else [], colors=colors)
+                    uv_layers=[uvs] if uvs is not None else [], colors=colors, normals_from_file=True)
     corner = np.asarray(faces, dtype=np.int64).reshape(-1)
     flat = np.repeat(face_normals(positions, faces), 3, axis=0)
     return dict(positions=positions[corner],
                 indices=np.arange(len(corner), dtype=np.uint32).reshape(-1, 3),
                 normals=flat,
                 uv_layers=[uvs[corner]] if uvs is not None else [],
-                colors=colors[corner] if colors is not None else None)
+                colors=colors[corner] if colors is not None else None,
+                normals_from_file=False)
 
 
 def color_to_unit(values: np.ndarray) -> np.ndarray:

@@ -87,15 +87,34 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
     raise ModelError(name, None, "unknown model format (expected three.js JSON, OBJ, PLY, STL, OFF, glTF/GLB or 3MF)")
 
 
-def load(source: Source, format: str | None = None, *, crease_angle: float | None = None,
+#: how ``load`` gets the normals it shades with (see :func:`load`)
+NORMALS = ("auto", "file", "smooth", "flat")
+#: the crease angle (degrees) of ``normals="auto"`` where a file has no normals
+#: (Blender's auto smooth splits at 30; 40 keeps fandisk-like CAD edges sharp and
+#: smooths scanned and sculpted models)
+AUTO_CREASE_ANGLE = 40.0
+
+
+def load(source: Source, format: str | None = None, *, normals: str | None = None,
+         crease_angle: float | None = None, up: str | None = None,
          max_triangles: int = MAX_TRIANGLES, side_files=None) -> Mesh:
     """Load a model into a :class:`Mesh`.
 
     ``source``: a path, a binary file object, bytes, or an already parsed
     JSON dict (three.js JSON 3 or 4). ``format`` forces a reader
     (see :data:`FORMATS`); by default it follows the extension, then the
-    content. ``crease_angle`` (degrees) replaces the normals with smooth
-    normals that stay sharp across edges sharper than that angle.
+    content.
+
+    ``normals``: ``"auto"`` (the default) keeps the file's normals and, where a
+    file has none, builds smooth normals split at ``crease_angle`` degrees
+    (:data:`AUTO_CREASE_ANGLE` unless given), as Blender's auto smooth does;
+    ``"file"``: as read (flat normals where the file has none, what three.js
+    r73 did); ``"smooth"``: smooth normals split at ``crease_angle`` (180 unless
+    given: smooth everywhere); ``"flat"``: one normal per triangle. A
+    ``crease_angle`` without ``normals`` means ``"smooth"`` at that angle.
+    ``up``: the model's up axis (``y``, ``z``, ``-z``, ``x`` ...); the model is
+    turned so that it points up on screen. By default the format's convention
+    (:data:`~toonshade.mesh.orient.FORMAT_UP`: 3MF is Z up, the others Y).
     ``max_triangles``: a model that would expand to more triangles is refused,
     from the counts the file declares, before it is built
     (:data:`~toonshade.mesh.limits.MAX_TRIANGLES` by default; see
@@ -109,6 +128,20 @@ def load(source: Source, format: str | None = None, *, crease_angle: float | Non
     """
     max_triangles = check_limit_value(max_triangles)
     data, name, path = _read_source(source)
+    if normals is None:
+        normals = "smooth" if crease_angle is not None else "auto"
+    if normals not in NORMALS:
+        raise ModelError(name, "normals", f"unknown normals mode {normals!r} (use one of: {', '.join(NORMALS)})")
+    if crease_angle is not None:
+        try:
+            angle = float(crease_angle)
+        except (TypeError, ValueError):
+            angle = float("nan")
+        if not (angle >= 0 and angle < float("inf")):
+            raise ModelError(name, "crease_angle", f"expected an angle in degrees >= 0, got {crease_angle!r}")
+    if up is not None:
+        from .orient import parse_up
+        up = parse_up(up, name)
     if format is not None:
         format = format.lower().lstrip(".")
         if format not in FORMATS:
@@ -131,7 +164,14 @@ def load(source: Source, format: str | None = None, *, crease_angle: float | Non
         raise ModelError(name, None, "too large to be read into this process's memory") from None
     if not mesh.name:
         mesh.name = path.stem if path is not None else format
-    if crease_angle is not None:
-        from .normals import with_smooth_normals
-        mesh = with_smooth_normals(mesh, crease_angle)
-    return mesh
+    from .normals import with_smooth_normals
+    if normals == "auto" and not mesh.normals_from_file:
+        mesh = with_smooth_normals(mesh, AUTO_CREASE_ANGLE if crease_angle is None else crease_angle)
+        mesh.normals_from_file = False
+    elif normals == "smooth":
+        mesh = with_smooth_normals(mesh, 180.0 if crease_angle is None else crease_angle)
+    elif normals == "flat":
+        mesh = with_smooth_normals(mesh, 0.0)
+    from .orient import FORMAT_UP, with_up
+    up = up if up is not None else FORMAT_UP.get(format, "y")
+    return with_up(mesh, up)

@@ -41,6 +41,9 @@ class Mesh:
     name: str = ""
     source_format: str = ""
     extras: dict[str, Any] = field(default_factory=dict)   # morphTargets, bones, skin...
+    #: False when the file gave no normals and the reader made flat ones
+    #: (``load(normals="auto")`` then builds smooth normals split at creases)
+    normals_from_file: bool = True
 
     def __post_init__(self) -> None:
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)

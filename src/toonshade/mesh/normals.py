@@ -54,6 +54,8 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray,
     corner_face = np.repeat(np.arange(f), 3)
     if crease_angle >= np.pi:
         group, n_groups = corner_vertex, n_welded
+    elif crease_angle <= 0:                                            # flat: each corner its face's normal
+        group, n_groups = np.arange(len(corner_vertex)), len(corner_vertex)
     else:
         group, n_groups = _smooth_fans(corner_vertex, n_welded, unit, np.cos(crease_angle))
     acc = np.stack([np.bincount(group, weighted[corner_face, k], minlength=n_groups)

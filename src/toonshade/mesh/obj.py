@@ -225,7 +225,7 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     return Mesh(positions=pos[unique_keys[:, 0]], indices=indices,
                 normals=all_normals[unique_keys[:, 2]], uv_layers=uv_layers,
                 colors=vertex_colors, material_ids=material_ids, materials=materials,
-                source_format="obj")
+                source_format="obj", normals_from_file=bool(len(missing)) and not missing.all())
 
 
 def _sidecar_texture(name: str, path: Path) -> list[Material]:

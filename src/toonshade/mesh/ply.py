@@ -340,6 +340,7 @@ def _with_corner_uvs(name, positions, faces, tri, normals, colors, corner_uv, le
     if normals is None:
         n = np.repeat(face_normals(positions, faces), 3, axis=0)
         return Mesh(positions=positions[corner], indices=np.arange(len(corner)).reshape(-1, 3), normals=n,
+                    normals_from_file=False,
                     uv_layers=[uv], colors=colors[corner] if colors is not None else None, source_format="ply")
     keys = np.concatenate([corner[:, None].astype(np.float64), uv], axis=1)
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)

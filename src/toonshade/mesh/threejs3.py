@@ -103,6 +103,7 @@ def read_format3(js: dict, name: str, place: str = "", folder: Path | None = Non
         materials=read_materials(js.get("materials"), name, at("materials"), folder),
         name=js["name"] if isinstance(js.get("name"), str) else "",
         source_format="threejs3",
+        normals_from_file=not bool((corners.normal[:, 0] < 0).all()),
         extras=_extras(js, name, place, factor, n_vertices, source_vertex),
     )
     return mesh

@@ -161,7 +161,8 @@ def read_buffer_geometry(js: dict, name: str, place: str = "") -> Mesh:
         mesh = Mesh(positions=positions[corner], indices=np.arange(len(corner)).reshape(-1, 3),
                     normals=flat, uv_layers=[u[corner] for u in uv_layers],
                     colors=None if colors is None else colors[corner], material_ids=material,
-                    extras={k: v[corner] for k, v in extras.items()} | {"source_vertex": corner})
+                    extras={k: v[corner] for k, v in extras.items()} | {"source_vertex": corner},
+                    normals_from_file=False)
     else:
         mesh = Mesh(positions=positions, indices=triangles, normals=normals, uv_layers=uv_layers,
                     colors=colors, material_ids=material, extras=extras)
@@ -364,6 +365,7 @@ def read_object(js: dict, name: str, folder: Path | None = None) -> Mesh:
         colors=np.concatenate(parts["c"]) if has_colors else None,
         material_ids=np.concatenate(parts["m"]),
         materials=out_materials,
+        normals_from_file=any(m.normals_from_file for m, *_ in instances),
         name=root_name if isinstance(root_name, str) else "",
         source_format="threejs4-object",
         extras=extras,

@@ -20,7 +20,7 @@ import numpy as np
 from .build import check_finite, check_indices, color_to_unit, corner_mesh_arrays, image_to_rgba
 from . import sidefiles
 from .errors import ModelError
-from .jsonparse import short
+from .jsonparse import FLOAT32_MAX, short
 from .limits import MAX_ARCHIVE_BYTES, check_json_depth, check_long_number, check_triangles
 from .mesh import Material, Mesh
 
@@ -305,6 +305,8 @@ def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
         check_indices(name, faces, len(positions), lambda r: f"{place} triangle {r}")
         matrix = np.asarray(transform, dtype=np.float64)
         positions = positions @ matrix[:3, :3].T + matrix[:3, 3]
+        if not (np.abs(positions) <= FLOAT32_MAX).all():
+            raise ModelError(name, place, "the node's transform puts the mesh beyond 32-bit floats")
         normals = geom._cache.cache.get("vertex_normals")     # only when the file gave them
         if normals is not None:
             normals = np.asarray(normals, dtype=np.float64)
@@ -359,4 +361,5 @@ def _concatenate(parts, materials, format) -> Mesh:
     return Mesh(positions=np.concatenate(pos), indices=np.concatenate(idx),
                 normals=np.concatenate(nrm), uv_layers=[np.concatenate(uv)] if any_uv else [],
                 colors=np.concatenate(col) if any_color else None,
-                material_ids=np.concatenate(mids), materials=materials, source_format=format)
+                material_ids=np.concatenate(mids), materials=materials, source_format=format,
+                normals_from_file=any(p["normals_from_file"] for p, _ in parts))

@@ -268,6 +268,8 @@ class Style:
     name: ClassVar[str] = ""
     description: ClassVar[str] = ""
     default_camera: ClassVar[str] = "fit"
+    #: how the CLI and the studio load a model's normals for this style (``toonshade.load(normals=)``)
+    default_normals: ClassVar[str] = "auto"
     pipeline: ClassVar[type[Pipeline]] = Pipeline
 
     #: base colour, or None for the model's own colours (materials, texture, vertex colours)

@@ -102,6 +102,7 @@ class Thesis(Style):
     name: ClassVar[str] = "thesis"
     description: ClassVar[str] = "the thesis's toon shader: depth Sobel edges over four tones, its camera and colours"
     default_camera: ClassVar[str] = "thesis"
+    default_normals: ClassVar[str] = "file"            # three.js r73: flat normals where the file has none
     pipeline: ClassVar[type[Pipeline]] = ThesisPipeline
 
     color: Color | None = param(THESIS_COLOR, "", RGB(optional=True))
