@@ -21,3 +21,15 @@ async def until(predicate, timeout: float = 20.0, what: str = "condition"):
             return
         await asyncio.sleep(0.05)
     raise AssertionError(f"timed out waiting for {what}")
+
+
+async def draw_with_shaders(user, studio=None, session: Session | None = None) -> Session:
+    """Pick "Thesis protocol shaders" in the top bar of an open page (a page starts on the cel
+    style); ``studio``: open the page first (its one tab)."""
+    if studio is not None:
+        await user.open("/")
+        session = session_of(studio)
+    picker = user.find(marker="top-style").elements.pop()
+    picker.set_value("editor")
+    await until(lambda: not session.uses_style, what="the user shaders")
+    return session

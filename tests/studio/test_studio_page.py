@@ -8,7 +8,7 @@ import pytest
 from nicegui import ui
 
 
-from .helpers import session_of, until
+from .helpers import draw_with_shaders, session_of, until
 
 pytestmark = pytest.mark.asyncio
 
@@ -34,10 +34,67 @@ async def test_first_start_has_shaders_a_model_and_a_frame(user, studio_app):
     assert s.shader_error is None and not s.status_text()
 
 
-async def test_shader_error_is_shown_with_stage_and_line_and_fixing_clears_it(user, studio_app):
+async def test_first_screen_is_the_cel_preview_with_a_style_picker_in_the_top_bar(user, studio_app):
+    from toonshade.styles import names
     studio, _ = studio_app
     await user.open("/")
     s = session_of(studio)
+    assert s.uses_style and s.style_name == "cel"
+    assert s.frame_request().shaders is None and s.frame_request().style.name == "cel"
+    await user.should_see("built-in style: cel")
+    top = user.find(marker="top-style").elements.pop()
+    assert top.value == "cel"
+    assert top.options == {**{n: n for n in names()}, "editor": "Thesis protocol shaders"}
+    await until(lambda: s.last_image is not None, what="the first frame")
+    top.set_value("editor")                                  # the thesis protocol: the editors' shaders draw
+    await until(lambda: not s.uses_style, what="the user shaders")
+    assert s.frame_request().shaders == (s.vertex, s.fragment)
+    await user.should_see("user shaders")
+    assert user.find(marker="draw-mode").elements.pop().value == "user", "the Style tab follows the top bar"
+    top.set_value("gooch")
+    await until(lambda: s.style_name == "gooch", what="gooch")
+    await user.should_see("built-in style: gooch")
+    for hostile in ("../../etc/passwd", "no-such-style", 3, None, ["cel"], {"x": 1}):
+        StudioPage_pick(s, hostile)                          # what a browser may send: nothing changes
+        assert s.style_name == "gooch", hostile
+    assert all(isinstance(line, str) for line in s.status_text())
+
+
+def StudioPage_pick(session, value) -> None:
+    """The top bar's handler, called as a browser's event would call it."""
+    import gc
+    # by name: the simulation imports the page module afresh for its app
+    page = next(o for o in gc.get_objects() if type(o).__name__ == "StudioPage" and o.s is session)
+    page.pick_style(value)
+
+
+async def test_a_workspace_saved_before_the_cel_default_still_restores_its_shaders(studio_app):
+    """A workspace.json written by an earlier studio (no 'style': the editors' shaders drew) opens
+    on those shaders, not on the new first style."""
+    from toonshade.protocol import default_shaders
+    studio, new_user = studio_app
+    vs, fs = default_shaders()
+    old = {"vertex": vs, "fragment": fs.replace("0.0, 0.6, 0.5", "0.7, 0.2, 0.2"), "model_name": "tri.obj",
+           "model_text": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "version": 1, "saved_at": 1.7e9}
+    root = studio.store.root
+    for name in ("workspace.json", "current"):
+        if (root / name).is_symlink() or (root / name).exists():
+            (root / name).unlink()
+    (root / "workspace.json").write_text(json.dumps(old))
+    user = new_user()
+    await user.open("/")
+    s = session_of(studio)
+    assert not s.uses_style and s.style_name == "editor"
+    assert s.model.name == "tri.obj"
+    assert "0.7, 0.2, 0.2" in user.find(marker="fragment-editor").elements.pop().value
+    assert user.find(marker="top-style").elements.pop().value == "editor"
+    await until(lambda: s.last_image is not None, what="a frame of the old shaders")
+    assert s.good == (s.vertex, s.fragment)
+
+
+async def test_shader_error_is_shown_with_stage_and_line_and_fixing_clears_it(user, studio_app):
+    studio, _ = studio_app
+    s = await draw_with_shaders(user, studio)
     await until(lambda: s.last_image is not None, what="the first frame")
     frag = user.find(marker="fragment-editor").elements.pop()
     good = frag.value
@@ -171,7 +228,7 @@ async def test_browser_storage_restores_a_workspace_the_server_lacks(user, studi
     import re
 
     studio, _ = studio_app
-    from toonshade.studio.app import default_shaders
+    from toonshade.protocol import default_shaders
     vs, fs = default_shaders()
     stored = {"vertex": vs, "fragment": fs.replace("0.0, 0.6, 0.5", "0.3, 0.3, 0.9"), "model_name": "tri.obj",
               "model_text": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "style": "editor", "params": {},
@@ -181,6 +238,7 @@ async def test_browser_storage_restores_a_workspace_the_server_lacks(user, studi
     s = session_of(studio)
     await until(lambda: s.model.name == "tri.obj", what="the restored model")
     assert "0.3, 0.3, 0.9" in user.find(marker="fragment-editor").elements.pop().value
+    assert not s.uses_style and user.find(marker="top-style").elements.pop().value == "editor"
     assert not s.unsaved
     await user.should_see("restored the workspace saved in this browser")
 

@@ -87,7 +87,7 @@ def test_sizes_parse_with_clear_errors():
 
 @pytest.mark.asyncio
 async def test_watchdog_stops_a_shader_that_never_finishes_and_keeps_serving():
-    from toonshade.studio.app import default_shaders
+    from toonshade.protocol import default_shaders
     from toonshade.studio.models import load_model
     from toonshade.studio.worker import FrameRequest, RenderWorker
     vs, fs = default_shaders()
@@ -99,7 +99,7 @@ async def test_watchdog_stops_a_shader_that_never_finishes_and_keeps_serving():
     worker = RenderWorker(watchdog_s=2.0).start()
     try:
         req = FrameRequest(session="t", mesh_key=model.key, mesh=model.mesh, width=64, height=48, shaders=(vs, fs),
-                           camera="fit")
+                           )
         first = await worker.render(req)
         assert first.ok and first.image, first.error
         pid = worker.pid
@@ -118,7 +118,7 @@ async def test_watchdog_stops_a_shader_that_never_finishes_and_keeps_serving():
 
 @pytest.mark.asyncio
 async def test_latest_request_wins_per_tab():
-    from toonshade.studio.app import default_shaders
+    from toonshade.protocol import default_shaders
     from toonshade.studio.models import load_model
     from toonshade.studio.worker import FrameRequest, RenderWorker
     vs, fs = default_shaders()
@@ -127,7 +127,7 @@ async def test_latest_request_wins_per_tab():
     try:
         def req(yaw):
             return FrameRequest(session="tab", mesh_key=model.key, mesh=model.mesh, width=32, height=32,
-                                shaders=(vs, fs), yaw=yaw, camera="fit")
+                                shaders=(vs, fs), yaw=yaw)
         results = await asyncio.gather(*(worker.render(req(y)) for y in range(6)))
         superseded = [r.superseded for r in results]
         assert not superseded[-1] and results[-1].ok
@@ -156,7 +156,7 @@ async def test_a_render_process_that_dies_mid_frame_is_replaced():
     import os
     import signal
 
-    from toonshade.studio.app import default_shaders
+    from toonshade.protocol import default_shaders
     from toonshade.studio.models import load_model
     from toonshade.studio.worker import FrameRequest, RenderWorker
     vs, fs = default_shaders()
@@ -167,7 +167,7 @@ async def test_a_render_process_that_dies_mid_frame_is_replaced():
     worker = RenderWorker(watchdog_s=30.0).start()
     try:
         req = FrameRequest(session="t", mesh_key=model.key, mesh=model.mesh, width=320, height=240,
-                           shaders=(vs, fs), camera="fit")
+                           shaders=(vs, fs))
         assert (await worker.render(req)).ok
         pid = worker.pid
         req.shaders, req.fallback = (vs, slow), (vs, fs)

@@ -49,7 +49,7 @@ async def test_frame_route_serves_only_a_tab_s_own_token(tmp_path):
 
 @pytest.mark.asyncio
 async def test_watch_reloads_shader_files_and_keeps_the_last_good_program_on_error(tmp_path):
-    from toonshade.studio.app import default_shaders
+    from toonshade.protocol import default_shaders
 
     from .conftest import studio_simulation
     vs, fs = default_shaders()

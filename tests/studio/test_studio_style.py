@@ -11,7 +11,7 @@ from toonshade.studio.params import groups_of, params_of
 from toonshade.studio.session import Session
 from toonshade.styles import names, resolve_style
 
-from .helpers import session_of, until
+from .helpers import draw_with_shaders, session_of, until
 
 pytestmark = pytest.mark.asyncio
 
@@ -165,13 +165,14 @@ async def test_the_whole_nested_style_is_saved_and_restored(user, studio_app):
 
 async def test_what_draws_is_plain_built_in_style_or_user_shaders(user, studio_app):
     studio, _ = studio_app
-    await user.open("/")
-    s = session_of(studio)
+    s = await draw_with_shaders(user, studio)
     await user.should_see("user shaders")
     await user.should_not_see(marker="shader-unused-fragment")
+    assert one(user, "draw-mode").value == "user"
     one(user, "draw-mode").set_value("style")
     await until(lambda: s.style_name == "cel", what="cel")
     await user.should_see("built-in style: cel")
+    assert one(user, "top-style").value == "cel", "the top bar's picker follows the Style tab"
     for stage in ("vertex", "fragment"):
         banner = one(user, f"shader-unused-{stage}")
         assert banner.visible
@@ -180,12 +181,14 @@ async def test_what_draws_is_plain_built_in_style_or_user_shaders(user, studio_a
     one(user, "style-picker").set_value("ink")
     await until(lambda: s.style_name == "ink", what="ink")
     await user.should_see("built-in style: ink")
+    assert one(user, "top-style").value == "ink"
     user.find(marker="use-shaders-fragment").click()                  # back to the editors' shaders
     await until(lambda: not s.uses_style, what="the user shaders")
     assert s.frame_request().shaders is not None
     await user.should_see("user shaders")
     await user.should_not_see(marker="shader-unused-vertex")
     assert one(user, "draw-mode").value == "user"
+    assert one(user, "top-style").value == "editor"
 
 
 async def test_a_turntable_export_does_not_hold_up_the_preview(user, studio_app):

@@ -15,11 +15,11 @@ import weakref
 import pytest
 
 from toonshade.mesh import ModelError
-from toonshade.studio.app import default_shaders
+from toonshade.protocol import default_shaders
 from toonshade.studio.config import StudioConfig
 from toonshade.studio.worker import FrameRequest, FrameResult, RenderWorker, program_key
 
-from .helpers import session_of, until
+from .helpers import draw_with_shaders, session_of, until
 
 pytestmark = pytest.mark.asyncio
 
@@ -45,7 +45,7 @@ async def test_a_verdict_holds_for_one_tab_program_model_and_size_only():
     try:
         def req(session, w, h, shaders=slow, fallback=None):
             return FrameRequest(session=session, mesh_key=model.key, mesh=model.mesh, width=w, height=h,
-                                shaders=shaders, fallback=fallback, camera="fit")
+                                shaders=shaders, fallback=fallback)
         assert (await worker.render(req("a", 64, 64, (vs, fs)))).ok          # the process is warm
         stopped = await worker.render(req("a", 320, 240))
         assert stopped.error["kind"] == "watchdog"
@@ -67,11 +67,11 @@ async def test_one_tab_s_slow_frame_disables_nothing_for_another_and_its_notice_
     config = StudioConfig(workspace=tmp_path / "ws", show=False, watchdog_s=2.0)
     async with studio_simulation(config) as (studio, new_user):
         alice, bob = new_user(), new_user()
-        await alice.open("/")
-        a = session_of(studio)
+        a = await draw_with_shaders(alice, studio)
         await until(lambda: a.last_image is not None, what="alice's first frame")
         await bob.open("/")
         b = next(s for s in studio.sessions if s is not a)
+        await draw_with_shaders(bob, session=b)
         await until(lambda: b.last_image is not None, what="bob's first frame")
         slow = slow_when_wide()
         alice.find(marker="fragment-editor").elements.pop().set_value(slow)        # 640x480: never ends

@@ -10,7 +10,6 @@ import asyncio
 import hashlib
 import logging
 import re
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -31,16 +30,17 @@ class StudioError(ToonshadeError):
     """The studio cannot start (missing shaders, unreadable model or workspace...)."""
 
 
-def default_shaders() -> tuple[str, str]:
-    """The project's own thesis-protocol shaders (issue 3), as shipped in the package."""
-    base = resources.files("toonshade") / "shaders"
+def _shipped_shaders() -> tuple[str, str]:
+    """The project's own thesis-protocol shaders (``toonshade.protocol.default_shaders``)."""
+    from ..protocol import default_shaders
     try:
-        return (base / "thesis.vert").read_text("utf-8"), (base / "thesis.frag").read_text("utf-8")
-    except (FileNotFoundError, OSError) as exc:
+        return default_shaders("thesis")
+    except OSError as exc:
         raise StudioError(f"the thesis-protocol shaders are missing from the package ({exc})") from None
 
 
 EDITOR = "editor"          # Workspace.style of "draw with the editors' shaders"
+FIRST_STYLE = "cel"        # what a new workspace draws (issue 11: a preset first, the shaders one pick away)
 
 
 def style_names() -> list[str]:
@@ -67,7 +67,7 @@ class Studio:
         self._export_worker: RenderWorker | None = None      # turntables: their own process, started on first use
         self.frames = FrameStore()
         self.sessions: set = set()
-        self.default_shaders = default_shaders()
+        self.default_shaders = _shipped_shaders()
         self._watch_task: asyncio.Task | None = None
         self._watched: tuple[str, str] | None = None
         if config.watch:
@@ -145,7 +145,8 @@ class Studio:
         model, digest = self.default_model
         vertex, fragment = self.default_shaders
         return Workspace(vertex=vertex, fragment=fragment, model_name=model.name, model_text=model.text,
-                         model_hash=digest if model.text is None else None)
+                         model_hash=digest if model.text is None else None,
+                         style=EDITOR if self.config.watch or FIRST_STYLE not in style_names() else FIRST_STYLE)
 
     def model_of(self, ws: Workspace) -> tuple[LoadedModel, str | None]:
         if ws.model_text is not None:

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import asyncio
-import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -44,7 +43,7 @@ def turntable_size(width: int, height: int) -> tuple[int, int]:
 
 
 async def turntable(studio, session, suffix: str, progress: Callable[[int, int], None] | None = None) -> Export:
-    """One full turn at 1 rad/s (2 pi seconds) from the current view.
+    """One full turn at 1 rad/s (2 pi seconds) from the current view, drawn by ``Renderer.frames``.
 
     It is drawn by the studio's export process (``studio.export_worker``), so
     every tab's preview keeps its frames meanwhile; ``progress(done, frames)``
@@ -52,12 +51,12 @@ async def turntable(studio, session, suffix: str, progress: Callable[[int, int],
     """
     if suffix not in TURNTABLE_FPS:
         raise ExportFailed(f"unknown turntable format {suffix!r} (use {', '.join(TURNTABLE_FPS)})")
+    from ..animation import frame_count
     w, h = turntable_size(*session.size)
     fps = TURNTABLE_FPS[suffix]
-    frames = int(round(2 * math.pi * fps))
+    frames = frame_count(fps=fps, turns=1)          # one turn at 1 rad/s, as `toonshade turntable` counts it
     req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",
                                 timeout=300.0, export={"suffix": suffix, "frames": frames, "fps": fps})
-    req.camera = session.view.camera_for(session.bounds(), w / h)
     if progress is not None:
         loop = asyncio.get_running_loop()
         req.on_progress = lambda done, total: loop.call_soon_threadsafe(progress, done, total)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import math
 import re
 from typing import Any
 
@@ -12,6 +13,7 @@ from nicegui.client import ClientConnectionTimeout
 
 from ..mesh.errors import ModelError
 from . import exports, style_tab
+from .app import EDITOR, style_names
 from .models import EDITABLE_LIMIT, language_for, summary
 from .session import Session
 from .upload_limit import human_size
@@ -22,6 +24,7 @@ log = logging.getLogger("toonshade.studio")
 LOCAL_KEY = "toonshade.workspace"
 LOCAL_LIMIT = 4 * 1024 * 1024          # browsers keep about 5 MB per origin
 _BROWSER_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+SHADERS_LABEL = "Thesis protocol shaders"
 
 CSS = """
 .nicegui-content { padding: 0 !important; }
@@ -74,251 +77,352 @@ def browser_id() -> str:
 def register(studio) -> None:
     @ui.page("/", title="toonshade studio")
     async def index(client: Client) -> None:
-        await build(studio, client)
+        await StudioPage(studio, client).build()
 
 
-async def build(studio, client: Client) -> None:
-    ui.add_css(CSS)
-    ui.add_body_html(JS)
-    bid = browser_id()
-    ws, model, digest, problem = await asyncio.to_thread(studio.initial_workspace, bid)   # may parse a big model
-    saved_at = ws.saved_at
-    s = Session(studio, bid, ws, model, digest)
+class StudioPage:
+    """One tab's page: the widgets and their handlers, over that tab's :class:`Session`.
 
-    # -- header: model picker, Render / Animate / Stop, live, Save, Export
-    with ui.header().classes("items-center gap-2 py-1 px-3 bg-slate-800"):
-        ui.label("toonshade studio").classes("text-lg font-bold mr-4")
-        names = studio.example_names()
-        picker = ui.select({n: n for n in names}, label="Example model", value=None,
-                           on_change=lambda e: pick_example(e.value)).props("dense dark outlined options-dense") \
-            .classes("w-40").mark("example-picker")
-        ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated") \
-            .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
-        ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated") \
-            .tooltip("turn at 1 rad/s about the model's own axis").mark("animate")
-        ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated").mark("stop")
-        ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
-            .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")
-        ui.space()
-        unsaved = ui.badge("unsaved changes", color="orange").classes("ts-unsaved").mark("unsaved")
-        ui.button("Save", icon="save", on_click=lambda: save()).props("unelevated color=green") \
-            .tooltip("browser storage + workspace directory (Ctrl+S in an editor)").mark("save")
-        with ui.row().classes("items-center gap-1 no-wrap ts-export-progress").mark("export-progress") as progress_box:
-            progress_label = ui.label("").classes("text-xs").mark("export-progress-label")
-            progress_bar = ui.linear_progress(value=0.0, show_value=False, size="8px", color="amber") \
-                .classes("w-32").mark("export-progress-bar")
-        progress_box.set_visibility(False)
-        with ui.button("Export", icon="download").props("unelevated").mark("export"):
-            with ui.menu():
-                ui.menu_item("PNG image", on_click=lambda: export_png()).mark("export-png")
-                ui.menu_item("Turntable GIF", on_click=lambda: export_turntable(".gif")).mark("export-gif")
-                ui.menu_item("Turntable MP4", on_click=lambda: export_turntable(".mp4")).mark("export-mp4")
+    :meth:`build` lays the page out and starts the session; every handler is a
+    method here that turns a widget's event into a Session call (the Session
+    holds what the user edits and draws; the page only shows it). What the
+    page itself remembers is what it last showed (``_shown``), so that it sends
+    the browser only what changed.
+    """
 
-    def unused_banner(stage: str):
+    def __init__(self, studio, client: Client):
+        self.studio = studio
+        self.client = client
+        self.s: Session | None = None
+        self.saved_at = 0.0
+        self.problem: str | None = None
+        self.banners: list = []
+        self._shown: dict[str, Any] = {"vertex": None, "fragment": None, "dirty": None, "model": None}
+        self._mode_shown = False
+        self._mode: str | None = None
+        self._model_updating = False
+
+    # -- layout
+    async def build(self) -> None:
+        studio, client = self.studio, self.client
+        ui.add_css(CSS)
+        ui.add_body_html(JS)
+        bid = browser_id()
+        ws, model, digest, self.problem = await asyncio.to_thread(studio.initial_workspace, bid)   # may parse a big model
+        self.saved_at = ws.saved_at
+        self.s = s = Session(studio, bid, ws, model, digest)
+        self._header()
+        self._body()
+        s.show_frame, s.show_status, s.show_shaders = self.show_frame, self.show_status, self.show_shaders
+        s.notify = self.notify_tab
+        self.rebuild_style_tab()
+        self.refresh_model_tab()
+        self.show_status()
+        self.show_mode()
+        self._events()
+        s.start()
+        await self._after_connect()
+
+    def _header(self) -> None:
+        """Style picker, model picker, Render / Animate / Stop, live, Save, Export."""
+        s = self.s
+        with ui.header().classes("items-center gap-2 py-1 px-3 bg-slate-800"):
+            ui.label("toonshade studio").classes("text-lg font-bold mr-4")
+            self.style_picker = ui.select(self.style_options(), label="Style", value=self._drawn_style(),
+                                          on_change=lambda e: self.pick_style(e.value)) \
+                .props("dense dark outlined options-dense").classes("w-56 ts-top-style").mark("top-style")
+            self.picker = ui.select({n: n for n in self.studio.example_names()}, label="Example model", value=None,
+                                    on_change=lambda e: self.pick_example(e.value)) \
+                .props("dense dark outlined options-dense").classes("w-40").mark("example-picker")
+            ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated") \
+                .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
+            ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated") \
+                .tooltip("turn at 1 rad/s about the model's own axis").mark("animate")
+            ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated").mark("stop")
+            ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
+                .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")
+            ui.space()
+            self.unsaved = ui.badge("unsaved changes", color="orange").classes("ts-unsaved").mark("unsaved")
+            ui.button("Save", icon="save", on_click=self.save).props("unelevated color=green") \
+                .tooltip("browser storage + workspace directory (Ctrl+S in an editor)").mark("save")
+            with ui.row().classes("items-center gap-1 no-wrap ts-export-progress").mark("export-progress") \
+                    as self.progress_box:
+                self.progress_label = ui.label("").classes("text-xs").mark("export-progress-label")
+                self.progress_bar = ui.linear_progress(value=0.0, show_value=False, size="8px", color="amber") \
+                    .classes("w-32").mark("export-progress-bar")
+            self.progress_box.set_visibility(False)
+            with ui.button("Export", icon="download").props("unelevated").mark("export"):
+                with ui.menu():
+                    ui.menu_item("PNG image", on_click=self.export_png).mark("export-png")
+                    ui.menu_item("Turntable GIF", on_click=lambda: self.export_turntable(".gif")).mark("export-gif")
+                    ui.menu_item("Turntable MP4", on_click=lambda: self.export_turntable(".mp4")).mark("export-mp4")
+
+    def _unused_banner(self, stage: str):
         with ui.row().classes("w-full items-center gap-2 px-2 py-1 bg-amber-100 text-amber-900 text-sm "
                               f"ts-unused-banner ts-unused-{stage}").mark(f"shader-unused-{stage}") as row:
-            label = ui.label("").classes("flex-1")
-            ui.button("Draw with these shaders", on_click=lambda: use_shaders()) \
+            row.label = ui.label("").classes("flex-1")
+            ui.button("Draw with these shaders", on_click=self.use_shaders) \
                 .props("dense flat no-caps color=brown").mark(f"use-shaders-{stage}")
-        row.label = label
+        self.banners.append(row)
         return row
 
-    # Ctrl/Cmd+S saves, Ctrl/Cmd+Enter renders, from inside the editors
-    keys = {"Mod-s": lambda _: save(), "Mod-Enter": lambda _: s.render_still()}
+    def _shader_editor(self, stage: str):
+        s = self.s
+        # Ctrl/Cmd+S saves, Ctrl/Cmd+Enter renders, from inside the editors
+        keys = {"Mod-s": lambda _: self.save(), "Mod-Enter": lambda _: s.render_still()}
+        with ui.element("div").classes("ts-shader-panel w-full") as panel:
+            self._unused_banner(stage)
+            editor = ui.codemirror(getattr(s, stage), language="C++", line_wrapping=True, keymap=keys,
+                                   on_change=lambda e: s.set_shader(stage, e.value)) \
+                .classes(f"ts-editor ts-{stage}").mark(f"{stage}-editor")
+        return panel, editor
 
-    # -- body: tabs left, preview right
-    with ui.splitter(value=42).classes("w-full ts-main") as splitter:
-        with splitter.before:
-            with ui.element("div").classes("ts-left w-full"):
-                with ui.tabs().props("dense align=left").classes("w-full") as tabs:
-                    t_vert = ui.tab("Vertex shader")
-                    t_frag = ui.tab("Fragment shader")
-                    t_model = ui.tab("Model")
-                    t_style = ui.tab("Style")
-                with ui.tab_panels(tabs, value=t_frag).props("keep-alive").classes("w-full ts-panels"):
-                    banners = []
-                    with ui.tab_panel(t_vert):
-                        with ui.element("div").classes("ts-shader-panel w-full") as vert_panel:
-                            banners.append(unused_banner("vertex"))
-                            vert = ui.codemirror(s.vertex, language="C++", on_change=lambda e: s.set_shader("vertex", e.value), keymap=keys) \
-                                .classes("ts-editor ts-vertex").mark("vertex-editor")
-                    with ui.tab_panel(t_frag):
-                        with ui.element("div").classes("ts-shader-panel w-full") as frag_panel:
-                            banners.append(unused_banner("fragment"))
-                            frag = ui.codemirror(s.fragment, language="C++", on_change=lambda e: s.set_shader("fragment", e.value), keymap=keys) \
-                                .classes("ts-editor ts-fragment").mark("fragment-editor")
-                    with ui.tab_panel(t_model):
-                        with ui.column().classes("w-full h-full gap-1 p-1"):
-                            with ui.row().classes("w-full items-center gap-2"):
-                                model_label = ui.label().classes("ts-model-name text-sm text-gray-700").mark("model-name")
-                                ui.upload(label=f"Upload or drop a model (up to {human_size(studio.config.max_upload)})",
-                                          auto_upload=True, max_file_size=studio.config.max_upload,
-                                          on_upload=lambda e: on_upload(e), on_rejected=lambda: rejected()) \
-                                    .props("dense flat bordered accept=.json,.js,.obj,.ply,.stl,.off,.gltf,.glb,.3mf") \
-                                    .classes("w-80").mark("upload")
-                            model_editor = ui.codemirror("", language="JSON", on_change=lambda e: model_edited(e.value)) \
-                                .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0").mark("model-editor")
-                            model_summary = ui.code("", language="text").classes("w-full").mark("model-summary")
-                    with ui.tab_panel(t_style).style("overflow-y: auto"):
-                        style_box = ui.column().classes("w-full p-3 gap-3")
-                error_box = ui.label("").classes("ts-errors text-red-800 bg-red-50 border-t-2 border-red-400 "
-                                                 "text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
-        with splitter.after:
-            with ui.element("div").classes("ts-right w-full"):
-                with ui.element("div").classes("ts-preview") as preview:
-                    mode_chip = ui.badge("", color="indigo").classes("ts-mode-chip text-sm").mark("mode-chip")
-                    image = ui.interactive_image(events=["mousedown", "dblclick"],
-                                                 on_mouse=lambda e: mouse(e)).classes("ts-image").mark("preview")
-                info = ui.label("").classes("ts-frame-info text-xs text-gray-600 px-2").mark("frame-info")
+    def _body(self) -> None:
+        """Tabs left (shaders, model, style, errors), preview right."""
+        studio = self.studio
+        with ui.splitter(value=42).classes("w-full ts-main") as splitter:
+            with splitter.before:
+                with ui.element("div").classes("ts-left w-full"):
+                    with ui.tabs().props("dense align=left").classes("w-full") as tabs:
+                        t_vert = ui.tab("Vertex shader")
+                        t_frag = ui.tab("Fragment shader")
+                        t_model = ui.tab("Model")
+                        t_style = ui.tab("Style")
+                    first = t_style if self.s.uses_style else t_frag
+                    with ui.tab_panels(tabs, value=first).props("keep-alive").classes("w-full ts-panels"):
+                        with ui.tab_panel(t_vert):
+                            self.vert_panel, self.vert = self._shader_editor("vertex")
+                        with ui.tab_panel(t_frag):
+                            self.frag_panel, self.frag = self._shader_editor("fragment")
+                        with ui.tab_panel(t_model):
+                            with ui.column().classes("w-full h-full gap-1 p-1"):
+                                with ui.row().classes("w-full items-center gap-2"):
+                                    self.model_label = ui.label().classes("ts-model-name text-sm text-gray-700") \
+                                        .mark("model-name")
+                                    ui.upload(label=f"Upload or drop a model (up to {human_size(studio.config.max_upload)})",
+                                              auto_upload=True, max_file_size=studio.config.max_upload,
+                                              on_upload=self.on_upload, on_rejected=self.rejected) \
+                                        .props("dense flat bordered accept=.json,.js,.obj,.ply,.stl,.off,.gltf,.glb,.3mf") \
+                                        .classes("w-80").mark("upload")
+                                self.model_editor = ui.codemirror("", language="JSON", on_change=lambda e: self.model_edited(e.value)) \
+                                    .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0") \
+                                    .mark("model-editor")
+                                self.model_summary = ui.code("", language="text").classes("w-full").mark("model-summary")
+                        with ui.tab_panel(t_style).style("overflow-y: auto"):
+                            self.style_box = ui.column().classes("w-full p-3 gap-3")
+                    self.error_box = ui.label("").classes("ts-errors text-red-800 bg-red-50 border-t-2 border-red-400 "
+                                                          "text-sm whitespace-pre-wrap px-2 py-1").mark("errors")
+            with splitter.after:
+                with ui.element("div").classes("ts-right w-full"):
+                    with ui.element("div").classes("ts-preview") as self.preview:
+                        self.mode_chip = ui.badge("", color="indigo").classes("ts-mode-chip text-sm").mark("mode-chip")
+                        self.image = ui.interactive_image(events=["mousedown", "dblclick"], on_mouse=self.mouse) \
+                            .classes("ts-image").mark("preview")
+                    self.info = ui.label("").classes("ts-frame-info text-xs text-gray-600 px-2").mark("frame-info")
 
-    # -- frame and status plumbing
-    def show_frame(src: str) -> None:
-        image.set_source(src)
-        info.set_text(f"{s.size[0]}×{s.size[1]} · {s.stats.last_render_ms:.0f} ms render · "
-                      f"{s.stats.last_total_ms:.0f} ms total · frame {s.seq} · "
-                      f"drag: orbit, wheel: zoom, double-click: reset")
+    def _events(self) -> None:
+        s, client = self.s, self.client
+        self.image.on("mousemove", self.drag, ["clientX", "clientY", "buttons"], throttle=0.03)
+        self.image.on("wheel", self.wheel, ["deltaY"], throttle=0.03)
+        self.image.on("loaded", lambda _: s.frame_loaded(), ["width"])
+        ui.on("ts_resize", self.resize)
+        client.on_disconnect(lambda: s.set_connected(False))
+        client.on_connect(lambda: s.set_connected(True))
+        client.on_delete(s.close)
 
-    shown_marks: dict[str, Any] = {"vertex": None, "fragment": None, "dirty": None}
+    async def _after_connect(self) -> None:
+        """After the page is up: size, local storage, first-run notices. A page whose browser never
+        connects (a script that fetched it to post an upload) is closed with its model."""
+        studio, client, s = self.studio, self.client, self.s
+        try:
+            await client.connected(timeout=studio.config.connect_timeout_s)
+        except ClientConnectionTimeout:
+            log.info("a page was never connected to within %g s: closed", studio.config.connect_timeout_s)
+            if not client.is_deleted:
+                client.delete()
+            return
+        if client.is_deleted:
+            return
+        s.set_connected(True)
+        client.run_javascript(f"tsObserve('c{self.preview.id}')")
+        if self.problem:
+            ui.notify(self.problem, type="warning", multi_line=True, timeout=10000)
+        try:
+            stored = await client.run_javascript(f"localStorage.getItem({json.dumps(LOCAL_KEY)})", timeout=5)
+        except TimeoutError:
+            stored = None
+        local = _local_workspace(stored) if isinstance(stored, str) else None
+        if local is not None and local.saved_at > self.saved_at:
+            await self.apply_workspace(local)
 
-    def show_status() -> None:
+    # -- what the page shows
+    def show_frame(self, src: str) -> None:
+        s = self.s
+        self.image.set_source(src)
+        self.info.set_text(f"{s.size[0]}×{s.size[1]} · {s.stats.last_render_ms:.0f} ms render · "
+                           f"{s.stats.last_total_ms:.0f} ms total · frame {s.seq} · "
+                           f"drag: orbit, wheel: zoom, double-click: reset")
+
+    def show_status(self) -> None:
+        s, shown = self.s, self._shown
         lines = s.status_text()
-        error_box.set_text("\n".join(lines))
-        error_box.set_visibility(bool(lines))
+        self.error_box.set_text("\n".join(lines))
+        self.error_box.set_visibility(bool(lines))
         stage, line, message = s.error_lines()
-        for name, editor in (("vertex", vert), ("fragment", frag)):
+        for name, editor in (("vertex", self.vert), ("fragment", self.frag)):
             want = line if stage == name and line else None
-            if shown_marks[name] != want:
-                shown_marks[name] = want
+            if shown[name] != want:
+                shown[name] = want
                 # through the component's methods, not its props: a prop update re-sends the whole
                 # editor value, which would undo keystrokes typed since (the user is typing right now)
                 editor.run_method("setDecorations", [{"kind": "line", "line": want, "class": "ts-error-line"}] if want else [])
                 editor.run_method("setLineTooltips", {str(want): message} if want else {})
-        if shown_marks.get("model") != s.model.key:        # the Model tab's text was parsed again
-            show_model_label()
+        if shown["model"] != s.model.key:        # the Model tab's text was parsed again
+            self.show_model_label()
         dirty = s.unsaved
-        unsaved.set_visibility(dirty)
-        if client.has_socket_connection and shown_marks.get("dirty") != dirty:
-            shown_marks["dirty"] = dirty
-            client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};")
-        show_mode()
+        self.unsaved.set_visibility(dirty)
+        if self.client.has_socket_connection and shown["dirty"] != dirty:
+            shown["dirty"] = dirty
+            self.client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};")
+        self.show_mode()
 
-    shown_mode: dict[str, Any] = {"mode": None}
-
-    def show_mode() -> None:
+    def show_mode(self) -> None:
         """Make plain what draws: a built-in style (the shader tabs say they are unused) or the user's shaders."""
+        s = self.s
         mode = s.style_name if s.uses_style else None
-        if shown_mode.get("set") and shown_mode["mode"] == mode:
+        if self._mode_shown and self._mode == mode:
             return
-        shown_mode["mode"], shown_mode["set"] = mode, True
-        for banner in banners:
+        self._mode, self._mode_shown = mode, True
+        for banner in self.banners:
             banner.set_visibility(mode is not None)
             if mode is not None:
                 banner.label.set_text(f"Not used: the built-in style '{mode}' draws the preview "
                                       f"(Style tab). These shaders draw again when you switch back.")
-        for panel in (vert_panel, frag_panel):
+        for panel in (self.vert_panel, self.frag_panel):
             if mode is not None:
                 panel.classes(add="ts-unused")
             else:
                 panel.classes(remove="ts-unused")
-        mode_chip.set_text(f"built-in style: {mode}" if mode is not None else "user shaders")
-        mode_chip.props(f"color={'deep-orange' if mode is not None else 'indigo'}")
+        self.mode_chip.set_text(f"built-in style: {mode}" if mode is not None else "user shaders")
+        self.mode_chip.props(f"color={'deep-orange' if mode is not None else 'indigo'}")
+        top = s.style_name if s.uses_style else EDITOR
+        if self.style_picker.value != top:
+            self.style_picker.set_value(top)          # its handler sees the style already drawn: nothing more
 
-    def use_shaders() -> None:
-        from .app import EDITOR
-        s.set_style(EDITOR)
-        style_tab.build(style_box, s, show_mode)
-        show_mode()
+    def show_shaders(self, vertex: str, fragment: str) -> None:
+        self.vert.set_value(vertex)
+        self.frag.set_value(fragment)
 
-    def show_shaders(vertex: str, fragment: str) -> None:
-        vert.set_value(vertex)
-        frag.set_value(fragment)
-
-    s.show_frame, s.show_status, s.show_shaders = show_frame, show_status, show_shaders
-    def notify_tab(text: str, kind: str) -> None:
+    def notify_tab(self, text: str, kind: str) -> None:
         """A toast from the tab's background render loop: NiceGUI finds no slot there, so in the
         page's own client (its layout) explicitly."""
-        if s.closed or client.is_deleted:
+        if self.s.closed or self.client.is_deleted:
             return
-        with client:
+        with self.client:
             ui.notify(text, type=kind, position="top", timeout=6000)
 
-    s.notify = notify_tab
-
-    def show_model_label() -> None:
+    def show_model_label(self) -> None:
         """The model's name, counts and the readers' warnings (a material library not found...)."""
-        shown_marks["model"] = s.model.key
-        notes = "".join(f" · {n}" for n in s.model.notes)
-        model_label.set_text(f"{s.model.name}: {s.model.mesh.vertex_count:,} vertices, "
-                             f"{s.model.mesh.triangle_count:,} triangles{notes}")
+        model = self.s.model
+        self._shown["model"] = model.key
+        notes = "".join(f" · {n}" for n in model.notes)
+        self.model_label.set_text(f"{model.name}: {model.mesh.vertex_count:,} vertices, "
+                                  f"{model.mesh.triangle_count:,} triangles{notes}")
 
-    def show_model() -> None:
-        name = s.model.name
-        show_model_label()
+    def show_model(self) -> None:
+        s = self.s
+        self.show_model_label()
         if s.model_text is not None:
-            model_editor.set_language(language_for(name))
-            model_editor.set_value(s.model_text)
-            model_editor.set_visibility(True)
-            model_summary.set_visibility(False)
+            self.model_editor.set_language(language_for(s.model.name))
+            self.model_editor.set_value(s.model_text)
+            self.model_editor.set_visibility(True)
+            self.model_summary.set_visibility(False)
         else:
-            model_summary.set_content(summary(s.model) + f"\n\n(the Model tab shows text models up to "
-                                      f"{human_size(EDITABLE_LIMIT)}; this one is summarised)")
-            model_editor.set_visibility(False)
-            model_summary.set_visibility(True)
+            self.model_summary.set_content(summary(s.model) + f"\n\n(the Model tab shows text models up to "
+                                           f"{human_size(EDITABLE_LIMIT)}; this one is summarised)")
+            self.model_editor.set_visibility(False)
+            self.model_summary.set_visibility(True)
 
-    model_updating = {"on": False}
-
-    def model_edited(text: str) -> None:
-        if model_updating["on"] or text == s.model_text:
-            return
-        s.set_model_text(text)
-
-    def refresh_model_tab() -> None:
-        model_updating["on"] = True
+    def refresh_model_tab(self) -> None:
+        self._model_updating = True
         try:
-            show_model()
+            self.show_model()
         finally:
-            model_updating["on"] = False
+            self._model_updating = False
 
-    style_tab.build(style_box, s, show_mode)
-    refresh_model_tab()
-    show_status()
-    show_mode()
+    def rebuild_style_tab(self) -> None:
+        style_tab.build(self.style_box, self.s, self.show_mode)
 
-    # -- events
-    def mouse(e: events.MouseEventArguments) -> None:
+    # -- what draws
+    def style_options(self) -> dict[str, str]:
+        """The top bar's style picker: the presets, then the editors' shaders."""
+        options = {name: name for name in style_names()}
+        options[EDITOR] = SHADERS_LABEL
+        return options
+
+    def pick_style(self, name: Any) -> None:
+        """The top bar's style picker (a browser can send anything: only a listed name is taken)."""
+        if not isinstance(name, str) or name not in self.style_options() or name == self._drawn_style():
+            return
+        self.s.set_style(name)
+        self.rebuild_style_tab()
+        self.show_mode()
+
+    def _drawn_style(self) -> str:
+        return self.s.style_name if self.s.uses_style else EDITOR
+
+    def use_shaders(self) -> None:
+        self.pick_style(EDITOR)
+
+    def model_edited(self, text: str) -> None:
+        if self._model_updating or text == self.s.model_text:
+            return
+        self.s.set_model_text(text)
+
+    # -- the preview's mouse and size (numbers from the browser: checked)
+    def mouse(self, e: events.MouseEventArguments) -> None:
         if e.type == "dblclick":
-            s.view.reset()
-            s.request()
+            self.s.view.reset()
+            self.s.request()
         elif e.type == "mousedown":
-            s.view.release()
+            self.s.view.release()
 
-    def drag(e: events.GenericEventArguments) -> None:
-        a = e.args or {}
-        if s.view.drag(float(a.get("clientX", 0)), float(a.get("clientY", 0)), int(a.get("buttons", 0))):
-            s.request()
+    def drag(self, e: events.GenericEventArguments) -> None:
+        a = e.args if isinstance(e.args, dict) else {}
+        x, y, buttons = _number(a.get("clientX")), _number(a.get("clientY")), _number(a.get("buttons"))
+        if x is None or y is None or buttons is None:
+            return
+        if self.s.view.drag(x, y, int(buttons) if abs(buttons) < 2**31 else 0):
+            self.s.request()
 
-    def wheel(e: events.GenericEventArguments) -> None:
-        s.view.wheel(float((e.args or {}).get("deltaY", 0)))
-        s.request()
+    def wheel(self, e: events.GenericEventArguments) -> None:
+        delta = _number((e.args if isinstance(e.args, dict) else {}).get("deltaY"))
+        if delta is None:
+            return
+        self.s.view.wheel(delta)
+        self.s.request()
 
-    image.on("mousemove", drag, ["clientX", "clientY", "buttons"], throttle=0.03)
-    image.on("wheel", wheel, ["deltaY"], throttle=0.03)
-    image.on("loaded", lambda _: s.frame_loaded(), ["width"])
-    ui.on("ts_resize", lambda e: s.resize((e.args or {}).get("width", 640), (e.args or {}).get("height", 480)))
+    def resize(self, e: events.GenericEventArguments) -> None:
+        a = e.args if isinstance(e.args, dict) else {}
+        w, h = _number(a.get("width")), _number(a.get("height"))
+        if w is not None and h is not None:
+            self.s.resize(w, h)
 
-    async def pick_example(name: str | None) -> None:
+    # -- models
+    async def pick_example(self, name: str | None) -> None:
         if not name:
             return
         try:
-            model, digest = await asyncio.to_thread(studio.example, name)
+            model, digest = await asyncio.to_thread(self.studio.example, name)
         except ModelError as exc:
             ui.notify(str(exc), type="negative")
             return
-        s.use_model(model, digest)
-        refresh_model_tab()
-        picker.set_value(None)
+        self.s.use_model(model, digest)
+        self.refresh_model_tab()
+        self.picker.set_value(None)
 
-    async def on_upload(e: events.UploadEventArguments) -> None:
+    async def on_upload(self, e: events.UploadEventArguments) -> None:
+        studio, s = self.studio, self.s
         f = e.file
         if f.size() > studio.config.max_upload:
             ui.notify(f"{f.name}: {human_size(f.size())} is over the upload limit of "
@@ -330,18 +434,20 @@ async def build(studio, client: Client) -> None:
         except ModelError as exc:
             ui.notify(f"could not read the upload: {exc}", type="negative", multi_line=True, timeout=10000)
             s.model_error = str(exc)
-            show_status()
+            self.show_status()
             return
         digest = await asyncio.to_thread(studio.store.store_model, data, model.name) if model.text is None else None
         s.use_model(model, digest)
-        refresh_model_tab()
+        self.refresh_model_tab()
         ui.notify(f"loaded {model.name}: {model.mesh.triangle_count:,} triangles", type="positive")
 
-    def rejected() -> None:
-        ui.notify(f"that file is over the upload limit of {human_size(studio.config.max_upload)} "
+    def rejected(self) -> None:
+        ui.notify(f"that file is over the upload limit of {human_size(self.studio.config.max_upload)} "
                   f"(start the studio with --max-upload to allow more)", type="negative")
 
-    async def save() -> None:
+    # -- saving
+    async def save(self) -> None:
+        studio, s = self.studio, self.s
         ws = s.workspace()
         try:
             saved = await asyncio.to_thread(studio.store.save, ws, s.browser_id)
@@ -351,17 +457,39 @@ async def build(studio, client: Client) -> None:
         blob = json.dumps(saved.to_json())
         stored_locally = len(blob) <= LOCAL_LIMIT
         if stored_locally:
-            client.run_javascript(f"localStorage.setItem({json.dumps(LOCAL_KEY)}, {json.dumps(blob)});")
+            self.client.run_javascript(f"localStorage.setItem({json.dumps(LOCAL_KEY)}, {json.dumps(blob)});")
         s.mark_saved()
         where = "browser storage and the workspace directory" if stored_locally else \
             "the workspace directory (too large for browser storage)"
         ui.notify(f"Success — workspace saved to {where}", type="positive", position="top")
         log.info("workspace saved to %s", studio.store.root)
 
-    async def export_png() -> None:
-        await deliver(exports.png(studio, s))
+    async def apply_workspace(self, ws: Workspace) -> None:
+        """Browser storage holds a newer save than the server (e.g. a new --workspace directory)."""
+        s = self.s
+        try:
+            model, digest = await asyncio.to_thread(self.studio.model_of, ws)
+        except (ModelError, WorkspaceError) as exc:
+            ui.notify(f"browser storage holds a workspace whose model does not read: {exc}", type="warning")
+            return
+        self.vert.set_value(ws.vertex)
+        self.frag.set_value(ws.fragment)
+        s.style_name = ws.style
+        s.restore_params(ws.params)
+        s.use_model(model, digest)
+        s.model_text = ws.model_text if ws.model_text is not None else None
+        self.refresh_model_tab()
+        self.rebuild_style_tab()
+        self.show_mode()
+        s.mark_saved()
+        ui.notify("restored the workspace saved in this browser", type="info")
 
-    async def export_turntable(suffix: str) -> None:
+    # -- exports
+    async def export_png(self) -> None:
+        await self.deliver(exports.png(self.studio, self.s))
+
+    async def export_turntable(self, suffix: str) -> None:
+        s = self.s
         what = suffix.lstrip(".").upper()
         if s.export_progress is not None:
             ui.notify(f"a turntable {s.export_progress[0]} is being rendered; wait for it to finish", type="warning")
@@ -370,20 +498,20 @@ async def build(studio, client: Client) -> None:
 
         def progress(done: int, total: int) -> None:
             s.export_progress = (what, done, total)
-            progress_label.set_text(f"{what} {done}/{total}")
-            progress_bar.set_value(done / total if total else 0.0)
+            self.progress_label.set_text(f"{what} {done}/{total}")
+            self.progress_bar.set_value(done / total if total else 0.0)
 
         s.export_progress = (what, 0, 0)
-        progress_label.set_text(f"{what} starting…")
-        progress_bar.set_value(0.0)
-        progress_box.set_visibility(True)
+        self.progress_label.set_text(f"{what} starting…")
+        self.progress_bar.set_value(0.0)
+        self.progress_box.set_visibility(True)
         try:
-            await deliver(exports.turntable(studio, s, suffix, progress))
+            await self.deliver(exports.turntable(self.studio, s, suffix, progress))
         finally:
             s.export_progress = None
-            progress_box.set_visibility(False)
+            self.progress_box.set_visibility(False)
 
-    async def deliver(job) -> None:
+    async def deliver(self, job) -> None:
         try:
             out = await job
         except exports.ExportFailed as exc:
@@ -391,52 +519,13 @@ async def build(studio, client: Client) -> None:
             return
         ui.download.content(out.data, out.filename, out.mime)
 
-    async def apply_workspace(ws: Workspace) -> None:
-        """Browser storage holds a newer save than the server (e.g. a new --workspace directory)."""
-        try:
-            model, digest = await asyncio.to_thread(studio.model_of, ws)
-        except (ModelError, WorkspaceError) as exc:
-            ui.notify(f"browser storage holds a workspace whose model does not read: {exc}", type="warning")
-            return
-        vert.set_value(ws.vertex)
-        frag.set_value(ws.fragment)
-        s.style_name = ws.style
-        s.restore_params(ws.params)
-        s.use_model(model, digest)
-        s.model_text = ws.model_text if ws.model_text is not None else None
-        refresh_model_tab()
-        style_tab.build(style_box, s, show_mode)
-        show_mode()
-        s.mark_saved()
-        ui.notify("restored the workspace saved in this browser", type="info")
 
-    client.on_disconnect(lambda: s.set_connected(False))
-    client.on_connect(lambda: s.set_connected(True))
-    client.on_delete(s.close)
-    s.start()
-
-    # -- after the page is up: size, local storage, first-run notices. A page whose browser never
-    # connects (a script that fetched it to post an upload) is closed with its model.
-    try:
-        await client.connected(timeout=studio.config.connect_timeout_s)
-    except ClientConnectionTimeout:
-        log.info("a page was never connected to within %g s: closed", studio.config.connect_timeout_s)
-        if not client.is_deleted:
-            client.delete()
-        return
-    if client.is_deleted:
-        return
-    s.set_connected(True)
-    client.run_javascript(f"tsObserve('c{preview.id}')")
-    if problem:
-        ui.notify(problem, type="warning", multi_line=True, timeout=10000)
-    try:
-        stored = await client.run_javascript(f"localStorage.getItem({json.dumps(LOCAL_KEY)})", timeout=5)
-    except TimeoutError:
-        stored = None
-    local = _local_workspace(stored) if stored else None
-    if local is not None and local.saved_at > saved_at:
-        await apply_workspace(local)
+def _number(value: Any) -> float | None:
+    """A finite number from a browser's event, or None (strings, NaN, objects... are not taken)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    number = float(value)
+    return number if math.isfinite(number) else None
 
 
 def _local_workspace(stored: str) -> Workspace | None:

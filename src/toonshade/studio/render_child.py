@@ -48,18 +48,22 @@ def shader_error_info(exc: Exception) -> dict[str, Any]:
 
 
 class Painter:
-    """The render loop's state: one Renderer, cached meshes."""
+    """The render loop's state: one Renderer, cached meshes.
+
+    Every frame is ``Renderer.render(mesh, style=..., camera="fit", yaw=, pitch=,
+    zoom=, size=)`` and every turntable ``Renderer.frames``: the calls
+    ``toonshade render --camera fit`` and ``toonshade turntable`` make, so the
+    studio shows what the command line writes.
+    """
 
     def __init__(self) -> None:
         self.renderer = None
         self.meshes: OrderedDict[str, Any] = OrderedDict()
 
-    def _renderer(self, width: int, height: int):
+    def _renderer(self):
         import toonshade
         if self.renderer is None:
-            self.renderer = toonshade.Renderer(width=width, height=height)
-        elif (self.renderer.width, self.renderer.height) != (width, height):
-            self.renderer.resize(width, height)
+            self.renderer = toonshade.Renderer()
         return self.renderer
 
     def keep_mesh(self, key: str, mesh: Any) -> None:
@@ -68,13 +72,18 @@ class Painter:
         while len(self.meshes) > MESH_CACHE:
             self.meshes.popitem(last=False)
 
+    @staticmethod
+    def render_kwargs(req: dict, shaders: tuple[str, str] | None) -> dict:
+        """The keyword arguments of ``Renderer.render`` for a request (and these shaders)."""
+        kwargs = dict(req.get("options") or {})
+        kwargs.update(style=req["style"], camera="fit", yaw=req["yaw"], pitch=req["pitch"],
+                      zoom=req.get("zoom", 1.0), size=(req["width"], req["height"]))
+        if shaders:
+            kwargs["vertex_shader"], kwargs["fragment_shader"] = shaders
+        return kwargs
+
     def _draw(self, req: dict, shaders: tuple[str, str] | None) -> Any:
-        r = self._renderer(req["width"], req["height"])
-        vertex, fragment = shaders if shaders else (None, None)
-        return r.render(self.meshes[req["mesh_key"]], style=req["style"],
-                        yaw=req["yaw"], pitch=req["pitch"], camera=req.get("camera"),
-                        vertex_shader=vertex, fragment_shader=fragment,
-                        **req.get("options", {}))
+        return self._renderer().render(self.meshes[req["mesh_key"]], **self.render_kwargs(req, shaders))
 
     def render(self, req: dict) -> dict:
         import toonshade
@@ -98,38 +107,41 @@ class Painter:
                 "width": int(img.shape[1]), "height": int(img.shape[0]),
                 "render_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3}
 
-
     def turntable(self, req: dict, progress=None) -> dict:
-        """One full turn (2 pi about the model's axis), written by toonshade.export, as bytes."""
-        import math
+        """One full turn from the request's view (``Renderer.frames``, ``turns=1``), written by
+        toonshade.export, as bytes."""
         import os
         import tempfile
+
+        import toonshade
         from ..export import write_frames
         if req["mesh_key"] not in self.meshes:
             return {"ok": False, "need_mesh": True, "image": None, "error": None}
         spec = req["export"]
-        n = int(spec["frames"])
-        import toonshade
+        n, fps = int(spec["frames"]), float(spec["fps"])
+        r = self._renderer()
         shaders = req.get("shaders")
-        try:
-            first = self._draw(req, shaders)
-        except toonshade.ShaderError:
-            if req.get("fallback") is None:
-                raise
-            shaders = req["fallback"]                  # the editors' program does not compile: the last good one
-            first = self._draw(req, shaders)
-        del first
+        if shaders:
+            try:
+                r.compile(*shaders)
+            except toonshade.ShaderError:
+                if req.get("fallback") is None:
+                    raise
+                shaders = req["fallback"]            # the editors' program does not compile: the last good one
+        kwargs = self.render_kwargs(req, shaders)
+        turning = r.frames(self.meshes[req["mesh_key"]], count=n, turns=1, fps=fps, **kwargs)
         t0 = time.perf_counter()
+
         def frames():
-            for k in range(n):
-                img = self._draw(dict(req, yaw=req["yaw"] + 2 * math.pi * k / n), shaders)
+            for k, img in enumerate(turning):
                 if progress is not None:
                     progress(k + 1, n)
                 yield img
+
         fd, tmp = tempfile.mkstemp(suffix=spec["suffix"])
         os.close(fd)
         try:
-            write_frames(tmp, frames(), fps=float(spec["fps"]))
+            write_frames(tmp, frames(), fps=fps)
             with open(tmp, "rb") as fh:
                 data = fh.read()
         finally:

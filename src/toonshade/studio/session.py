@@ -17,7 +17,7 @@ from ..mesh.errors import ModelError
 from .frames import data_url
 from .models import LoadedModel, released_model
 from .params import ParamError, SceneOptions, values_of, with_params, with_value
-from .view import Bounds, View
+from .view import View
 from .worker import FrameRequest, FrameResult, program_key
 from .workspace import Workspace
 
@@ -46,7 +46,6 @@ class Session:
         self.vertex, self.fragment = workspace.vertex, workspace.fragment
         self.applied: tuple[str, str] = (workspace.vertex, workspace.fragment)
         self.model = model
-        self._bounds: tuple[str, Bounds] | None = None
         self.model_text: str | None = workspace.model_text if workspace.model_text is not None else model.text
         self.model_hash = workspace.model_hash if workspace.model_text is None else model_bytes_hash
         self.style_name = workspace.style
@@ -102,7 +101,7 @@ class Session:
         self.studio.worker.forget(self.token, {self.model.key} - in_use)
         # whatever still refers to this tab (its widgets' handlers until NiceGUI lets go of them)
         # holds no model and no image any more
-        self.model, self.model_text, self.last_image, self._bounds = released_model(), None, None, None
+        self.model, self.model_text, self.last_image = released_model(), None, None
         for task in (self._task, self._model_task):
             if task is not None:
                 task.cancel()
@@ -264,11 +263,6 @@ class Session:
         self._dirty = True
         self._wake.set()
 
-    def bounds(self) -> Bounds:
-        if self._bounds is None or self._bounds[0] != self.model.key:
-            self._bounds = (self.model.key, Bounds(self.model.mesh))
-        return self._bounds[1]
-
     def frame_request(self, **overrides: Any) -> FrameRequest:
         applied = self.applied
         good = self.good or self.studio.default_shaders
@@ -284,8 +278,7 @@ class Session:
             style, options = "thesis", {"background": self.scene.background}
         req = FrameRequest(session=self.token, mesh_key=self.model.key, mesh=self.model.mesh, width=w, height=h,
                            shaders=shaders, fallback=fallback, style=style, yaw=self.view.current_yaw(),
-                           pitch=self.view.pitch, camera=self.view.camera_for(self.bounds(), w / h),
-                           options=options, format=self.format)
+                           pitch=self.view.pitch, zoom=self.view.zoom, options=options, format=self.format)
         for key, value in overrides.items():
             setattr(req, key, value)
         return req

@@ -1,13 +1,16 @@
-"""The preview's view: orbit (drag), zoom (wheel), reset (double-click), turning (Animate)."""
+"""The preview's view: orbit (drag), zoom (wheel), reset (double-click), turning (Animate).
+
+A view is three numbers over the Renderer's own fit camera (the command line's
+``--camera fit``): ``yaw`` and ``pitch`` turn the model, ``zoom`` dollies the
+camera (``Renderer.render(..., camera="fit", yaw=, pitch=, zoom=)``).
+"""
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
-
-from ..camera import Camera, fit_camera
 
 ANIMATE_RAD_PER_S = 1.0            # the thesis: 1 rad/s about the model's own vertical axis
 DRAG_RAD_PER_PX = 0.01
@@ -55,7 +58,9 @@ class View:
         self._drag = None
 
     def drag(self, x: float, y: float, buttons: int) -> bool:
-        """A mouse move; True when the view changed."""
+        """A mouse move; True when the view changed (numbers that are not finite are ignored)."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return False
         if not buttons & 1:
             self._drag = None
             return False
@@ -74,34 +79,7 @@ class View:
         return True
 
     def wheel(self, delta_y: float) -> None:
+        if not math.isfinite(delta_y):
+            return
         steps = max(-10.0, min(10.0, delta_y / 100.0))
         self.zoom = float(np.clip(self.zoom * ZOOM_PER_WHEEL_STEP ** (-steps), *ZOOM_RANGE))
-
-    def camera(self, mesh, aspect: float) -> Camera:
-        """See :meth:`camera_for`; ``mesh`` is a Mesh or a :class:`Bounds`."""
-        return self.camera_for(mesh if isinstance(mesh, Bounds) else Bounds(mesh), aspect)
-
-    def camera_for(self, bounds: "Bounds", aspect: float) -> Camera:
-        """The framing camera (the model's bounding sphere fills the view), moved in by ``zoom``.
-
-        Near and far are the thesis camera's (1 and 10000) where the model
-        allows: the thesis shader finds edges in 8-bit depth with a fixed
-        threshold, which a tight depth range would turn into black bands.
-        """
-        base = fit_camera(bounds, aspect)
-        target = np.asarray(base.target)
-        offset = (np.asarray(base.position) - target) / self.zoom
-        distance = float(np.linalg.norm(offset))
-        radius = float(bounds.sphere[1])
-        near = min(1.0, max(distance - radius * 1.05, distance * 1e-3))
-        return replace(base, position=tuple(target + offset), near=near, far=max(10000.0, distance + radius * 2))
-
-
-class Bounds:
-    """A mesh's bounding sphere, computed once (it sorts every index): what framing needs of a model."""
-
-    def __init__(self, mesh) -> None:
-        self.sphere = mesh.bounding_sphere()
-
-    def bounding_sphere(self):
-        return self.sphere

@@ -44,12 +44,12 @@ class FrameRequest:
     style: Any = "thesis"
     yaw: float = 0.0
     pitch: float = 0.0
-    camera: Any = None
+    zoom: float = 1.0                            # a dolly of the Renderer's fit camera (the CLI's --camera fit)
     options: dict[str, Any] = field(default_factory=dict)   # light, color, background, ...
     format: str = "jpeg"
     quality: int = 85
     op: str = "render"                           # or "turntable": a whole turn, written by toonshade.export
-    export: dict[str, Any] | None = None         # turntable: {"suffix": ".gif", "frames": n, "fps": f}
+    export: dict[str, Any] | None = None         # turntable: {"suffix": ".gif", "frames": n, "fps": f} (one turn)
     timeout: float | None = None                 # watchdog limit for this request (None: the worker's)
     on_start: Any = None                         # called (from the worker thread) when drawing begins
     on_progress: Any = None                      # turntable: called (worker thread) with (frames done, frames)
@@ -64,7 +64,7 @@ class FrameRequest:
     def message(self) -> dict[str, Any]:
         return {"op": self.op, "export": self.export, "mesh_key": self.mesh_key, "width": int(self.width), "height": int(self.height),
                 "shaders": self.shaders, "fallback": self.fallback, "style": self.style,
-                "yaw": float(self.yaw), "pitch": float(self.pitch), "camera": self.camera,
+                "yaw": float(self.yaw), "pitch": float(self.pitch), "zoom": float(self.zoom),
                 "options": self.options, "format": self.format, "quality": int(self.quality)}
 
 
