@@ -16,7 +16,7 @@ PIPLOG  := 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' |
 demo: $(STAMPS)/system-runtime $(STAMPS)/venv
 	@$(VENV)/bin/toonshade render --example spot --style cel --ssaa 2 -o $(DEMO_OUT)
 
-test: $(STAMPS)/system-test $(STAMPS)/venv-test $(STAMPS)/npm
+test: $(STAMPS)/system-test $(STAMPS)/venv $(STAMPS)/npm
 	@$(VPY) -m pytest -q
 
 $(STAMPS)/system-runtime: scripts/system-deps.sh
@@ -31,13 +31,10 @@ $(VPY):
 	@$(PY) -m venv $(VENV)
 	@$(VPY) -m pip install -q --upgrade pip $(PIPLOG)
 
+# everything, for both commands: the package, the studio extra and the test tools
 $(STAMPS)/venv: pyproject.toml | $(VPY)
-	@$(VPY) -m pip install -q -e . $(PIPLOG)
+	@$(VPY) -m pip install -q -e '.[test,studio]' $(PIPLOG)
 	@mkdir -p $(STAMPS) && touch $@
-
-$(STAMPS)/venv-test: pyproject.toml | $(VPY)
-	@$(VPY) -m pip install -q -e '.[test]' $(PIPLOG)
-	@mkdir -p $(STAMPS) && touch $@ $(STAMPS)/venv
 
 $(STAMPS)/npm: tests/js/package.json
 	@cd tests/js && npm install --no-audit --no-fund --silent

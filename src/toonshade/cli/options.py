@@ -62,11 +62,16 @@ def _color(ctx, param, value):
 
 # -- options of loading a model (every command that loads one takes them: @load_options) --
 
+def max_triangles_option(default: int = MAX_TRIANGLES):
+    """``--max-triangles N`` (``toonshade.load(max_triangles=)``) with this default (the studio's is lower)."""
+    return click.option("--max-triangles", "max_triangles", type=click.IntRange(1), default=default,
+                        show_default=f"{default:,}", metavar="N",
+                        help="Refuse a model that would expand to more triangles (checked from the counts "
+                             "the file declares, before it is built).")
+
+
 LOAD_OPTIONS = [
-    click.option("--max-triangles", "max_triangles", type=click.IntRange(1), default=MAX_TRIANGLES,
-                 show_default=f"{MAX_TRIANGLES:,}", metavar="N",
-                 help="Refuse a model that would expand to more triangles (checked from the counts "
-                      "the file declares, before it is built)."),
+    max_triangles_option(),
     click.option("--normals", type=click.Choice(NORMALS), default=None,
                  help="auto: the file's normals, or smooth ones split at --crease-angle where it has none; "
                       "file: as stored (flat where none); smooth; flat. [default: auto; file for the thesis style]"),
@@ -197,5 +202,5 @@ def model_stem(model: str | None, options: dict) -> str:
     return Path(model).stem if model is not None else str(options.get("example"))
 
 
-__all__ = ["LOAD_OPTIONS", "OPTION_NAMES", "load_kwargs", "load_model", "load_options", "model_stem",
+__all__ = ["LOAD_OPTIONS", "OPTION_NAMES", "load_kwargs", "load_model", "load_options", "max_triangles_option", "model_stem",
            "render_kwargs", "render_options"]

@@ -5,8 +5,27 @@ from pathlib import Path
 
 import click
 
-from ..studio.config import DEFAULT_HOST, DEFAULT_PORT, StudioConfig
+from ..mesh.errors import ToonshadeError
+from ..studio.config import DEFAULT_HOST, DEFAULT_MAX_TRIANGLES, DEFAULT_PORT, StudioConfig
 from ..studio.upload_limit import parse_size
+from .options import max_triangles_option
+
+#: how to get what the studio needs beyond the library (pyproject's `studio` extra)
+INSTALL_HINT = "pip install 'toonshade[studio]'"
+
+
+class StudioUnavailable(ToonshadeError):
+    """The studio's extra (NiceGUI, and FastAPI with it) is not installed."""
+
+
+def require_studio_extra() -> None:
+    """One line saying how to get the studio when its packages are missing (the CLI exits 2)."""
+    for module in ("nicegui", "fastapi"):
+        try:
+            __import__(module)
+        except ImportError:
+            raise StudioUnavailable(f"the studio needs NiceGUI ({module} is not installed): "
+                                    f"{INSTALL_HINT}") from None
 
 
 def _size(ctx, param, value):
@@ -36,16 +55,20 @@ def _size(ctx, param, value):
 @click.option("--transport", type=click.Choice(["data", "route"]), default="data", hidden=True)
 @click.option("--watchdog", type=click.FloatRange(0.1), default=5.0, show_default=True,
               help="Seconds a frame may take before the shader is stopped.")
-def command(model, host, token, port, no_browser, workspace, watch, max_upload, frame_format, transport, watchdog):
+@max_triangles_option(DEFAULT_MAX_TRIANGLES)
+def command(model, host, token, port, no_browser, workspace, watch, max_upload, frame_format, transport, watchdog,
+            max_triangles):
     """Open the studio: edit shaders, model and style, see the render live.
 
     MODEL (any format `toonshade info` reads) is shown first; by default a
     shipped example. Frames are rendered by the same renderer as
-    `toonshade render`.
+    `toonshade render --camera fit`. Needs the `studio` extra
+    (pip install 'toonshade[studio]').
     """
+    require_studio_extra()
     from ..studio import run
     config = StudioConfig(workspace=workspace.expanduser(), model=model, host=host, port=port,
                           show=not no_browser, watch=tuple(watch) if watch else None, max_upload=max_upload,
                           frame_format=frame_format, transport=transport, watchdog_s=watchdog,
-                          token=token or None)
+                          token=token or None, max_triangles=max_triangles)
     run(config)
