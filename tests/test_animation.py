@@ -30,10 +30,19 @@ MESH = object()
 
 def test_thesis_speed_one_radian_per_second():
     fake = FakeRenderer()
-    out = list(frames(fake, MESH, seconds=2, fps=30))
+    out = list(frames(fake, MESH, seconds=2, fps=30, speed=1))
     assert len(out) == 60
     assert fake.calls[30]["yaw"] == 1.0                      # frame 30 at 30 fps: 1 rad
     assert [c["yaw"] for c in fake.calls[:3]] == [0.0, 1 / 30, 2 / 30]
+
+
+def test_without_a_speed_every_length_loops_one_turn():
+    for kwargs in (dict(count=12), dict(seconds=0.4, fps=30), dict(), dict(turns=2, count=8)):
+        fake = FakeRenderer()
+        n = len(list(frames(fake, MESH, **kwargs)))
+        turns = kwargs.get("turns", 1)
+        assert fake.calls[1]["yaw"] == pytest.approx(2 * math.pi * turns / n), kwargs
+        assert fake.calls[0]["camera"] == "sphere"           # the turntable's framing: the scale stays put
 
 
 def test_speed_scales_the_angle_not_the_count():
@@ -125,18 +134,21 @@ def test_renderer_frames_turns_equal_stills(engine):
     out = list(renderer.frames(mesh, count=n, turns=1))
     assert len(out) == n
     for k in (0, 1, 5, n - 1):
-        still = renderer.render(mesh, yaw=2 * math.pi * k / n)
-        np.testing.assert_array_equal(out[k], still)
+        still = renderer.render(mesh, yaw=2 * math.pi * k / n, camera="sphere")
+        # the same frame; a program with its parameters compiled in may round a
+        # folded constant 1/255 differently on a pixel or two (llvmpipe)
+        diff = np.abs(out[k].astype(int) - still)
+        assert diff.max() <= 1 and (diff > 0).mean() < 0.001
     assert not np.array_equal(out[0], out[-1])
     # frame N would be frame 0 again: the model has turned exactly once
-    full_turn = renderer.render(mesh, yaw=2 * math.pi)
+    full_turn = renderer.render(mesh, yaw=2 * math.pi, camera="sphere")
     assert np.mean(np.any(full_turn != out[0], axis=2)) < 0.002
 
 
 def test_renderer_frames_thesis_animate_speed(engine):
     renderer, mesh = engine
-    out = list(renderer.frames(mesh, fps=30, count=31))
-    np.testing.assert_array_equal(out[30], renderer.render(mesh, yaw=1.0))
+    out = list(renderer.frames(mesh, fps=30, count=31, speed=1))
+    np.testing.assert_array_equal(out[30], renderer.render(mesh, yaw=1.0, camera="sphere"))
     assert not np.array_equal(out[0], out[30])
 
 
@@ -144,7 +156,7 @@ def test_renderer_frames_other_axes_turn_the_model(engine):
     renderer, mesh = engine
     for axis, key in (("x", "pitch"), ("z", "roll")):
         out = list(renderer.frames(mesh, count=4, turns=1, axis=axis))
-        np.testing.assert_array_equal(out[1], renderer.render(mesh, **{key: math.pi / 2}))
+        np.testing.assert_array_equal(out[1], renderer.render(mesh, camera="sphere", **{key: math.pi / 2}))
         assert not np.array_equal(out[0], out[1])
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from toonshade import Mesh
-from toonshade.camera import (THESIS_CAMERA, fit_camera, frustum, look_at, model_matrix, normal_matrix,
+from toonshade.camera import (THESIS_CAMERA, fit_camera, sphere_camera, frustum, look_at, model_matrix, normal_matrix,
                               orthographic, perspective, rotation_x, rotation_y, rotation_z, scale, translation)
 
 
@@ -82,12 +82,12 @@ def test_normal_matrix_keeps_normals_perpendicular_under_nonuniform_scale():
     assert abs(np.dot(t2, n2)) < 1e-9
 
 
-def test_fit_camera_encloses_the_bounding_sphere():
+def test_sphere_camera_encloses_the_bounding_sphere():
     pos = np.array([[10, 20, 30], [14, 20, 30], [10, 26, 30], [10, 20, 35]], dtype=float)
     mesh = Mesh(positions=pos, indices=[[0, 1, 2], [0, 2, 3]])
     centre, radius = mesh.bounding_sphere()
     for aspect in (0.5, 1.0, 2.0):
-        cam = fit_camera(mesh, aspect)
+        cam = sphere_camera(mesh, aspect)
         proj = cam.projection(aspect) @ cam.view
         extreme = []
         for axis in np.eye(3):
@@ -128,3 +128,17 @@ def test_frame_sphere_keeps_the_sphere_inside_its_share_whatever_turns_inside():
         extent = max(np.abs(n[:, 0]).max(), np.abs(n[:, 1]).max())
         assert FIT_FILL - 0.01 < extent <= FIT_FILL + 1e-6
         assert np.abs(n[:, 2]).max() < 1
+
+
+def test_fit_camera_frames_the_turned_model():
+    from toonshade.camera import FIT_FILL, rotation_y
+    pos = np.array([[0, 0, 0], [8, 0, 0], [0, 1, 0], [0, 0, 1], [8, 1, 1]], dtype=float)
+    mesh = Mesh(positions=pos, indices=[[0, 1, 2], [0, 2, 3], [1, 4, 2]])
+    for yaw in (0.0, 0.7, 1.6):
+        model = rotation_y(yaw)
+        cam = fit_camera(mesh, 1.0, model)
+        turned = pos @ model[:3, :3].T
+        n = _ndc(cam, 1.0, turned)
+        lo, hi = n.min(axis=0), n.max(axis=0)
+        assert np.allclose((lo[:2] + hi[:2]) / 2, 0, atol=2e-3)
+        assert abs(max(hi[0] - lo[0], hi[1] - lo[1]) / 2 - FIT_FILL) < 2e-3

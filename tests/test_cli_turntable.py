@@ -34,10 +34,15 @@ def png_frames(directory):
 
 @pytest.fixture(scope="module")
 def stills():
-    """Stills of spot at any yaw, from one renderer with the command's defaults."""
+    """Stills of spot at any yaw, from one renderer with the command's defaults
+    (a turntable's fit camera is the bounding sphere's)."""
     renderer = toonshade.Renderer(W, H)
     mesh = examples.load("spot")
-    yield lambda yaw, **kw: renderer.render(mesh, yaw=yaw, **kw)
+
+    def still(yaw, **kw):
+        kw.setdefault("camera", "thesis" if kw.get("style") == "thesis" else "sphere")
+        return renderer.render(mesh, yaw=yaw, **kw)
+    yield still
     renderer.close()
 
 
@@ -94,7 +99,8 @@ def test_gif_frames_keep_the_toon_colours_exactly(tmp_path, stills, ssaa):
 
 def test_thesis_animate_speed_frame_30_is_one_radian(tmp_path, stills):
     out = tmp_path / "frames"
-    assert turntable(tmp_path, "-o", str(out), "--frames", "31", "--fps", "30", "-q").exit_code == 0
+    assert turntable(tmp_path, "-o", str(out), "--frames", "31", "--fps", "30", "--speed", "1",
+                     "-q").exit_code == 0
     frames = png_frames(out)
     np.testing.assert_array_equal(frames[30][..., :3], stills(1.0)[..., :3])
     np.testing.assert_array_equal(frames[15][..., :3], stills(0.5)[..., :3])

@@ -62,12 +62,12 @@ def test_color_override_and_light(renderer):
 
 
 def test_ssaa_smooths_edges_and_keeps_size(renderer):
-    one = renderer.render(sphere(), style="diffuse", background="#000000", color="#ffffff", size=(48, 48))
-    four = renderer.render(sphere(), style="diffuse", background="#000000", color="#ffffff", size=(48, 48), ssaa=4)
+    one = renderer.render(sphere(), style="diffuse", color="#ffffff", size=(48, 48), transparent=True)
+    four = renderer.render(sphere(), style="diffuse", color="#ffffff", size=(48, 48), transparent=True, ssaa=4)
     assert four.shape == one.shape
-    def levels(img):
-        return len(np.unique(img[:, :, 0]))
-    assert levels(four) > levels(one)
+    def levels(img):                       # coverage levels at the silhouette
+        return len(np.unique(img[:, :, 3]))
+    assert levels(one) == 2 and levels(four) > 8
     with pytest.raises(RenderError, match="ssaa"):
         renderer.render(sphere(), ssaa=5)
 

@@ -3,8 +3,11 @@ about its own axis at ``speed`` rad/s (1 rad/s in the thesis) independent of
 the frame rate, or exactly ``turns`` full turns spread over the frames so
 that the animation loops seamlessly.
 
-Frame k shows the model turned by ``speed * k / fps`` radians, or, with
-``turns``, by ``2π * turns * k / N`` (N frames), so frame N would be frame 0.
+Frame k shows the model turned by ``2π * turns * k / N`` (N frames; one
+turn unless ``turns`` says), so frame N would be frame 0 and every turntable
+loops; only when ``speed`` is given and the length is set by a frame count or
+a duration does it turn at ``speed * k / fps`` radians instead (the thesis's
+Animate, at 1 rad/s).
 """
 from __future__ import annotations
 
@@ -41,15 +44,19 @@ def angle_key(axis: str) -> str:
     return key
 
 
-def frame_count(fps: float = 30, seconds: float | None = None, speed: float = 1.0,
+#: the turning speed (rad/s) that sets the length of ``turns`` turns when nothing else does
+DEFAULT_SPEED = 1.0
+
+
+def frame_count(fps: float = 30, seconds: float | None = None, speed: float | None = None,
                 turns: float | None = None, count: int | None = None) -> int:
     """How many frames an animation has: ``count``, or ``seconds * fps``, or
-    (``turns`` alone) the frames that ``turns`` turns take at ``speed`` rad/s.
-    With none of them: one turn."""
+    (``turns`` alone) the frames that ``turns`` turns take at ``speed`` rad/s
+    (:data:`DEFAULT_SPEED` unless given). With none of them: one turn."""
     fps = _finite("fps", fps)
     if fps <= 0:
         raise AnimationError(f"fps must be positive, not {fps:g}")
-    speed = _finite("speed", speed)
+    speed = DEFAULT_SPEED if speed is None else _finite("speed", speed)
     if count is not None and seconds is not None:
         raise AnimationError("give either a frame count or a duration in seconds, not both")
     if count is not None:
@@ -72,22 +79,24 @@ def frame_count(fps: float = 30, seconds: float | None = None, speed: float = 1.
     return max(1, round(fps * 2 * math.pi * abs(turns) / abs(speed)))
 
 
-def angles(fps: float = 30, seconds: float | None = None, speed: float = 1.0,
+def angles(fps: float = 30, seconds: float | None = None, speed: float | None = None,
            turns: float | None = None, count: int | None = None) -> np.ndarray:
     """The angle of every frame, in radians (float64)."""
     n = frame_count(fps, seconds, speed, turns, count)
-    mode = _turns_mode(turns, seconds, count)
-    return np.array([frame_angle(k, n, float(fps), float(speed), mode) for k in range(n)])
+    mode = _turns_mode(turns, seconds, count, speed)
+    speed = DEFAULT_SPEED if speed is None else float(speed)
+    return np.array([frame_angle(k, n, float(fps), speed, mode) for k in range(n)])
 
 
-def _turns_mode(turns, seconds, count):
-    """Turns spread over the frames, or None for the constant speed of the thesis."""
+def _turns_mode(turns, seconds, count, speed=None):
+    """Turns spread over the frames (a loop), or None for a constant ``speed``:
+    only when a speed is given and the length comes from a count or a duration."""
     if turns is not None:
         turns = _finite("turns", turns)
         if turns == 0:
             raise AnimationError("turns must not be 0")
         return turns
-    if seconds is None and count is None:
+    if speed is None or (seconds is None and count is None):
         return 1.0
     return None
 
@@ -101,19 +110,28 @@ def frame_angle(k: int, n: int, fps: float, speed: float, turns: float | None) -
 
 
 def frames(renderer, mesh, style=None, seconds: float | None = None, fps: float = 30,
-           speed: float = 1.0, axis: str = "y", turns: float | None = None,
+           speed: float | None = None, axis: str = "y", turns: float | None = None,
            count: int | None = None, **render_kwargs) -> Iterator[np.ndarray]:
     """Render the frames of a turntable one at a time (each an (H, W, 4) uint8
     RGBA array, as ``renderer.render`` gives). Arguments are checked now, not
     at the first frame. A ``yaw`` / ``pitch`` / ``roll`` in ``render_kwargs``
-    for the turning axis is the starting angle; the others stay fixed."""
+    for the turning axis is the starting angle; the others stay fixed.
+    The fit camera of a turntable is the bounding sphere's (``camera="sphere"``),
+    so the scale stays put while the model turns."""
     n = frame_count(fps, seconds, speed, turns, count)
-    mode = _turns_mode(turns, seconds, count)
+    mode = _turns_mode(turns, seconds, count, speed)
     key = angle_key(axis)
     start = _finite(key, render_kwargs.pop(key, 0.0) or 0.0)
-    fps, speed = float(fps), float(speed)
+    fps, speed = float(fps), DEFAULT_SPEED if speed is None else float(speed)
     if style is not None:
         render_kwargs["style"] = style
+    camera = render_kwargs.get("camera")
+    if camera is None:
+        from .styles import resolve_style
+        style_name = "thesis" if render_kwargs.get("vertex_shader") is not None else _default_style()
+        camera = resolve_style(render_kwargs.get("style") or style_name).default_camera
+    if camera == "fit":
+        render_kwargs["camera"] = "sphere"
 
     def generate() -> Iterator[np.ndarray]:
         for k in range(n):
@@ -123,4 +141,9 @@ def frames(renderer, mesh, style=None, seconds: float | None = None, fps: float 
     return generate()
 
 
-__all__ = ["AXES", "AnimationError", "angle_key", "angles", "frame_angle", "frame_count", "frames"]
+def _default_style() -> str:
+    from .render import DEFAULT_STYLE
+    return DEFAULT_STYLE
+
+
+__all__ = ["AXES", "DEFAULT_SPEED", "AnimationError", "angle_key", "angles", "frame_angle", "frame_count", "frames"]

@@ -16,7 +16,7 @@ from .mesh.errors import ToonshadeError
 __all__ = [
     "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",
     "look_at", "frustum", "perspective", "orthographic", "normal_matrix",
-    "Camera", "CameraError", "MAX_EXTENT", "check_extent", "thesis_camera", "fit_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
+    "Camera", "CameraError", "MAX_EXTENT", "check_extent", "thesis_camera", "fit_camera", "sphere_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
 ]
 
 
@@ -135,7 +135,7 @@ class Camera:
 THESIS_CAMERA = Camera(position=(0.0, 1.0, 2.5))
 
 
-def thesis_camera(mesh=None, aspect: float = 1.0) -> Camera:
+def thesis_camera(mesh=None, aspect: float = 1.0, model=None) -> Camera:
     """The thesis's scene camera; the model is drawn as stored (no re-centring)."""
     return THESIS_CAMERA
 
@@ -158,30 +158,33 @@ def check_extent(mesh, source: str | None = None) -> None:
                           f"32-bit GL (at most {MAX_EXTENT:.0e})")
 
 
-def fit_camera(mesh, aspect: float = 1.0, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
-               margin: float = 1.02) -> Camera:
-    """A camera whose view the mesh's bounding sphere fills.
+def fit_camera(mesh, aspect: float = 1.0, model=None, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
+               fill: float | None = None) -> Camera:
+    """The camera of a still: it looks from ``direction`` (by default the
+    thesis camera's, so both framings show the model from the same side) and
+    centres the model's projected bounds, which fill :data:`FIT_FILL` of the
+    limiting side (:func:`frame_points` on the model's convex hull, turned by
+    ``model``, the 4x4 model matrix of the frame)."""
+    check_extent(mesh)
+    fill = FIT_FILL if fill is None else fill
+    hull = getattr(mesh, "hull_points", None)
+    if hull is None:                                  # an object that only knows its sphere
+        return sphere_camera(mesh, aspect, model, fov, direction, fill)
+    points = np.asarray(hull(), dtype=np.float64)
+    if model is not None:
+        m = np.asarray(model, dtype=np.float64)
+        points = points @ m[:3, :3].T + m[:3, 3]
+    return frame_points(points, aspect, fov, direction, fill)
 
-    It looks at the sphere's centre from ``direction`` (by default the thesis
-    camera's direction, so both framings show the model from the same side);
-    the distance makes the sphere touch the narrower side of the view; near
-    and far hug the sphere for depth precision. The model turns about the
-    vertical axis through the sphere's centre, so it stays framed while turning.
-    """
+
+def sphere_camera(mesh, aspect: float = 1.0, model=None, fov: float = 45.0, direction=(0.0, 1.0, 2.5),
+                  fill: float | None = None) -> Camera:
+    """The camera of a turntable: the bounding sphere fills :data:`FIT_FILL`
+    of the limiting side, so the scale stays put while the model turns about
+    the sphere's centre (``model`` is not needed: the sphere does not turn)."""
     check_extent(mesh)
     centre, radius = mesh.bounding_sphere()
-    centre = np.asarray(centre, dtype=np.float64)
-    radius = float(radius) * margin
-    half_v = math.radians(fov) / 2.0
-    half_h = math.atan(math.tan(half_v) * aspect)
-    half = min(half_v, half_h)
-    distance = radius / math.sin(half)
-    d = np.asarray(direction, dtype=np.float64)
-    d /= np.linalg.norm(d)
-    eye = centre + d * distance
-    near = max(distance - radius * 1.05, distance * 1e-3)
-    far = distance + radius * 1.05
-    return Camera(position=tuple(eye), target=tuple(centre), fov=fov, near=near, far=far)
+    return frame_sphere(centre, radius, aspect, fov, direction, FIT_FILL if fill is None else fill)
 
 
 #: The share of the limiting side of the image that the fit camera fills with
@@ -262,5 +265,5 @@ def frame_points(points, aspect: float = 1.0, fov: float = 45.0, direction=(0.0,
     far = float(depth.max()) * 1.02
     return Camera(position=tuple(eye), target=tuple(eye - z * d), fov=fov, near=near, far=far)
 
-#: camera name -> factory(mesh, aspect) -> Camera
-CAMERAS = {"thesis": thesis_camera, "fit": fit_camera}
+#: camera name -> factory(mesh, aspect, model) -> Camera
+CAMERAS = {"thesis": thesis_camera, "fit": fit_camera, "sphere": sphere_camera}

@@ -230,15 +230,11 @@ class Renderer:
         if isinstance(camera, str):
             if camera not in CAMERAS:
                 raise RenderError(f"unknown camera {camera!r} (use one of: {', '.join(CAMERAS)})")
-            name = camera
-            cam = CAMERAS[camera](mesh, aspect)
+            name, cam = camera, None
         elif isinstance(camera, Camera):
             name, cam = "custom", camera
         else:
-            raise RenderError(f"camera must be 'fit', 'thesis' or a Camera, not {camera!r}")
-        cam = _dolly(cam, zoom)
-        if user and name == "fit":
-            cam = _thesis_depth_range(cam)
+            raise RenderError(f"camera must be one of {', '.join(CAMERAS)} or a Camera, not {camera!r}")
         pitch, yaw, roll = float(pitch), float(yaw), float(roll)
         if not all(np.isfinite((pitch, yaw, roll))):
             raise RenderError(f"yaw, pitch and roll must be finite numbers, not {yaw}, {pitch}, {roll}")
@@ -248,6 +244,13 @@ class Renderer:
         else:
             c = buffers.centre
             model = translation(*c) @ turn @ translation(*(-c))   # about the vertical through its centre
+        if cam is None:                  # a named camera frames the model as this frame shows it
+            cam = CAMERAS[name](mesh, aspect, model)
+        cam = _dolly(cam, zoom)
+        if user and name in ("fit", "sphere"):
+            cam = _thesis_depth_range(cam)
+        if name == "sphere":
+            name = "fit"                 # styles see one kind of fitted framing (the thesis's depth remap)
         light = np.asarray(style.light, dtype=np.float64)
         light = light / np.linalg.norm(light)
         background = (*style.background, 0.0 if transparent else 1.0)

@@ -31,12 +31,12 @@ def progress_bar(total: int, label: str, quiet: bool, stream=None):
 @click.option("--frames", "count", type=int, default=None, metavar="N", help="Number of frames.")
 @click.option("--seconds", type=float, default=None, metavar="S", help="Length in seconds (frames = S x fps).")
 @click.option("--fps", type=float, default=30.0, show_default=True, help="Frames per second.")
-@click.option("--speed", type=float, default=1.0, show_default=True, metavar="RAD/S",
-              help="Turning speed in radians per second (the thesis's Animate: 1).")
+@click.option("--speed", type=float, default=None, metavar="RAD/S",
+              help="Turn at this speed in radians per second (the thesis's Animate: 1) instead of "
+                   "one seamless turn over --frames / --seconds.")
 @click.option("--turns", type=float, default=None, metavar="T",
               help="Exactly T full turns spread over the frames, so the loop is seamless. "
-                   "[default: 1 turn when neither --frames nor --seconds is given; "
-                   "otherwise the model turns at --speed]")
+                   "[default: 1 turn over the frames, unless --speed is given]")
 @click.option("--axis", type=click.Choice(["x", "y", "z"], case_sensitive=False), default="y",
               show_default=True, help="The model's own axis it turns about.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary line.")

@@ -109,6 +109,25 @@ class Mesh:
         self.__dict__["_bounds_cache"] = (key, value)
         return value
 
+    def hull_points(self) -> np.ndarray:
+        """The vertices of the convex hull of the used vertices (all of them
+        where the hull is degenerate): what the projected bounds of the model
+        depend on, from any view. Computed once per geometry."""
+        key = self._geometry_key()
+        cached = self.__dict__.get("_hull_cache")
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        used = self.positions[np.unique(self.indices)] if self.triangle_count else self.positions
+        points = np.unique(np.asarray(used, dtype=np.float64), axis=0) if len(used) else np.zeros((1, 3))
+        if len(points) > 4:
+            try:
+                from scipy.spatial import ConvexHull
+                points = points[ConvexHull(points).vertices]
+            except Exception:          # flat or degenerate (qhull refuses): every point counts
+                pass
+        self.__dict__["_hull_cache"] = (key, points)
+        return points
+
     def face_normals(self) -> np.ndarray:
         """(F, 3) unit normals of the triangles (counter-clockwise = front)."""
         from .normals import face_normals
