@@ -1,7 +1,8 @@
 """The studio end to end: the real `toonshade studio` server, driven in headless Chromium.
 
 The steps build on each other (one server, one page), in file order:
-first load -> shader error -> fix -> save + reload -> animate/stop -> upload -> resize.
+first load (cel) -> the thesis protocol shaders from the top bar -> shader error -> fix ->
+save + reload -> animate/stop -> upload -> resize -> the Style tab.
 """
 from __future__ import annotations
 
@@ -45,8 +46,9 @@ def wait_new_frame(page, old: str, timeout: float = 20.0) -> str:
 
 
 def not_background(img: np.ndarray) -> float:
-    """Share of pixels that differ from the thesis background #eeeefa."""
-    return float((np.abs(img.astype(int) - (0xEE, 0xEE, 0xFA)).sum(axis=2) > 30).mean())
+    """Share of pixels that differ from the background (the frame's corner: #eeeefa for the
+    thesis's shaders, white for cel)."""
+    return float((np.abs(img.astype(int) - img[0, 0].astype(int)).sum(axis=2) > 30).mean())
 
 
 @pytest.fixture(scope="module")
@@ -63,16 +65,62 @@ def fragment_editor(page):
     return page.locator(".ts-fragment .cm-content")
 
 
-def test_first_load_shows_a_render(page, screenshots):
+def test_first_load_shows_the_cel_preview_and_a_style_picker_in_the_top_bar(page, screenshots):
     src = wait_for(lambda: frame_src(page).startswith("data:image/jpeg") and frame_src(page), what="first frame")
     img = decode(src)
     assert img.shape[0] > 100 and img.shape[1] > 100
     assert not_background(img) > 0.05, "the first frame shows no model"
-    assert "thesis" in fragment_editor(page).inner_text().lower() or "pass" in fragment_editor(page).inner_text()
+    assert (img[0, 0].astype(int) > 245).all(), f"the cel style's white background, not {img[0, 0]}"
+    page.locator(".ts-mode-chip", has_text="built-in style: cel").wait_for(timeout=10000)
+    top = page.locator(".ts-top-style")
+    assert "cel" in top.inner_text()
+    header = page.locator(".q-header").bounding_box()
+    assert header["height"] <= 60, f"the top bar wraps ({header['height']:.0f} px high)"
+    preview = page.locator(".ts-preview").bounding_box()
+    assert preview["y"] + preview["height"] <= 800 + 1, "the page is taller than the window"
     assert not page.locator(".q-dialog").count(), "an error dialog opened on first start"
     assert not page.locator(".ts-errors").is_visible()
-    time.sleep(0.5)
+    time.sleep(1.0)
+    try:
+        page.locator(".q-notification").first.wait_for(state="detached", timeout=5000)
+    except Exception:                                   # noqa: BLE001 - a toast in the picture is no failure
+        pass
     page.screenshot(path=str(screenshots / "studio-first-start.png"))
+    top.click()
+    options = page.locator(".q-menu .q-item")
+    options.first.wait_for(timeout=10000)
+    listed = [t.strip() for t in options.all_inner_texts()]
+    assert {"cel", "ink", "sketch", "gooch", "thesis", "Thesis protocol shaders"} <= set(listed), listed
+    page.keyboard.press("Escape")
+
+
+def test_the_top_bar_picks_the_thesis_protocol_shaders_and_long_lines_wrap(page):
+    before = frame_src(page)
+    page.locator(".ts-top-style").click()
+    page.get_by_role("option", name="Thesis protocol shaders").click()
+    page.locator(".ts-mode-chip", has_text="user shaders").wait_for(timeout=10000)
+    img = decode(wait_new_frame(page, before, timeout=30))
+    assert tuple(img[0, 0]) != (255, 255, 255) and not_background(img) > 0.05
+    text = fragment_editor(page).inner_text()
+    assert "thesis" in text.lower() or "pass" in text
+    # a line longer than the panel wraps inside it: nothing is cut off at the panel's edge
+    page.get_by_role("tab", name="Vertex shader").click()
+    content = page.locator(".ts-vertex .cm-content")
+    assert "cm-lineWrapping" in (content.get_attribute("class") or "")
+    page.locator(".ts-vertex .cm-line").last.click()
+    page.keyboard.press("End")
+    page.keyboard.press("Enter")
+    page.keyboard.type("// a long comment line: " + "wrap " * 60)
+    widest = page.evaluate("""() => {
+        const ed = document.querySelector('.ts-vertex .cm-editor').getBoundingClientRect();
+        const panel = document.querySelector('.ts-left').getBoundingClientRect();
+        const line = [...document.querySelectorAll('.ts-vertex .cm-line')].find(l => l.textContent.includes('wrap wrap'));
+        const r = line.getBoundingClientRect();
+        const one = document.querySelector('.ts-vertex .cm-line').getBoundingClientRect().height;
+        return {right: r.right, height: r.height, one, editor: ed.right, panel: panel.right};
+    }""")
+    assert widest["height"] > 2.5 * widest["one"], widest
+    assert widest["right"] <= widest["editor"] + 1 <= widest["panel"] + 2, widest
 
 
 def test_shader_error_shows_line_and_keeps_last_image_then_fix_updates(page, screenshots):

@@ -29,11 +29,13 @@ SHADERS_LABEL = "Thesis protocol shaders"
 CSS = """
 .nicegui-content { padding: 0 !important; }
 .ts-main { height: calc(100vh - 48px); }
-.ts-left { height: 100%; display: flex; flex-direction: column; }
+.ts-header { min-height: 48px; }
+.ts-left { height: 100%; display: flex; flex-direction: column; min-width: 0; overflow: hidden; }
 .ts-panels { flex: 1 1 auto; min-height: 0; }
 .ts-panels .q-tab-panel { height: 100%; padding: 0; }
-.ts-editor { height: 100%; }
-.ts-editor .cm-editor { height: 100%; }
+.ts-editor { height: 100%; width: 100%; min-width: 0; }
+.ts-editor .cm-editor { height: 100%; max-width: 100%; }
+.ts-editor .cm-scroller { overflow: auto; }
 .ts-error-line { background: rgba(255, 60, 60, 0.25); }
 .ts-right { height: 100%; display: flex; flex-direction: column; }
 .ts-preview { position: relative; flex: 1 1 auto; min-height: 0; overflow: hidden; background: #eeeefa; }
@@ -126,24 +128,24 @@ class StudioPage:
     def _header(self) -> None:
         """Style picker, model picker, Render / Animate / Stop, live, Save, Export."""
         s = self.s
-        with ui.header().classes("items-center gap-2 py-1 px-3 bg-slate-800"):
-            ui.label("toonshade studio").classes("text-lg font-bold mr-4")
+        with ui.header().classes("items-center gap-2 py-1 px-3 bg-slate-800 no-wrap ts-header"):
+            ui.label("toonshade studio").classes("text-lg font-bold mr-2 whitespace-nowrap")
             self.style_picker = ui.select(self.style_options(), label="Style", value=self._drawn_style(),
                                           on_change=lambda e: self.pick_style(e.value)) \
-                .props("dense dark outlined options-dense").classes("w-56 ts-top-style").mark("top-style")
+                .props("dense dark outlined options-dense").classes("w-52 ts-top-style").mark("top-style")
             self.picker = ui.select({n: n for n in self.studio.example_names()}, label="Example model", value=None,
                                     on_change=lambda e: self.pick_example(e.value)) \
                 .props("dense dark outlined options-dense").classes("w-40").mark("example-picker")
-            ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated") \
+            ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated dense no-caps").classes("px-2") \
                 .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
-            ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated") \
+            ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated dense no-caps").classes("px-2") \
                 .tooltip("turn at 1 rad/s about the model's own axis").mark("animate")
-            ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated").mark("stop")
+            ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated dense no-caps").classes("px-2").mark("stop")
             ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
                 .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")
             ui.space()
             self.unsaved = ui.badge("unsaved changes", color="orange").classes("ts-unsaved").mark("unsaved")
-            ui.button("Save", icon="save", on_click=self.save).props("unelevated color=green") \
+            ui.button("Save", icon="save", on_click=self.save).props("unelevated dense no-caps color=green").classes("px-2") \
                 .tooltip("browser storage + workspace directory (Ctrl+S in an editor)").mark("save")
             with ui.row().classes("items-center gap-1 no-wrap ts-export-progress").mark("export-progress") \
                     as self.progress_box:
@@ -151,7 +153,7 @@ class StudioPage:
                 self.progress_bar = ui.linear_progress(value=0.0, show_value=False, size="8px", color="amber") \
                     .classes("w-32").mark("export-progress-bar")
             self.progress_box.set_visibility(False)
-            with ui.button("Export", icon="download").props("unelevated").mark("export"):
+            with ui.button("Export", icon="download").props("unelevated dense no-caps").classes("px-2").mark("export"):
                 with ui.menu():
                     ui.menu_item("PNG image", on_click=self.export_png).mark("export-png")
                     ui.menu_item("Turntable GIF", on_click=lambda: self.export_turntable(".gif")).mark("export-gif")
