@@ -38,13 +38,24 @@ def colours(img: np.ndarray, where: np.ndarray) -> set[tuple[int, int, int]]:
     return {tuple(int(v) for v in c) for c in img[where][:, :3]}
 
 
+def band_colours(img: np.ndarray, where: np.ndarray) -> set[tuple[int, int, int]]:
+    """The colours of the bands themselves: those away from a band edge (band
+    edges are anti-aliased, so the pixels on them are blends)."""
+    rgb = img[..., :3].astype(int)
+    same = np.ones(where.shape, bool)
+    for axis in (0, 1):
+        for shift in (1, -1):
+            same &= (np.roll(rgb, shift, axis=axis) == rgb).all(axis=2)
+    return colours(img, where & same)
+
+
 @pytest.mark.parametrize("bands", [2, 3, 5])
 def test_n_bands_give_n_colours(r, sphere, bands):
     style = tone_style(f"tone.bands={bands}", "tone.shadow_edge=-0.3", "tone.light_edge=0.6")
     img = r.render(sphere, style=style)
     mask = model_mask(img)
     inside = ndimage.binary_erosion(mask, iterations=4)       # away from the outline and its anti-aliasing
-    found = colours(img, inside)
+    found = band_colours(img, inside)
     expected = {tuple(int(round(255 * f)) for f in c) for c in style.tone.band_colors()}
     assert len(found) == bands, sorted(found)
     assert all(min(abs(a - b) for b in (e[0] for e in expected)) <= 1 for a in (f[0] for f in found))
@@ -57,7 +68,7 @@ def test_explicit_thresholds_and_factors(r, sphere):
     style = tone_style("tone.bands=3", "tone.thresholds=-0.2,0.4", "tone.factors=0.2,0.6,1.0", "lines.width=0")
     img = r.render(sphere, style=style)
     inside = ndimage.binary_erosion(model_mask(img), iterations=2)
-    found = sorted(c[0] for c in colours(img, inside))
+    found = sorted(c[0] for c in band_colours(img, inside))
     assert found == [51, 153, 255]
 
 
@@ -65,15 +76,32 @@ def test_feather_softens_band_edges(r, sphere):
     hard = r.render(sphere, style=tone_style("tone.bands=3", "lines.width=0"))
     soft = r.render(sphere, style=tone_style("tone.bands=3", "lines.width=0", "tone.feather=3"))
     inside = ndimage.binary_erosion(model_mask(hard), iterations=2)
-    assert len(colours(hard, inside)) == 3
+    assert len(band_colours(hard, inside)) == 3
+    blended = lambda img: (inside & ~np.isin(img[..., 0], [int(round(255 * f)) for f in (0.5, 0.75, 1.0)]
+                                             + sorted(c[0] for c in band_colours(hard, inside)))).sum()
     assert len(colours(soft, inside)) > 8
+    assert blended(soft) > 2 * blended(hard)
+
+
+def test_band_edges_are_anti_aliased_over_about_a_pixel_at_ssaa_1(r, sphere):
+    img = r.render(sphere, style=tone_style("tone.bands=3", "lines.width=0"))
+    inside = ndimage.binary_erosion(model_mask(img), iterations=2)
+    bands = band_colours(img, inside)
+    assert len(bands) == 3
+    levels = np.array(sorted(c[0] for c in bands))
+    value = img[..., 0].astype(int)
+    between = inside & ~np.isin(value, levels)
+    assert between.sum() > 50                             # the edges are blends, not stair steps
+    # ... one or two pixels wide: the blends lie next to a band pixel
+    near_band = ndimage.binary_dilation(inside & np.isin(value, levels), iterations=2)
+    assert (between & ~near_band).sum() <= 0.02 * between.sum()
 
 
 def test_shade_colours_per_band(r, sphere):
     img = r.render(sphere, style=tone_style("tone.bands=2", "tone.colors=#3344aa;#ffffff", "tone.factors=1,1",
                                             "lines.width=0"))
     inside = ndimage.binary_erosion(model_mask(img), iterations=2)
-    assert colours(img, inside) == {(0x33, 0x44, 0xAA), (255, 255, 255)}
+    assert band_colours(img, inside) == {(0x33, 0x44, 0xAA), (255, 255, 255)}
 
 
 def test_ramp_image_is_honoured(r, sphere, tmp_path):
@@ -209,3 +237,14 @@ def test_object_space_hatching_turns_with_the_model(r, sphere):
         return np.abs(a - b)[..., :3].sum(axis=2) > 60
     screen, obj = pair("screen"), pair("object")
     assert obj.sum() > 20 * max(screen.sum(), 10), (screen.sum(), obj.sum())
+
+
+def test_specular_and_rim_never_paint_over_dark_base_colours(r, sphere):
+    def brightest(color):
+        img = r.render(sphere, style=tone_style(f"color={color}", "tone.specular=1", "tone.rim=1",
+                                                "tone.specular_color=#ffffff", "tone.rim_color=#ffffff",
+                                                "lines.width=0", "background=#000000"))
+        inside = ndimage.binary_erosion(img[..., :3].max(axis=2) > 0, iterations=2)
+        return img[inside][:, :3].max()
+    assert brightest("#101010") <= 0x10 + 1                  # a dark patch keeps its colour
+    assert brightest("#d0d0d0") == 255                        # a light one gets its highlight and rim

@@ -27,26 +27,59 @@ MAX_BANDS = 8
 #: image size (short side, output pixels) at which ``lines.scale_with_image`` widths are as given
 REFERENCE_SIZE = 512
 UNIT = Range(0.0, 1.0)                     # strengths, opacities, mixes: 0..1
+WIDTH_FACTOR = Range(0.0, 16.0, slider=(0.0, 4.0), step=0.05)
+LINE_METHODS = ("mesh", "image")
+HIDDEN_LINES = ("off", "dashed", "faint")
 
 
 @dataclass
 class Lines:
-    """Ink lines: where they come from, how wide, how drawn."""
+    """Ink lines: where they come from, how wide, how drawn.
+
+    ``method = "mesh"`` (the default) finds the lines on the mesh
+    (:mod:`toonshade.lines`: smooth occluding contours, creases, boundaries,
+    material borders), tests them against the geometry pass's depth, chains
+    them into strokes and draws those as anti-aliased ribbons; the same
+    strokes are ``Renderer.strokes``' data. ``method = "image"`` finds them
+    in the G-buffer (second differences of depth and normals, material ids)
+    in a full-screen pass. Fields marked *(mesh)* or *(image)* apply to that
+    method only."""
 
 
+    method: str = param("mesh", "mesh: strokes found on the mesh (contours, creases, boundaries, material "
+                                "borders), drawn as ribbons | image: edges found in the G-buffer",
+                        Choice(*LINE_METHODS))
     width: float = param(2.0, "line width in output pixels, the same at every image size (0: no lines)",
                          Range(0.0, 64.0, slider=(0.0, 12.0), step=0.25))
     scale_with_image: bool = param(False, "width is in pixels of a 512-pixel image (short side) and "
                                           "scales with the image", Flag())
     color: Color = param((0.06, 0.05, 0.08), "line colour", RGB())
     opacity: float = param(1.0, "line opacity 0..1", UNIT)
-    silhouettes: bool = param(True, "lines at depth discontinuities (outlines, silhouettes)", Flag())
-    depth_threshold: float = param(0.05, "depth edge when 1/depth departs from a straight line by this "
+    silhouettes: bool = param(True, "outlines: occluding contours (mesh), depth discontinuities (image)", Flag())
+    depth_threshold: float = param(0.05, "(image) depth edge when 1/depth departs from a straight line by this "
                                          "fraction (planes at any angle give none)",
                                    Range(1e-4, 2.0, slider=(0.001, 1.0)))
     creases: bool = param(True, "lines where the surface normal turns by more than crease_angle", Flag())
     crease_angle: float = param(50.0, "crease threshold in degrees", Range(0.1, 179.9, slider=(1.0, 179.0), step=1.0))
-    materials: bool = param(True, "lines where one material meets another", Flag())
+    materials: bool = param(True, "lines where one material meets another (material borders)", Flag())
+    boundaries: bool = param(True, "(mesh) lines along the open edges of a surface (holes, sheets)", Flag())
+    contour_width: float = param(1.0, "(mesh) width factor of the contours (outlines)", WIDTH_FACTOR)
+    crease_width: float = param(1.0, "(mesh) width factor of the creases", WIDTH_FACTOR)
+    boundary_width: float = param(1.0, "(mesh) width factor of the boundaries", WIDTH_FACTOR)
+    border_width: float = param(1.0, "(mesh) width factor of the material borders", WIDTH_FACTOR)
+    contour_color: Color | None = param(None, "(mesh) colour of the contours (none: `color`)", RGB(optional=True))
+    crease_color: Color | None = param(None, "(mesh) colour of the creases (none: `color`)", RGB(optional=True))
+    boundary_color: Color | None = param(None, "(mesh) colour of the boundaries (none: `color`)", RGB(optional=True))
+    border_color: Color | None = param(None, "(mesh) colour of the material borders (none: `color`)",
+                                       RGB(optional=True))
+    taper: float = param(0.0, "(mesh) the width falls to 0 over this many output pixels at a stroke's free ends",
+                         Range(0.0, 512.0, slider=(0.0, 40.0), step=0.5))
+    chain_gap: float = param(3.0, "(mesh) join stroke ends closer than this, output pixels",
+                             Range(0.0, 64.0, slider=(0.0, 12.0), step=0.25))
+    min_length: float = param(8.0, "(mesh) drop strokes shorter than this, output pixels",
+                              Range(0.0, 1024.0, slider=(0.0, 60.0), step=0.5))
+    hidden: str = param("off", "(mesh) lines behind the surface: off | dashed | faint (technical drawings)",
+                        Choice(*HIDDEN_LINES))
     wobble: float = param(0.0, "hand-drawn wobble: displacement of the lines in output pixels",
                           Range(0.0, 32.0, slider=(0.0, 8.0), step=0.1))
     wobble_scale: float = param(40.0, "distance between wobbles along a line, output pixels",
@@ -59,13 +92,34 @@ class Lines:
 
     @property
     def enabled(self) -> bool:
-        return self.width > 0 and self.opacity > 0 and (self.silhouettes or self.creases or self.materials)
+        kinds = (self.silhouettes or self.creases or self.materials
+                 or (self.method == "mesh" and self.boundaries))
+        return self.width > 0 and self.opacity > 0 and kinds
 
     def width_px(self, output_size: tuple[int, int]) -> float:
         """The width in output pixels for an image of ``output_size``."""
         if self.scale_with_image:
             return self.width * min(output_size) / REFERENCE_SIZE
         return self.width
+
+    def line_params(self, output_size: tuple[int, int], seed: int = 0):
+        """The line engine's parameters (:class:`toonshade.lines.LineParams`)
+        for an image of ``output_size`` (output pixels)."""
+        from ..lines import LineParams
+        return LineParams(width=self.width_px(output_size), contours=self.silhouettes, creases=self.creases,
+                          boundaries=self.boundaries, borders=self.materials, contour_width=self.contour_width,
+                          crease_width=self.crease_width, boundary_width=self.boundary_width,
+                          border_width=self.border_width, crease_angle=self.crease_angle, hidden=self.hidden,
+                          chain_gap=self.chain_gap, min_length=self.min_length, taper=self.taper,
+                          pressure=self.pressure, wobble=self.wobble, wobble_scale=self.wobble_scale,
+                          seed=int(seed))
+
+    def kind_colors(self) -> dict:
+        """Stroke kind -> (r, g, b), for :func:`toonshade.lines.draw_strokes`."""
+        own = {"contour": self.contour_color, "crease": self.crease_color, "boundary": self.boundary_color,
+               "border": self.border_color}
+        return {"default": tuple(self.color), **{k: tuple(v if v is not None else self.color)
+                                                 for k, v in own.items()}}
 
 
 @dataclass
@@ -92,7 +146,7 @@ class Tone:
                                                  "fading to white in the brightest (when colors is empty)", RGB())
     ramp: str = param("", "gradient map image for mode = ramp: its top row, left = N.L -1, right = +1, "
                           "nearest-sampled, multiplies the base colour", ServerPath("image"))
-    feather: float = param(0.0, "soft band edges, output pixels (0: hard)", Range(0.0, 64.0, slider=(0.0, 8.0), step=0.25))
+    feather: float = param(0.0, "soft band edges, output pixels (0: crisp, anti-aliased over about one pixel)", Range(0.0, 64.0, slider=(0.0, 8.0), step=0.25))
     specular: float = param(0.0, "strength of a hard specular band, 0..1 (0: none)", UNIT)
     specular_size: float = param(0.85, "specular band where (N.H)^shininess exceeds this",
                                  Range(1e-3, 0.9999, slider=(0.01, 0.999)))
@@ -212,4 +266,4 @@ class Toon(Style):
         return Toon            # one pipeline; it picks its compiled variants per frame
 
 
-__all__ = ["HATCH_SPACES", "Hatching", "Lines", "MAX_BANDS", "Paper", "REFERENCE_SIZE", "TONE_MODES", "Tone", "Toon"]
+__all__ = ["HATCH_SPACES", "HIDDEN_LINES", "LINE_METHODS", "Hatching", "Lines", "MAX_BANDS", "Paper", "REFERENCE_SIZE", "TONE_MODES", "Tone", "Toon"]

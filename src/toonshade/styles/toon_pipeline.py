@@ -221,6 +221,8 @@ class ToonPipeline(Pipeline):
         self._constants_seen: set = set()                  # parameter sets drawn before
         self._ndc: tuple | None = None                     # (scene, projected hull corners) of the frame
         self._cover: tuple | None = None                   # (vbo, {program glo: vao}) of the line pass's polygon
+        #: the strokes the last frame drew (``lines.method = "mesh"``), or None
+        self.last_strokes = None
 
     # -- resources ----------------------------------------------------------
     def gbuffer(self, target: Target):
@@ -287,7 +289,7 @@ class ToonPipeline(Pipeline):
         material ids the mesh uses (one: no material lines to look for, and
         the G-buffer holds 8-bit normals instead of 6-bit normals and ids)."""
         lines, tone = style.lines, style.tone
-        g: dict = {"TONE_MODE": TONE_CODES[tone.mode], "FEATHER": tone.feather > 0}
+        g: dict = {"TONE_MODE": TONE_CODES[tone.mode]}
         if tone.mode == "bands":
             g["TONE_BANDS"] = tone.bands
         g["SPECULAR"] = tone.specular > 0 and tone.mode != "none"
@@ -298,7 +300,7 @@ class ToonPipeline(Pipeline):
         g["PAPER"] = style.paper.grain > 0
         half = 0.5 * lines.width_px(output_size) * ssaa if lines.enabled else 0.0
         c: dict | None = None
-        if half > 0:
+        if half > 0 and lines.method == "image":
             reach = max(1, math.ceil(half + 1.0) - 1)
             limit = math.ceil((half + 1.0) ** 2)             # integer |o|^2 < (half + 1)^2
             pairs = sum(1 for y in range(reach + 1) for x in range(-reach, reach + 1)
@@ -337,6 +339,8 @@ class ToonPipeline(Pipeline):
                 self._constants_seen.clear()
             self._constants_seen.add(key)
             gsources = csources = None                       # the uniform build
+        strokes_on = style.lines.method == "mesh" and half > 0 and scene.source is not None
+        self.last_strokes = None
         geom, geom_fbo, mrt = self.gbuffer(target)
         noise = self.noise(style.seed)
         noise.use(2)
@@ -374,6 +378,8 @@ class ToonPipeline(Pipeline):
         self._set_tone(prog, scene, style)
         scene.mesh.draw(prog)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        if strokes_on:
+            self._draw_strokes(scene, target, style, geom_fbo, output_size)
         if cdefs is None:
             return
         # bound now, the line pass's framebuffer hands the geometry pass to
@@ -414,6 +420,27 @@ class ToonPipeline(Pipeline):
             fbo.scissor = None
             ctx.disable(ctx.BLEND)
             ctx.blend_func = moderngl.DEFAULT_BLENDING
+
+    def _draw_strokes(self, scene: Scene, target: Target, style, geom_fbo, output_size) -> None:
+        """``lines.method = "mesh"``: the line engine's strokes over the shaded
+        image. The features are found while llvmpipe rasterises the geometry
+        pass; then its depth is read in the model's box only, the strokes are
+        made visible, chained and shaped, and drawn as ribbons."""
+        from .. import lines as engine
+        ssaa = scene.ssaa
+        lp = style.lines
+        target.color_fbo.use()                              # hands the geometry pass to the rasteriser
+        frame = engine.prepare(scene.source, scene.model, scene.view, scene.projection, output_size,
+                               lp.line_params(output_size, style.seed))
+        box = self.pixel_bounds(scene, margin=4)
+        if box is not None and (box[2] == 0 or box[3] == 0):
+            self.last_strokes = frame.finish(None)          # nothing on screen: no depth to read
+            return
+        depth, origin = engine.read_depth(geom_fbo, viewport=box)
+        strokes = self.last_strokes = frame.finish(depth, scale=ssaa, origin=origin)
+        if len(strokes):
+            engine.draw_strokes(self.ctx, target.color_fbo, strokes, lp.kind_colors(), opacity=lp.opacity,
+                                scale=ssaa, hidden=lp.hidden)
 
     def _draw_polygon(self, prog, polygon: np.ndarray, size) -> None:
         """The line pass over a convex polygon (target pixels), as a fan."""
