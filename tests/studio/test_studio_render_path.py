@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -115,13 +116,16 @@ def test_zoom_dollies_the_named_camera_and_is_checked(renderer):
     (bw, bh), (nw, nh), (fw, fh) = bbox(base, bg), bbox(near, bg), bbox(far, bg)
     assert 1.15 < nw / bw < 1.4 and 1.15 < nh / bh < 1.4, (bw, nw)
     assert 0.4 < fw / bw < 0.6 and 0.4 < fh / bh < 0.6, (bw, fw)
-    # the thesis camera too (the model as stored, about the origin)
-    t1 = renderer.render(mesh, style="diffuse", camera="thesis", size=(160, 160))
-    t2 = renderer.render(mesh, style="diffuse", camera="thesis", size=(160, 160), zoom=0.5)
+    # the thesis camera too (the model as stored, about the origin; it cuts the knot off, and says so)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t1 = renderer.render(mesh, style="diffuse", camera="thesis", size=(160, 160))
+        t2 = renderer.render(mesh, style="diffuse", camera="thesis", size=(160, 160), zoom=0.5)
     assert bbox(t2, np.array([0xEE, 0xEE, 0xFA]))[0] < bbox(t1, np.array([0xEE, 0xEE, 0xFA]))[0] * 0.7
-    # a frame of a turntable takes it as well
+    # a turntable takes it as well (its fit camera is the bounding sphere's: the scale does not pump)
     first = next(renderer.frames(mesh, style="cel", camera="fit", size=(160, 160), zoom=1.25, count=4, turns=1))
-    assert np.array_equal(first, near)
+    assert np.array_equal(first, renderer.render(mesh, style="cel", camera="sphere", size=(160, 160), zoom=1.25))
+    assert not np.array_equal(first, renderer.render(mesh, style="cel", camera="sphere", size=(160, 160)))
     for bad in (0, -1, math.nan, math.inf, "two", None):
         with pytest.raises(RenderError, match="zoom"):
             renderer.render(mesh, style="cel", camera="fit", size=(16, 16), zoom=bad)
