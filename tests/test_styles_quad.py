@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from toonshade import Renderer
-from toonshade.styles import resolve_style
+from toonshade.styles import apply_overrides, resolve_style
 from toonshade.styles.toon_pipeline import ToonPipeline
 
 from test_styles_lines import cube_mesh, sphere_mesh
@@ -17,7 +17,7 @@ from test_styles_lines import cube_mesh, sphere_mesh
 @pytest.mark.parametrize("preset", ["cel", "gooch"])
 @pytest.mark.parametrize("size", [(256, 256), (301, 257)])
 def test_quad_fetch_draws_what_nine_fetches_draw(monkeypatch, preset, size):
-    style = resolve_style(preset)
+    style = apply_overrides(resolve_style(preset), ["lines.method=image"])     # the G-buffer line pass
     defines = ToonPipeline.defines
     assert "QUAD_FETCH" in defines(style, 1, size, 1)[1]
     with Renderer(*size) as r:

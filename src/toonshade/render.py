@@ -216,6 +216,47 @@ class Renderer:
         img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
         return img
 
+    def strokes(self, mesh: Mesh, style: str | Style = DEFAULT_STYLE, *, yaw: float = 0.0, pitch: float = 0.0,
+                roll: float = 0.0, camera: str | Camera | None = None, ssaa: int = 1, size=None,
+                zoom: float = 1.0, hidden: bool = False):
+        """The line drawing of ``render(mesh, style, ...)`` as data: the
+        visible strokes (and with ``hidden``, the hidden ones too) that the
+        style's ribbons draw, a :class:`toonshade.lines.Strokes` (polylines
+        in output pixels, y down, with kind, width and visibility per point;
+        ``strokes.size`` the image size, ``strokes.matrices`` the frame's
+        (model, view, projection)). The lines are found as ``lines.method =
+        "mesh"`` finds them, whatever the style's method; a style without
+        ``lines`` (thesis, diffuse) gets the default line parameters."""
+        from . import lines as engine
+        from .styles.toon import Lines
+        if self._closed:
+            raise RenderError("this Renderer is closed")
+        if not isinstance(mesh, Mesh):
+            raise TypeError(f"strokes() takes a toonshade Mesh, not {type(mesh).__name__}")
+        if ssaa not in SSAA:
+            raise RenderError(f"ssaa must be one of {SSAA}, not {ssaa!r}")
+        out_size = self._check_size(size if size is not None else self._size, ssaa)
+        style_obj = resolve_style(style)
+        lp = getattr(style_obj, "lines", None)
+        lp = lp if isinstance(lp, Lines) else Lines()
+        params = lp.line_params(out_size, getattr(style_obj, "seed", 0))
+        if hidden and params.hidden == "off":
+            params = _replace(params, hidden="dashed")
+        elif not hidden:
+            params = _replace(params, hidden="off")
+        target_size = (out_size[0] * ssaa, out_size[1] * ssaa)
+        with current(self.ctx):
+            buffers = self.meshes.get(mesh)
+            scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, False, target_size, ssaa, roll, zoom)
+            frame = engine.prepare(mesh, scene.model, scene.view, scene.projection, out_size, params)
+            if self._gl.depth is None:
+                self._gl.depth = engine.DepthPass(self.ctx)
+            depth = self._gl.depth.render(buffers, frame.projector.mvp, target_size)
+            self._reset_state()
+        out = frame.finish(depth, scale=ssaa)
+        out.matrices = (scene.model, scene.view, scene.projection)
+        return out
+
     def frames(self, mesh: Mesh, **kwargs):
         """Turntable frames rendered one at a time (the thesis's Animate: 1 rad/s,
         or ``turns`` seamless turns): see :func:`toonshade.animation.frames`."""
@@ -256,7 +297,7 @@ class Renderer:
         background = (*style.background, 0.0 if transparent else 1.0)
         return Scene(mesh=buffers, model=model, view=cam.view, projection=cam.projection(aspect), camera=cam,
                      light=light, color=style.color, background=background, transparent=bool(transparent),
-                     size=size, ssaa=ssaa, framing=name)
+                     size=size, ssaa=ssaa, framing=name, source=mesh)
 
     def _reset_state(self) -> None:
         """Every draw starts from the same GL state, whatever the previous
@@ -334,6 +375,7 @@ class _GLResources:
         self.pipelines: dict[Any, Any] = {}
         self.target: Target | None = None
         self.protocol = None
+        self.depth = None                    # the line engine's depth pass (Renderer.strokes)
 
     def release(self) -> None:
         """Free everything, then the context if the Renderer created it (called once)."""
@@ -342,10 +384,10 @@ class _GLResources:
                 for pipe in self.pipelines.values():
                     pipe.release()
                 self.pipelines.clear()
-                for part in (self.protocol, self.meshes, self.target, self.gpu):
+                for part in (self.depth, self.protocol, self.meshes, self.target, self.gpu):
                     if part is not None:
                         part.release()
-                self.protocol = self.target = None
+                self.protocol = self.target = self.depth = None
         finally:
             if self.owns_context:
                 self.ctx.release()

@@ -74,7 +74,10 @@ def smooth_contours(topo: Topology, eye: np.ndarray, g_fan: np.ndarray | None = 
     pos = g_fan > 0
     fc = topo.fan_of_corner
     s0, s1, s2 = pos[fc[:, 0]], pos[fc[:, 1]], pos[fc[:, 2]]      # (column-wise: reductions over
-    mixed = np.flatnonzero((s0 != s1) | (s0 != s2))               #  a length-3 axis are slow)
+    mixed = (s0 != s1) | (s0 != s2)                               #  a length-3 axis are slow)
+    if topo.solid is not None:
+        mixed &= topo.solid                                       # no contour inside a degenerate face
+    mixed = np.flatnonzero(mixed)
     if len(mixed) == 0:
         return _empty()
     g = g_fan[fc[mixed]]                                          # (M, 3)

@@ -6,17 +6,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..camera import fit_camera, rotation_x, rotation_y, translation
+from ..camera import rotation_x, rotation_y, translation
 from . import DepthPass, LineParams, Strokes, draw_strokes, prepare
 
 
-def fit_matrices(mesh, size, yaw: float = 0.0, pitch: float = 0.0):
-    """(model, view, projection) of ``Renderer.render(mesh, camera="fit",
-    yaw=, pitch=)`` at ``size`` (w, h)."""
+def fit_matrices(mesh, size, yaw: float = 0.0, pitch: float = 0.0, camera: str = "fit"):
+    """(model, view, projection) of ``Renderer.render(mesh, camera=camera,
+    yaw=, pitch=)`` at ``size`` (w, h): ``"fit"`` frames the model as this
+    frame turns it, ``"sphere"`` (a turntable's) its bounding sphere."""
+    from ..camera import CAMERAS
     aspect = size[0] / size[1]
-    cam = fit_camera(mesh, aspect)
     centre, _ = mesh.bounding_sphere()
     model = translation(*centre) @ rotation_x(pitch) @ rotation_y(yaw) @ translation(*(-np.asarray(centre)))
+    cam = CAMERAS[camera](mesh, aspect, model)
     return model, cam.view, cam.projection(aspect)
 
 

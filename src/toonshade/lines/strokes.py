@@ -68,6 +68,8 @@ class Strokes(Sequence[Stroke]):
         self.seed = seed                # (M,) uint32
         self.closed = closed            # (M,) bool
         self.size = tuple(size)         # output image (width, height)
+        #: (model, view, projection) of the frame when known (``Renderer.strokes`` sets it)
+        self.matrices: tuple | None = None
 
     def __len__(self) -> int:
         return len(self.kind)
@@ -100,9 +102,11 @@ class Strokes(Sequence[Stroke]):
         index = np.flatnonzero(np.asarray(mask, bool))
         count = self.offsets[index + 1] - self.offsets[index]
         rows = _ranges(self.offsets[index], count)
-        return Strokes(self.points[rows], self.width[rows], self.visible[rows], self.arc[rows], self.model[rows],
-                       self.wobble[rows], np.concatenate([[0], np.cumsum(count)]).astype(np.int64),
-                       self.kind[index], self.seed[index], self.closed[index], self.size)
+        out = Strokes(self.points[rows], self.width[rows], self.visible[rows], self.arc[rows], self.model[rows],
+                      self.wobble[rows], np.concatenate([[0], np.cumsum(count)]).astype(np.int64),
+                      self.kind[index], self.seed[index], self.closed[index], self.size)
+        out.matrices = self.matrices
+        return out
 
     def __repr__(self) -> str:
         vis = int(self.stroke_visible.sum())

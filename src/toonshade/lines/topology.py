@@ -6,7 +6,7 @@ and the identity and shape of its position and index arrays (replace an
 array after changing geometry, or call :func:`forget`).
 
 * **Welded vertices**: corners are one vertex where their positions are equal
-  (bit for bit), so vertices split for UVs, colours or normals do not count as
+  (to 2^-22 of the bounding box's diagonal), so vertices split for UVs, colours or normals do not count as
   edges of the surface (:func:`toonshade.mesh.corners.row_ids`).
 * **Edges**: every pair of welded vertices joined by a triangle side, with the
   triangles on it (``edge_faces``, -1 where there is none: a boundary) and the
@@ -63,6 +63,7 @@ class Topology:
     sharp_fans: np.ndarray              # (S, 2, 2): fan of face side s (edge_faces order) at edge end j
     sharp_half: np.ndarray              # (S, 2): half-edge 3f + k of each side's face on the edge
     material_ids: np.ndarray            # (F,) int32
+    solid: np.ndarray | None = None     # (F,) bool: the face has an area (a normal)
 
     @property
     def vertex_count(self) -> int:
@@ -98,12 +99,28 @@ class _Base:
     material_ids: np.ndarray
 
 
+#: vertices closer than this share of the bounding box's diagonal (per axis) are one
+WELD_TOLERANCE = 2.0 ** -22
+
+
+def _weld_keys(pos: np.ndarray) -> np.ndarray:
+    """Integer keys (n, 3) equal for positions equal up to :data:`WELD_TOLERANCE`
+    of the model's size (a seam written with sin(2 pi) = -2e-16 instead of 0
+    is no boundary); bit patterns where the grid would be too fine."""
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    diag = float(np.sqrt(((hi - lo) ** 2).sum()))
+    if not np.isfinite(diag) or diag == 0.0:
+        return float_bits(pos)
+    step = diag * WELD_TOLERANCE
+    return np.rint((pos - lo) / step).astype(np.int64)
+
+
 def _base(mesh) -> _Base:
     pos = np.asarray(mesh.positions, dtype=np.float64)
     idx = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
     f = len(idx)
     if len(pos):
-        welded, vw = row_ids(float_bits(mesh.positions))
+        welded, vw = row_ids(_weld_keys(pos))
     else:
         welded, vw = np.zeros(0, np.int64), 0
     rep = np.zeros(vw, np.int64)
@@ -126,13 +143,15 @@ def _base(mesh) -> _Base:
     e = len(uniq)
     edge_vertices = np.stack([uniq // max(vw, 1), uniq % max(vw, 1)], axis=1).astype(np.int64)
     half_face = np.repeat(np.arange(f, dtype=np.int64), 3)
-    # the first two faces of each edge, in face order
-    order = np.argsort(inverse, kind="stable")
+    # the first two faces of each edge, in face order; degenerate faces (no
+    # area) do not count (a UV sphere's pole: they made its ring non-manifold)
+    half_flat = np.repeat(length == 0, 3)
+    order = np.lexsort((half_flat, inverse)) if half_flat.any() else np.argsort(inverse, kind="stable")
     se = inverse[order]
     start = np.searchsorted(se, np.arange(e))
-    count = np.bincount(inverse, minlength=e)
+    count = np.bincount(inverse[~half_flat], minlength=e) if half_flat.any() else np.bincount(inverse, minlength=e)
     edge_faces = np.full((e, 2), -1, np.int64)
-    edge_faces[:, 0] = half_face[order[start]]
+    edge_faces[:, 0] = np.where(count >= 1, half_face[order[start]], -1)
     two = np.flatnonzero(count >= 2)
     edge_faces[two, 1] = half_face[order[start[two] + 1]]
     # degenerate sides (both ends one welded vertex) are not edges of the surface
@@ -196,7 +215,9 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
         sharp_half[:, side] = 3 * sf[:, side] + np.argmax(base.face_edges[sf[:, side]] == sharp_edges[:, None], axis=1)
 
     kind = np.full(e, -1, np.int8)
-    crease = two & (base.dihedral > math.radians(crease_angle))
+    # (a degenerate face has no normal: no crease beside it)
+    solid = (base.face_normals != 0).any(axis=1)
+    crease = two & (base.dihedral > math.radians(crease_angle)) & solid[ef[:, 0].clip(0)] & solid[ef[:, 1].clip(0)]
     kind[crease] = CREASE
     kind[base.border] = BORDER
     boundary = (ef[:, 0] >= 0) & ~two
@@ -205,7 +226,7 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
     return Topology(crease_angle, base.positions, base.welded, base.corners, base.face_normals, base.face_d,
                     base.edge_vertices, ef, base.face_edges, base.dihedral, smooth, static_edges,
                     kind[static_edges], fan_of_corner, fan_normals, fan_d, sharp_edges, sharp_fans, sharp_half,
-                    base.material_ids)
+                    base.material_ids, solid)
 
 
 # -- the cache ------------------------------------------------------------------

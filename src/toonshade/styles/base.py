@@ -82,6 +82,7 @@ if TYPE_CHECKING:                         # pragma: no cover
 
     from ..camera import Camera
     from ..gl.meshbuffers import MeshBuffers
+    from ..mesh.mesh import Mesh
     from ..gl.program import ShaderLibrary
 
 Color = tuple[float, float, float]
@@ -140,6 +141,7 @@ class Scene:
     size: tuple[int, int]                   # target pixels (after supersampling)
     ssaa: int = 1
     framing: str = "custom"                 # 'thesis' | 'fit' | 'custom': how the camera was chosen
+    source: "Mesh | None" = None            # the Mesh itself (``mesh`` is its GPU buffers): for mesh-space lines
 
     @property
     def model_view(self) -> np.ndarray:
