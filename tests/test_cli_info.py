@@ -121,7 +121,8 @@ def test_normals_and_up_options_reach_the_loader():
     assert info(bunny, "--normals", "file")["vertices"] == 3 * 16301          # faceted, as stored
     assert info(bunny)["vertices"] < 16301 * 3 // 2                           # auto: smooth where none
     assert info(bunny, "--crease-angle", "0", "--normals", "auto")["vertices"] > 2.9 * 16301   # all sharp
-    y, z = info(teapot)["bounds"]["size"], info(teapot, "--up", "z")["bounds"]["size"]
+    y, z = info(teapot, "--up", "y")["bounds"]["size"], info(teapot, "--up", "z")["bounds"]["size"]
+    assert info(teapot)["bounds"]["size"] == z                                # Blender's STL: Z up
     assert z[1] == pytest.approx(y[2]) and z[2] == pytest.approx(y[1])
     res = CliRunner().invoke(main, ["info", str(teapot), "--up", "w"])
     assert res.exit_code == 2 and "--up" in res.output

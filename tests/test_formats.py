@@ -54,7 +54,7 @@ def test_bunny_ply():
 
 def test_suzanne_ply_normals_uvs_and_quad_split():
     path = shared_path("models", "classic", "suzanne.ply")
-    mesh = toonshade.load(path)
+    mesh = toonshade.load(path, up="y")                   # the file's own axes (it is Blender's: Z up)
     _assert_sane(mesh)
     assert mesh.attributes() == ["position", "normal", "uv"]
     assert mesh.vertex_count == 1966 and mesh.triangle_count == 968
@@ -583,8 +583,11 @@ def test_normals_modes_and_bad_values():
 
 def test_up_axis_turns_the_model_without_mirroring():
     path = shared_path("models", "classic", "teapot.stl")
-    y = toonshade.load(path)
+    y = toonshade.load(path, up="y")
     z = toonshade.load(path, up="z")
+    assert np.array_equal(toonshade.load(path).positions, z.positions)      # its header says Blender: Z up
+    bunny = shared_path("models", "classic", "bunny.ply")                    # a PLY that names no writer: Y up
+    assert np.array_equal(toonshade.load(bunny).positions, toonshade.load(bunny, up="y").positions)
     ext_y, ext_z = np.ptp(y.positions, axis=0), np.ptp(z.positions, axis=0)
     np.testing.assert_allclose(ext_z, ext_y[[0, 2, 1]], rtol=1e-6)           # Z up: its height is now Y
     assert ext_z[1] < ext_z[0]                                               # a teapot is wider than tall

@@ -17,6 +17,7 @@ __all__ = [
     "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",
     "look_at", "frustum", "perspective", "orthographic", "normal_matrix",
     "Camera", "CameraError", "MAX_EXTENT", "check_extent", "thesis_camera", "fit_camera", "sphere_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
+    "FramingWarning", "framing_problem", "MIN_COVERAGE",
 ]
 
 
@@ -264,6 +265,49 @@ def frame_points(points, aspect: float = 1.0, fov: float = 45.0, direction=(0.0,
     near = max(float(depth.min()) * 0.98, float(depth.max()) * 1e-4)
     far = float(depth.max()) * 1.02
     return Camera(position=tuple(eye), target=tuple(eye - z * d), fov=fov, near=near, far=far)
+
+class FramingWarning(UserWarning):
+    """The model is not (or hardly) in the picture of the camera asked for."""
+
+
+#: below this share of the image the model is said to be too small to see
+MIN_COVERAGE = 0.01
+
+
+def framing_problem(points, mvp) -> str | None:
+    """What is wrong with a view of ``points`` (the model's hull, world space)
+    through the 4x4 ``mvp``, or None: 'outside' (nothing in the view),
+    'inside' (the camera is inside or in front of part of the model), or
+    'small' (the projected bounds cover under :data:`MIN_COVERAGE` of it) or
+    'cut' (they run past the image's edge)."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    m = np.asarray(mvp, dtype=np.float64)
+    clip = p @ m[:, :3].T + m[:, 3]
+    w = clip[:, 3]
+    front = w > 1e-12
+    if not front.any():
+        return "outside"
+    ndc = clip[front, :3] / w[front, None]
+    lo, hi = ndc.min(axis=0), ndc.max(axis=0)
+    if (lo[:2] > 1).any() or (hi[:2] < -1).any() or lo[2] > 1:
+        return "outside"
+    if not front.all() or lo[2] < -1:
+        return "inside"
+    area = float(np.prod(np.clip(hi[:2], -1, 1) - np.clip(lo[:2], -1, 1))) / 4.0
+    if area < MIN_COVERAGE:
+        return "small"
+    if (lo[:2] < -1.05).any() or (hi[:2] > 1.05).any():
+        return "cut"
+    return None
+
+
+FRAMING_ADVICE = {
+    "outside": "the model lies outside the view of the {camera} camera: nothing of it is drawn",
+    "inside": "the {camera} camera is inside the model or too close to it",
+    "small": "the model covers under 1% of the image with the {camera} camera",
+    "cut": "the model is cut off at the image's edge by the {camera} camera",
+}
+
 
 #: camera name -> factory(mesh, aspect, model) -> Camera
 CAMERAS = {"thesis": thesis_camera, "fit": fit_camera, "sphere": sphere_camera}

@@ -11,6 +11,7 @@ from __future__ import annotations
 import errno
 import sys
 import traceback
+import warnings
 
 import click
 
@@ -44,6 +45,7 @@ class _Group(click.Group):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         args = list(sys.argv[1:] if args is None else args)
+        warnings.showwarning = _show_warning
         debug = "--debug" in args[:args.index("--")] if "--" in args else "--debug" in args
         if debug:
             args.remove("--debug")
@@ -78,6 +80,12 @@ class _Group(click.Group):
             click.echo(_internal_line(exc), err=True)
             sys.exit(INTERNAL_ERROR)
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings (a missing texture, a camera that cannot see the model) are one
+    line on stderr with the same prefix as errors."""
+    click.echo(one_line(f"toonshade: warning: {message}"), err=True)
 
 
 def _internal_line(exc: BaseException) -> str:

@@ -113,8 +113,9 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     given: smooth everywhere); ``"flat"``: one normal per triangle. A
     ``crease_angle`` without ``normals`` means ``"smooth"`` at that angle.
     ``up``: the model's up axis (``y``, ``z``, ``-z``, ``x`` ...); the model is
-    turned so that it points up on screen. By default the format's convention
-    (:data:`~toonshade.mesh.orient.FORMAT_UP`: 3MF is Z up, the others Y).
+    turned so that it points up on screen. By default what the file says
+    (:func:`~toonshade.mesh.orient.file_up`: 3MF is Z up, and so are STL and
+    PLY files whose header names Blender; everything else Y).
     ``max_triangles``: a model that would expand to more triangles is refused,
     from the counts the file declares, before it is built
     (:data:`~toonshade.mesh.limits.MAX_TRIANGLES` by default; see
@@ -172,6 +173,5 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         mesh = with_smooth_normals(mesh, 180.0 if crease_angle is None else crease_angle)
     elif normals == "flat":
         mesh = with_smooth_normals(mesh, 0.0)
-    from .orient import FORMAT_UP, with_up
-    up = up if up is not None else FORMAT_UP.get(format, "y")
-    return with_up(mesh, up)
+    from .orient import file_up, with_up
+    return with_up(mesh, up if up is not None else file_up(data, format))

@@ -23,8 +23,27 @@ ROTATIONS: dict[str, np.ndarray] = {
 UP_AXES = tuple(ROTATIONS)
 
 #: the up axis a format's convention says, for ``up=None`` (formats not named: Y up).
-#: glTF is Y up by its specification, 3MF Z up; STL, PLY, OBJ and OFF state no axis.
+#: glTF is Y up by its specification, 3MF Z up; STL, PLY, OBJ and OFF state no axis
+#: (but see :func:`file_up`).
 FORMAT_UP = {"3mf": "z"}
+#: formats whose writers Blender keeps in its own Z-up axes by default (its OBJ
+#: exporter turns models to Y up; its STL and PLY exporters do not)
+BLENDER_Z_UP = ("stl", "ply")
+
+
+def file_up(data: bytes, format: str) -> str:
+    """The up axis a file says, by its format's convention or by its writer:
+    an STL or PLY whose header names Blender is Z up; otherwise
+    :data:`FORMAT_UP`, else Y."""
+    if format in BLENDER_Z_UP:
+        if format == "stl":
+            head = data[:80]
+        else:
+            end = data.find(b"end_header", 0, 65536)
+            head = data[:end if end >= 0 else 4096]
+        if b"blender" in head.lower():
+            return "z"
+    return FORMAT_UP.get(format, "y")
 
 
 def parse_up(value, name: str = "<mesh>") -> str:
