@@ -292,6 +292,8 @@ class Renderer:
             cam = _thesis_depth_range(cam)
         if name == "sphere":
             name = "fit"                 # styles see one kind of fitted framing (the thesis's depth remap)
+        if name != "fit":
+            _warn_about_framing(mesh, cam, model, aspect, name)
         light = np.asarray(style.light, dtype=np.float64)
         light = light / np.linalg.norm(light)
         background = (*style.background, 0.0 if transparent else 1.0)
@@ -360,6 +362,18 @@ class Renderer:
 
     def __repr__(self) -> str:
         return f"Renderer({self.width}x{self.height}, {'closed' if self._closed else self.device})"
+
+
+def _warn_about_framing(mesh, cam: Camera, model, aspect: float, name: str) -> None:
+    """A :class:`~toonshade.camera.FramingWarning` when a camera that does not
+    frame the model (thesis, custom) shows nothing or hardly anything of it."""
+    from .camera import FRAMING_ADVICE, FramingWarning, framing_problem
+    problem = framing_problem(mesh.hull_points(), cam.projection(aspect) @ cam.view @ model)
+    if problem is not None:
+        import warnings
+        what = FRAMING_ADVICE[problem].format(camera="thesis" if name == "thesis" else "given")
+        warnings.warn(FramingWarning(f"{mesh.name or 'the model'}: {what} (the fit camera frames it: --camera fit)"),
+                      stacklevel=4)
 
 
 class _GLResources:

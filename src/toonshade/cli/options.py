@@ -80,7 +80,7 @@ LOAD_OPTIONS = [
                       "[default: 40 for auto, 180 for smooth]"),
     click.option("--up", type=click.Choice(UP_AXES, case_sensitive=False), default=None,
                  help="The model's up axis; it is turned to point up on screen. "
-                      "[default: the format's: Z for 3MF, Y for the others]"),
+                      "[default: what the file says: Z for 3MF and for Blender's STL and PLY, else Y]"),
 ]
 
 
