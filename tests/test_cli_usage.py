@@ -25,3 +25,12 @@ def test_help_and_version_exit_zero():
     assert runner.invoke(main, ["--help"]).exit_code == 0
     result = runner.invoke(main, ["--version"])
     assert result.exit_code == 0 and "toonshade" in result.output
+
+
+def test_help_shows_the_real_defaults():
+    from click.testing import CliRunner
+    from toonshade.cli import main
+    text = CliRunner().invoke(main, ["render", "--help"]).output
+    assert "[default: cel]" in text                       # the default style, by name
+    assert "#eeeefa" not in text                          # no colour of one style given as everyone's
+    assert "the style's" in text

@@ -124,7 +124,7 @@ _OPTIONS = [
     click.option("--color", callback=_color, default=None, metavar="'#RRGGBB'",
                  help="Base colour of the model. [default: the style's]"),
     click.option("--background", callback=_color, default=None, metavar="'#RRGGBB'",
-                 help="Background colour. [default: the style's, #eeeefa]"),
+                 help="Background colour. [default: the style's: `toonshade styles --show NAME`]"),
     click.option("--transparent", is_flag=True, help="Transparent background (PNG alpha)."),
     click.option("--ssaa", type=click.IntRange(1, 4), default=1, show_default=True, metavar="N",
                  help="Supersampling anti-aliasing factor, 1-4."),
