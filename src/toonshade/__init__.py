@@ -2,10 +2,11 @@
 from .mesh import FORMATS, Material, Mesh, ModelError, ToonshadeError, load
 from .gl.errors import GLUnavailableError, ShaderError
 from .image import save_png
+from .export.svg import save_svg
 from .render import Renderer
 from . import examples
 
 __version__ = "0.1.0"
 
 __all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError",
-           "examples", "load", "save_png", "__version__"]
+           "examples", "load", "save_png", "save_svg", "__version__"]
