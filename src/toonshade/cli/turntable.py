@@ -1,5 +1,6 @@
 """`toonshade turntable MODEL -o OUT`: the model turning, to GIF, MP4, WebM,
-APNG or a directory of numbered PNGs, encoded as it is rendered."""
+APNG or a directory of numbered PNGs, encoded as it is rendered; or
+(``--format svg``) a directory of numbered SVG line drawings, one per frame."""
 from __future__ import annotations
 
 import shutil
@@ -9,6 +10,7 @@ from pathlib import Path
 import click
 
 from .options import load_model, render_kwargs, render_options
+from .render import check_svg_options, svg_options
 
 
 def progress_bar(total: int, label: str, quiet: bool, stream=None):
@@ -40,8 +42,12 @@ def progress_bar(total: int, label: str, quiet: bool, stream=None):
 @click.option("--axis", type=click.Choice(["x", "y", "z"], case_sensitive=False), default="y",
               show_default=True, help="The model's own axis it turns about.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary line.")
+@click.option("--format", "fmt", type=click.Choice(["png", "svg"], case_sensitive=False), default=None,
+              help="With a directory: png (numbered PNG frames, the default) or svg (each frame's line "
+                   "drawing, frame_00000.svg ..., as `toonshade render -o X.svg` writes it).")
+@svg_options
 @render_options
-def command(model, output, count, seconds, fps, speed, turns, axis, quiet, **options):
+def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, **options):
     """Render MODEL turning about its own axis, frame by frame, into OUT."""
     from ..animation import frame_count
     from ..export import make_writer
@@ -49,8 +55,16 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, **opt
 
     # every argument is checked before anything is loaded, rendered or written
     n = frame_count(fps=fps, seconds=seconds, speed=speed, turns=turns, count=count)
+    given, fmt = fmt is not None, (fmt or "png").lower()
+    check_svg_options(fmt, options)
+    if given and fmt == "png" and output.suffix and not output.is_dir():
+        raise click.UsageError("--format png writes PNG frames into a directory (a name without a suffix)")
     kwargs = render_kwargs(options)
     width, height = kwargs.pop("size")
+    if fmt == "svg":
+        _svg_frames(model, output, n, (seconds, count), fps, speed, turns, axis, quiet, kwargs, options,
+                    (width, height))
+        return
     writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto")
     try:
         mesh = load_model(model, options, kwargs)
@@ -67,3 +81,34 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, **opt
         raise
     if not quiet:
         click.echo(f"{output}: {n} frames, {width}x{height}, {fps:g} fps")
+
+
+def _svg_frames(model, output, n, length, fps, speed, turns, axis, quiet, kwargs, options, size) -> None:
+    """A folder of SVG line drawings, frame k at the angle ``Renderer.frames`` gives it."""
+    from ..animation import DEFAULT_SPEED, _turns_mode, angle_key, frame_angle
+    from ..export.svg import SvgDirWriter
+    from ..render import Renderer
+    from .render import svg_drawing
+    writer = SvgDirWriter(output)
+    key = angle_key(axis)
+    mode = _turns_mode(turns, length[0], length[1], speed)
+    start = kwargs.get(key, 0.0) or 0.0
+    rate = DEFAULT_SPEED if speed is None else float(speed)
+    if kwargs.get("camera") is None and getattr(kwargs["style"], "default_camera", "fit") == "fit" \
+            or kwargs.get("camera") == "fit":
+        kwargs["camera"] = "sphere"          # as Renderer.frames: the scale stays put while the model turns
+    try:
+        mesh = load_model(model, options, kwargs)
+        with Renderer(*size) as renderer:
+            with progress_bar(n, output.name, quiet) as bar:
+                for k in range(n):
+                    angle = {key: start + frame_angle(k, n, float(fps), rate, mode)}
+                    text, _ = svg_drawing(renderer, mesh, kwargs, options, size, **angle)
+                    writer.write(text)
+                    bar.update(1)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+    if not quiet:
+        click.echo(f"{output}: {n} SVG frames, {size[0]}x{size[1]}")
