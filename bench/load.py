@@ -9,6 +9,8 @@ monkey.json) and times, in one run on the same machine:
   + ``JSONLoader.parse`` included; ``BufferGeometry.fromGeometry``, which r73
   does before the first draw, reported separately);
 * trimesh loading the same mesh as OBJ;
+* smooth normals split at 40 degrees for the same triangles given without
+  normals (what ``load(normals="auto")`` does for such a file; goal < 1 s);
 * and, for the face-stream decoder's general path, toonshade.load of the
   same mesh with 30% of the quads, at random, written as two triangle
   records (type 32): the record types change ~200,000 times, so record
@@ -182,6 +184,17 @@ def main() -> int:
         import trimesh
         obj_time, tm = best_of(args.repeat, lambda: trimesh.load(obj_path, force="mesh", process=False))
         print(f"trimesh.load (same mesh as OBJ)       {obj_time:8.3f} s   ({len(tm.faces):,} triangles)")
+
+    # smooth normals for a file that has none (load(normals="auto") on such a
+    # file; here forced on the same mesh), split at the auto crease angle
+    from toonshade.mesh.load import AUTO_CREASE_ANGLE
+    from toonshade.mesh.normals import with_smooth_normals
+    flat = toonshade.Mesh(positions=mesh.positions[mesh.indices.reshape(-1)],
+                          indices=np.arange(3 * mesh.triangle_count).reshape(-1, 3))
+    smooth, smoothed = best_of(args.repeat, lambda: with_smooth_normals(flat, AUTO_CREASE_ANGLE))
+    print(f"smooth normals, split at {AUTO_CREASE_ANGLE:g} degrees  {smooth:8.3f} s   "
+          f"({flat.triangle_count:,} triangles, unindexed as a file without normals; "
+          f"{smoothed.vertex_count:,} vertices after; goal < 1 s: {'met' if smooth < 1 else 'NOT met'})")
 
     if r73 is not None:
         ratio = ours / r73

@@ -27,7 +27,7 @@ def triangle_cross(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
 
 
 def smooth_normals(positions: np.ndarray, indices: np.ndarray,
-                   crease_angle: float = np.pi) -> np.ndarray:
+                   crease_angle: float = np.pi, welded: tuple[np.ndarray, int] | None = None) -> np.ndarray:
     """Per-corner normals (F, 3, 3), smooth across edges whose faces meet at
     less than ``crease_angle`` (radians) and split elsewhere, the way
     Blender's auto smooth splits sharp edges: the corners around a vertex
@@ -49,7 +49,7 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray,
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = np.where(length > 0, weighted / length, 0.0)
     from .corners import float_bits, row_ids
-    welded, n_welded = row_ids(float_bits(positions))
+    welded, n_welded = welded if welded is not None else row_ids(float_bits(positions))
     corner_vertex = welded[indices].reshape(-1)                       # (3F,)
     corner_face = np.repeat(np.arange(f), 3)
     if crease_angle >= np.pi:
@@ -126,13 +126,14 @@ def with_smooth_normals(mesh, crease_angle_deg: float):
     if not np.isfinite(angle) or angle < 0:
         raise ModelError(mesh.name or "<mesh>", "crease_angle",
                          f"expected an angle in degrees >= 0, got {crease_angle_deg!r}")
-    corner_normals = smooth_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)))
+    position_id, n_positions = row_ids(float_bits(mesh.positions))
+    corner_normals = smooth_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)),
+                                    welded=(position_id, n_positions))
     corner_normals = corner_normals.reshape(-1, 3)
     corner_vertex = mesh.indices.reshape(-1).astype(np.int64)
     # Corners become one vertex where position, UVs, colour and the new
     # normal are equal. Equal normals are bit-identical (same sums in the same
     # order), so bit patterns serve as exact integer keys.
-    position_id, n_positions = row_ids(float_bits(mesh.positions))
     other = np.concatenate([float_bits(v) for v in [corner_normals, *(u[corner_vertex] for u in mesh.uv_layers),
                             *([] if mesh.colors is None else [mesh.colors[corner_vertex]])]], axis=1)
     vertex, rep = weld_rows(position_id[corner_vertex], n_positions, other)
