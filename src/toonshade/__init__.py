@@ -1,5 +1,6 @@
 """toonshade: hand-drawn (toon / cel) rendering of 3D models from Python."""
-from .mesh import FORMATS, Material, Mesh, ModelError, ToonshadeError, load
+from .errors import ToonshadeError
+from .mesh import FORMATS, Material, Mesh, ModelError, load
 from .gl.errors import GLUnavailableError, ShaderError
 from .image import save_png
 from .export.svg import save_svg

@@ -16,7 +16,7 @@ from typing import Iterator
 
 import numpy as np
 
-from .mesh.errors import ToonshadeError
+from .errors import ToonshadeError
 
 # which render() angle turns the model about each of its axes
 AXES = {"y": "yaw", "x": "pitch", "z": "roll"}

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .mesh.errors import ToonshadeError
+from .errors import ToonshadeError
 
 __all__ = [
     "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",

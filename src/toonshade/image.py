@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .mesh.errors import ToonshadeError
+from .errors import ToonshadeError
 
 
 class ImageError(ToonshadeError, OSError):

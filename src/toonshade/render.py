@@ -23,7 +23,7 @@ from .gl.context import create_context, current, describe, max_size
 from .gl.meshbuffers import MeshCache
 from .gl.program import ShaderLibrary
 from .image import downsample
-from .mesh.errors import ToonshadeError
+from .errors import ToonshadeError
 from .mesh.mesh import Mesh
 from .styles import GPU, Scene, Style, StyleError, Target, parse_color, parse_vector, resolve_style
 

@@ -15,7 +15,7 @@ import warnings
 
 import click
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 
 #: exit status of an unexpected exception (EX_SOFTWARE of sysexits.h)
 INTERNAL_ERROR = 70

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import click
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 from ..studio.config import DEFAULT_HOST, DEFAULT_MAX_TRIANGLES, DEFAULT_PORT, StudioConfig
 from ..studio.upload_limit import parse_size
 from .options import max_triangles_option

@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 
 _DIR = Path(__file__).resolve().parent / "models"
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 
 
 class ExportError(ToonshadeError, ValueError):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 
 
 class GLUnavailableError(ToonshadeError, RuntimeError):

@@ -1,9 +1,7 @@
 """Errors raised while reading models."""
 from __future__ import annotations
 
-
-class ToonshadeError(Exception):
-    """Base class of every error toonshade raises on purpose."""
+from ..errors import ToonshadeError
 
 
 class ModelError(ToonshadeError, ValueError):

@@ -5,7 +5,7 @@ import asyncio
 from dataclasses import dataclass
 from typing import Callable
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 
 TURNTABLE_SIDE = 480                       # turntables at most this many pixels on their long side
 TURNTABLE_FPS = {".gif": 15, ".mp4": 30}

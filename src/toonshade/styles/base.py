@@ -73,7 +73,7 @@ import numpy as np
 
 from ..gl.params import ParamTable, ShaderParam
 from ..gl.resources import GPU
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
 from .fields import Color as RGB
 from .fields import Direction, check_fields, param, parse_color, parse_vector
 
