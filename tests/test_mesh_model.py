@@ -39,3 +39,14 @@ def test_empty_mesh_has_unit_sphere():
     m = Mesh(positions=np.zeros((0, 3)), indices=np.zeros((0, 3)))
     assert m.bounding_sphere()[1] == 1.0
     assert m.bounds().shape == (2, 3)
+
+
+def test_every_error_has_its_root_in_toonshade_errors():
+    import toonshade
+    from toonshade.errors import ToonshadeError
+    from toonshade.gl.errors import ShaderError
+    from toonshade.render import RenderError
+    from toonshade.styles import StyleError
+    assert toonshade.ToonshadeError is ToonshadeError and ToonshadeError.__module__ == "toonshade.errors"
+    for error in (toonshade.ModelError, ShaderError, RenderError, StyleError):
+        assert issubclass(error, ToonshadeError)

@@ -75,7 +75,7 @@ class ShaderLibrary:
 
     def find(self, name: str) -> Path:
         for d in self.dirs:
-            path = d / name
+            path = Path(d) / name
             if path.is_file():
                 return path
         raise FileNotFoundError(f"shader file {name!r} not found in {', '.join(map(str, self.dirs))}")

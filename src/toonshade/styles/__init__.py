@@ -1,7 +1,8 @@
 """Styles: how a mesh is drawn. See :mod:`toonshade.styles.base` for how to add one."""
 from .base import GPU, Pipeline, Scene, Style, StyleError, Target, bind_base_color, parse_color, parse_vector
 from .diffuse import Diffuse
-from .presets import FILE_LOADERS, STYLES, apply_overrides, names, register, resolve_style
+from .registry import (ENTRY_POINT_GROUP, FILE_LOADERS, STYLES, apply_overrides, names, register,
+                       register_entry_points, resolve_style)
 from .thesis import THESIS_LIGHT, Thesis
 
 register(Thesis())
@@ -17,6 +18,8 @@ register(style_class(Thesis, "thesis-original",
     original_normals=True, light=THESIS_LIGHT))
 
 register_presets()
+register_entry_points()              # styles of other packages, after toonshade's own
 
-__all__ = ["Diffuse", "FILE_LOADERS", "GPU", "Pipeline", "STYLES", "Scene", "Style", "StyleError", "Target",
-           "Thesis", "Toon", "apply_overrides", "bind_base_color", "names", "parse_color", "parse_vector", "register", "resolve_style"]
+__all__ = ["Diffuse", "ENTRY_POINT_GROUP", "FILE_LOADERS", "GPU", "Pipeline", "STYLES", "Scene", "Style", "StyleError", "Target",
+           "Thesis", "Toon", "apply_overrides", "bind_base_color", "names", "parse_color", "parse_vector", "register", "register_entry_points",
+           "resolve_style"]

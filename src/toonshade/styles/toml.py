@@ -239,7 +239,7 @@ def load_presets() -> list[Style]:
 
 def register_presets() -> None:
     """Register the TOML presets and the ``.toml`` style-file loader."""
-    from .presets import FILE_LOADERS, register
+    from .registry import FILE_LOADERS, register
     FILE_LOADERS[".toml"] = load
     for style in load_presets():
         register(style)

@@ -1,4 +1,16 @@
-"""The style registry: name -> Style, and resolving names, Styles and files."""
+"""The style registry: name -> Style, and resolving names, Styles and files.
+
+Styles register themselves (``register(MyStyle())``), the shipped presets are
+TOML files (:mod:`toonshade.styles.toml`), and a style in another package
+registers through an entry point in the group :data:`ENTRY_POINT_GROUP`::
+
+    [project.entry-points."toonshade.styles"]
+    watercolour = "my_package.styles:Watercolour"
+
+The object it names is a :class:`Style` instance, a Style subclass (made with
+its defaults) or a callable returning a Style or a list of them; they are
+registered after the built-in styles and presets, under their ``name``.
+"""
 from __future__ import annotations
 
 import copy
@@ -21,6 +33,39 @@ def register(style: Style, name: str | None = None) -> Style:
         raise TypeError(f"register() takes a Style instance, not {type(style).__name__}")
     STYLES[name or style.name] = style
     return style
+
+
+#: the entry-point group other packages register their styles in
+ENTRY_POINT_GROUP = "toonshade.styles"
+
+
+def register_entry_points() -> list[str]:
+    """Register the styles other packages declare in :data:`ENTRY_POINT_GROUP`;
+    returns their names. A plug-in that fails to load is a warning naming it,
+    never an error of toonshade's own commands."""
+    import warnings
+    from importlib.metadata import entry_points
+    added: list[str] = []
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            obj = ep.load()
+            if isinstance(obj, type) and issubclass(obj, Style):
+                made = obj()
+            elif isinstance(obj, Style):
+                made = obj
+            elif callable(obj):
+                made = obj()
+            else:
+                raise TypeError(f"{type(obj).__name__} is not a Style")
+            for style in made if isinstance(made, (list, tuple)) else [made]:
+                if not isinstance(style, Style):
+                    raise TypeError(f"{type(style).__name__} is not a Style")
+                register(style)
+                added.append(style.name)
+        except Exception as exc:            # a broken plug-in must not break toonshade
+            warnings.warn(f"style plug-in {ep.name} ({ep.value}) not loaded: {type(exc).__name__}: {exc}",
+                          stacklevel=2)
+    return added
 
 
 def names() -> list[str]:
