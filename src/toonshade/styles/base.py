@@ -55,10 +55,18 @@ compiles the same shader with the values as constants instead (faster on
 llvmpipe; ``toon_pipeline.TONE`` and ``LINES`` are examples). A uniform set by
 name that no shader declares raises under ``TOONSHADE_DEBUG=1``.
 
-Then register it: ``toonshade.styles.register(MyStyle())``; the registry is a
-dict name -> Style (:data:`toonshade.styles.STYLES`), ``resolve_style`` turns
-a name, a Style or a style file (loaders per suffix in ``FILE_LOADERS``) into a
-fresh Style. Example, the whole ``diffuse`` style: ``styles/diffuse.py``.
+Then register it: ``toonshade.styles.register(MyStyle())``, or, from another
+package, with an entry point that toonshade loads at import::
+
+    [project.entry-points."toonshade.styles"]
+    my-style = "my_package.styles:MyStyle"
+
+(a Style instance, a Style subclass or a callable returning Styles; see
+:mod:`toonshade.styles.registry`; ``tests/test_style_plugin.py`` installs such
+a package and renders with it). The registry is a dict name -> Style
+(:data:`toonshade.styles.STYLES`), ``resolve_style`` turns a name, a Style or
+a style file (loaders per suffix in ``FILE_LOADERS``) into a fresh Style.
+Example, the whole ``diffuse`` style: ``styles/diffuse.py``.
 
 A Renderer (and so every pipeline) is used from one thread; the GL context is
 current while ``draw`` runs.
