@@ -73,7 +73,7 @@ class SvgReport:
     paths: int = 0                      # <path> elements
     strokes_in: int = 0                 # strokes given (those written: visible, and hidden unless "off")
     outlines: int = 0                   # paths that are filled outlines
-    travel_before: float = 0.0          # pen travel of the strokes in their given order, px
+    travel_before: float = 0.0          # pen travel of the strokes in their given order (grouped), px
     travel_after: float = 0.0           # ... as written (after merging and ordering, when optimised)
     merged: int = 0                     # strokes joined into others by merging
     groups: dict = field(default_factory=dict)   # group id -> paths
@@ -427,9 +427,10 @@ def svg_text(strokes, size: tuple[int, int] | None = None, *, colors=(0.0, 0.0, 
     lines = _lines_of(strokes)
     if hidden == "off":
         lines = [ln for ln in lines if ln.visible]
-    report = SvgReport(strokes_in=len(lines), travel_before=travel(lines))
     groups: list[tuple[str, list[Line]]] = [("hidden", [ln for ln in lines if not ln.visible])]
     groups += [(gid, [ln for ln in lines if ln.visible and ln.kind == kind]) for kind, gid in GROUPS]
+    # the travel of the strokes as the engine gives them, grouped (what is written without optimize)
+    report = SvgReport(strokes_in=len(lines), travel_before=travel([ln for _, g in groups for ln in g]))
     if optimize:
         merged = []
         for gid, members in groups:
