@@ -135,3 +135,22 @@ def test_user_uniforms_of_other_names_are_left_alone(renderer):
           "void main() { gl_FragColor = vec4(viewport.xy, lightDirection, 1.0); }\n")
     img = renderer.render(SCREEN, vertex_shader=VS, fragment_shader=fs, size=(4, 4))
     assert (img.reshape(-1, 4) == [0, 0, 0, 255]).all()
+
+
+def test_user_shaders_are_a_style_drawn_down_the_one_render_path():
+    import toonshade
+    from toonshade.protocol import ProtocolStyle, default_shaders
+    from toonshade.styles import StyleError
+    vs, fs = default_shaders()
+    mesh = toonshade.examples.load("teapot")
+    with toonshade.Renderer(96, 80) as r:
+        by_keywords = r.render(mesh, vertex_shader=vs, fragment_shader=fs)
+        as_style = r.render(mesh, style=ProtocolStyle(vertex=vs, fragment=fs))
+        clear = r.render(mesh, style=ProtocolStyle(vertex=vs, fragment=fs), transparent=True)
+        assert r._pipelines and all(type(p).__name__ != "ProtocolRunner" for p in r._pipelines.values())
+    np.testing.assert_array_equal(by_keywords, as_style)
+    assert (by_keywords[..., 3] == 255).all()                 # the thesis's canvas: opaque
+    assert (clear[..., 3] < 255).any()                        # transparent: what pass 3 wrote is kept
+    assert ProtocolStyle.default_camera == "thesis" and ProtocolStyle.default_normals == "file"
+    with pytest.raises(StyleError, match="fragment shader is missing"):
+        ProtocolStyle(vertex=vs)

@@ -113,7 +113,6 @@ class Renderer:
 
     # what the finaliser frees lives in self._gl (it must not refer to the Renderer itself)
     _target = property(lambda self: self._gl.target, lambda self, value: setattr(self._gl, "target", value))
-    _protocol = property(lambda self: self._gl.protocol, lambda self, value: setattr(self._gl, "protocol", value))
     _closed = property(lambda self: not self._finalizer.alive)
 
     # -- size -------------------------------------------------------------
@@ -183,8 +182,13 @@ class Renderer:
         if ssaa not in SSAA:
             raise RenderError(f"ssaa must be one of {SSAA}, not {ssaa}")
         out_size = self._check_size(size if size is not None else self._size, ssaa)
-        user = vertex_shader is not None
-        style_obj = resolve_style("thesis" if user else style)
+        if vertex_shader is not None:
+            from .protocol import ProtocolStyle
+            style_obj = ProtocolStyle(vertex=vertex_shader, fragment=fragment_shader)
+        else:
+            style_obj = resolve_style(style)
+        user = style_obj.name == "protocol"     # the thesis protocol: its camera depth range under 'fit'
+
         changes = {}
         if light is not None:
             changes["light"] = parse_vector(light, "light")
@@ -203,16 +207,9 @@ class Renderer:
             target = self._target_for(target_size)
             target.use()
             self._reset_state()
-            if user:
-                runner = self._runner()
-                runner.draw(scene, target, runner.program(vertex_shader, fragment_shader))
-            else:
-                self._pipeline(style_obj).draw(scene, target, style_obj)
+            self._pipeline(style_obj).draw(scene, target, style_obj)
             data = target.fbo.read(components=4, alignment=1)
         img = np.frombuffer(data, dtype=np.uint8).reshape(target_size[1], target_size[0], 4)[::-1]
-        if user and not transparent:
-            img = img.copy()
-            img[..., 3] = 255           # the thesis's canvas had no alpha channel
         img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
         return img
 
@@ -330,17 +327,13 @@ class Renderer:
             self._pipelines[key] = pipe
         return pipe
 
-    def _runner(self):
-        if self._protocol is None:
-            from .protocol import ProtocolRunner
-            self._protocol = ProtocolRunner(self.gpu, self.meshes)
-        return self._protocol
-
     def compile(self, vertex_shader: str, fragment_shader: str) -> None:
         """Compile user shaders without drawing (raises ShaderError); the
         program is kept for the next render with them."""
+        from .protocol import ProtocolStyle
+        style = ProtocolStyle(vertex=vertex_shader, fragment=fragment_shader)
         with current(self.ctx):
-            self._runner().program(vertex_shader, fragment_shader)
+            self._pipeline(style).program(style)
 
     def invalidate(self, mesh: Mesh) -> None:
         """Forget a mesh's GPU buffers (call after changing its arrays in place)."""
@@ -388,7 +381,6 @@ class _GLResources:
         self.meshes = None
         self.pipelines: dict[Any, Any] = {}
         self.target: Target | None = None
-        self.protocol = None
         self.depth = None                    # the line engine's depth pass (Renderer.strokes)
 
     def release(self) -> None:
@@ -398,10 +390,10 @@ class _GLResources:
                 for pipe in self.pipelines.values():
                     pipe.release()
                 self.pipelines.clear()
-                for part in (self.depth, self.protocol, self.meshes, self.target, self.gpu):
+                for part in (self.depth, self.meshes, self.target, self.gpu):
                     if part is not None:
                         part.release()
-                self.protocol = self.target = self.depth = None
+                self.target = self.depth = None
         finally:
             if self.owns_context:
                 self.ctx.release()

@@ -46,6 +46,7 @@ import numpy as np
 from ..camera import orthographic, translation
 from ..gl.dialect import translate
 from ..gl.program import compile_program, write_matrix
+from ..gl.resources import release_program
 from ..gl.program import set_uniform_if_declared as set_uniform   # the r73 built-ins a user shader may omit
 from ..mesh.mesh import Mesh
 from ..styles.base import GPU, Scene, Target
@@ -163,7 +164,7 @@ class ProtocolRunner:
     def __init__(self, gpu: GPU, meshes):
         self.gpu = gpu
         self.ctx = gpu.ctx
-        self.meshes = meshes                 # the Renderer's MeshCache
+        self.meshes = meshes                 # a MeshCache for the pass-3 plane
         self._programs: OrderedDict[tuple[str, str], moderngl.Program] = OrderedDict()
         # program glo -> (its pass-1/2 build or None when that failed to compile, its key)
         self._mesh_pass: dict[int, tuple[moderngl.Program | None, tuple[str, str]]] = {}
@@ -199,13 +200,13 @@ class ProtocolRunner:
         return entry[0] if entry[0] is not None else prog
 
     def _release(self, prog: moderngl.Program) -> None:
+        """Free a program and its pass-1/2 build, with the vertex arrays every
+        mesh made for them (:func:`toonshade.gl.resources.release_program`)."""
         entry = self._mesh_pass.pop(prog.glo, None)
         self._keys.pop(prog.glo, None)
         if entry is not None and entry[0] is not None:
-            self.meshes.forget_program(entry[0])
-            entry[0].release()
-        self.meshes.forget_program(prog)
-        prog.release()
+            release_program(entry[0])
+        release_program(prog)
 
     def _plane_for(self, size: tuple[int, int]) -> Mesh:
         if self._plane is None or self._plane[0] != size:
