@@ -1,7 +1,9 @@
 """`toonshade.load`: one entry point for every model format.
 
-Dispatch only: the three.js reader lives in ``threejs3.py``/``threejs4.py``,
-everything trimesh reads in ``trimesh_io.py``.
+Dispatch, limits and what follows reading: the three.js readers live in
+``threejs3.py``/``threejs4.py``, the other formats are dispatched from
+``trimesh_io.py`` (OBJ, OFF, PLY by our own readers; STL, glTF/GLB, 3MF by
+trimesh); then the normals (``normals.py``) and the up axis (``orient.py``).
 """
 from __future__ import annotations
 
@@ -93,6 +95,21 @@ NORMALS = ("auto", "file", "smooth", "flat")
 #: (Blender's auto smooth splits at 30; 40 keeps fandisk-like CAD edges sharp and
 #: smooths scanned and sculpted models)
 AUTO_CREASE_ANGLE = 40.0
+
+
+def normals_for(normals: str | None = None, style=None, *, user_shaders: bool = False) -> str:
+    """The ``normals`` mode to load a model with for drawing it with ``style``:
+    ``normals`` when one is asked, else the style's own
+    (``Style.default_normals``: ``"file"``, three.js r73's behaviour, for
+    ``thesis`` and ``thesis-original``; ``"auto"`` for the others and for no
+    style). ``user_shaders``: drawn by thesis-protocol shaders, which see what
+    the ``thesis`` style sees. The CLI and the studio both load by this rule."""
+    if normals:
+        return normals
+    if user_shaders:
+        from ..styles import resolve_style
+        style = resolve_style("thesis")
+    return getattr(style, "default_normals", "auto")
 
 
 def load(source: Source, format: str | None = None, *, normals: str | None = None,

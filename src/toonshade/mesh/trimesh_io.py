@@ -1,9 +1,11 @@
 """Every model format but three.js JSON: OBJ, PLY, STL, OFF, glTF/GLB, 3MF.
 
-OBJ and OFF have their own small readers (trimesh regroups their faces),
-PLY's body and STL, glTF/GLB and 3MF are parsed by trimesh with
-``process=False``; every exception trimesh raises on a bad file comes out as a
-:class:`ModelError` naming the file and the most precise place known.
+OBJ, OFF and PLY have their own readers (``obj.py``, ``off.py``, ``ply.py``:
+trimesh reorders their faces), dispatched from here; STL, glTF/GLB and 3MF are
+parsed by trimesh with ``process=False``, after their counts and structure are
+checked against the limits (:mod:`toonshade.mesh.limits`); every exception
+trimesh raises on a bad file comes out as a :class:`ModelError` naming the
+file and the most precise place known.
 """
 from __future__ import annotations
 
