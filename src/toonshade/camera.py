@@ -123,6 +123,9 @@ class Camera:
     fov: float = 45.0                     # vertical, degrees
     near: float = 1.0
     far: float = 10000.0
+    #: how the camera was chosen, for a camera read back from a file (``toonshade.camera_json``):
+    #: 'fit' or 'thesis' draw as that named camera did (model matrix, the styles' framing); None: custom
+    framing: str | None = None
 
     @property
     def view(self) -> np.ndarray:

@@ -213,6 +213,29 @@ class Renderer:
         img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
         return img
 
+    def scene_camera(self, mesh: Mesh, style: str | Style = DEFAULT_STYLE, *, yaw: float = 0.0, pitch: float = 0.0,
+                     roll: float = 0.0, camera=None, size=None, ssaa: int = 1, zoom: float = 1.0,
+                     user_shaders: bool = False):
+        """The camera and model matrix ``render`` (same arguments) uses for a
+        frame: ``(Camera, model 4x4, framing)``, the camera as drawn (after
+        ``zoom``, its ``framing`` set so that rendering with it draws the same
+        pixels); ``toonshade.camera_json.camera_record`` makes it data."""
+        if self._closed:
+            raise RenderError("this Renderer is closed")
+        out_size = self._check_size(size if size is not None else self._size, int(ssaa))
+        if user_shaders:
+            from .styles import resolve_style as _resolve
+            style_obj = _resolve("thesis")
+        else:
+            style_obj = resolve_style(style)
+        target_size = (out_size[0] * int(ssaa), out_size[1] * int(ssaa))
+        with current(self.ctx):
+            buffers = self.meshes.get(mesh)
+            scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, False, target_size, int(ssaa),
+                                roll, zoom, user_shaders)
+        framing = scene.framing if scene.framing in ("fit", "thesis") else None
+        return _replace(scene.camera, framing=framing), scene.model, scene.framing
+
     def strokes(self, mesh: Mesh, style: str | Style = DEFAULT_STYLE, *, yaw: float = 0.0, pitch: float = 0.0,
                 roll: float = 0.0, camera: str | Camera | None = None, ssaa: int = 1, size=None,
                 zoom: float = 1.0, hidden: bool = False):
@@ -271,19 +294,23 @@ class Renderer:
             name, cam = camera, None
         elif isinstance(camera, Camera):
             name, cam = "custom", camera
+        elif callable(camera):           # a factory(mesh, aspect, model) -> Camera that frames it (--view)
+            name, cam = "fit", None
         else:
             raise RenderError(f"camera must be one of {', '.join(CAMERAS)} or a Camera, not {camera!r}")
         pitch, yaw, roll = float(pitch), float(yaw), float(roll)
         if not all(np.isfinite((pitch, yaw, roll))):
             raise RenderError(f"yaw, pitch and roll must be finite numbers, not {yaw}, {pitch}, {roll}")
         turn = rotation_x(pitch) @ rotation_y(yaw) @ rotation_z(roll)
+        if name == "custom" and cam.framing in ("fit", "thesis"):
+            name = cam.framing           # a camera read back draws exactly as the named camera that made it
         if name == "thesis":
             model = turn                                       # as stored, about its own origin
         else:
             c = buffers.centre
             model = translation(*c) @ turn @ translation(*(-c))   # about the vertical through its centre
         if cam is None:                  # a named camera frames the model as this frame shows it
-            cam = CAMERAS[name](mesh, aspect, model)
+            cam = camera(mesh, aspect, model) if callable(camera) else CAMERAS[name](mesh, aspect, model)
         cam = _dolly(cam, zoom)
         if user and name in ("fit", "sphere"):
             cam = _thesis_depth_range(cam)

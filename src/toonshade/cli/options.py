@@ -25,7 +25,7 @@ from ..mesh.orient import UP_AXES
 from ..render import DEFAULT_STYLE
 
 
-OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera", "vertex_shader",
+OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera", "view", "vertex_shader",
                 "fragment_shader", "light", "color", "background", "transparent", "ssaa", "max_triangles",
                 "normals", "crease_angle", "up")
 
@@ -112,9 +112,12 @@ _OPTIONS = [
                  help="Turn the model about its own vertical axis (degrees)."),
     click.option("--pitch", type=float, default=0.0, show_default=True, metavar="DEG",
                  help="Then tilt it about the x axis (degrees)."),
-    click.option("--camera", type=click.Choice(["fit", "thesis"]), default=None,
-                 help="fit: the model fills the view; thesis: the thesis's camera, model as stored. "
-                      "[default: the style's]"),
+    click.option("--camera", default=None, metavar="fit|thesis|FILE",
+                 help="fit: the model fills the view; thesis: the thesis's camera, model as stored; "
+                      "FILE: a camera JSON (`render --save-camera`), its turn and size too. [default: the style's]"),
+    click.option("--view", default=None, metavar="AZ,EL[,DIST]",
+                 help="Look from azimuth AZ and elevation EL (degrees) at the fit target, at distance DIST "
+                      "(model units) or the fit distance."),
     click.option("--vertex-shader", type=click.Path(exists=True, dir_okay=False, path_type=Path), default=None,
                  help="Vertex shader in the thesis protocol (three.js r73 GLSL); needs --fragment-shader."),
     click.option("--fragment-shader", type=click.Path(exists=True, dir_okay=False, path_type=Path), default=None,
@@ -149,6 +152,30 @@ def _read_shader(path: Path) -> str:
         raise click.BadParameter(f"{path}: {exc.strerror or exc}") from None
 
 
+def _camera(options: dict, turn: dict):
+    """--camera fit|thesis|FILE and --view -> the ``camera`` of Renderer.render; a file's
+    turn and size go to ``turn`` (overriding --yaw/--pitch/--size)."""
+    name, view = options.get("camera"), options.get("view")
+    if view is not None:
+        if name is not None:
+            raise click.UsageError("--view and --camera go one at a time")
+        from ..camera_json import parse_view
+        try:
+            return parse_view(view)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--view") from None
+    if name is None or name in ("fit", "thesis"):
+        return name
+    if not Path(name).is_file():
+        raise click.BadParameter(f"{name!r} is not fit, thesis or a camera file", param_hint="--camera")
+    from ..camera_json import read_camera
+    cam, extras = read_camera(name)
+    turn["yaw"], turn["pitch"], turn["roll"] = extras["turn"]
+    if extras["size"] is not None:
+        turn["size"] = extras["size"]
+    return cam
+
+
 def render_kwargs(options: dict) -> dict:
     """Parsed options -> keyword arguments of ``Renderer.render`` (with
     ``size`` as (w, h); the style already resolved, ``--set`` applied)."""
@@ -160,13 +187,14 @@ def render_kwargs(options: dict) -> dict:
         "size": options.get("size") or (800, 700),
         "yaw": math.radians(options.get("yaw") or 0.0),
         "pitch": math.radians(options.get("pitch") or 0.0),
-        "camera": options.get("camera"),
+        "camera": _camera(options, kwargs_turn := {}),
         "light": options.get("light"),
         "color": options.get("color"),
         "background": options.get("background"),
         "transparent": bool(options.get("transparent")),
         "ssaa": int(options.get("ssaa") or 1),
     }
+    kwargs.update(kwargs_turn)
     if vs_path is not None:
         kwargs["vertex_shader"] = _read_shader(vs_path)
         kwargs["fragment_shader"] = _read_shader(fs_path)

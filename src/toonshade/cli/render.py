@@ -99,9 +99,12 @@ def svg_drawing(renderer, mesh, kwargs: dict, options: dict, size: tuple[int, in
 @click.option("--format", "fmt", type=click.Choice(FORMATS, case_sensitive=False), default=None,
               help="png: the image; svg: its lines as vectors (the strokes of the style's mesh lines: "
                    "visible ones, hidden ones dashed or faint as lines.hidden says). [default: from --output]")
+@click.option("--save-camera", "save_camera", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              metavar="FILE", help="Also write the camera of the image as JSON (eye, target, fov, matrices, "
+                                   "K, OpenGL and OpenCV; `--camera FILE` draws it again).")
 @svg_options
 @render_options
-def command(model, output, fmt, **options):
+def command(model, output, fmt, save_camera=None, **options):
     """Render MODEL (any format `toonshade info` reads) to a PNG, or its line
     drawing to an SVG; prints its path."""
     from ..image import save_png
@@ -118,6 +121,14 @@ def command(model, output, fmt, **options):
             text, report = svg_drawing(renderer, mesh, kwargs, options, (width, height))
         else:
             img = renderer.render(mesh, **kwargs)
+        if save_camera is not None:
+            from ..camera_json import camera_record, write_camera
+            cam, model_matrix, _ = renderer.scene_camera(
+                mesh, kwargs.get("style", "thesis"), yaw=kwargs["yaw"], pitch=kwargs["pitch"],
+                roll=kwargs.get("roll", 0.0), camera=kwargs.get("camera"), size=(width, height),
+                ssaa=kwargs.get("ssaa", 1), user_shaders="vertex_shader" in kwargs)
+            write_camera(camera_record(cam, width, height, model_matrix, yaw=kwargs["yaw"], pitch=kwargs["pitch"],
+                                       roll=kwargs.get("roll", 0.0)), save_camera)
     if fmt == "svg":
         path = write_text_atomic(text, out)
         if _optimized(kwargs["style"], options):
