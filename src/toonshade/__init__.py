@@ -6,8 +6,9 @@ from .image import save_png
 from .export.svg import save_svg
 from .render import Renderer
 from . import examples
+from .notebook import Viewer, show
 
 __version__ = "0.1.0"
 
-__all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError",
-           "examples", "load", "save_png", "save_svg", "__version__"]
+__all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError", "Viewer",
+           "examples", "load", "save_png", "save_svg", "show", "__version__"]

@@ -145,6 +145,14 @@ class Mesh:
             names.append("material_id")
         return names
 
+    def _repr_html_(self) -> str | None:
+        """Jupyter: a summary table and a small ``cel`` thumbnail (never raises)."""
+        try:
+            from ..notebook.summary import mesh_html
+            return mesh_html(self)
+        except Exception:       # noqa: BLE001 - a repr must never fail; Jupyter falls back to text
+            return None
+
     def __repr__(self) -> str:
         return (f"Mesh(name={self.name!r}, format={self.source_format!r}, "
                 f"vertices={self.vertex_count}, triangles={self.triangle_count}, "
