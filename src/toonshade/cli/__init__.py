@@ -103,7 +103,7 @@ def main() -> None:
 
 def _register() -> None:
     import importlib
-    for name in ("info", "render", "turntable", "studio", "styles", "gallery"):
+    for name in ("info", "render", "turntable", "studio", "styles", "gallery", "batch"):
         try:
             module = importlib.import_module(f"{__name__}.{name}")
         except ModuleNotFoundError as exc:

@@ -1,0 +1,182 @@
+"""Who runs the jobs: one interface, two ways. :class:`LocalPool` (worker
+processes on this machine, spawned) and :class:`RayPool` (Ray actors on a
+cluster, or a local Ray) both drive the same :class:`~.worker.Worker` with
+the same jobs; ``results(jobs)`` yields ``(index, rows, stats)`` as jobs finish."""
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+
+from ..errors import ToonshadeError
+from .worker import Job, Worker, worker_threads
+
+
+class ExecutorError(ToonshadeError, RuntimeError):
+    """The executor cannot start (Ray not installed, no cluster at the address)."""
+
+
+class Executor:
+    """Runs :class:`Job` s on :class:`Worker` s; a context manager."""
+
+    workers: int = 1
+
+    def results(self, jobs: list[Job]):                  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @staticmethod
+    def failed(job: Job, error: str):
+        """The rows of a job whose worker died."""
+        return job.index, [dict(f.row, error=error, files={}, seconds=0.0) for f in job.frames], {}
+
+
+# -- local processes ---------------------------------------------------------
+
+_WORKER: Worker | None = None
+
+
+def _init_local(threads: str) -> None:
+    global _WORKER
+    _WORKER = Worker(threads)
+
+
+def _run_local(job: Job):
+    return _WORKER.run(job)
+
+
+class LocalPool(Executor):
+    """``workers`` spawned processes, one Worker (one GL context) each.
+    ``workers=0`` runs in this process (no pool: for debugging)."""
+
+    def __init__(self, workers: int | None = None):
+        self.workers = max(0, os.cpu_count() or 1) if workers is None else int(workers)
+        self._pool = None
+        self._inline = None
+
+    def results(self, jobs):
+        if self.workers == 0:
+            if self._inline is None:
+                self._inline = Worker(worker_threads(1))
+            for job in jobs:
+                yield self._inline.run(job)
+            return
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_init_local, initargs=(worker_threads(self.workers),))
+        futures = {self._pool.submit(_run_local, job): job for job in jobs}
+        for fut in as_completed(futures):
+            try:
+                yield fut.result()
+            except BrokenProcessPool:
+                yield self.failed(futures[fut], "worker process died (crashed or killed) while drawing this model")
+            except Exception as exc:                       # a job that could not even be sent or read back
+                yield self.failed(futures[fut], f"worker: {type(exc).__name__}: {exc}")
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+        if self._inline is not None:
+            self._inline.close()
+            self._inline = None
+
+
+# -- Ray ----------------------------------------------------------------------
+
+class _RayWorker:
+    """A Ray actor holding one Worker; on a GPU it uses that GPU's EGL device."""
+
+    def __init__(self, threads: str):
+        gl = None
+        try:
+            import ray
+            ids = ray.get_gpu_ids()
+            if ids:
+                gl = f"egl:{int(ids[0])}"
+        except Exception:
+            pass
+        self.worker = Worker(threads, gl=gl)
+
+    def run(self, job):
+        return self.worker.run(job)
+
+
+class RayPool(Executor):
+    """``workers`` Ray actors (each ``num_cpus=1``, ``num_gpus=gpus_per_worker``).
+    ``address``: 'auto' or None starts a local Ray (``num_cpus`` = the cores,
+    unless Ray is already initialised); else the address of a running
+    cluster (``ray start --head`` prints it). Output paths must be on a file
+    system every node sees."""
+
+    def __init__(self, workers: int | None = None, address: str | None = "auto", gpus_per_worker: float = 0.0,
+                 num_cpus: int | None = None):
+        try:
+            import ray
+        except ImportError:
+            raise ExecutorError("--ray needs Ray: pip install 'toonshade[ray]'") from None
+        self.ray = ray
+        self._started = False
+        if not ray.is_initialized():
+            kwargs = dict(include_dashboard=False, logging_level="ERROR", log_to_driver=False,
+                          configure_logging=True)
+            try:
+                if address in (None, "auto", "local"):
+                    ray.init(num_cpus=num_cpus or os.cpu_count() or 1, **kwargs)
+                else:
+                    ray.init(address=address, **kwargs)
+            except Exception as exc:
+                raise ExecutorError(f"Ray at {address!r}: {type(exc).__name__}: {exc}") from None
+            self._started = True
+        cpus = int(ray.available_resources().get("CPU", 1)) or 1
+        self.workers = max(1, cpus if workers is None else int(workers))
+        self.gpus = float(gpus_per_worker or 0)
+        actor = ray.remote(num_cpus=1, num_gpus=self.gpus)(_RayWorker)
+        self._actors = [actor.remote(worker_threads(self.workers)) for _ in range(self.workers)]
+
+    def results(self, jobs):
+        ray = self.ray
+        queue = list(jobs)[::-1]
+        running = {}
+        free = list(self._actors)
+        while queue or running:
+            while queue and free:
+                job = queue.pop()
+                actor = free.pop()
+                running[actor.run.remote(job)] = (job, actor)
+            done, _ = ray.wait(list(running), num_returns=1)
+            for ref in done:
+                job, actor = running.pop(ref)
+                free.append(actor)
+                try:
+                    yield ray.get(ref)
+                except Exception as exc:
+                    yield self.failed(job, f"Ray worker: {type(exc).__name__}: {str(exc).splitlines()[0]}")
+
+    def close(self):
+        for a in getattr(self, "_actors", []):
+            try:
+                self.ray.kill(a)
+            except Exception:
+                pass
+        self._actors = []
+        if self._started:
+            self.ray.shutdown()
+            self._started = False
+
+
+def make_executor(workers: int | None = None, ray: str | None = None, gpus_per_worker: float = 0.0) -> Executor:
+    """The local pool, or Ray when ``ray`` is an address or 'auto'."""
+    if ray is not None:
+        return RayPool(workers, ray, gpus_per_worker)
+    if gpus_per_worker:
+        raise ExecutorError("--gpus-per-worker applies to Ray actors (--ray)")
+    return LocalPool(workers)
