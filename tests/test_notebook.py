@@ -156,6 +156,38 @@ def test_viewer_frame_after_orbit_and_style_change(spot):
     viewer.close()
 
 
+def test_viewer_streams_frames_through_jupyter_rfb(spot):
+    """The widget's own path: messages as the browser sends them (JSON lists),
+    jupyter_rfb's draw scheduling, the encoded frame it sends."""
+    import asyncio
+    pytest.importorskip("jupyter_rfb", reason="jupyter_rfb is not installed (pip install 'toonshade[notebook]')")
+    viewer = toonshade.Viewer(spot, style="cel", size=(144, 112))
+    sent = []
+    viewer.send = lambda msg, buffers=None: sent.append((msg, buffers))
+    viewer._has_visible_views = True
+
+    async def run():
+        viewer._rfb_handle_msg(viewer, {"type": "resize", "width": 144, "height": 112, "ratio": 1}, [])
+        await asyncio.sleep(0.05)
+        for kind, x in (("pointer_down", 10), ("pointer_move", 90), ("pointer_up", 90)):
+            viewer._rfb_handle_msg(viewer, {"type": kind, "x": x, "y": 30, "button": 1 if kind != "pointer_move" else 0,
+                                            "buttons": [1] if kind != "pointer_up" else [], "modifiers": [],
+                                            "ntouches": 0, "touches": {}, "timestamp": 0}, [])
+        viewer._frame_feedback = {"index": viewer._rfb_frame_index, "timestamp": 0, "localtime": 0}
+        await asyncio.sleep(0.05)
+
+    asyncio.run(run())
+    frames = [(m, b) for m, b in sent if m.get("type") == "framebufferdata"]
+    assert len(frames) == 2 and viewer.view.yaw == pytest.approx(0.8)
+    msg, buffers = frames[-1]
+    shown = np.asarray(PILImage.open(io.BytesIO(bytes(buffers[0]))).convert("RGB"))
+    assert shown.shape == (112, 144, 3)
+    expected = toonshade.notebook.shared_renderer().render(spot, style="cel", camera="fit", yaw=0.8,
+                                                          size=(144, 112))[..., :3]
+    assert np.abs(shown.astype(int) - expected).mean() < 4        # JPEG while interacting
+    viewer.close()
+
+
 def test_viewer_without_widgets_is_a_still_picture(spot, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "jupyter_rfb", None)        # import jupyter_rfb raises ImportError
     still = toonshade.Viewer(spot, style="cel", size=(100, 80))
