@@ -96,7 +96,7 @@ def _stems(entries: list[Entry]) -> list[str]:
 
 
 def _read_rows(outdir: Path) -> dict:
-    """(model, style, view) -> row of an earlier run's manifest (and of its
+    """(model, stem, style, view) -> row of an earlier run's manifest (and of its
     partial manifest, when it was cut off)."""
     rows = {}
     for name in (MANIFEST, MANIFEST + ".partial"):
@@ -109,7 +109,7 @@ def _read_rows(outdir: Path) -> dict:
             except json.JSONDecodeError:
                 continue                              # a line cut short when the run was killed
             if isinstance(row, dict) and row.get("style") is not None:
-                rows[(row.get("model"), row.get("style"), row.get("view"))] = row
+                rows[(row.get("model"), row.get("stem"), row.get("style"), row.get("view"))] = row
     return rows
 
 
@@ -236,7 +236,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
                 row = {"model": model, "model_sha256": sha, "stem": stem, "style": style_name,
                        "style_parameters": params, "view": vname, "view_spec": spec, "size": list(size),
                        "load": load_kwargs, "params_hash": params_hash}
-                key = (model, style_name, vname)
+                key = (model, stem, style_name, vname)
                 prev = old.get(key)
                 if (prev is not None and prev.get("error") is None and prev.get("params_hash") == params_hash
                         and prev.get("files") and all((outdir / f).is_file() for f in prev["files"].values())):

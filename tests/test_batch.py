@@ -1,0 +1,169 @@
+"""`toonshade batch` / `toonshade.batch`: sources, layout, manifest, failures, resume, AOVs,
+the local pool against one process and against Ray (same bytes, same manifest)."""
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+import toonshade
+from toonshade.cli import main
+
+from conftest import shared_path
+
+SIZE = "96x80"
+TIMING = ("seconds",)
+
+
+def cli(*args):
+    return CliRunner().invoke(main, ["batch", *map(str, args)])
+
+
+@pytest.fixture(scope="module")
+def collection(tmp_path_factory):
+    """A folder (nested) with two models and a broken file, and a CSV manifest with overrides."""
+    root = tmp_path_factory.mktemp("collection")
+    (root / "models" / "sub").mkdir(parents=True)
+    shutil.copy(shared_path("models", "classic", "spot.obj"), root / "models" / "spot.obj")
+    shutil.copy(shared_path("models", "classic", "teapot.stl"), root / "models" / "sub" / "teapot.stl")
+    (root / "models" / "sub" / "broken.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n")   # cut short
+    (root / "rows.csv").write_text("model,style,views,name\nmodels/spot.obj,ink,3,spot-ink\n")
+    return root
+
+
+def _strip(rows):
+    return [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+
+
+def _files(out: Path) -> dict:
+    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()
+            and p.name != "manifest.jsonl"}
+
+
+def test_batch_cli_layout_manifest_failures_resume(collection, tmp_path):
+    out = tmp_path / "out"
+    args = [collection / "models", collection / "rows.csv", "-o", out, "--styles", "cel,ink", "--views", "2",
+            "--size", SIZE, "--aov", "depth,normal,mask", "--workers", "2"]
+    res = cli(*args)
+    assert res.exit_code == 1, res.output                      # the broken model failed, the rest went on
+    assert "toonshade: batch: 4 of 15 images failed (1 model); first:" in res.output
+    assert "broken.off" in res.output.splitlines()[-1]
+    rows = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    # order: sources in order (folder sorted, recursive), then styles, then views
+    views = ["az000_el20", "az180_el20"]
+    expected = [(m, st, v) for m in ("spot.obj", "broken.off", "teapot.stl") for st in ("cel", "ink") for v in views]
+    expected += [("spot.obj", "ink", v) for v in ("az000_el20", "az120_el20", "az240_el20")]
+    assert [(Path(r["model"]).name, r["style"], r["view"]) for r in rows] == expected
+    broken = [r for r in rows if r["error"]]
+    assert len(broken) == 4 and all("broken.off" in r["error"] and r["files"] == {} for r in broken)
+    assert not (out / "broken").exists()                        # nothing half-written
+    ok = [r for r in rows if not r["error"]]
+    spot = ok[0]
+    assert spot["model_sha256"] == __import__("hashlib").sha256((collection / "models/spot.obj").read_bytes()).hexdigest()
+    assert spot["triangles"] == len(toonshade.load(collection / "models/spot.obj").indices)
+    assert spot["style_parameters"]["lines"]["width"] > 0 and spot["camera"]["width"] == 96
+    assert spot["files"]["png"] == "spot/cel/az000_el20.png"
+    manifest_row = [r for r in rows if r["stem"] == "spot-ink"]
+    assert [r["view"] for r in manifest_row] == ["az000_el20", "az120_el20", "az240_el20"]
+    assert all(r["style"] == "ink" for r in manifest_row)
+    for r in ok:
+        for f in r["files"].values():
+            assert (out / f).is_file()
+    assert not list(out.rglob("*.tmp")) and not (out / "manifest.jsonl.partial").exists()
+
+    # AOVs: coverage = the image's model pixels, depth in metres along the view axis, normals face the camera
+    from toonshade.camera_json import camera_from_record
+    mesh = toonshade.load(collection / "models/spot.obj")
+    camera, extras = camera_from_record(spot["camera"])
+    with toonshade.Renderer(*extras["size"]) as r:                 # the row's camera draws the row's image
+        again = r.render(mesh, "cel", camera=camera)
+        alpha = r.render(mesh, "diffuse", camera=camera, transparent=True)[:, :, 3] > 0
+    assert np.array_equal(again, np.asarray(Image.open(out / spot["files"]["png"])))
+    mask = np.asarray(Image.open(out / spot["files"]["mask"])) > 0
+    assert (mask & alpha).sum() / (mask | alpha).sum() > 0.97
+    depth = np.asarray(Image.open(out / spot["files"]["depth"]))
+    assert depth.dtype == np.uint16 and (depth[~mask] == 0).all() and (depth[mask] > 0).all()
+    metres = depth[mask] / spot["depth_scale"]
+    cam = spot["camera"]
+    assert cam["near"] <= metres.min() and metres.max() <= cam["far"]
+    # the depth of the pixel under a projected vertex is its camera z where it is seen, never less
+    p = np.c_[mesh.positions, np.ones(len(mesh.positions))] @ np.array(cam["opencv"]["object_to_camera"]).T
+    uv = p[:, :3] @ np.array(cam["opencv"]["K"]).T
+    uv = np.rint(uv[:, :2] / uv[:, 2:]).astype(int)
+    hit = depth[uv[:, 1], uv[:, 0]] / spot["depth_scale"]
+    pad = np.pad(mask, 1)
+    inside = np.all([pad[uv[:, 1] + 1 + dy, uv[:, 0] + 1 + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1)], axis=0)
+    near_front = np.abs(hit - p[:, 2]) < 0.01              # visible vertices: depth = their camera z
+    assert near_front.mean() > 0.2                          # (hidden ones lie behind what is seen there:)
+    assert (hit[inside] <= p[inside, 2] + 0.05).mean() > 0.98     # (half a pixel on a steep slope: ~0.05)
+    normal = np.asarray(Image.open(out / spot["files"]["normal"])).astype(float) / 127.5 - 1
+    assert (normal[mask][:, 2] >= -0.01).all() and np.abs(np.linalg.norm(normal[mask], axis=1) - 1).max() < 0.02
+
+    # --resume: nothing drawn again (same bytes, same mtimes); a changed parameter draws again
+    stamps = {f: (out / f).stat().st_mtime_ns for r in ok for f in r["files"].values()}
+    res = cli(*args, "--resume")
+    assert res.exit_code == 1
+    again = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    assert _strip(again) == _strip(rows)
+    assert {f: (out / f).stat().st_mtime_ns for f in stamps} == stamps
+    res = cli(*args, "--resume", "--set", "seed=3")
+    changed = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    assert all((out / f).stat().st_mtime_ns != stamps[f] for r in changed if not r["error"]
+               for f in r["files"].values())
+
+
+def test_aov_of_a_facing_quad_is_exact(tmp_path):
+    """A square at z = 0 seen head on: depth = the eye's distance to it everywhere, normals +z, full mask."""
+    quad = tmp_path / "quad.obj"
+    quad.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\n")
+    (row,) = toonshade.batch([quad], tmp_path / "o", views=1, elevation=0, size=(64, 64), aov="depth,normal,mask",
+                             workers=0)
+    eye_z = row["camera"]["eye"][2]
+    mask = np.asarray(Image.open(tmp_path / "o" / row["files"]["mask"])) > 0
+    depth = np.asarray(Image.open(tmp_path / "o" / row["files"]["depth"]))
+    normal = np.asarray(Image.open(tmp_path / "o" / row["files"]["normal"]))
+    assert 0.5 < mask.mean() < 0.9
+    assert row["depth_scale"] == 1000 and (depth[mask] == round(eye_z * 1000)).all() and (depth[~mask] == 0).all()
+    assert (normal[mask] == (128, 128, 255)).all()
+
+
+def test_pool_inline_and_ray_write_the_same(collection, tmp_path):
+    """Deterministic bytes: 2 pool workers = one process = 2 Ray actors; the same manifest."""
+    src = [collection / "models" / "spot.obj", collection / "models" / "sub" / "teapot.stl"]
+    kw = dict(styles="cel,sketch", views=2, size=SIZE, formats="png,svg", aov="depth")
+    pool = toonshade.batch(src, tmp_path / "pool", workers=2, **kw)
+    inline = toonshade.batch(src, tmp_path / "inline", workers=0, **kw)
+    assert len(pool) == 8 and not any(r["error"] for r in pool)
+    assert _files(tmp_path / "pool") == _files(tmp_path / "inline")
+    assert _strip(pool) == _strip(inline)
+    assert [json.loads(line) for line in (tmp_path / "pool" / "manifest.jsonl").read_text().splitlines()] == pool
+    ray = pytest.importorskip("ray", reason="Ray is not installed (pip install 'toonshade[ray]')")
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
+    try:
+        via_ray = toonshade.batch(src, tmp_path / "ray", ray="auto", workers=2, **kw)
+    finally:
+        ray.shutdown()
+    assert _files(tmp_path / "ray") == _files(tmp_path / "pool")
+    assert _strip(via_ray) == _strip(pool)
+
+
+def test_bad_input_is_one_line_exit_2(collection, tmp_path):
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"model": "models/spot.obj"}\n{"model": "x.obj", "colour": "red"}\n')
+    res = cli(bad, "-o", tmp_path / "o")
+    assert res.exit_code == 2 and "bad.jsonl: line 2: unknown column 'colour'" in res.output
+    csvf = collection / "bad.csv"
+    csvf.write_text("model,views\nmodels/spot.obj,two\n")
+    res = cli(csvf, "-o", tmp_path / "o")
+    assert res.exit_code == 2 and "bad.csv: line 2: column 'views': 'two' is not a whole number" in res.output
+    res = cli(collection / "nothing", "-o", tmp_path / "o")
+    assert res.exit_code == 2 and "nothing: no such file or folder" in res.output
+    res = cli(collection / "models", "-o", tmp_path / "o", "--aov", "albedo")
+    assert res.exit_code == 2 and "--aov 'albedo'" in res.output
+    res = cli(collection / "models", "-o", tmp_path / "o", "--styles", "nope")
+    assert res.exit_code == 2 and "nope" in res.output
+    assert not (tmp_path / "o").exists()
