@@ -392,7 +392,8 @@ def _warn_about_framing(mesh, cam: Camera, model, aspect: float, name: str) -> N
     if problem is not None:
         import warnings
         what = FRAMING_ADVICE[problem].format(camera="thesis" if name == "thesis" else "given")
-        warnings.warn(FramingWarning(f"{mesh.name or 'the model'}: {what} (the fit camera frames it: --camera fit)"),
+        where = f"{mesh.name}: " if mesh.name else ""
+        warnings.warn(FramingWarning(f"{where}{what} (the fit camera frames it: --camera fit)"),
                       stacklevel=4)
 
 
