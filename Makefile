@@ -31,9 +31,9 @@ $(VPY):
 	@$(PY) -m venv $(VENV)
 	@$(VPY) -m pip install -q --upgrade pip $(PIPLOG)
 
-# everything, for both commands: the package, the studio and notebook extras and the test tools
+# everything, for both commands: the package, the studio, notebook and ray extras and the test tools
 $(STAMPS)/venv: pyproject.toml | $(VPY)
-	@$(VPY) -m pip install -q -e '.[test,studio,notebook]' $(PIPLOG)
+	@$(VPY) -m pip install -q -e '.[test,studio,notebook,ray]' $(PIPLOG)
 	@mkdir -p $(STAMPS) && touch $@
 
 $(STAMPS)/npm: tests/js/package.json
