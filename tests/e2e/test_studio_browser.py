@@ -259,6 +259,44 @@ def test_upload_obj_renders_it(page, screenshots, tmp_path):
     page.screenshot(path=str(screenshots / "studio-upload.png"))
 
 
+def pick(page, label: str, option: str) -> None:
+    page.locator(".ts-model-options").get_by_label(label).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def test_model_tab_normals_and_up_axis_reload_the_model(page, studio, screenshots):
+    """bunny.ply has no normals: the shaders draw r73's (flat) by default, auto smooths it; up z turns it."""
+    from conftest import shared_path
+    page.get_by_role("tab", name="Model").click()
+    before = frame_src(page)
+    page.locator(".q-uploader input[type=file]").set_input_files(str(shared_path("models", "classic", "bunny.ply")))
+    page.locator(".ts-model-name", has_text="bunny.ply").wait_for(timeout=30000)
+    wait_new_frame(page, before, timeout=30)
+    options = page.locator(".ts-model-options")
+    assert "default (file)" in options.inner_text()          # the user shaders: r73's normals
+    time.sleep(0.5)
+    flat = decode(frame_src(page))
+    before = frame_src(page)
+    pick(page, "Normals", "auto")
+    time.sleep(1.0)
+    smooth = decode(wait_new_frame(page, before, timeout=30))
+    assert np.abs(smooth.astype(int) - flat.astype(int)).mean() > 0.5
+    time.sleep(0.8)                                    # (the frame for the final size)
+    try:
+        page.locator(".q-notification").first.wait_for(state="detached", timeout=10000)
+    except Exception:                                   # noqa: BLE001 - a toast in the picture is no failure
+        pass
+    page.screenshot(path=str(screenshots / "studio-model.png"))
+    before = frame_src(page)
+    pick(page, "Up axis", "z")
+    turned = decode(wait_new_frame(page, before, timeout=30))
+    assert np.abs(turned.astype(int) - smooth.astype(int)).mean() > 2.0
+    pick(page, "Up axis", "the file's (y)")
+    pick(page, "Normals", "default (file)")
+    out = studio.output()
+    assert "Traceback" not in out and "FramingWarning" not in out and "--camera fit" not in out, out[-2000:]
+
+
 def test_preview_follows_the_window_size(page):
     def natural():
         return page.eval_on_selector(IMG, "e => [e.naturalWidth, e.naturalHeight]")

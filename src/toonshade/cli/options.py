@@ -91,10 +91,12 @@ def load_options(command):
     return command
 
 
-def load_kwargs(options: dict, style=None) -> dict:
+def load_kwargs(options: dict, style=None, *, user_shaders: bool = False) -> dict:
     """Parsed load options -> keyword arguments of ``toonshade.load``; the
-    normals default to the style's (``Style.default_normals``: r73's for thesis)."""
-    normals = options.get("normals") or getattr(style, "default_normals", "auto")
+    normals default to the style's (``mesh.load.normals_for``: r73's for thesis
+    and for user shaders)."""
+    from ..mesh.load import normals_for
+    normals = normals_for(options.get("normals"), style, user_shaders=user_shaders)
     return {"max_triangles": options.get("max_triangles") or MAX_TRIANGLES, "normals": normals,
             "crease_angle": options.get("crease_angle"), "up": options.get("up")}
 
@@ -208,19 +210,17 @@ def load_model(model: str | None, options: dict, render: dict | None = None):
     """MODEL path or ``--example NAME`` (exactly one) -> Mesh, loaded the way
     the style of ``render`` (the ``render_kwargs``) wants: user shaders and the
     thesis style see r73's normals."""
-    style = None
-    if render is not None:
-        from ..styles import resolve_style
-        style = resolve_style("thesis") if "vertex_shader" in render else render.get("style")
+    style = render.get("style") if render is not None else None
+    user_shaders = render is not None and "vertex_shader" in render
     example = options.get("example")
     if (model is None) == (example is None):
         raise click.UsageError("give a MODEL file or --example NAME (one of the two)")
     if example is not None:
         from .. import examples
-        return examples.load(example, **load_kwargs(options, style))
+        return examples.load(example, **load_kwargs(options, style, user_shaders=user_shaders))
     from ..camera import check_extent
     from ..mesh.load import load
-    mesh = load(model, **load_kwargs(options, style))
+    mesh = load(model, **load_kwargs(options, style, user_shaders=user_shaders))
     check_extent(mesh, str(model))          # before any GL work: say which file cannot be framed
     return mesh
 

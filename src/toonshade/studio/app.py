@@ -13,10 +13,12 @@ import re
 from pathlib import Path
 from typing import Any
 
-from ..mesh.errors import ModelError, ToonshadeError
+from ..errors import ToonshadeError
+from ..mesh.errors import ModelError
 from .config import StudioConfig, exposure_warning, is_loopback, workspace_root
 from .guard import RequestGuard, new_token
 from .frames import ROUTE, FrameStore
+from .model_options import ModelOptions
 from .models import LoadedModel, load_model, open_server_model
 from .upload_limit import UploadLimit
 from .worker import RenderWorker
@@ -86,24 +88,30 @@ class Studio:
         return self._export_worker
 
     # -- models
+    def _first_style(self) -> str:
+        """What a new workspace draws: the first preset, or the editors' shaders with --watch."""
+        return EDITOR if self.config.watch or FIRST_STYLE not in style_names() else FIRST_STYLE
+
     def _default_model(self) -> tuple[LoadedModel, str | None]:
+        options = ModelOptions().load_kwargs(self.style_object(self._first_style()))
         if self.config.model is not None:
             path = Path(self.config.model)
-            model, data = open_server_model(path.resolve(), self.config.max_triangles)
+            model, data = open_server_model(path.resolve(), self.config.max_triangles, options)
             model = self._opened(model)
             return model, (self.store.store_model(data, path.name) if model.text is None else None)
-        return self.example(self.config.default_example)
+        return self.example(self.config.default_example, options)
 
-    def example(self, name: str) -> tuple[LoadedModel, str | None]:
+    def example(self, name: str, load_options: dict | None = None) -> tuple[LoadedModel, str | None]:
+        """A shipped example, read with ``load_options`` (the tab's normals and up: ModelOptions.load_kwargs)."""
         from .. import examples
-        model, data = open_server_model(examples.path(name), self.config.max_triangles)
+        model, data = open_server_model(examples.path(name), self.config.max_triangles, load_options)
         model = self._opened(model)
         return model, (self.store.store_model(data, model.name) if model.text is None else None)
 
     def _opened(self, model: LoadedModel) -> LoadedModel:
         """Remember a model the server opened itself, so that a workspace holding its
         text (unchanged, or edited) gets it back with its captured side files (textures)."""
-        self._server_models[model.key] = model
+        self._server_models[model.digest] = model
         return model
 
     def _captured_for(self, name: str):
@@ -113,10 +121,11 @@ class Studio:
                 return model.side_files
         return None
 
-    def read_model(self, data: bytes, name: str, side_files=None) -> LoadedModel:
+    def read_model(self, data: bytes, name: str, side_files=None, load_options: dict | None = None) -> LoadedModel:
         """Model bytes from a browser (upload, Model tab, saved workspace): no server path, the
-        studio's triangle limit, side files only from ``side_files`` (captured by the server)."""
-        return load_model(data, name, side_files, self.config.max_triangles)
+        studio's triangle limit, side files only from ``side_files`` (captured by the server);
+        ``load_options``: the tab's normals / crease angle / up (ModelOptions.load_kwargs, checked)."""
+        return load_model(data, name, side_files, self.config.max_triangles, load_options)
 
     def example_names(self) -> list[str]:
         from .. import examples
@@ -146,20 +155,27 @@ class Studio:
         vertex, fragment = self.default_shaders
         return Workspace(vertex=vertex, fragment=fragment, model_name=model.name, model_text=model.text,
                          model_hash=digest if model.text is None else None,
-                         style=EDITOR if self.config.watch or FIRST_STYLE not in style_names() else FIRST_STYLE)
+                         style=self._first_style())
+
+    def load_options_of(self, ws: Workspace) -> dict:
+        """``toonshade.load``'s options for a workspace: its Model tab's, the normals defaulting
+        to its style's (r73's for thesis and the user shaders, as the CLI's)."""
+        return ws.model_options.load_kwargs(self.style_object(ws.style))
 
     def model_of(self, ws: Workspace) -> tuple[LoadedModel, str | None]:
+        options = self.load_options_of(ws)
         if ws.model_text is not None:
             data = ws.model_text.encode("utf-8")
             known = self._server_models.get(hashlib.sha256(data).hexdigest())
-            if known is not None and known.name == ws.model_name:
+            if known is not None and known.name == ws.model_name and known.load == options:
                 return known, None
-            return self.read_model(data, ws.model_name, self._captured_for(ws.model_name)), None
+            return self.read_model(data, ws.model_name, self._captured_for(ws.model_name), options), None
         known = self._server_models.get(ws.model_hash)
-        if known is not None and known.name == ws.model_name:
+        if known is not None and known.name == ws.model_name and known.load == options:
             return known, ws.model_hash
         data = self.store.read_model(ws.model_hash, ws.model_name)
-        return self.read_model(data, ws.model_name), ws.model_hash
+        captured = known.side_files if known is not None and known.name == ws.model_name else None
+        return self.read_model(data, ws.model_name, captured, options), ws.model_hash
 
     # -- --watch
     def _read_watched(self) -> tuple[str, str]:

@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..mesh import Mesh, ModelError, load
+from ..mesh.load import AUTO_CREASE_ANGLE
+from ..mesh.orient import file_up
 from ..mesh.sidefiles import CapturedFiles, FolderFiles, no_side_files
 from .config import DEFAULT_MAX_TRIANGLES
 from .workspace import safe_model_name
@@ -15,6 +17,7 @@ from .workspace import safe_model_name
 #: models whose text is larger than this are summarised in the Model tab, not shown
 EDITABLE_LIMIT = 2 * 1024 * 1024
 TEXT_FORMATS = {".json", ".js", ".obj", ".ply", ".stl", ".off", ".gltf"}
+LOAD_KEYS = ("normals", "crease_angle", "up")     # the toonshade.load options a model is read with
 
 
 
@@ -23,7 +26,7 @@ TEXT_FORMATS = {".json", ".js", ".obj", ".ply", ".stl", ".off", ".gltf"}
 class LoadedModel:
     mesh: Mesh
     name: str                 # display name (a file name, never a server path)
-    key: str                  # content hash: the render process caches meshes by it
+    key: str                  # content hash and load options: the render process caches meshes by it
     size: int                 # bytes of the source
     text: str | None          # editable text, or None when summarised
     notes: list[str] = field(default_factory=list)   # the readers' warnings (e.g. a material library not found)
@@ -32,19 +35,26 @@ class LoadedModel:
     #: file's own folder. The Model tab's edited text of such a model may name these and nothing else;
     #: uploads and anything else a browser sends have none. Never filled from a browser's bytes.
     side_files: CapturedFiles | None = None
+    digest: str = ""          # the source's content hash (sha256)
+    #: the ``toonshade.load`` options it was read with (normals, crease_angle, up: see model_options)
+    load: dict = field(default_factory=dict)
+    file_up: str = "y"        # the up axis the file says (what ``up=None`` follows)
 
 
 def load_model(data: bytes, name: str, side_files: CapturedFiles | None = None,
-               max_triangles: int = DEFAULT_MAX_TRIANGLES) -> LoadedModel:
+               max_triangles: int = DEFAULT_MAX_TRIANGLES, load_options: dict | None = None) -> LoadedModel:
     """Read model bytes named ``name`` (its extension picks the reader); raises ModelError.
 
     Nothing is read from the server's disk: side files come from ``side_files``
-    only (those captured when the server opened the model itself), else none."""
+    only (those captured when the server opened the model itself), else none.
+    ``load_options``: ``toonshade.load``'s normals / crease_angle / up, already checked
+    (:meth:`~toonshade.studio.model_options.ModelOptions.load_kwargs`)."""
     return _load(data, safe_model_name(name), side_files if side_files is not None else no_side_files,
-                 side_files, max_triangles)
+                 side_files, max_triangles, load_options)
 
 
-def open_server_model(path: Path, max_triangles: int = DEFAULT_MAX_TRIANGLES) -> tuple[LoadedModel, bytes]:
+def open_server_model(path: Path, max_triangles: int = DEFAULT_MAX_TRIANGLES,
+                      load_options: dict | None = None) -> tuple[LoadedModel, bytes]:
     """A model file the server opens itself: the side files it names, from its own folder only,
     are read now and kept in memory (:attr:`LoadedModel.side_files`). Returns (model, its bytes)."""
     try:
@@ -52,18 +62,22 @@ def open_server_model(path: Path, max_triangles: int = DEFAULT_MAX_TRIANGLES) ->
     except OSError as exc:
         raise ModelError(path.name, None, f"cannot read the model: {exc.strerror or exc}") from None
     folder = FolderFiles(path.parent)
-    model = _load(data, safe_model_name(path.name), folder, None, max_triangles)
+    model = _load(data, safe_model_name(path.name), folder, None, max_triangles, load_options)
     model.side_files = CapturedFiles(folder.served)
     return model, data
 
 
-def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_triangles: int) -> LoadedModel:
+def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_triangles: int,
+          load_options: dict | None = None) -> LoadedModel:
+    options = {key: (load_options or {}).get(key) for key in LOAD_KEYS}
+    if options["normals"] is None:           # load()'s own default, spelled out (one key per mesh drawn)
+        options["normals"] = "smooth" if options["crease_angle"] is not None else "auto"
     stream = io.BytesIO(data)
     stream.name = name                       # load() names the file by it and picks the format from it
     with warnings.catch_warnings(record=True) as caught:     # shown in the Model tab instead
         warnings.simplefilter("always")
         try:
-            mesh = load(stream, side_files=lookup, max_triangles=max_triangles)
+            mesh = load(stream, side_files=lookup, max_triangles=max_triangles, **options)
         except ModelError:
             raise
         except RecursionError:
@@ -77,9 +91,17 @@ def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_tr
     if mesh.triangle_count > max_triangles:  # a reader that does not check the limit itself
         raise ModelError(name, None, f"{mesh.triangle_count:,} triangles, more than the studio's limit "
                                      f"of {max_triangles:,} (--max-triangles)")
-    return LoadedModel(mesh=mesh, name=name, key=hashlib.sha256(data).hexdigest(), size=len(data),
+    digest = hashlib.sha256(data).hexdigest()
+    return LoadedModel(mesh=mesh, name=name, key=mesh_key(digest, options), size=len(data),
                        text=editable_text(data, name), notes=[str(w.message) for w in caught],
-                       side_files=captured)
+                       side_files=captured, digest=digest, load=options,
+                       file_up=file_up(data, mesh.source_format))
+
+
+def mesh_key(digest: str, options: dict) -> str:
+    """The render process's key of a mesh: its bytes and the options it was loaded with."""
+    tag = "|".join(f"{k}={options.get(k)!r}" for k in LOAD_KEYS)
+    return f"{digest}:{hashlib.sha256(tag.encode()).hexdigest()[:16]}"
 
 
 _RELEASED: list[LoadedModel] = []
@@ -115,9 +137,23 @@ def summary(model: LoadedModel) -> str:
         f"{m.vertex_count:,} vertices, {m.triangle_count:,} triangles",
         f"attributes: {', '.join(m.attributes())}",
         f"materials: {len(m.materials)}",
+        f"normals: {describe_normals(model)}; up: {model.load.get('up') or model.file_up}"
+        f"{'' if model.load.get('up') else ' (as the file says)'}",
         "bounds: " + " .. ".join("(" + ", ".join(f"{v:.3g}" for v in corner) + ")" for corner in (lo, hi)),
     ]
     return "\n".join(lines)
+
+
+def describe_normals(model: LoadedModel) -> str:
+    """The normals a model was loaded with, in words (the Model tab)."""
+    normals = model.load.get("normals") or "auto"
+    angle = model.load.get("crease_angle")
+    if normals == "auto":
+        return ("from the file" if model.mesh.normals_from_file
+                else f"auto: smooth, split at {AUTO_CREASE_ANGLE if angle is None else angle:g}° (the file has none)")
+    if normals == "smooth":
+        return f"smooth, split at {180.0 if angle is None else angle:g}°"
+    return {"file": "as the file has them (flat where it has none)", "flat": "flat"}.get(normals, normals)
 
 
 def language_for(name: str) -> str | None:

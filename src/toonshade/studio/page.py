@@ -14,6 +14,9 @@ from nicegui.client import ClientConnectionTimeout
 from ..mesh.errors import ModelError
 from . import exports, style_tab
 from .app import EDITOR, style_names
+from ..mesh.load import AUTO_CREASE_ANGLE, NORMALS, normals_for
+from ..mesh.orient import UP_AXES
+from .model_options import DEFAULT, MAX_CREASE_ANGLE
 from .models import EDITABLE_LIMIT, language_for, summary
 from .session import Session
 from .upload_limit import human_size
@@ -103,6 +106,7 @@ class StudioPage:
         self._mode_shown = False
         self._mode: str | None = None
         self._model_updating = False
+        self._options_updating = False
 
     # -- layout
     async def build(self) -> None:
@@ -206,6 +210,7 @@ class StudioPage:
                                               on_upload=self.on_upload, on_rejected=self.rejected) \
                                         .props("dense flat bordered accept=.json,.js,.obj,.ply,.stl,.off,.gltf,.glb,.3mf") \
                                         .classes("w-80").mark("upload")
+                                self._model_options_row()
                                 self.model_editor = ui.codemirror("", language="JSON", on_change=lambda e: self.model_edited(e.value)) \
                                     .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0") \
                                     .mark("model-editor")
@@ -221,6 +226,55 @@ class StudioPage:
                         self.image = ui.interactive_image(events=["mousedown", "dblclick"], on_mouse=self.mouse) \
                             .classes("ts-image").mark("preview")
                     self.info = ui.label("").classes("ts-frame-info text-xs text-gray-600 px-2").mark("frame-info")
+
+    def _model_options_row(self) -> None:
+        """Normals, crease angle and up axis: how the model is loaded (``toonshade.load``'s options)."""
+        o = self.s.model_options
+        with ui.row().classes("w-full items-center gap-2 no-wrap ts-model-options"):
+            self.normals_select = ui.select(self._normals_choices(), label="Normals", value=o.normals or DEFAULT,
+                                            on_change=lambda e: self.model_option("normals", e.value)) \
+                .props("dense outlined options-dense").classes("w-44").mark("model-normals") \
+                .tooltip("auto: the file's normals, else smooth split at the crease angle; file: as read "
+                         "(flat where none, three.js r73); smooth; flat")
+            self.crease_input = ui.number("Crease angle °", value=o.crease_angle, min=0, max=MAX_CREASE_ANGLE,
+                                          step=5, placeholder="default",
+                                          on_change=lambda e: self.model_option("crease_angle", e.value)) \
+                .props("dense outlined clearable").classes("w-32").mark("model-crease") \
+                .tooltip(f"auto and smooth split the normals at edges sharper than this "
+                         f"(default: {AUTO_CREASE_ANGLE:g} for auto, 180 for smooth)")
+            self.up_select = ui.select(self._up_choices(), label="Up axis", value=o.up or DEFAULT,
+                                       on_change=lambda e: self.model_option("up", e.value)) \
+                .props("dense outlined options-dense").classes("w-40").mark("model-up") \
+                .tooltip("the model's up axis (3MF, and Blender's STL and PLY, are Z up)")
+
+    def _normals_choices(self) -> dict[str, str]:
+        s = self.s
+        default = normals_for(None, s.style_obj, user_shaders=s.style_obj is None)
+        return {DEFAULT: f"default ({default})", **{n: n for n in NORMALS}}
+
+    def _up_choices(self) -> dict[str, str]:
+        return {DEFAULT: f"the file's ({self.s.model.file_up})", **{a: a for a in UP_AXES}}
+
+    def model_option(self, name: str, value: Any) -> None:
+        """A Model tab control (a browser's value: the Session checks it)."""
+        if self._options_updating:
+            return
+        self.s.set_model_option(name, value)
+
+    def show_model_options(self) -> None:
+        """The Model tab's controls: the tab's values, and the defaults of this style and file in words."""
+        o = self.s.model_options
+        self._options_updating = True
+        try:
+            for widget, choices in ((self.normals_select, self._normals_choices()), (self.up_select, self._up_choices())):
+                if widget.options != choices:
+                    widget.set_options(choices)
+            for widget, value in ((self.normals_select, o.normals or DEFAULT), (self.up_select, o.up or DEFAULT),
+                                  (self.crease_input, o.crease_angle)):
+                if widget.value != value:
+                    widget.set_value(value)
+        finally:
+            self._options_updating = False
 
     def _events(self) -> None:
         s, client = self.s, self.client
@@ -279,13 +333,16 @@ class StudioPage:
                 # editor value, which would undo keystrokes typed since (the user is typing right now)
                 editor.run_method("setDecorations", [{"kind": "line", "line": want, "class": "ts-error-line"}] if want else [])
                 editor.run_method("setLineTooltips", {str(want): message} if want else {})
-        if shown["model"] != s.model.key:        # the Model tab's text was parsed again
+        if shown["model"] != s.model.key:        # the Model tab's text was parsed again, or read with new options
             self.show_model_label()
+            if s.model_text is None:
+                self.show_summary()
         dirty = s.unsaved
         self.unsaved.set_visibility(dirty)
         if self.client.has_socket_connection and shown["dirty"] != dirty:
             shown["dirty"] = dirty
             self.client.run_javascript(f"window.tsDirty = {'true' if dirty else 'false'};")
+        self.show_model_options()                 # the defaults follow the style and the file
         self.show_mode()
 
     def show_mode(self) -> None:
@@ -340,10 +397,13 @@ class StudioPage:
             self.model_editor.set_visibility(True)
             self.model_summary.set_visibility(False)
         else:
-            self.model_summary.set_content(summary(s.model) + f"\n\n(the Model tab shows text models up to "
-                                           f"{human_size(EDITABLE_LIMIT)}; this one is summarised)")
+            self.show_summary()
             self.model_editor.set_visibility(False)
             self.model_summary.set_visibility(True)
+
+    def show_summary(self) -> None:
+        self.model_summary.set_content(summary(self.s.model) + f"\n\n(the Model tab shows text models up to "
+                                       f"{human_size(EDITABLE_LIMIT)}; this one is summarised)")
 
     def refresh_model_tab(self) -> None:
         self._model_updating = True
@@ -415,7 +475,7 @@ class StudioPage:
         if not name:
             return
         try:
-            model, digest = await asyncio.to_thread(self.studio.example, name)
+            model, digest = await asyncio.to_thread(self.studio.example, name, self.s.load_kwargs())
         except ModelError as exc:
             ui.notify(str(exc), type="negative")
             return
@@ -432,7 +492,8 @@ class StudioPage:
             return
         data = await f.read()
         try:
-            model = await asyncio.to_thread(studio.read_model, data, f.name)     # no side files: never the disk
+            model = await asyncio.to_thread(studio.read_model, data, f.name, None,     # no side files: never the disk
+                                            s.load_kwargs())
         except ModelError as exc:
             ui.notify(f"could not read the upload: {exc}", type="negative", multi_line=True, timeout=10000)
             s.model_error = str(exc)
@@ -477,6 +538,7 @@ class StudioPage:
         self.vert.set_value(ws.vertex)
         self.frag.set_value(ws.fragment)
         s.style_name = ws.style
+        s.model_options = ws.model_options
         s.restore_params(ws.params)
         s.use_model(model, digest)
         s.model_text = ws.model_text if ws.model_text is not None else None

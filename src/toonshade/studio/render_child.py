@@ -19,6 +19,7 @@ from __future__ import annotations
 import io
 import time
 import traceback
+import warnings
 from collections import OrderedDict
 from typing import Any
 
@@ -82,8 +83,19 @@ class Painter:
             kwargs["vertex_shader"], kwargs["fragment_shader"] = shaders
         return kwargs
 
-    def _draw(self, req: dict, shaders: tuple[str, str] | None) -> Any:
-        return self._renderer().render(self.meshes[req["mesh_key"]], **self.render_kwargs(req, shaders))
+    def _draw(self, req: dict, shaders: tuple[str, str] | None, framing: list[str] | None = None) -> Any:
+        """One frame; its FramingWarnings go to ``framing`` (the tab's status), not to stderr per frame."""
+        from ..camera import FramingWarning
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", FramingWarning)
+            img = self._renderer().render(self.meshes[req["mesh_key"]], **self.render_kwargs(req, shaders))
+        for w in caught:
+            if issubclass(w.category, FramingWarning):
+                if framing is not None and str(w.message) not in framing:
+                    framing.append(str(w.message))
+            else:                              # anything else as it would have been shown
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        return img
 
     def render(self, req: dict) -> dict:
         import toonshade
@@ -91,19 +103,21 @@ class Painter:
             return {"ok": False, "need_mesh": True, "image": None, "error": None}
         t0 = time.perf_counter()
         error = None
+        framing: list[str] = []
         try:
-            img = self._draw(req, req.get("shaders"))
+            img = self._draw(req, req.get("shaders"), framing)
             used = "requested"
         except toonshade.ShaderError as exc:
             error = shader_error_info(exc)
             if req.get("fallback") is None:
                 return {"ok": False, "image": None, "error": error, "render_ms": 0.0}
-            img = self._draw(req, req["fallback"])
+            framing.clear()
+            img = self._draw(req, req["fallback"], framing)
             used = "fallback"
         t1 = time.perf_counter()
         data = encode(img, req.get("format", "jpeg"), req.get("quality", 85))
         t2 = time.perf_counter()
-        return {"ok": error is None, "image": data, "error": error, "used": used,
+        return {"ok": error is None, "image": data, "error": error, "used": used, "warnings": framing,
                 "width": int(img.shape[1]), "height": int(img.shape[0]),
                 "render_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3}
 

@@ -19,7 +19,8 @@ from .models import LoadedModel, released_model
 from .params import ParamError, SceneOptions, values_of, with_params, with_value
 from .view import View
 from .worker import FrameRequest, FrameResult, program_key
-from .workspace import Workspace
+from .model_options import ModelOptionError, ModelOptions
+from .workspace import Workspace, WorkspaceError
 
 log = logging.getLogger("toonshade.studio")
 
@@ -49,6 +50,7 @@ class Session:
         self.model_text: str | None = workspace.model_text if workspace.model_text is not None else model.text
         self.model_hash = workspace.model_hash if workspace.model_text is None else model_bytes_hash
         self.style_name = workspace.style
+        self.model_options: ModelOptions = workspace.model_options
         self.restore_params(workspace.params)
         self.saved = self._snapshot()
         self.good: tuple[str, str] | None = None
@@ -58,6 +60,8 @@ class Session:
         self.model_error: str | None = None
         self.notice: str | None = None          # watchdog / render failures, shown with the errors
         self.param_error: str | None = None     # a style value the style refused (the last good one is drawn)
+        self.option_error: str | None = None    # a normals / crease angle / up value refused (Model tab)
+        self.framing: str | None = None         # the last frame's FramingWarning, shown once in the status
         self.export_progress: tuple[str, int, int] | None = None   # (what, frames done, frames) while exporting
         self.view = View()
         self.size = (640, 480)
@@ -84,6 +88,7 @@ class Session:
     def start(self) -> None:
         self._task = asyncio.get_running_loop().create_task(self._loop())
         self.studio.sessions.add(self)
+        self.reload_if_needed()                 # e.g. the shaders or thesis draw: r73's normals
 
     def set_connected(self, connected: bool) -> None:
         self.connected = connected
@@ -110,7 +115,8 @@ class Session:
     # -- what the user edits
     def _snapshot(self) -> tuple:
         return (self.vertex, self.fragment, self.model.name, self.model_text, self.model_hash,
-                self.style_name, json.dumps(self.params(), sort_keys=True))
+                self.style_name, json.dumps(self.params(), sort_keys=True),
+                json.dumps(self.model_options.to_json(), sort_keys=True))
 
     @property
     def unsaved(self) -> bool:
@@ -133,7 +139,7 @@ class Session:
     def workspace(self) -> Workspace:
         return Workspace(vertex=self.vertex, fragment=self.fragment, model_name=self.model.name,
                          model_text=self.model_text, model_hash=None if self.model_text is not None else self.model_hash,
-                         style=self.style_name, params=self.params())
+                         style=self.style_name, params=self.params(), model_options=self.model_options)
 
     def mark_saved(self) -> None:
         self.saved = self._snapshot()
@@ -167,12 +173,56 @@ class Session:
             self._parse_model(text.encode("utf-8"), self.model.name, debounce, self.model.side_files))
         self.show_status()
 
-    async def _parse_model(self, data: bytes, name: str, debounce: float, side_files=None) -> None:
+    # -- how the model is loaded: normals, crease angle, up (the Model tab)
+    def load_kwargs(self) -> dict[str, Any]:
+        """``toonshade.load``'s options for this tab: the Model tab's, the normals defaulting to
+        the drawing style's (r73's for thesis and the user shaders, as the CLI's)."""
+        return self.model_options.load_kwargs(self.style_obj)
+
+    def set_model_option(self, name: Any, value: Any) -> bool:
+        """A Model tab control changed (``normals``, ``crease_angle``, ``up``; the value is a
+        browser's: checked). A refused value is reported in one line and the model stays."""
+        try:
+            self.model_options = self.model_options.with_value(name, value)
+        except ModelOptionError as exc:
+            self.option_error = str(exc)
+            self.show_status()
+            return False
+        self.option_error = None
+        self.reload_if_needed(0.3 if name == "crease_angle" else 0.0)    # (an angle is typed digit by digit)
+        self.show_status()
+        return True
+
+    def reload_if_needed(self, debounce: float = 0.0) -> None:
+        """Read the model again when it was loaded with other options than this tab's now."""
+        if self.closed or self.model.load == self.load_kwargs():
+            return
+        if self._model_task is not None:
+            self._model_task.cancel()
+        self._model_task = asyncio.get_running_loop().create_task(
+            self._parse_model(None, self.model.name, debounce, self.model.side_files))
+
+    def _source(self) -> bytes:
+        """The bytes the model is read from: the Model tab's text, or the stored model (by hash)."""
+        if self.model_text is not None:
+            return self.model_text.encode("utf-8")
+        if self.model_hash is None:
+            raise ModelError(self.model.name, None, "the model's source is not kept (open it again)")
+        try:
+            return self.studio.store.read_model(self.model_hash, self.model.name)
+        except WorkspaceError as exc:
+            raise ModelError(self.model.name, None, str(exc)) from None
+
+    def _read(self, data: bytes | None, name: str, side_files, options: dict[str, Any]) -> LoadedModel:
+        return self.studio.read_model(self._source() if data is None else data, name, side_files, options)
+
+    async def _parse_model(self, data: bytes | None, name: str, debounce: float, side_files=None) -> None:
         """The edited text names side files only among those captured when the server opened
-        the model (``side_files``); an upload's text has none. Nothing is read from disk."""
+        the model (``side_files``); an upload's text has none. Nothing is read from disk but
+        the workspace's own stored model (``data`` None: the model's source, read again)."""
         await asyncio.sleep(debounce)
         try:
-            model = await asyncio.to_thread(self.studio.read_model, data, name, side_files)
+            model = await asyncio.to_thread(self._read, data, name, side_files, self.load_kwargs())
         except ModelError as exc:
             self.model_error = str(exc)
         else:
@@ -192,6 +242,7 @@ class Session:
         self.model_hash = stored_hash if model.text is None else None
         self.model_error = None
         self.view.reset()
+        self.reload_if_needed()                # read with other options than this tab's (a safety net)
         self.request()
         self.show_status()
 
@@ -207,6 +258,7 @@ class Session:
         self.restore_params({"scene": values_of(self.scene)})
         if self.uses_style:                  # the user shaders' errors do not apply to a style
             self.shader_error = None
+        self.reload_if_needed()              # thesis and the user shaders load r73's normals by default
         self.request()
         self.show_status()
 
@@ -332,7 +384,11 @@ class Session:
             self._take(req, result)
 
     def _take(self, req: FrameRequest, result: FrameResult) -> None:
-        changed = False
+        changed = framed = False
+        if result.image is not None:         # a camera that does not frame the model: said once, in the status
+            framing = result.warnings[0] if result.warnings else None
+            framed = framing != self.framing
+            self.framing = framing
         error = result.error
         if error is not None and error.get("kind") == "shader":
             changed = self.shader_error != error or self.notice is not None
@@ -365,7 +421,7 @@ class Session:
             else:
                 src = data_url(result.image, req.format)
             self.show_frame(src)
-        if changed:
+        if changed or framed:
             self.show_status()
 
     def external_shaders(self, vertex: str, fragment: str) -> None:
@@ -386,6 +442,8 @@ class Session:
         out = []
         if self.param_error:
             out.append(f"style parameter {self.param_error} (drawing with the last good value)")
+        if self.option_error:
+            out.append(f"model option {self.option_error} (the model stays as it was)")
         if self.shader_error and not self.uses_style:
             e = self.shader_error
             where = f"{e.get('stage') or 'shader'} shader" if e.get("stage") != "link" else "program link"
@@ -396,4 +454,6 @@ class Session:
             out.append(f"model: {self.model_error} (showing the last good model)")
         if self.notice:
             out.append(self.notice)
+        if self.framing:
+            out.append(f"framing: {self.framing}")
         return out

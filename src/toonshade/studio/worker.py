@@ -80,6 +80,9 @@ class FrameResult:
     render_ms: float = 0.0
     encode_ms: float = 0.0
     total_ms: float = 0.0
+    #: the FramingWarning texts of this frame (a camera that does not frame the model); the
+    #: render process keeps them off its stderr and the tab shows them once in its status
+    warnings: list[str] = field(default_factory=list)
 
 
 class RenderWorker:
@@ -262,7 +265,8 @@ class RenderWorker:
                                used=reply.get("used", ""), width=reply.get("width", 0),
                                height=reply.get("height", 0), render_ms=reply.get("render_ms", 0.0),
                                encode_ms=reply.get("encode_ms", 0.0),
-                               total_ms=(time.perf_counter() - t0) * 1e3)
+                               total_ms=(time.perf_counter() - t0) * 1e3,
+                               warnings=[str(w) for w in reply.get("warnings") or ()][:4])
         return FrameResult(ok=False, error={"kind": "render", "text": "the render process could not keep the model"})
 
     def _answer(self, req: FrameRequest, limit: float) -> dict | None:

@@ -35,7 +35,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
 
-from ..mesh.errors import ToonshadeError
+from ..errors import ToonshadeError
+from .model_options import ModelOptionError, ModelOptions
 
 FORMAT_VERSION = 1
 _HASH = re.compile(r"^[0-9a-f]{64}$")
@@ -59,9 +60,12 @@ class Workspace:
     style: str = "editor"                 # "editor" (the editors' shaders) or a preset style's name
     params: dict[str, Any] = field(default_factory=dict)
     saved_at: float = 0.0
+    #: the Model tab's normals / crease angle / up (``toonshade.load``'s); older workspaces have none
+    model_options: ModelOptions = field(default_factory=ModelOptions)
 
     def to_json(self) -> dict[str, Any]:
         data = asdict(self)
+        data["model_options"] = self.model_options.to_json()
         data["version"] = FORMAT_VERSION
         return data
 
@@ -97,7 +101,14 @@ class Workspace:
             raise WorkspaceError(f"{where}: 'params' must be an object")
         out["params"] = params
         saved = data.get("saved_at", 0.0)
-        out["saved_at"] = float(saved) if isinstance(saved, (int, float)) else 0.0
+        try:
+            out["saved_at"] = float(saved) if isinstance(saved, (int, float)) else 0.0
+        except OverflowError:                # an integer past a float's range
+            out["saved_at"] = 0.0
+        try:
+            out["model_options"] = ModelOptions.from_json(data.get("model_options"))
+        except ModelOptionError as exc:
+            raise WorkspaceError(f"{where}: {exc}") from None
         return cls(**out)
 
 
