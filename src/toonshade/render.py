@@ -19,6 +19,7 @@ import moderngl
 import numpy as np
 
 from .camera import CAMERAS, Camera, rotation_x, rotation_y, rotation_z, translation
+from .gl import state as gl_state
 from .gl.context import create_context, current, describe, max_size
 from .gl.meshbuffers import MeshCache
 from .gl.program import ShaderLibrary
@@ -328,10 +329,7 @@ class Renderer:
     def _reset_state(self) -> None:
         """Every draw starts from the same GL state, whatever the previous
         style left: no blending, no depth test, no culling, no scissor."""
-        ctx = self.ctx
-        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        ctx.blend_func = moderngl.DEFAULT_BLENDING
-        ctx.scissor = None
+        gl_state.reset(self.ctx)
 
     def _target_for(self, size) -> Target:
         if self._target is None or self._target.size != size:

@@ -45,6 +45,7 @@ import numpy as np
 
 from ..camera import orthographic, translation
 from ..gl.dialect import translate
+from ..gl import state as gl_state
 from ..gl.program import compile_program, write_matrix
 from ..gl.resources import release_program
 from ..gl.program import set_uniform_if_declared as set_uniform   # the r73 built-ins a user shader may omit
@@ -214,12 +215,7 @@ class ProtocolRunner:
         return self._plane[1]
 
     def _state(self) -> None:
-        ctx = self.ctx
-        ctx.disable(moderngl.BLEND)
-        ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        ctx.depth_func = "<="
-        ctx.front_face = "ccw"
-        ctx.cull_face = "back"
+        gl_state.solid(self.ctx)
 
     @staticmethod
     def _matrices(prog, model, view, projection, normal, camera_position) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+from ..gl import state as gl_state
 from ..gl.program import set_uniform
 from .base import Pipeline, Scene, Style, Target, bind_base_color
 from .fields import Range, param
@@ -19,12 +20,8 @@ class DiffusePipeline(Pipeline):
         return self.gpu.program("mesh.vert.glsl", "diffuse.frag.glsl")
 
     def draw(self, scene: Scene, target: Target, style: "Diffuse") -> None:
-        ctx = self.ctx
         self.clear(scene)
-        ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        ctx.depth_func = "<="
-        ctx.front_face = "ccw"
-        ctx.cull_face = "back"
+        gl_state.solid(self.ctx)
         prog = self.program()
         scene.set_matrices(prog)
         bind_base_color(prog, scene, 0, self.gpu)

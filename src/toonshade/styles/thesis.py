@@ -21,6 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..gl import state as gl_state
 from ..gl.program import set_uniform
 from .base import THESIS_BACKGROUND, THESIS_COLOR, Color, Pipeline, Scene, Style, Target, bind_base_color
 from .fields import Choice, Flag, Numbers, Range, param
@@ -54,10 +55,7 @@ class ThesisPipeline(Pipeline):
         # passes 1 + 2: tones into the target's colour, depth into its depth texture
         target.use()
         self.clear(scene)
-        ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        ctx.depth_func = "<="
-        ctx.front_face = "ccw"
-        ctx.cull_face = "back"
+        gl_state.solid(ctx)
         prog = self.geometry(style.original_normals)
         scene.set_matrices(prog)
         if style.original_normals:                   # the original used its light vector untransformed
@@ -75,7 +73,7 @@ class ThesisPipeline(Pipeline):
         fbo.use()
         fbo.viewport = (0, 0, *target.size)
         fbo.scissor = bounds
-        ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        gl_state.flat(ctx)
         remap = scene.framing == "fit"
         merge = self.merge(remap, scene.ssaa > 1)
         set_uniform(merge, "uStride", int(scene.ssaa))
