@@ -132,15 +132,15 @@ def encode_aov(name: str, data: dict, scale: float) -> np.ndarray:
     raise ValueError(f"unknown AOV {name!r}")
 
 
-def save_array_png(array: np.ndarray, path) -> None:
-    """uint16 grey, uint8 grey or RGB as PNG, atomically (temp + rename)."""
+def save_array_png(array: np.ndarray, path, level: int = 6) -> None:
+    """uint16 grey, uint8 grey, RGB or RGBA as PNG (zlib ``level`` 0-9), atomically (temp + rename)."""
     from pathlib import Path
     from PIL import Image
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        Image.fromarray(np.ascontiguousarray(array)).save(tmp, "PNG")     # uint16 -> I;16, uint8 -> L / RGB
+        Image.fromarray(np.ascontiguousarray(array)).save(tmp, "PNG", compress_level=level)   # uint16 -> I;16
         os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)

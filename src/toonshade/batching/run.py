@@ -129,7 +129,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
           cameras=None, size=DEFAULT_SIZE, formats=("png",), aov=(), workers: int | None = None,
           resume: bool = False, ray: str | None = None, gpus_per_worker: float = 0.0, settings=(),
           normals=None, crease_angle=None, up=None, max_triangles=None, progress=None, executor=None,
-          stats: list | None = None) -> list[dict]:
+          stats: list | None = None, png_level: int = 1) -> list[dict]:
     """Render a collection; returns the manifest rows (also written to
     ``OUTDIR/manifest.jsonl``), one per image in order (model, style, view),
     a failed one with its ``error``. Images go to
@@ -143,7 +143,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     0: in this process). ``resume``: keep images an earlier run made with
     the same model bytes and parameters. ``ray``: 'auto' (a local Ray) or a
     cluster address. ``progress``: a tqdm bar (None: when stderr is a
-    terminal). ``stats``: a list that gets each job's worker stats."""
+    terminal). ``stats``: a list that gets each job's worker stats.
+    ``png_level``: zlib level of the PNGs (1: fast; 9: smallest; the pixels are the same)."""
     from ..camera_json import camera_record, read_cameras
     from ..mesh.limits import MAX_TRIANGLES
     from ..render import parse_size
@@ -167,6 +168,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     if bad:
         raise BatchError(f"--aov {bad[0]!r}: use any of {', '.join(AOVS)}")
     size = parse_size(size)
+    if not isinstance(png_level, int) or not 0 <= png_level <= 9:
+        raise BatchError(f"--png-level {png_level!r}: 0 to 9")
     if not isinstance(views, int) or views < 1:
         raise BatchError(f"--views {views!r}: at least 1")
     if not -90 < float(elevation) < 90:
@@ -215,7 +218,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
             load_key = json.dumps(load_kwargs, sort_keys=True)
             job = by_load.get(load_key)
             if job is None:
-                job = by_load[load_key] = Job(len(jobs), model, load_kwargs, str(outdir), size, formats, aov)
+                job = by_load[load_key] = Job(len(jobs), model, load_kwargs, str(outdir), size, formats, aov,
+                                              png_level=png_level)
                 jobs.append(job)
             params = style_parameters(style)
             for vname, view, vspec in entry_views:
@@ -230,7 +234,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
                 for name in aov:
                     files[name] = f"{base}.{name}.png"
                 key_data = {"model_sha256": sha, "load": load_kwargs, "style": params, "view": spec,
-                            "size": list(size), "formats": list(formats), "aov": list(aov),
+                            "size": list(size), "formats": list(formats), "aov": list(aov), "png_level": png_level,
                             "toonshade": __version__}
                 params_hash = hashlib.sha256(json.dumps(key_data, sort_keys=True, default=str).encode()).hexdigest()
                 row = {"model": model, "model_sha256": sha, "stem": stem, "style": style_name,

@@ -43,6 +43,7 @@ class Job:
     formats: tuple
     aovs: tuple
     frames: list = field(default_factory=list)
+    png_level: int = 1                # zlib level of the PNGs: 1 encodes 2.4x faster than 6, files ~14% larger
 
 
 def worker_threads(workers: int) -> str:
@@ -121,7 +122,6 @@ class Worker:
 
     def _frame(self, mesh, job: Job, frame: Frame, load_share: float, stats: dict):
         from ..camera_json import camera_record
-        from ..image import save_png
         r = self.renderer
         row = dict(frame.row, triangles=int(len(mesh.indices)), error=None)
         t0 = time.perf_counter()
@@ -136,7 +136,8 @@ class Worker:
             files = dict(frame.files)
             if "png" in job.formats:
                 img = r.render(mesh, style=frame.style, camera=cam, size=job.size)
-                futures.append(self._encoder.submit(_timed, save_png, img, root / files["png"]))
+                from .aov import save_array_png
+                futures.append(self._encoder.submit(_timed, save_array_png, img, root / files["png"], job.png_level))
             if "svg" in job.formats:
                 from ..export.svg import style_svg_options, svg_text, write_text_atomic
                 opts = style_svg_options(frame.style)
@@ -154,7 +155,7 @@ class Worker:
                     row["depth_scale"] = scale
                 for name in job.aovs:
                     futures.append(self._encoder.submit(_timed, lambda n=name, p=root / files[name]:
-                                                        save_array_png(encode_aov(n, data, scale), p)))
+                                                        save_array_png(encode_aov(n, data, scale), p, job.png_level)))
             row["files"] = files
         except Exception as exc:
             row["error"] = _error(exc)

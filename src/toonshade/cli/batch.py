@@ -35,6 +35,8 @@ def _list(ctx, param, value):
               help="Also write <view>.depth.png (16-bit, depth along the view axis: value / depth_scale "
                    "metres, 0 = nothing; depth_scale in the manifest, 1000 unless far > 65 m), "
                    "<view>.normal.png (camera-space normals, OpenGL axes, (n+1)/2*255) and <view>.mask.png.")
+@click.option("--png-level", "png_level", type=click.IntRange(0, 9), default=1, show_default=True, metavar="0-9",
+              help="zlib level of the PNGs: 1 encodes ~2.4x faster than 6 for files ~14% larger (same pixels).")
 @click.option("--workers", "-j", type=click.IntRange(0), default=None, metavar="N",
               help="Worker processes (Ray actors with --ray). [default: the cores]")
 @click.option("--resume", is_flag=True, help="Skip images whose files exist and whose model hash and "
@@ -45,7 +47,7 @@ def _list(ctx, param, value):
 @click.option("--gpus-per-worker", "gpus", type=click.FloatRange(0), default=0.0, metavar="N",
               help="With --ray: GPUs each actor asks for (it then draws with that GPU's EGL device).")
 @click.option("--progress/--no-progress", default=None, help="The progress bar. [default: on a terminal]")
-def command(sources, outdir, styles, settings, views, elevation, cameras, size, formats, aov, workers, resume,
+def command(sources, outdir, styles, settings, views, elevation, cameras, size, formats, aov, png_level, workers, resume,
             ray, gpus, progress, **load):
     """Render every SOURCE (model files, folders searched recursively, globs,
     or JSONL/CSV manifests with a 'model' column and per-row style, styles,
@@ -57,7 +59,7 @@ def command(sources, outdir, styles, settings, views, elevation, cameras, size, 
                  size=size, formats=formats, aov=aov or (), workers=workers, resume=resume, ray=ray,
                  gpus_per_worker=gpus, settings=settings, normals=load.get("normals"),
                  crease_angle=load.get("crease_angle"), up=load.get("up"), max_triangles=load.get("max_triangles"),
-                 progress=progress)
+                 progress=progress, png_level=png_level)
     click.echo(str(outdir / "manifest.jsonl"))
     line = summary(rows)
     if line is not None:

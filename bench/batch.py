@@ -1,0 +1,159 @@
+"""`toonshade batch` throughput: a collection of >= 100 models (generated tori
+and spheres of 1k-100k triangles, plus the shipped and ../shared models), 4
+views x 2 styles (cel, ink) at 512x512, PNG; images/s with 1 and 2 local
+workers and through a local Ray with 2 actors, the share of the workers' time
+in load / render / encode, and each worker's memory over the batch.
+
+    .venv/bin/python bench/batch.py [--models 100] [--size 512] [--no-ray] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("TOONSHADE_SHARED", ROOT.parent / "shared")) / "models"
+
+
+def write_ply(path: Path, pos: np.ndarray, tri: np.ndarray) -> None:
+    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(pos)}\nproperty float x\n"
+              f"property float y\nproperty float z\nelement face {len(tri)}\n"
+              "property list uchar int vertex_indices\nend_header\n").encode()
+    faces = np.zeros(len(tri), dtype=[("n", "u1"), ("i", "<i4", 3)])
+    faces["n"], faces["i"] = 3, tri
+    path.write_bytes(header + pos.astype("<f4").tobytes() + faces.tobytes())
+
+
+def grid_mesh(kind: str, triangles: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """A torus or a sphere-like closed grid of about ``triangles`` triangles, with random bumps."""
+    n = max(8, int(np.sqrt(triangles)))
+    m = max(4, -(-triangles // (2 * n)))                   # at least ``triangles``
+    u = np.linspace(0, 2 * np.pi, n, endpoint=False)[:, None]
+    v = np.linspace(0, 2 * np.pi, m, endpoint=False)[None, :]
+    bump = 1 + 0.08 * np.sin(rng.integers(2, 7) * u + rng.uniform(0, 6)) * np.cos(rng.integers(2, 7) * v)
+    if kind == "torus":
+        r = rng.uniform(0.25, 0.45) * bump
+        x, y, z = (1 + r * np.cos(v)) * np.cos(u), r * np.sin(v), (1 + r * np.cos(v)) * np.sin(u)
+    else:                                       # a bumpy closed "sphere" seen as a torus of zero hole
+        th = (v + 1e-3) / 2                     # 0..pi
+        x, y, z = bump * np.sin(th) * np.cos(u), bump * np.cos(th) * rng.uniform(0.7, 1.4), bump * np.sin(th) * np.sin(u)
+    pos = np.stack([x, y, z], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n), np.arange(m), indexing="ij")
+    a, b = i * m + j, ((i + 1) % n) * m + j
+    c, d = ((i + 1) % n) * m + (j + 1) % m, i * m + (j + 1) % m
+    tri = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    return pos, tri
+
+
+def make_collection(folder: Path, count: int) -> list[Path]:
+    import toonshade
+    folder.mkdir(parents=True, exist_ok=True)
+    shipped = []
+    for sub in ("classic", "thesis"):
+        for p in sorted((SHARED / sub).glob("*")) if (SHARED / sub).is_dir() else []:
+            if p.suffix.lower() in (".obj", ".ply", ".stl", ".glb", ".json"):
+                shipped.append(p)
+    pkg = Path(toonshade.__file__).parent / "examples"
+    shipped += sorted(p for p in pkg.rglob("*") if p.suffix.lower() in (".obj", ".ply", ".stl", ".glb"))
+    out = []
+    for p in shipped:
+        try:
+            n = len(toonshade.load(p).indices)
+        except toonshade.ToonshadeError:
+            continue
+        if not 1000 <= n <= 100_000:                        # the collection is 1k-100k triangles
+            continue
+        dst = folder / "shipped" / p.name
+        dst.parent.mkdir(exist_ok=True)
+        shutil.copy(p, dst)
+        if p.suffix == ".obj":
+            for extra in p.parent.glob(p.stem + "*"):       # mtl, textures
+                if extra != p:
+                    shutil.copy(extra, dst.parent / extra.name)
+        out.append(dst)
+    rng = np.random.default_rng(7)
+    sizes = np.exp(rng.uniform(np.log(1000), np.log(100_000), max(0, count - len(out))))
+    for k, t in enumerate(sizes):
+        kind = "torus" if k % 2 else "blob"
+        pos, tri = grid_mesh(kind, int(t), rng)
+        path = folder / "generated" / f"{kind}{k:03d}_{len(tri)}.ply"
+        path.parent.mkdir(exist_ok=True)
+        write_ply(path, pos, tri)
+        out.append(path)
+    return out
+
+
+def run(models, outdir: Path, workers: int, size: int, ray: str | None = None):
+    import toonshade
+    stats: list[dict] = []
+    shutil.rmtree(outdir, ignore_errors=True)
+    t0 = time.perf_counter()
+    rows = toonshade.batch(models, outdir, styles="cel,ink", views=4, size=(size, size), workers=workers,
+                           ray=ray, progress=False, stats=stats)
+    wall = time.perf_counter() - t0
+    ok = [r for r in rows if not r.get("error")]
+    parts = {k: sum(s.get(k, 0.0) for s in stats) for k in ("load", "render", "encode")}
+    total = sum(parts.values()) or 1.0
+    mem: dict[int, list[float]] = {}
+    for s in stats:
+        if "pid" in s:
+            mem.setdefault(s["pid"], []).append(s["rss_mb"])
+    return {"workers": workers, "ray": ray is not None, "images": len(ok), "failed": len(rows) - len(ok),
+            "seconds": round(wall, 2), "images_per_s": round(len(ok) / wall, 2),
+            "share": {k: round(v / total, 3) for k, v in parts.items()},
+            "memory_mb": {str(pid): {"first": round(v[0]), "last": round(v[-1]), "max": round(max(v)),
+                                     "median": round(statistics.median(v))} for pid, v in mem.items()},
+            "memory_growth_mb": round(statistics.median([v[-1] - v[0] for v in mem.values()]) if mem else 0.0)}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--models", type=int, default=100)
+    ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--no-ray", action="store_true")
+    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--keep", type=Path, default=None, help="keep the collection and outputs here")
+    args = ap.parse_args()
+    work = args.keep or Path(tempfile.mkdtemp(prefix="toonshade-bench-batch-"))
+    models = make_collection(work / "models", args.models)
+    import toonshade
+    tris = [len(toonshade.load(m).indices) for m in models]
+    print(f"{len(models)} models, {min(tris)}-{max(tris)} triangles (median {int(np.median(tris))}); "
+          f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
+          f"{len(models) * 8} images per run at {args.size}x{args.size}", flush=True)
+    results = []
+    for workers in (1, 2):
+        res = run(models, work / f"out{workers}", workers, args.size)
+        results.append(res)
+        print(json.dumps(res), flush=True)
+    if not args.no_ray:
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            print("ray: not installed, skipped", flush=True)
+        else:
+            res = run(models, work / "outray", 2, args.size, ray="auto")
+            results.append(res)
+            print(json.dumps(res), flush=True)
+    one, two = results[0]["images_per_s"], results[1]["images_per_s"]
+    print(f"2 workers / 1 worker: {two / one:.2f}x", flush=True)
+    if len(results) > 2:
+        print(f"Ray (2 actors) / local pool (2 workers): {results[2]['images_per_s'] / two:.2f}", flush=True)
+    if args.json:
+        args.json.write_text(json.dumps({"models": len(models), "results": results}, indent=1))
+    if args.keep is None:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
