@@ -73,8 +73,8 @@ def make_collection(folder: Path, count: int) -> list[Path]:
             continue
         if not 1000 <= n <= 100_000:                        # the collection is 1k-100k triangles
             continue
-        dst = folder / "shipped" / p.name
-        dst.parent.mkdir(exist_ok=True)
+        dst = folder / "shipped" / p.parent.name / p.name            # spot.obj is both shipped and in ../shared
+        dst.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(p, dst)
         if p.suffix == ".obj":
             for extra in p.parent.glob(p.stem + "*"):       # mtl, textures

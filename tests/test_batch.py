@@ -166,4 +166,6 @@ def test_bad_input_is_one_line_exit_2(collection, tmp_path):
     assert res.exit_code == 2 and "--aov 'albedo'" in res.output
     res = cli(collection / "models", "-o", tmp_path / "o", "--styles", "nope")
     assert res.exit_code == 2 and "nope" in res.output
+    res = cli("--ray", collection / "models", "-o", tmp_path / "o")
+    assert res.exit_code == 2 and "--ray" in res.output and "HOST:PORT" in res.output
     assert not (tmp_path / "o").exists()

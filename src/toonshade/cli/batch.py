@@ -14,6 +14,13 @@ def _list(ctx, param, value):
     return tuple(v.strip() for v in value.split(",") if v.strip())
 
 
+def _ray(ctx, param, value):
+    if value is None or value in ("auto", "local") or ":" in value:
+        return value
+    raise click.BadParameter(f"{value!r} is not auto or a Ray address HOST:PORT (a bare --ray takes the next "
+                             "word: write --ray auto, or put --ray after the sources)")
+
+
 @click.command("batch")
 @click.argument("sources", nargs=-1, required=True, metavar="SOURCE...")
 @click.option("--output", "-o", "outdir", type=click.Path(file_okay=False, path_type=Path), required=True,
@@ -41,7 +48,7 @@ def _list(ctx, param, value):
               help="Worker processes (Ray actors with --ray). [default: the cores]")
 @click.option("--resume", is_flag=True, help="Skip images whose files exist and whose model hash and "
                                              "parameters match the manifest's.")
-@click.option("--ray", "ray", default=None, is_flag=False, flag_value="auto", metavar="[ADDRESS|auto]",
+@click.option("--ray", "ray", default=None, is_flag=False, flag_value="auto", callback=_ray, metavar="[ADDRESS|auto]",
               help="Run the workers as Ray actors: auto starts a local Ray; ADDRESS joins a cluster "
                    "(`ray start --head`). Needs pip install 'toonshade[ray]'.")
 @click.option("--gpus-per-worker", "gpus", type=click.FloatRange(0), default=0.0, metavar="N",
