@@ -1,15 +1,19 @@
 """The mesh-space line engine (toonshade.lines): quality and cost.
 
-Quality, at 512x512, strokes alone on white (black ink, ssaa 1, crease angle
-60 as the `cel` preset), yaw 0 and 0.7: dark connected components under
-20 px (litter; goal <= 5 per model) and the 5th-percentile luminance of the
-line pixels (black is black: goal <= 0.10; also with the `ink` colour #101014).
+Quality, at 512x512, each of monkey, bunny, duck, spot and fandisk in the
+`ink` and `cel` presets (tests/lines/quality.py, as tests/lines/test_quality.py):
+dark connected components under 20 px in the preset's image (litter; goal
+<= 5), the 5th-percentile luminance of its lines drawn black (goal <= 0.10),
+and completeness against three.js r187's OutlineEffect from the same camera
+(goal >= 0.95; skipped when the browser reference is not installed).
 
-Cost per frame, the model turning (median over frames, after warm-up):
-features (CPU, before the depth is needed), reading the depth back, the
-visibility test + chaining + stroke shaping (CPU), and the ribbons (GL),
-on the thesis monkey (24,200 triangles) at 800x700 and on a generated
-~1M-triangle bumpy sphere; `diffuse` rendered in the same run for scale.
+Cost: `cel` with mesh strokes (lines.method = "mesh", the default), `cel`
+with G-buffer lines (lines.method = "image") and `diffuse`, rendered in turn
+frame by frame in one run while the model turns (like bench/styles.py), at
+800x700 on the thesis monkey (24,200 triangles) and on a generated
+~1M-triangle bumpy sphere; medians and ratios to `diffuse` (goals: cel
+<= 1.6x on the monkey, <= 2.0x on 1M). Then the engine's own split per frame
+(features, visibility + chaining + shaping, ribbons).
 
     .venv/bin/python bench/lines.py [--frames 30] [--skip-quality] [--skip-big]
 """
@@ -42,23 +46,53 @@ def load(name):
     return toonshade.load(path)
 
 
-def quality(pv) -> None:
-    from toonshade.image import save_png
-    from toonshade.lines.measure import ink_p5, litter
+def quality() -> None:
+    import toonshade
+    sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "tests" / "lines")]
+    import quality as q
+    ref = None
+    try:
+        from outline_reference import OutlineReference
+        ref = OutlineReference()
+    except Exception as exc:                                  # no browser / npm three187
+        print(f"  (no OutlineEffect reference: {exc})")
     out = ROOT / "tests" / "_artifacts" / "lines"
-    print("quality at 512x512 (strokes alone, crease_angle 60)")
-    print(f"  {'model':8} {'yaw':>4} {'strokes':>7} {'litter':>6} {'p5 black':>8} {'p5 #101014':>10}")
-    for name in MODELS:
-        mesh = load(name)
-        if mesh is None:
-            print(f"  {name:8} (not in ../shared)")
-            continue
-        for yaw in (0.0, 0.7):
-            s = pv.strokes(mesh, (512, 512), yaw, crease_angle=60.0)
-            img = pv.render(mesh, (512, 512), yaw, strokes=s)
-            ink = pv.render(mesh, (512, 512), yaw, strokes=s, color=INK)
-            save_png(img, out / f"bench_{name}_yaw{yaw}.png")
-            print(f"  {name:8} {yaw:4.1f} {len(s):7d} {litter(img):6d} {ink_p5(img):8.3f} {ink_p5(ink):10.3f}")
+    print("quality at 512x512 (goals: litter <= 5, p5 <= 0.10, completeness >= 0.95)")
+    print(f"  {'model':8} {'preset':6} {'litter':>6} {'p5 black':>8} {'complete':>8}")
+    with toonshade.Renderer(q.SIZE, q.SIZE) as r:
+        for name in q.MODELS:
+            mesh = q.load(name)
+            if mesh is None:
+                print(f"  {name:8} (not in ../shared)")
+                continue
+            for preset in ("ink", "cel"):
+                m = q.measure(r, mesh, preset, ref, out, name)
+                c = f"{m['completeness']:8.3f}" if "completeness" in m else "       -"
+                print(f"  {name:8} {preset:6} {m['litter']:6d} {m['p5']:8.3f} {c}")
+    if ref is not None:
+        ref.close()
+
+
+def styles_cost(mesh, label: str, size, frames: int) -> dict:
+    """cel (mesh strokes), cel (image lines) and diffuse in turn, frame by frame."""
+    from toonshade import Renderer
+    from toonshade.styles import apply_overrides, resolve_style
+    styles = {"diffuse": resolve_style("diffuse"), "cel mesh": resolve_style("cel"),
+              "cel image": apply_overrides(resolve_style("cel"), ["lines.method=image"])}
+    times = {k: [] for k in styles}
+    with Renderer(*size) as r:
+        for k in range(frames + 3):
+            for name, st in styles.items():
+                t0 = time.perf_counter()
+                r.render(mesh, style=st, yaw=k / 30.0)
+                if k >= 3:
+                    times[name].append(time.perf_counter() - t0)
+    ms = {k: 1000.0 * statistics.median(v) for k, v in times.items()}
+    d = ms["diffuse"]
+    print(f"{label}: {mesh.triangle_count:,} triangles at {size[0]}x{size[1]}, {frames} frames each, in turn")
+    for k, v in ms.items():
+        print(f"  {k:10} {v:7.2f} ms  {v / d:5.2f}x diffuse")
+    return ms
 
 
 def cost(pv, mesh, label: str, size, frames: int) -> None:
@@ -80,7 +114,7 @@ def cost(pv, mesh, label: str, size, frames: int) -> None:
             with current(ctx):
                 model, view, proj = fit_matrices(mesh, size, yaw, 0.0)
                 t0 = time.perf_counter()
-                frame = lines.prepare(mesh, model, view, proj, size, crease_angle=60.0)
+                frame = lines.prepare(mesh, model, view, proj, size, crease_angle=60.0)  # cel's
                 t1 = time.perf_counter()
                 # the depth pass stands in for the toon geometry pass (which has the depth already)
                 depth = pv.depth.render(mesh, frame.projector.mvp, size)
@@ -121,20 +155,23 @@ def main() -> None:
     args = ap.parse_args()
     from toonshade.lines.preview import LinePreview
     pv = LinePreview()
-    print(pv.ctx.info["GL_RENDERER"])
+    import os
+    print(pv.ctx.info["GL_RENDERER"], f"({os.cpu_count()} CPUs)")
     if not args.skip_quality:
-        quality(pv)
+        quality()
     monkey = load("monkey")
     if monkey is not None:
-        cost(pv, monkey, "monkey", (800, 700), args.frames)
+        styles_cost(monkey, "monkey", (800, 700), args.frames)
+        cost(pv, monkey, "monkey engine", (800, 700), args.frames)
     if not args.skip_big:
         from tests.lines.meshes import big_sphere
-        t0 = time.perf_counter()
         big = big_sphere(1_000_000)
         from toonshade import lines
+        t0 = time.perf_counter()
         lines.topology(big, 60.0)
-        print(f"1M mesh: topology (once per mesh) {time.perf_counter() - t0:.2f} s incl. generation")
-        cost(pv, big, "bumpy sphere", (800, 700), max(5, args.frames // 3))
+        print(f"1M mesh: topology (once per mesh) {time.perf_counter() - t0:.2f} s")
+        styles_cost(big, "bumpy sphere", (800, 700), max(5, args.frames // 3))
+        cost(pv, big, "bumpy sphere engine", (800, 700), max(5, args.frames // 3))
     pv.release()
 
 

@@ -102,7 +102,8 @@ def test_a_sweep_of_parameters_draws_the_same_in_both_builds(r, meshes, preset, 
 
 def test_auto_draws_a_repeated_set_with_the_constants_build(meshes):
     """The default: a new set's first frame is the uniform build, the next the constants build."""
-    style = apply_overrides(resolve_style("cel"), ["tone.rim=0.4321", "tone.specular=0.5"])
+    # the G-buffer lines: two programs per build (geometry, line pass); mesh strokes' ribbons are not built so
+    style = apply_overrides(resolve_style("cel"), ["tone.rim=0.4321", "tone.specular=0.5", "lines.method=image"])
     with Renderer(64, 64) as r:
         first = r.render(meshes["sphere"], style=style, yaw=0.6, pitch=0.3)
         uniform_programs = r.gpu.program_count

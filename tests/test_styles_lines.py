@@ -115,20 +115,36 @@ def silhouette_width(img: np.ndarray) -> float:
     return float(np.mean(widths))
 
 
+@pytest.mark.parametrize("method", ["mesh", "image"])
+@pytest.mark.parametrize("width", [2, 3])
 @pytest.mark.parametrize("size", [512, 2048])
-def test_width_is_in_output_pixels(big_renderer, size):
+def test_width_is_in_output_pixels(big_renderer, size, width, method):
     mesh = cube_mesh()
     cam = Camera(position=(0.0, 0.0, 3.0), near=0.5, far=10.0)
-    img = big_renderer.render(mesh, style=line_style("lines.width=3", "lines.creases=false"), camera=cam,
-                              size=(size, size))
-    width = silhouette_width(img)
-    assert 2.5 <= width <= 3.5, f"measured {width:.2f} px at {size}x{size}"
+    style = line_style(f"lines.width={width}", "lines.creases=false", f"lines.method={method}")
+    img = big_renderer.render(mesh, style=style, camera=cam, size=(size, size))
+    measured = silhouette_width(img)
+    assert abs(measured - width) <= 0.5, f"{method}: measured {measured:.2f} px at {size}x{size}"
 
 
-def test_width_with_supersampling(big_renderer):
+@pytest.mark.parametrize("method", ["mesh", "image"])
+def test_width_with_supersampling(big_renderer, method):
     cam = Camera(position=(0.0, 0.0, 3.0), near=0.5, far=10.0)
-    img = big_renderer.render(cube_mesh(), style=line_style("lines.width=3"), camera=cam, size=(512, 512), ssaa=2)
+    img = big_renderer.render(cube_mesh(), style=line_style("lines.width=3", f"lines.method={method}"), camera=cam,
+                              size=(512, 512), ssaa=2)
     assert 2.5 <= silhouette_width(img) <= 3.5
+
+
+def test_mesh_lines_per_kind_width_and_colour(big_renderer):
+    """lines.contour_width scales the outline; lines.contour_color colours it."""
+    cam = Camera(position=(0.0, 0.0, 3.0), near=0.5, far=10.0)
+    wide = big_renderer.render(cube_mesh(), style=line_style("lines.width=2", "lines.contour_width=2"),
+                               camera=cam, size=(512, 512))
+    assert abs(silhouette_width(wide) - 4.0) <= 0.5
+    blue = big_renderer.render(cube_mesh(), style=line_style("lines.width=3", "lines.contour_color=#0000ff"),
+                               camera=cam, size=(512, 512))
+    core = blue[256, :, :3].astype(int)
+    assert ((core[:, 2] == 255) & (core[:, 0] == 0) & (core[:, 1] == 0)).sum() >= 2
 
 
 def test_scale_with_image(big_renderer):

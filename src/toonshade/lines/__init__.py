@@ -125,10 +125,9 @@ class LineFrame:
 
     def units_per_pixel(self) -> float:
         """Model-space length of one output pixel at the model's centre."""
-        pos = self.topology.positions
-        if len(pos) == 0:
+        if self.topology.vertex_count == 0:
             return 1.0
-        centre = 0.5 * (pos.min(axis=0) + pos.max(axis=0))
+        centre = self.topology.centre
         d = self.projector.eye_depth_of_clip(self.projector.clip(centre[None]))
         eye_px = float(self.projector.footprint(np.abs(d))[0])
         det = abs(float(np.linalg.det(self.model_view[:3, :3])))

@@ -1,6 +1,6 @@
 """Strokes drawn as anti-aliased ribbons in GL.
 
-Each segment of each stroke is one instance of a quad around its capsule
+Each segment of each stroke is a quad (two triangles) around its capsule
 (``glsl/ribbon.vert.glsl``): the segment with the radii of its two ends and
 round caps, so consecutive segments join round. The fragment shader
 computes coverage from the distance to the centre line (1 in the core, so
@@ -113,7 +113,7 @@ class RibbonRenderer:
                 else:
                     parts.append(f"{size}x")
             vao = self._vaos[prog.glo] = self.ctx.vertex_array(
-                prog, [(self._vbo, " ".join(parts) + "/i", *names)])
+                prog, [(self._vbo, " ".join(parts) + "/v", *names)])
         return vao
 
     def _coverage(self, size):
@@ -153,7 +153,9 @@ class RibbonRenderer:
         if len(rec) == 0:
             return 0
         ctx = self.ctx
-        self._buffers(rec.tobytes())
+        # six vertices (two triangles) per segment, not instances: llvmpipe
+        # sets up each instance of an instanced draw on its own (3x slower here)
+        self._buffers(np.repeat(rec, 6, axis=0).tobytes())
         # the box the ribbons cover (target pixels), for clearing and scissoring
         r = np.maximum(rec[:, 4], rec[:, 5]) + 2.0
         x0 = int(max(0, np.floor(min((rec[:, 0] - r).min(), (rec[:, 2] - r).min()))))
@@ -175,7 +177,7 @@ class RibbonRenderer:
             ctx.blend_equation = moderngl.MAX
             for prog in (self.cover_prog, self.resolve_prog):
                 set_uniform(prog, "uTargetSize", (float(size[0]), float(size[1])))
-            self._vao(self.cover_prog).render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(rec))
+            self._vao(self.cover_prog).render(moderngl.TRIANGLES, vertices=6 * len(rec))
             ctx.blend_equation = moderngl.FUNC_ADD
             ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                               moderngl.ONE_MINUS_SRC_ALPHA)
@@ -187,7 +189,7 @@ class RibbonRenderer:
             ctx.depth_func = "<"
             tex.use(0)
             set_uniform(self.resolve_prog, "uCoverage", 0)
-            self._vao(self.resolve_prog).render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(rec))
+            self._vao(self.resolve_prog).render(moderngl.TRIANGLES, vertices=6 * len(rec))
         finally:
             ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
             ctx.blend_equation = moderngl.FUNC_ADD

@@ -64,6 +64,7 @@ class Topology:
     sharp_half: np.ndarray              # (S, 2): half-edge 3f + k of each side's face on the edge
     material_ids: np.ndarray            # (F,) int32
     solid: np.ndarray | None = None     # (F,) bool: the face has an area (a normal)
+    centre: np.ndarray | None = None    # (3,) the centre of the bounding box
 
     @property
     def vertex_count(self) -> int:
@@ -226,7 +227,9 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
     return Topology(crease_angle, base.positions, base.welded, base.corners, base.face_normals, base.face_d,
                     base.edge_vertices, ef, base.face_edges, base.dihedral, smooth, static_edges,
                     kind[static_edges], fan_of_corner, fan_normals, fan_d, sharp_edges, sharp_fans, sharp_half,
-                    base.material_ids, solid)
+                    base.material_ids, solid,
+                    0.5 * (base.positions.min(axis=0) + base.positions.max(axis=0)) if len(base.positions)
+                    else np.zeros(3))
 
 
 # -- the cache ------------------------------------------------------------------

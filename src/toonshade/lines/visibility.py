@@ -105,92 +105,116 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
              origin: tuple[int, int] = (0, 0), step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
              max_tan: float = 4.0, min_run: float = 2.5, jump: float = 3.0, max_samples: int = 512) -> Pieces:
     """Cut ``segs`` into visible and hidden pieces (see the module). With
-    ``depth`` None every piece not ``behind`` counts as visible."""
-    c0, c1 = proj.clip(segs.p0), proj.clip(segs.p1)
+    ``depth`` None every piece not ``behind`` counts as visible.
+
+    Samples are spaced evenly on the screen: the projected segment is a
+    straight line, and 1 / eye depth is linear along it (perspective), so a
+    sample needs no projection of its own; a cut's screen fraction is turned
+    back into the segment's own fraction only where visibility changes."""
+    s = len(segs)
+    c = proj.clip(np.concatenate([segs.p0, segs.p1])) if s else np.zeros((0, 4))
     near = 1e-9
-    ok = (c0[:, 3] > near) & (c1[:, 3] > near) if proj.perspective else np.ones(len(segs), bool)
-    if not ok.all():                                   # behind the camera: not drawn
-        keep = np.flatnonzero(ok)
+    if proj.perspective and s and not (c[:, 3] > near).all():     # behind the camera: not drawn
+        keep = np.flatnonzero((c[:s, 3] > near) & (c[s:, 3] > near))
         segs = Segments(*(getattr(segs, n)[keep] for n in
                           ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind")))
-        c0, c1 = c0[keep], c1[keep]
-    s = len(segs)
+        c = np.concatenate([c[:s][keep], c[s:][keep]])
+        s = len(segs)
     if s == 0:
         z2, zi = np.zeros((0, 2)), np.zeros(0, np.int64)
         return Pieces(segs.p0, segs.p1, z2, z2, zi, zi, segs.kind, segs.element, np.zeros(0, bool))
-    q0, _ = proj.pixels(c0)
-    q1, _ = proj.pixels(c1)
-    length = np.sqrt(((q1 - q0) ** 2).sum(axis=1))
-    n = np.clip(np.ceil(length / step), 1, max_samples).astype(np.int64)
+    qq, dd = proj.pixels(c)
+    q0, q1, d0, d1 = qq[:s], qq[s:], dd[:s], dd[s:]
+    dq = q1 - q0
+    length = np.sqrt(dq[:, 0] * dq[:, 0] + dq[:, 1] * dq[:, 1])
     if depth is None:
-        vis = ~segs.behind
-        return _whole(segs, q0, q1, vis)
+        return _whole(segs, q0, q1, ~segs.behind)
+    n = np.minimum(np.ceil(length * (1.0 / step)), max_samples).astype(np.int64)
+    np.maximum(n, 1, out=n)
     total = int(n.sum())
     start = np.cumsum(n) - n
     sid = np.repeat(np.arange(s), n)
     k = np.arange(total) - start[sid]
-    t = (k + 0.5) / n[sid]
-    clip = c0[sid] + t[:, None] * (c1 - c0)[sid]
-    q, d = proj.pixels(clip)
-    contour = segs.tan[sid] >= EDGE_ON
-    vis = _test(q, d, segs.tan[sid], depth, proj, scale, origin, reach, bias, max_tan, contour, jump)
+    inv_n = 1.0 / n
+    u = (k + 0.5) * inv_n[sid]                                     # screen fraction of each sample
+    qx = q0[sid, 0] + u * dq[sid, 0]
+    qy = q0[sid, 1] + u * dq[sid, 1]
+    if proj.perspective:
+        i0, i1 = 1.0 / d0, 1.0 / d1
+        d = 1.0 / (i0[sid] + u * (i1 - i0)[sid])
+    else:
+        d = d0[sid] + u * (d1 - d0)[sid]
+    vis = _test(qx, qy, d, segs.tan[sid], depth, proj, scale, origin, reach, bias, max_tan, jump)
     vis &= ~segs.behind[sid]
     # fast path: segments of one visibility throughout
-    if not ((vis[1:] != vis[:-1]) & (sid[1:] == sid[:-1])).any():
+    change = vis[1:] != vis[:-1]
+    if not (change & (sid[1:] == sid[:-1])).any():
         return _whole(segs, q0, q1, vis[start])
-    vis = _clean_runs(vis, sid, length / n, min_run)
+    vis = _clean_runs(vis, sid, (length * inv_n), min_run)
     # runs: cut points where visibility changes within a segment
     brk = np.ones(total, bool)
     brk[1:] = (sid[1:] != sid[:-1]) | (vis[1:] != vis[:-1])
     rstart = np.flatnonzero(brk)
     rend = np.append(rstart[1:], total)
     rs = sid[rstart]
-    ta = k[rstart] / n[rs]
-    tb = (k[rend - 1] + 1) / n[rs]
+    ua = k[rstart] * inv_n[rs]
+    ub = (k[rend - 1] + 1) * inv_n[rs]
+    ta, tb = _segment_fraction(ua, c[rs, 3], c[s + rs, 3], proj.perspective), \
+        _segment_fraction(ub, c[rs, 3], c[s + rs, 3], proj.perspective)
     dp = segs.p1[rs] - segs.p0[rs]
     p0 = segs.p0[rs] + ta[:, None] * dp
     p1 = segs.p0[rs] + tb[:, None] * dp
-    qa, _ = proj.pixels(c0[rs] + ta[:, None] * (c1 - c0)[rs])
-    qb, _ = proj.pixels(c0[rs] + tb[:, None] * (c1 - c0)[rs])
+    qa = q0[rs] + ua[:, None] * dq[rs]
+    qb = q0[rs] + ub[:, None] * dq[rs]
     r = np.arange(len(rs), dtype=np.int64)
-    node0 = np.where(ta == 0, segs.node0[rs], CUT_NODE + 2 * r)
-    node1 = np.where(tb == 1, segs.node1[rs], CUT_NODE + 2 * r + 1)
+    node0 = np.where(ua == 0, segs.node0[rs], CUT_NODE + 2 * r)
+    node1 = np.where(ub == 1, segs.node1[rs], CUT_NODE + 2 * r + 1)
     return Pieces(p0, p1, qa, qb, node0, node1, segs.kind[rs], segs.element[rs], vis[rstart])
+
+
+def _segment_fraction(u: np.ndarray, w0: np.ndarray, w1: np.ndarray, perspective: bool) -> np.ndarray:
+    """The fraction along the segment (model space) of screen fraction ``u``
+    between ends of clip w ``w0``, ``w1``."""
+    if not perspective:
+        return u
+    t = u * w0 / ((1.0 - u) * w1 + u * w0)
+    return np.where((u == 0) | (u == 1), u, t)
 
 
 def _whole(segs: Segments, q0, q1, vis) -> Pieces:
     return Pieces(segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind, segs.element, vis)
 
 
-def _test(q, d, tan, depth, proj: Projector, scale, origin, reach, bias, max_tan, contour, jump) -> np.ndarray:
-    """Visible flags of samples at output pixels ``q`` (y down), eye depth ``d``;
-    ``contour`` samples must also have something at least ``jump`` footprints
-    deeper beside them (what they occlude)."""
+def _test(qx, qy, d, tan, depth, proj: Projector, scale, origin, reach, bias, max_tan, jump) -> np.ndarray:
+    """Visible flags of samples at output pixels (``qx``, ``qy``) (y down), eye
+    depth ``d``; contour samples (``tan`` edge-on) must also have something at
+    least ``jump`` footprints deeper beside them (what they occlude). A
+    sample whose neighbourhood leaves the depth window sees nothing there."""
     h_out = proj.size[1]
-    tx = q[:, 0] * scale - origin[0]
-    ty = (h_out - q[:, 1]) * scale - origin[1]                    # GL rows, bottom first
-    ix = np.floor(tx).astype(np.int64)
-    iy = np.floor(ty).astype(np.int64)
     r = max(1, int(round(reach * scale))) if reach > 0 else 0
     hgt, wid = depth.shape
-    best = np.full(len(q), -np.inf, dtype=np.float32)
-    outside = np.zeros(len(q), bool)
-    for oy in range(-r, r + 1):
-        y = iy + oy
-        yin = (y >= 0) & (y < hgt)
-        yc = y.clip(0, hgt - 1)
-        for ox in range(-r, r + 1):
-            x = ix + ox
-            inside = yin & (x >= 0) & (x < wid)
-            outside |= ~inside
-            np.maximum(best, depth[yc, x.clip(0, wid - 1)], out=best)
-    far = proj.eye_depth_of_window(best.astype(np.float64))
-    far = np.where(outside | (best >= 1.0), np.inf, far)
+    ix = np.floor(qx * scale - origin[0]).astype(np.int64)
+    iy = np.floor((h_out - qy) * scale - origin[1]).astype(np.int64)     # GL rows, bottom first
+    inside = (ix >= r) & (ix < wid - r) & (iy >= r) & (iy < hgt - r)
+    if wid <= 2 * r or hgt <= 2 * r:
+        best = np.ones(len(qx), np.float32)
+    else:
+        base = iy.clip(r, hgt - 1 - r) * wid + ix.clip(r, wid - 1 - r)
+        flat = np.ascontiguousarray(depth, np.float32).reshape(-1)
+        best = flat.take(base - (r * wid + r))
+        for oy in range(-r, r + 1):                               # flat offsets: no bounds to check
+            for ox in range(-r, r + 1):
+                if oy != -r or ox != -r:
+                    np.maximum(best, flat.take(base + (oy * wid + ox)), out=best)
+        best[~inside] = 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        far = proj.eye_depth_of_window(best.astype(np.float64))
+    far[best >= 1.0] = np.inf
     foot = proj.footprint(d)
     allow = foot * (bias + reach * np.minimum(tan, max_tan))
     vis = far >= d - allow
     if jump > 0:
-        vis &= ~contour | (far >= d + jump * foot)
+        vis &= (tan < EDGE_ON) | (far >= d + jump * foot)
     return vis
 
 

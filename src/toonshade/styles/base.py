@@ -55,6 +55,22 @@ compiles the same shader with the values as constants instead (faster on
 llvmpipe; ``toon_pipeline.TONE`` and ``LINES`` are examples). A uniform set by
 name that no shader declares raises under ``TOONSHADE_DEBUG=1``.
 
+Strokes (lines found on the mesh): a pipeline that wants ink lines asks the
+line engine (:mod:`toonshade.lines`) for them, as ``ToonPipeline`` does for
+``lines.method = "mesh"``. Right after the geometry draw, bind another
+framebuffer (llvmpipe then rasterises while Python works) and call
+``frame = lines.prepare(scene.source, scene.model, scene.view,
+scene.projection, output_size, params)`` (``scene.source`` is the
+:class:`~toonshade.mesh.mesh.Mesh`; ``output_size`` the target size over
+``scene.ssaa``; ``params`` a :class:`~toonshade.lines.LineParams`, e.g.
+``style.lines.line_params(output_size, style.seed)``), read the depth of
+the geometry pass in the model's box, ``depth, origin =
+lines.read_depth(fbo, viewport=box)``, finish with ``strokes =
+frame.finish(depth, scale=scene.ssaa, origin=origin)`` and draw them with
+``lines.draw_strokes(self.ctx, target.color_fbo, strokes, colors,
+opacity=, scale=scene.ssaa, hidden=)``. ``Renderer.strokes`` returns the
+same strokes as data (for SVG).
+
 Then register it: ``toonshade.styles.register(MyStyle())``, or, from another
 package, with an entry point that toonshade loads at import::
 

@@ -1,8 +1,10 @@
 """toonshade's own styles (`cel`, `ink`, `sketch`, `gooch`, and style files):
 one parameter set, :class:`Toon`, drawn by one pipeline
 (:mod:`toonshade.styles.toon_pipeline`): a single geometry pass that shades
-(tone, hatching, paper) and writes a line G-buffer beside it, then a single
-full-screen pass for the lines.
+(tone, hatching, paper), then the lines: mesh strokes drawn as ribbons
+(``lines.method = "mesh"``, the default; :mod:`toonshade.lines`), or a line
+G-buffer written beside the colour and a single full-screen pass
+(``"image"``).
 
 The parameters are grouped in four tables, each a dataclass whose fields are
 declared with their type descriptor (:mod:`toonshade.styles.fields`): ``lines`` (:class:`Lines`), ``tone`` (:class:`Tone`),

@@ -1,4 +1,11 @@
-"""The pipeline of :class:`toonshade.styles.toon.Toon`: one geometry pass, one full-screen pass.
+"""The pipeline of :class:`toonshade.styles.toon.Toon`: one geometry pass, then the lines.
+
+With ``lines.method = "mesh"`` (the default) the geometry pass draws the
+colour alone (no G-buffer) and the lines are the line engine's strokes
+(:mod:`toonshade.lines`, :meth:`ToonPipeline._draw_strokes`): features found
+while llvmpipe rasterises, the depth read back in the model's box only,
+visibility, chaining and shaping, then ribbons over the colour. What follows
+describes ``lines.method = "image"``:
 
 0. The background: cleared, or (paper grain) copied from a full-screen fill
    drawn once per size and paper; the G-buffer and depth are cleared in the
@@ -238,8 +245,14 @@ class ToonPipeline(Pipeline):
         depth = ctx.depth_renderbuffer(target.size)
         geom_fbo = ctx.framebuffer(color_attachments=[geom], depth_attachment=depth)
         mrt = ctx.framebuffer(color_attachments=[target.color, geom], depth_attachment=depth)
-        self._gbuffer = (target, geom, geom_fbo, mrt, depth)
+        self._gbuffer = (target, geom, geom_fbo, mrt, depth,
+                         ctx.framebuffer(color_attachments=[target.color], depth_attachment=depth))
         return self._gbuffer[1:4]
+
+    @property
+    def _plain(self) -> moderngl.Framebuffer:
+        """The target's colour and the G-buffer's depth (after :meth:`gbuffer`)."""
+        return self._gbuffer[5]
 
     def paper(self, scene: Scene, style) -> moderngl.Framebuffer:
         """A framebuffer holding the background with paper grain at the
@@ -354,16 +367,30 @@ class ToonPipeline(Pipeline):
             # a full-screen pass costs a software rasteriser a shader per pixel)
             ctx.copy_framebuffer(target.color_fbo, self.paper(scene, style))
         on, off = (True,) * 4, (False,) * 4
-        mrt.use()
-        mrt.viewport = (0, 0, *scene.size)
-        try:
-            mrt.color_mask = (off, on)
-            mrt.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            if "PAPER" not in gdefs:
-                mrt.color_mask = (on, off)
+        if cdefs is None:
+            # no G-buffer line pass (mesh strokes, or no lines): the geometry
+            # pass draws the colour alone (its G-buffer output goes nowhere)
+            mrt = self._plain
+            mrt.use()
+            mrt.viewport = (0, 0, *scene.size)
+            try:
+                if "PAPER" in gdefs:
+                    mrt.color_mask = off
                 mrt.clear(*scene.background, depth=1.0)
-        finally:
-            mrt.color_mask = (on, on)
+            finally:
+                mrt.color_mask = on
+                mrt.use()                                # (re-applies its colour mask)
+        else:
+            mrt.use()
+            mrt.viewport = (0, 0, *scene.size)
+            try:
+                mrt.color_mask = (off, on)
+                mrt.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+                if "PAPER" not in gdefs:
+                    mrt.color_mask = (on, off)
+                    mrt.clear(*scene.background, depth=1.0)
+            finally:
+                mrt.color_mask = (on, on)
 
         # the one geometry pass: shaded colour into the target, lines' G-buffer beside it
         ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
@@ -573,8 +600,8 @@ class ToonPipeline(Pipeline):
 
     def _release_gbuffer(self) -> None:
         if self._gbuffer is not None:
-            _, geom, geom_fbo, mrt, depth = self._gbuffer
-            for obj in (mrt, geom_fbo, depth, geom):
+            _, geom, geom_fbo, mrt, depth, plain = self._gbuffer
+            for obj in (plain, mrt, geom_fbo, depth, geom):
                 obj.release()
             self._gbuffer = None
 
