@@ -17,7 +17,7 @@ __all__ = [
     "translation", "rotation_x", "rotation_y", "rotation_z", "scale", "model_matrix",
     "look_at", "frustum", "perspective", "orthographic", "normal_matrix",
     "Camera", "CameraError", "MAX_EXTENT", "check_extent", "thesis_camera", "fit_camera", "sphere_camera", "frame_points", "frame_sphere", "FIT_FILL", "CAMERAS",
-    "FramingWarning", "framing_problem", "MIN_COVERAGE",
+    "FramingWarning", "framing_problem", "MIN_COVERAGE", "project", "screen_bounds",
 ]
 
 
@@ -268,6 +268,36 @@ def frame_points(points, aspect: float = 1.0, fov: float = 45.0, direction=(0.0,
     near = max(float(depth.min()) * 0.98, float(depth.max()) * 1e-4)
     far = float(depth.max()) * 1.02
     return Camera(position=tuple(eye), target=tuple(eye - z * d), fov=fov, near=near, far=far)
+
+def project(points, mvp) -> np.ndarray | None:
+    """Normalised device coordinates (n, 3) of world points through the 4x4
+    ``mvp``, or None when one of them is at or behind the camera plane."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    m = np.asarray(mvp, dtype=np.float64)
+    clip = p @ m[:3, :3].T + m[:3, 3]
+    w = p @ m[3, :3] + m[3, 3]
+    if (w <= 1e-6).any():
+        return None
+    return clip / w[:, None]
+
+
+def screen_bounds(ndc, size: tuple[int, int], margin: int = 0) -> tuple[int, int, int, int] | None:
+    """(x, y, width, height) in pixels of an image of ``size`` (y up, as GL's
+    scissor) of the points' projected box (``ndc`` from :func:`project`, None:
+    they reach behind the camera, so None: everywhere), grown by ``margin``
+    pixels and clipped to the image; (0, 0, 0, 0) when it misses the image."""
+    if ndc is None:
+        return None
+    ndc = np.asarray(ndc)
+    w, h = size
+    x0 = max(int(np.floor((ndc[:, 0].min() + 1) * 0.5 * w)) - margin, 0)
+    x1 = min(int(np.ceil((ndc[:, 0].max() + 1) * 0.5 * w)) + margin, w)
+    y0 = max(int(np.floor((ndc[:, 1].min() + 1) * 0.5 * h)) - margin, 0)
+    y1 = min(int(np.ceil((ndc[:, 1].max() + 1) * 0.5 * h)) + margin, h)
+    if x1 <= x0 or y1 <= y0:
+        return (0, 0, 0, 0)
+    return (x0, y0, x1 - x0, y1 - y0)
+
 
 class FramingWarning(UserWarning):
     """The model is not (or hardly) in the picture of the camera asked for."""

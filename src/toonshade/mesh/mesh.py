@@ -22,6 +22,10 @@ class Material:
     extras: dict[str, Any] = field(default_factory=dict)
 
 
+#: meshes with more used vertices than this frame and scissor by their convex hull's
+HULL_MIN_POINTS = 4096
+
+
 @dataclass(eq=False)
 class Mesh:
     """An indexed triangle mesh whose every attribute is per vertex.
@@ -110,16 +114,18 @@ class Mesh:
         return value
 
     def hull_points(self) -> np.ndarray:
-        """The vertices of the convex hull of the used vertices (all of them
-        where the hull is degenerate): what the projected bounds of the model
-        depend on, from any view. Computed once per geometry."""
+        """The vertices of the convex hull of the used vertices: what the
+        projected bounds of the model depend on, from any view (their box is
+        the whole model's under any perspective). Small meshes keep every
+        vertex (projecting them costs less than the hull), and so do flat
+        ones (qhull refuses them). Computed once per geometry."""
         key = self._geometry_key()
         cached = self.__dict__.get("_hull_cache")
         if cached is not None and cached[0] == key:
             return cached[1]
         used = self.positions[np.unique(self.indices)] if self.triangle_count else self.positions
-        points = np.unique(np.asarray(used, dtype=np.float64), axis=0) if len(used) else np.zeros((1, 3))
-        if len(points) > 4:
+        points = np.asarray(used, dtype=np.float64) if len(used) else np.zeros((1, 3))
+        if len(points) > HULL_MIN_POINTS:
             try:
                 from scipy.spatial import ConvexHull
                 points = points[ConvexHull(points).vertices]

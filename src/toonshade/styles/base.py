@@ -184,26 +184,17 @@ class Scene:
 
     def pixel_bounds(self, margin: int = 2) -> tuple[int, int, int, int] | None:
         """(x, y, width, height) in target pixels (y up, as GL's scissor) of
-        the mesh's projected bounding box, grown by ``margin`` pixels and
+        the mesh's projected convex hull (its box without ``source``; see
+        :func:`toonshade.camera.screen_bounds`), grown by ``margin`` pixels and
         clipped to the target; None when it may reach behind the camera (use
         the whole target). Full-screen passes can be scissored to it."""
-        mvp = self.projection @ self.view @ self.model
-        lo, hi = self.mesh.bounds
-        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        clip = corners @ mvp.T
-        if (clip[:, 3] <= 1e-6).any():
-            return None
-        ndc = clip[:, :2] / clip[:, 3:4]
-        w, h = self.size
-        x0 = int(np.floor((ndc[:, 0].min() + 1) * 0.5 * w)) - margin
-        x1 = int(np.ceil((ndc[:, 0].max() + 1) * 0.5 * w)) + margin
-        y0 = int(np.floor((ndc[:, 1].min() + 1) * 0.5 * h)) - margin
-        y1 = int(np.ceil((ndc[:, 1].max() + 1) * 0.5 * h)) + margin
-        x0, y0 = max(x0, 0), max(y0, 0)
-        x1, y1 = min(x1, w), min(y1, h)
-        if x1 <= x0 or y1 <= y0:
-            return (0, 0, 0, 0)
-        return (x0, y0, x1 - x0, y1 - y0)
+        from ..camera import project, screen_bounds
+        if self.source is not None:
+            points = self.source.hull_points()
+        else:
+            lo, hi = self.mesh.bounds
+            points = [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        return screen_bounds(project(points, self.projection @ self.view @ self.model), self.size, margin)
 
     @property
     def camera_position(self) -> np.ndarray:

@@ -53,6 +53,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from ..camera import project, screen_bounds
 from ..gl.params import ParamTable, ShaderParam
 from ..gl.program import set_uniform, set_uniform_if_declared
 from ..gl.resources import LRU, on_release
@@ -183,23 +184,6 @@ def crease_codes(crease_angle: float, ids: bool) -> float:
     G-buffer code units: 6-bit (2 / 63 each) with material ids, else 8-bit unorm."""
     chord = 2.0 * math.sin(math.radians(crease_angle) / 2.0) * (31.5 if ids else 0.5)
     return 1.0 / (chord * chord)
-
-
-def hull_points(pos: np.ndarray) -> np.ndarray:
-    """The vertices of the convex hull of points (n, 3): their projection's
-    bounding box is the whole set's, under any perspective. Small sets are
-    kept whole (projecting them is cheap; scipy's import is not); flat ones
-    fall back to the corners of their bounding box."""
-    if len(pos) <= 4096:
-        return pos
-    lo, hi = pos.min(axis=0), pos.max(axis=0)
-    box = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-    try:
-        from scipy.spatial import ConvexHull
-        hull = ConvexHull(np.asarray(pos, np.float64))
-    except Exception:                                      # flat (qhull refuses), or no scipy
-        return box
-    return hull.points[hull.vertices]
 
 
 def depth_range(projection: np.ndarray) -> tuple[float, float]:
@@ -524,29 +508,25 @@ class ToonPipeline(Pipeline):
         return n
 
     def pixel_bounds(self, scene: Scene, margin: int) -> tuple[int, int, int, int] | None:
-        """Like ``scene.pixel_bounds`` (x, y, w, h; None = everywhere), but of the
-        mesh's convex hull, turned with the model: the model's own projected
-        box (a turned bounding box's can be three times its area, and the
-        line pass costs per pixel of it)."""
+        """``scene.pixel_bounds`` (x, y, w, h; None = everywhere): the model's
+        convex hull, turned with the model, projected (a turned bounding box's
+        can be three times its area, and the line pass costs per pixel of
+        it); its points kept per mesh, its projection kept for
+        :meth:`cover_polygon` (:func:`toonshade.camera.screen_bounds`)."""
         corners = self._boxes.get(scene.mesh)
         if corners is None:
-            pos = np.frombuffer(scene.mesh.buffers["position"].read(), np.float32).reshape(-1, 3)
-            pts = hull_points(pos) if len(pos) else np.zeros((1, 3))
-            corners = np.c_[pts, np.ones(len(pts))]
+            if scene.source is not None:
+                pts = scene.source.hull_points()
+            else:
+                pts = np.frombuffer(scene.mesh.buffers["position"].read(), np.float32).reshape(-1, 3)
+            corners = np.asarray(pts, np.float64) if len(pts) else np.zeros((1, 3))
             self._boxes[scene.mesh] = corners
-        clip = corners @ (scene.projection @ scene.view @ scene.model).T
-        if (clip[:, 3] <= 1e-6).any():
+        ndc = project(corners, scene.projection @ scene.view @ scene.model)
+        if ndc is None:
             return None
-        ndc = clip[:, :2] / clip[:, 3:4]
+        ndc = ndc[:, :2]
         self._ndc = (scene, ndc)                           # for cover_polygon, the same frame
-        w, h = scene.size
-        x0 = max(int(np.floor((ndc[:, 0].min() + 1) * 0.5 * w)) - margin, 0)
-        x1 = min(int(np.ceil((ndc[:, 0].max() + 1) * 0.5 * w)) + margin, w)
-        y0 = max(int(np.floor((ndc[:, 1].min() + 1) * 0.5 * h)) - margin, 0)
-        y1 = min(int(np.ceil((ndc[:, 1].max() + 1) * 0.5 * h)) + margin, h)
-        if x1 <= x0 or y1 <= y0:
-            return (0, 0, 0, 0)
-        return (x0, y0, x1 - x0, y1 - y0)
+        return screen_bounds(ndc, scene.size, margin)
 
     def cover_polygon(self, scene: Scene, margin: int) -> np.ndarray | None:
         """The convex polygon, (n, 2) target pixels counter-clockwise, that holds
@@ -559,10 +539,10 @@ class ToonPipeline(Pipeline):
             corners = self._boxes.get(scene.mesh)
             if corners is None:
                 return None
-            clip = corners @ (scene.projection @ scene.view @ scene.model).T
-            if (clip[:, 3] <= 1e-6).any():
+            ndc = project(corners, scene.projection @ scene.view @ scene.model)
+            if ndc is None:
                 return None
-            ndc = clip[:, :2] / clip[:, 3:4]
+            ndc = ndc[:, :2]
         w, h = scene.size
         px = (ndc + 1.0) * (0.5 * np.array([w, h], np.float64))
         m = float(margin)
@@ -572,7 +552,7 @@ class ToonPipeline(Pipeline):
             outline = px[ConvexHull(px).vertices]          # then the few corners, grown
             pts = (outline[None, :, :] + square[:, None, :]).reshape(-1, 2)
             hull = ConvexHull(pts)
-        except Exception:                                  # degenerate (qhull refuses), or no scipy
+        except Exception:                                  # degenerate: qhull refuses it
             return None
         return pts[hull.vertices]                          # counter-clockwise in 2D
 
