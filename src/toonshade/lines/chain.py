@@ -197,13 +197,8 @@ def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float
     at_e = np.clip(np.searchsorted(cum, cum[e_row] - probe, "right") - 1, s_row, e_row - 1)
     out = pos - lines.q[np.stack([at_s, at_e], axis=1).reshape(-1)]
     out /= np.maximum(np.sqrt((out ** 2).sum(axis=1)), 1e-12)[:, None]
-    try:
-        from scipy.spatial import cKDTree
-        cand = cKDTree(pos).query_pairs(gap, output_type="ndarray")
-    except ImportError:                                              # pragma: no cover - scipy is a dependency
-        d = np.sqrt(((pos[:, None] - pos[None]) ** 2).sum(axis=2))
-        i, j = np.nonzero(np.triu(d <= gap, 1))
-        cand = np.stack([i, j], axis=1)
+    from scipy.spatial import cKDTree
+    cand = cKDTree(pos).query_pairs(gap, output_type="ndarray")
     if len(cand) == 0:
         return lines
     i, j = cand[:, 0], cand[:, 1]
