@@ -187,15 +187,17 @@ def compute_strokes(mesh, model, view, projection, size, depth: np.ndarray | Non
 
 def draw_strokes(ctx, fbo, strokes: Strokes, color=(0.0, 0.0, 0.0), *, opacity: float = 1.0,
                  scale: float = 1.0, hidden: str = "off", dash: tuple[float, float] = (6.0, 4.0),
-                 faint: float = 0.3) -> int:
+                 faint: float = 0.3, opaque: bool = False) -> int:
     """Blend ``strokes`` over ``fbo`` (its first colour attachment) as
     anti-aliased ribbons. ``color``: (r, g, b) 0..1 for every kind, or a dict
     kind name -> (r, g, b) (``"default"`` for the rest); ``scale``: target
     pixels per output pixel (ssaa). Hidden strokes are drawn dashed (``dash``
     = on, off output pixels) or faint (``faint`` x opacity) as ``hidden``
     says. Leaves blending and depth testing off and ``fbo`` bound. Returns
-    the number of segments drawn."""
+    the number of segments drawn. ``opaque``: the attachment is RGBA with
+    alpha 1 wherever the strokes go (both passes then draw in place, faster
+    on llvmpipe; see :meth:`RibbonRenderer.draw`)."""
     if not isinstance(color, dict):
         color = tuple(float(c) for c in color)
     return ribbon_renderer(ctx).draw(fbo, strokes, color, opacity, scale, hidden,
-                                     (dash[0], dash[1]), faint)
+                                     (dash[0], dash[1]), faint, opaque)

@@ -88,6 +88,8 @@ class RibbonRenderer:
         self.library = ShaderLibrary([GLSL])
         self.cover_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_coverage.frag.glsl")
         self.resolve_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_resolve.frag.glsl")
+        self.cover_alpha_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_coverage_alpha.frag.glsl")
+        self.resolve_alpha_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_resolve_alpha.frag.glsl")
         self._vbo: moderngl.Buffer | None = None
         self._vaos: dict[int, moderngl.VertexArray] = {}
         self._cov: tuple | None = None                       # (size, texture, fbo)
@@ -142,10 +144,14 @@ class RibbonRenderer:
 
     def draw(self, fbo: moderngl.Framebuffer, strokes: Strokes, colors=(0.0, 0.0, 0.0), opacity: float = 1.0,
              scale: float = 1.0, hidden: str = "off", dash: tuple[float, float] = (6.0, 4.0),
-             faint: float = 0.3) -> int:
+             faint: float = 0.3, opaque: bool = False) -> int:
         """Blend ``strokes`` over ``fbo``'s first colour attachment. ``scale``:
-        target pixels per output pixel (the supersampling factor). Returns the
-        number of segments drawn."""
+        target pixels per output pixel (the supersampling factor). ``opaque``:
+        the caller promises that the attachment is RGBA with alpha 1 wherever
+        the strokes go (an opaque background): both passes then draw into
+        ``fbo`` itself, pass 1 keeping the coverage in its alpha (no coverage
+        texture, no depth buffer to clear, no framebuffer switch, which on
+        llvmpipe each flush the scene). Returns the number of segments drawn."""
         if hidden not in HIDDEN_MODES:
             raise ValueError(f"hidden = {hidden!r}: must be one of {', '.join(HIDDEN_MODES)}")
         size = tuple(fbo.size)
@@ -165,6 +171,11 @@ class RibbonRenderer:
         if x1 <= x0 or y1 <= y0:
             return 0
         box = (x0, y0, x1 - x0, y1 - y0)
+        for prog in (self.cover_prog, self.resolve_prog, self.cover_alpha_prog, self.resolve_alpha_prog):
+            set_uniform(prog, "uTargetSize", (float(size[0]), float(size[1])))
+        if opaque:
+            self._draw_in_place(fbo, len(rec), box)
+            return len(rec)
         tex, cov_fbo = self._coverage(size)
         out = self._output(fbo)
         try:
@@ -175,8 +186,6 @@ class RibbonRenderer:
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.ONE, moderngl.ONE
             ctx.blend_equation = moderngl.MAX
-            for prog in (self.cover_prog, self.resolve_prog):
-                set_uniform(prog, "uTargetSize", (float(size[0]), float(size[1])))
             self._vao(self.cover_prog).render(moderngl.TRIANGLES, vertices=6 * len(rec))
             ctx.blend_equation = moderngl.FUNC_ADD
             ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
@@ -196,6 +205,36 @@ class RibbonRenderer:
             ctx.blend_func = moderngl.DEFAULT_BLENDING
             fbo.use()
         return len(rec)
+
+    def _draw_in_place(self, fbo: moderngl.Framebuffer, count: int, box) -> None:
+        """Both passes into ``fbo`` (alpha 1 under the strokes): pass 1 MIN-blends
+        1 - coverage into the alpha alone; pass 2 blends the colour at 1 - dst
+        alpha and sets the alpha back to 1, so later fragments of a pixel leave
+        it as it is (the first stroke drawn there gives its colour)."""
+        ctx = self.ctx
+        mask = fbo.color_mask
+        try:
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+            fbo.color_mask = (False, False, False, True)
+            fbo.use()                                    # (applies its colour mask)
+            fbo.viewport = (0, 0, *fbo.size)
+            fbo.scissor = box
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.ONE, moderngl.ONE
+            ctx.blend_equation = moderngl.MIN
+            self._vao(self.cover_alpha_prog).render(moderngl.TRIANGLES, vertices=6 * count)
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = (moderngl.ONE_MINUS_DST_ALPHA, moderngl.DST_ALPHA, moderngl.ONE, moderngl.ZERO)
+            fbo.color_mask = mask
+            fbo.use()
+            self._vao(self.resolve_alpha_prog).render(moderngl.TRIANGLES, vertices=6 * count)
+        finally:
+            fbo.color_mask = mask
+            fbo.scissor = None
+            ctx.disable(moderngl.BLEND)
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = moderngl.DEFAULT_BLENDING
+            fbo.use()
 
     def _release_vbo(self):
         for vao in self._vaos.values():
@@ -218,8 +257,8 @@ class RibbonRenderer:
             self._cov[2].release()
             self._cov[1].release()
             self._cov = None
-        self.cover_prog.release()
-        self.resolve_prog.release()
+        for prog in (self.cover_prog, self.resolve_prog, self.cover_alpha_prog, self.resolve_alpha_prog):
+            prog.release()
 
 
 def _clear_depth(fbo: moderngl.Framebuffer, box) -> None:

@@ -451,7 +451,7 @@ class ToonPipeline(Pipeline):
         strokes = self.last_strokes = frame.finish(depth, scale=ssaa, origin=origin)
         if len(strokes):
             engine.draw_strokes(self.ctx, target.color_fbo, strokes, lp.kind_colors(), opacity=lp.opacity,
-                                scale=ssaa, hidden=lp.hidden)
+                                scale=ssaa, hidden=lp.hidden, opaque=scene.background[3] >= 1.0)
 
     def _draw_polygon(self, prog, polygon: np.ndarray, size) -> None:
         """The line pass over a convex polygon (target pixels), as a fan."""
