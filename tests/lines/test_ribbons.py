@@ -84,3 +84,40 @@ def test_supersampled_widths(preview):
     img = _draw(preview, s, size=(200, 100), scale=2.0)
     column = (1.0 - img[..., 0])[:, 60:140].sum(axis=0)
     assert np.allclose(column, 4.0, atol=0.15)                      # 2 output px = 4 target px
+
+
+@pytest.mark.parametrize("kw", [{}, {"opacity": 0.5}, {"hidden": "dashed"}, {"hidden": "faint"},
+                                {"scale": 2.0}])
+def test_in_place_equals_coverage_texture(preview, kw):
+    """opaque=True (coverage in the target's alpha, no depth buffer) draws the
+    same pixels as the coverage-texture path: joins once, first stroke's colour."""
+    polys = [np.array([[20.0, 20.0], [100.0, 60.0], [180.0, 25.0]]), np.array([[30.0, 80.0], [170.0, 15.0]]),
+             np.array([[60.0, 90.0], [60.0, 10.0]])]
+    st = _strokes(polys, [3.0, 2.0, 4.5])
+    st.visible[-2:] = False
+    colors = {"default": (0.8, 0.1, 0.2)}
+    a = _draw(preview, st, color=colors, **kw)
+    b = _draw(preview, st, color=colors, opaque=True, **kw)
+    assert np.abs(a - b).max() <= 1.5 / 255
+    assert (a < 0.99).any()
+
+
+def test_depth_read_as_stored_equals_float(preview):
+    """read_depth(dtype="u4") (the buffer's own unorm values) classifies as the float read does."""
+    from toonshade.lines.preview import fit_matrices
+    from .meshes import big_sphere
+    mesh = big_sphere(20_000)
+    size = (300, 240)
+    model, view, proj = fit_matrices(mesh, size, 0.4, 0.2)
+    frame = lines.prepare(mesh, model, view, proj, size)
+    pv = preview
+    pv.depth.render(mesh, frame.projector.mvp, size)
+    fbo = pv.depth._fbo[3]
+    box = (40, 30, 200, 180)
+    d32, origin = lines.read_depth(fbo, viewport=box)
+    u32, origin2 = lines.read_depth(fbo, viewport=box, dtype="u4")
+    assert u32.dtype == np.uint32 and origin == origin2
+    assert np.allclose(u32 / 4294967295.0, d32, atol=1e-6)
+    a = frame.finish(d32, origin=origin)
+    b = frame.finish(u32, origin=origin)
+    assert len(a) == len(b) and np.allclose(a.points, b.points)

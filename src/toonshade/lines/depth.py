@@ -16,15 +16,19 @@ from ..gl.program import ShaderLibrary, write_matrix
 from .ribbons import GLSL
 
 
-def read_depth(fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None):
-    """``(depth (h, w) float32, origin (x, y))``: the window depth of ``fbo``
-    (rows bottom first), all of it or the ``viewport`` (x, y, w, h) box,
-    ``origin`` being that box's first pixel (for :func:`visibility.classify`)."""
+def read_depth(fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
+               dtype: str = "f4"):
+    """``(depth (h, w), origin (x, y))``: the window depth of ``fbo`` (rows
+    bottom first), all of it or the ``viewport`` (x, y, w, h) box, ``origin``
+    being that box's first pixel (for :func:`visibility.classify`). ``dtype``
+    "f4": float32 0..1; "u4": uint32 0..2^32-1, as the depth buffer holds it
+    (read twice as fast on llvmpipe, no conversion per pixel; ``classify``
+    converts only the texels it samples)."""
     if viewport is None:
         viewport = (0, 0, *fbo.size)
     x, y, w, h = (int(v) for v in viewport)
-    data = fbo.read(viewport=(x, y, w, h), attachment=-1, dtype="f4", components=1)
-    return np.frombuffer(data, np.float32).reshape(h, w), (x, y)
+    data = fbo.read(viewport=(x, y, w, h), attachment=-1, dtype=dtype, components=1)
+    return np.frombuffer(data, np.uint32 if dtype == "u4" else np.float32).reshape(h, w), (x, y)
 
 
 class DepthPass:

@@ -91,14 +91,21 @@ class RibbonRenderer:
         self.cover_alpha_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_coverage_alpha.frag.glsl")
         self.resolve_alpha_prog = self.library.program(ctx, "ribbon.vert.glsl", "ribbon_resolve_alpha.frag.glsl")
         self._vbo: moderngl.Buffer | None = None
+        self._ibo: moderngl.Buffer | None = None
+        self._segments = 0                                   # segments the buffers hold
         self._vaos: dict[int, moderngl.VertexArray] = {}
         self._cov: tuple | None = None                       # (size, texture, fbo)
         self._out: dict[int, tuple] = {}                     # colour attachment glo -> (depth rb, fbo)
 
-    def _buffers(self, data: bytes):
-        if self._vbo is None or self._vbo.size < len(data):
+    def _buffers(self, data: bytes, segments: int):
+        if self._vbo is None or self._vbo.size < len(data) or self._segments < segments:
             self._release_vbo()
             self._vbo = self.ctx.buffer(reserve=max(len(data), 1 << 16), dynamic=True)
+            # room for as many segments as the vertex buffer holds: corners 0 1 2, 2 1 3 of each
+            self._segments = self._vbo.size // (4 * 4 * RECORD)
+            quad = np.array([0, 1, 2, 2, 1, 3], np.uint32)
+            idx = (np.arange(self._segments, dtype=np.uint32)[:, None] * 4 + quad).reshape(-1)
+            self._ibo = self.ctx.buffer(idx.tobytes())
         self._vbo.write(data)
         return self._vbo
 
@@ -115,7 +122,7 @@ class RibbonRenderer:
                 else:
                     parts.append(f"{size}x")
             vao = self._vaos[prog.glo] = self.ctx.vertex_array(
-                prog, [(self._vbo, " ".join(parts) + "/v", *names)])
+                prog, [(self._vbo, " ".join(parts) + "/v", *names)], self._ibo, index_element_size=4)
         return vao
 
     def _coverage(self, size):
@@ -159,9 +166,10 @@ class RibbonRenderer:
         if len(rec) == 0:
             return 0
         ctx = self.ctx
-        # six vertices (two triangles) per segment, not instances: llvmpipe
-        # sets up each instance of an instanced draw on its own (3x slower here)
-        self._buffers(np.repeat(rec, 6, axis=0).tobytes())
+        # four vertices and six indices (two triangles) per segment, not
+        # instances: llvmpipe sets up each instance of an instanced draw on its
+        # own (3x slower here); indexed, each corner is shaded once, not 1.5x
+        self._buffers(np.repeat(rec, 4, axis=0).tobytes(), len(rec))
         # the box the ribbons cover (target pixels), for clearing and scissoring
         r = np.maximum(rec[:, 4], rec[:, 5]) + 2.0
         x0 = int(max(0, np.floor(min((rec[:, 0] - r).min(), (rec[:, 2] - r).min()))))
@@ -242,7 +250,9 @@ class RibbonRenderer:
         self._vaos.clear()
         if self._vbo is not None:
             self._vbo.release()
-            self._vbo = None
+            self._ibo.release()
+            self._vbo = self._ibo = None
+            self._segments = 0
 
     def _release_outputs(self):
         for depth, out, _ in self._out.values():

@@ -200,12 +200,15 @@ def _test(qx, qy, d, tan, depth, proj: Projector, scale, origin, reach, bias, ma
         best = np.ones(len(qx), np.float32)
     else:
         base = iy.clip(r, hgt - 1 - r) * wid + ix.clip(r, wid - 1 - r)
-        flat = np.ascontiguousarray(depth, np.float32).reshape(-1)
+        unorm = depth.dtype == np.uint32                          # read as the buffer holds it
+        flat = np.ascontiguousarray(depth, None if unorm else np.float32).reshape(-1)
         best = flat.take(base - (r * wid + r))
         for oy in range(-r, r + 1):                               # flat offsets: no bounds to check
             for ox in range(-r, r + 1):
                 if oy != -r or ox != -r:
                     np.maximum(best, flat.take(base + (oy * wid + ox)), out=best)
+        if unorm:
+            best = best * (1.0 / 4294967295.0)                    # float64, only the samples
         best[~inside] = 1.0
     with np.errstate(divide="ignore", invalid="ignore"):
         far = proj.eye_depth_of_window(best.astype(np.float64))

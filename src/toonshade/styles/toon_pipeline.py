@@ -447,7 +447,7 @@ class ToonPipeline(Pipeline):
         if box is not None and (box[2] == 0 or box[3] == 0):
             self.last_strokes = frame.finish(None)          # nothing on screen: no depth to read
             return
-        depth, origin = engine.read_depth(geom_fbo, viewport=box)
+        depth, origin = engine.read_depth(geom_fbo, viewport=box, dtype="u4")   # as stored: 2x faster read
         strokes = self.last_strokes = frame.finish(depth, scale=ssaa, origin=origin)
         if len(strokes):
             engine.draw_strokes(self.ctx, target.color_fbo, strokes, lp.kind_colors(), opacity=lp.opacity,

@@ -1,4 +1,4 @@
-// One stroke segment per six vertices (its record repeated), a quad around its capsule:
+// One stroke segment per four vertices (its record repeated; six indices), a quad around its capsule:
 // the segment from aEnds.xy to aEnds.zw (target pixels, y up) with radii
 // aShape.xy at its ends, grown by one pixel for the anti-aliased rim.
 in vec4 aEnds;          // x0, y0, x1, y1
@@ -20,9 +20,8 @@ void main() {
     vec2 dir = len > 1e-6 ? d / len : vec2(1.0, 0.0);
     vec2 nrm = vec2(-dir.y, dir.x);
     float r = max(aShape.x, aShape.y) + 1.0;
-    // two triangles over the corners (0,-1) (0,1) (1,-1) (1,1): 0 1 2, 2 1 3
-    int c = gl_VertexID % 6;
-    c = c < 3 ? c : (c == 3 ? 2 : (c == 4 ? 1 : 3));
+    // two triangles over the corners (0,-1) (0,1) (1,-1) (1,1): 0 1 2, 2 1 3 (the index buffer's)
+    int c = gl_VertexID & 3;
     float u = float(c >> 1);
     float v = float(c & 1) * 2.0 - 1.0;
     vec2 pos = mix(p0 - dir * r, p1 + dir * r, u) + nrm * (v * r);
