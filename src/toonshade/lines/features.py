@@ -157,10 +157,15 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
     want = kinds - {CONTOUR}
     if not want or len(topo.static_edges) == 0:
         return _empty()
-    sel = np.isin(topo.static_kind, list(want))
+    wanted = np.zeros(int(max(want)) + 1 if want else 1, bool)          # table lookups, not np.isin (sorts)
+    wanted[list(want)] = True
+    k = topo.static_kind.astype(np.int64)
+    sel = wanted[k.clip(0, len(wanted) - 1)] & (k < len(wanted))
     edges, kind = topo.static_edges[sel], topo.static_kind[sel]
     if drop is not None and len(drop) and len(edges):
-        keep = ~np.isin(edges, drop)
+        dropped = np.zeros(topo.edge_count, bool)
+        dropped[drop] = True
+        keep = ~dropped[edges]
         edges, kind = edges[keep], kind[keep]
     if len(edges) == 0:
         return _empty()
