@@ -39,11 +39,21 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray,
     (vertices split for UVs) do not show as creases. Vectorised: one sort of
     the edges and one connected-components pass over the corners.
     """
+    indices = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
+    if len(indices) == 0:
+        return np.zeros((0, 3, 3), dtype=np.float32)
+    group, normals = fan_normals(positions, indices, crease_angle, welded)
+    return normals[group].reshape(-1, 3, 3)
+
+
+def fan_normals(positions: np.ndarray, indices: np.ndarray, crease_angle: float = np.pi,
+                welded: tuple[np.ndarray, int] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The smoothing fans of :func:`smooth_normals`: ``(fan of each corner
+    (3F,), unit normal of each fan (G, 3) float32)``; a fan whose faces
+    cancel out (a fin) gets the normal of one of its faces."""
     positions = np.asarray(positions, dtype=np.float64)
     indices = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
     f = len(indices)
-    if f == 0:
-        return np.zeros((0, 3, 3), dtype=np.float32)
     weighted = triangle_cross(positions, indices)                      # length = 2*area
     length = np.sqrt(np.einsum("ij,ij->i", weighted, weighted))[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -51,21 +61,21 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray,
     from .corners import float_bits, row_ids
     welded, n_welded = welded if welded is not None else row_ids(float_bits(positions))
     corner_vertex = welded[indices].reshape(-1)                       # (3F,)
-    corner_face = np.repeat(np.arange(f), 3)
     if crease_angle >= np.pi:
         group, n_groups = corner_vertex, n_welded
     elif crease_angle <= 0:                                            # flat: each corner its face's normal
-        group, n_groups = np.arange(len(corner_vertex)), len(corner_vertex)
+        group, n_groups = np.arange(3 * f), 3 * f
     else:
         group, n_groups = _smooth_fans(corner_vertex, n_welded, unit, np.cos(crease_angle))
-    acc = np.stack([np.bincount(group, weighted[corner_face, k], minlength=n_groups)
+    corner_face = np.repeat(np.arange(f), 3)
+    acc = np.stack([np.bincount(group, np.repeat(weighted[:, k], 3), minlength=n_groups)
                     for k in range(3)], axis=1)
-    out = acc[group]
-    norm = np.sqrt(np.einsum("ij,ij->i", out, out))[:, None]
+    norm = np.sqrt(np.einsum("ij,ij->i", acc, acc))[:, None]
+    some_face = np.zeros(n_groups, dtype=np.int64)
+    some_face[group] = corner_face
     with np.errstate(invalid="ignore", divide="ignore"):
-        # where the faces around a corner cancel out (a fin), keep its face normal
-        out = np.where(norm > 0, out / norm, unit[corner_face])
-    return out.reshape(f, 3, 3).astype(np.float32)
+        normals = np.where(norm > 0, acc / norm, unit[some_face])
+    return group, normals.astype(np.float32)
 
 
 def _smooth_fans(corner_vertex: np.ndarray, n_vertices: int, unit: np.ndarray,
@@ -127,16 +137,24 @@ def with_smooth_normals(mesh, crease_angle_deg: float):
         raise ModelError(mesh.name or "<mesh>", "crease_angle",
                          f"expected an angle in degrees >= 0, got {crease_angle_deg!r}")
     position_id, n_positions = row_ids(float_bits(mesh.positions))
-    corner_normals = smooth_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)),
+    group, fan_normal = fan_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)),
                                     welded=(position_id, n_positions))
-    corner_normals = corner_normals.reshape(-1, 3)
     corner_vertex = mesh.indices.reshape(-1).astype(np.int64)
-    # Corners become one vertex where position, UVs, colour and the new
-    # normal are equal. Equal normals are bit-identical (same sums in the same
-    # order), so bit patterns serve as exact integer keys.
-    other = np.concatenate([float_bits(v) for v in [corner_normals, *(u[corner_vertex] for u in mesh.uv_layers),
-                            *([] if mesh.colors is None else [mesh.colors[corner_vertex]])]], axis=1)
-    vertex, rep = weld_rows(position_id[corner_vertex], n_positions, other)
+    # One vertex per fan (a position and the corners around it that share a
+    # normal), split further where UVs or colours differ.
+    present = np.zeros(len(fan_normal), dtype=bool)
+    present[group] = True
+    fan_of = np.cumsum(present) - 1                                   # fans numbered without gaps
+    fans = fan_of[group]
+    n_fans = int(present.sum())
+    seams = [*(u[corner_vertex] for u in mesh.uv_layers), *([] if mesh.colors is None else [mesh.colors[corner_vertex]])]
+    if seams:
+        vertex, rep = weld_rows(fans, n_fans, np.concatenate([float_bits(v) for v in seams], axis=1))
+    else:
+        vertex = fans
+        rep = np.empty(n_fans, dtype=np.int64)
+        rep[vertex[::-1]] = np.arange(len(vertex) - 1, -1, -1)       # each fan's first corner
+    corner_normals = fan_normal[group]
     source = corner_vertex[rep]
     old_count = mesh.vertex_count
 
