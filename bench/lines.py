@@ -123,7 +123,7 @@ def cost(pv, mesh, label: str, size, frames: int) -> None:
                 t3 = time.perf_counter()
                 fbo.use()
                 fbo.clear(1.0, 1.0, 1.0, 1.0)
-                lines.draw_strokes(ctx, fbo, strokes, (0, 0, 0))
+                lines.draw_strokes(ctx, fbo, strokes, (0, 0, 0), opaque=True)   # in place, as the toon styles
                 fbo.read(components=1)                     # wait for the rasteriser
                 t4 = time.perf_counter()
             if k >= 3:

@@ -13,6 +13,14 @@ line would show its joints): pass 1 writes coverage x alpha into a
 one-channel texture with MAX blending; pass 2 draws the same quads again
 and blends the stroke colour at that coverage over the image, a depth
 buffer of its own letting only the first fragment of each pixel through.
+Over an opaque image (``opaque=True``: alpha 1 wherever the strokes go, as
+the toon styles' images with an opaque background) both passes draw into
+the image itself: pass 1 MIN-blends 1 - coverage into its alpha alone, pass
+2 blends the colour at 1 - dst alpha and puts the alpha back to 1, so the
+later fragments of a pixel change nothing. The same pixels without the
+coverage texture, the depth clear and the framebuffer switches (each of
+which makes llvmpipe finish the scene so far): 2.5 ms less on the monkey at
+800x700. Segments are indexed quads (4 vertices, 6 indices each).
 Cost is per pixel the ribbons cover, not per pixel of the image.
 """
 from __future__ import annotations

@@ -3,8 +3,14 @@
 With ``lines.method = "mesh"`` (the default) the geometry pass draws the
 colour alone (no G-buffer) and the lines are the line engine's strokes
 (:mod:`toonshade.lines`, :meth:`ToonPipeline._draw_strokes`): features found
-while llvmpipe rasterises, the depth read back in the model's box only,
-visibility, chaining and shaping, then ribbons over the colour. What follows
+while llvmpipe rasterises, the depth read back in the model's box only (as
+stored, uint32: half the time of a float read), visibility, chaining and
+shaping, then ribbons drawn in place over the colour (coverage kept in its
+alpha when the background is opaque: no framebuffer switch). Measured: the
+geometry pass costs no more than ``diffuse``'s (0.9x without lines); the rest
+is the engine's CPU (features while the rasteriser runs, then visibility,
+chaining and shaping after the depth, ~3.3 ms alone on the monkey, 4-7 ms
+beside llvmpipe and other work), which nothing overlaps. What follows
 describes ``lines.method = "image"``:
 
 0. The background: cleared, or (paper grain) copied from a full-screen fill
