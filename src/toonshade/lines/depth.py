@@ -12,6 +12,7 @@ import weakref
 import moderngl
 import numpy as np
 
+from ..gl import state as gl_state
 from ..gl.program import ShaderLibrary, write_matrix
 from .ribbons import GLSL
 
@@ -75,19 +76,14 @@ class DepthPass:
         fbo.use()
         fbo.viewport = (0, 0, *size)
         fbo.clear(depth=1.0)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<"
-        if cull:
-            ctx.enable(moderngl.CULL_FACE)
-            ctx.front_face = "ccw"
-            ctx.cull_face = "back"
+        gl_state.solid(ctx, "<", cull=cull)
         try:
             write_matrix(self.prog, "uMVP", mvp)
             vao, count = self._vao(mesh)
             if count:
                 vao.render(moderngl.TRIANGLES, vertices=count)
         finally:
-            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+            gl_state.flat(ctx)
         return read_depth(fbo)[0]
 
     @staticmethod

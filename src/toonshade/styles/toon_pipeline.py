@@ -60,6 +60,7 @@ import moderngl
 import numpy as np
 
 from ..camera import project, screen_bounds
+from ..gl import state as gl_state
 from ..gl.params import ParamTable, ShaderParam
 from ..gl.program import set_uniform, set_uniform_if_declared
 from ..gl.resources import LRU, on_release
@@ -347,7 +348,7 @@ class ToonPipeline(Pipeline):
         geom, geom_fbo, mrt = self.gbuffer(target)
         noise = self.noise(style.seed)
         noise.use(2)
-        ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE | ctx.BLEND)
+        gl_state.flat(ctx)
 
         # the background: paper (copied), or cleared; the G-buffer and depth
         # cleared in the same framebuffer as the geometry pass draws into
@@ -383,10 +384,7 @@ class ToonPipeline(Pipeline):
                 mrt.color_mask = (on, on)
 
         # the one geometry pass: shaded colour into the target, lines' G-buffer beside it
-        ctx.enable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        ctx.depth_func = "<"
-        ctx.front_face = "ccw"
-        ctx.cull_face = "back"
+        gl_state.solid(ctx, "<")
         prog = self.gpu.program("mesh.vert.glsl", "toon_gbuffer.frag.glsl", gdefs, gsources)
         scene.set_matrices(prog)
         bind_base_color(prog, scene, 0, self.gpu, material)
@@ -394,7 +392,7 @@ class ToonPipeline(Pipeline):
         TONE.set(prog, tone)
         self._set_tone(prog, scene, style)
         scene.mesh.draw(prog)
-        ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        gl_state.flat(ctx)
         if strokes_on:
             self._draw_strokes(scene, target, style, geom_fbo, output_size)
         if cdefs is None:
@@ -425,8 +423,7 @@ class ToonPipeline(Pipeline):
         geom.use(1)
         set_uniform(comp, "uGeom", 1)
         LINES.set(comp, lines)
-        ctx.enable(ctx.BLEND)
-        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        gl_state.over(ctx)
         fbo.scissor = bounds
         try:
             if polygon is None:
@@ -435,8 +432,7 @@ class ToonPipeline(Pipeline):
                 self._draw_polygon(comp, polygon, scene.size)
         finally:
             fbo.scissor = None
-            ctx.disable(ctx.BLEND)
-            ctx.blend_func = moderngl.DEFAULT_BLENDING
+            gl_state.reset(ctx)
 
     def _draw_strokes(self, scene: Scene, target: Target, style, geom_fbo, output_size) -> None:
         """``lines.method = "mesh"``: the line engine's strokes over the shaded
