@@ -118,6 +118,16 @@ def frames(renderer, mesh, style=None, seconds: float | None = None, fps: float 
     for the turning axis is the starting angle; the others stay fixed.
     The fit camera of a turntable is the bounding sphere's (``camera="sphere"``),
     so the scale stays put while the model turns."""
+    settings = frame_settings(style, seconds, fps, speed, axis, turns, count, **render_kwargs)
+    return (renderer.render(mesh, **kw) for kw in settings)
+
+
+def frame_settings(style=None, seconds: float | None = None, fps: float = 30, speed: float | None = None,
+                   axis: str = "y", turns: float | None = None, count: int | None = None,
+                   **render_kwargs) -> Iterator[dict]:
+    """The ``render()`` keywords of every frame of a turntable (what
+    :func:`frames` draws; SVG frames use the same): the angle of the turning
+    axis and the turntable's camera. Arguments are checked now."""
     n = frame_count(fps, seconds, speed, turns, count)
     mode = _turns_mode(turns, seconds, count, speed)
     key = angle_key(axis)
@@ -133,10 +143,9 @@ def frames(renderer, mesh, style=None, seconds: float | None = None, fps: float 
     if camera == "fit":
         render_kwargs["camera"] = "sphere"
 
-    def generate() -> Iterator[np.ndarray]:
+    def generate() -> Iterator[dict]:
         for k in range(n):
-            render_kwargs[key] = start + frame_angle(k, n, fps, speed, mode)
-            yield renderer.render(mesh, **render_kwargs)
+            yield {**render_kwargs, key: start + frame_angle(k, n, fps, speed, mode)}
 
     return generate()
 
@@ -146,4 +155,4 @@ def _default_style() -> str:
     return DEFAULT_STYLE
 
 
-__all__ = ["AXES", "DEFAULT_SPEED", "AnimationError", "angle_key", "angles", "frame_angle", "frame_count", "frames"]
+__all__ = ["AXES", "DEFAULT_SPEED", "frame_settings", "AnimationError", "angle_key", "angles", "frame_angle", "frame_count", "frames"]

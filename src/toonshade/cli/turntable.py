@@ -85,25 +85,20 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, 
 
 def _svg_frames(model, output, n, length, fps, speed, turns, axis, quiet, kwargs, options, size) -> None:
     """A folder of SVG line drawings, frame k at the angle ``Renderer.frames`` gives it."""
-    from ..animation import DEFAULT_SPEED, _turns_mode, angle_key, frame_angle
+    from ..animation import frame_settings
     from ..export.svg import SvgDirWriter
     from ..render import Renderer
     from .render import svg_drawing
     writer = SvgDirWriter(output)
-    key = angle_key(axis)
-    mode = _turns_mode(turns, length[0], length[1], speed)
-    start = kwargs.get(key, 0.0) or 0.0
-    rate = DEFAULT_SPEED if speed is None else float(speed)
-    if kwargs.get("camera") is None and getattr(kwargs["style"], "default_camera", "fit") == "fit" \
-            or kwargs.get("camera") == "fit":
-        kwargs["camera"] = "sphere"          # as Renderer.frames: the scale stays put while the model turns
+    angles = {k: v for k, v in kwargs.items() if k in ("yaw", "pitch", "roll", "camera")}
+    settings = frame_settings(kwargs.get("style"), length[0], fps, speed, axis, turns, length[1], **angles)
     try:
         mesh = load_model(model, options, kwargs)
         with Renderer(*size) as renderer:
             with progress_bar(n, output.name, quiet) as bar:
-                for k in range(n):
-                    angle = {key: start + frame_angle(k, n, float(fps), rate, mode)}
-                    text, _ = svg_drawing(renderer, mesh, kwargs, options, size, **angle)
+                for setting in settings:
+                    frame_kwargs = {**kwargs, **setting}
+                    text, _ = svg_drawing(renderer, mesh, frame_kwargs, options, size, roll=frame_kwargs.get("roll"))
                     writer.write(text)
                     bar.update(1)
         writer.close()
