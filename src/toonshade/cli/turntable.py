@@ -51,7 +51,6 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, 
     """Render MODEL turning about its own axis, frame by frame, into OUT."""
     from ..animation import frame_count
     from ..export import make_writer
-    from ..render import Renderer
 
     # every argument is checked before anything is loaded, rendered or written
     n = frame_count(fps=fps, seconds=seconds, speed=speed, turns=turns, count=count)
@@ -66,44 +65,41 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, 
                     (width, height))
         return
     writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto")
+    _write_frames(writer, n, output, quiet, model, options, kwargs, (width, height),
+                  lambda renderer, mesh: renderer.frames(mesh, count=n, fps=fps, speed=speed, turns=turns,
+                                                         axis=axis, **kwargs))
+    if not quiet:
+        click.echo(f"{output}: {n} frames, {width}x{height}, {fps:g} fps")
+
+
+def _write_frames(writer, n, output, quiet, model, options, kwargs, size, frames_of) -> None:
+    """Load the model, draw its ``n`` frames (``frames_of(renderer, mesh)``)
+    into ``writer`` with a progress bar; the writer is closed when every
+    frame is in, aborted (nothing half-written) on any failure."""
+    from ..render import Renderer
     try:
         mesh = load_model(model, options, kwargs)
-        with Renderer(width, height) as renderer:
-            frames = renderer.frames(mesh, count=n, fps=fps, speed=speed, turns=turns, axis=axis,
-                                     **kwargs)
+        with Renderer(*size) as renderer:
             with progress_bar(n, output.name, quiet) as bar:
-                for frame in frames:
+                for frame in frames_of(renderer, mesh):
                     writer.write(frame)
                     bar.update(1)
         writer.close()
     except BaseException:
         writer.abort()
         raise
-    if not quiet:
-        click.echo(f"{output}: {n} frames, {width}x{height}, {fps:g} fps")
 
 
 def _svg_frames(model, output, n, length, fps, speed, turns, axis, quiet, kwargs, options, size) -> None:
     """A folder of SVG line drawings, frame k at the angle ``Renderer.frames`` gives it."""
     from ..animation import frame_settings
     from ..export.svg import SvgDirWriter
-    from ..render import Renderer
     from .render import svg_drawing
     writer = SvgDirWriter(output)
     angles = {k: v for k, v in kwargs.items() if k in ("yaw", "pitch", "roll", "camera")}
     settings = frame_settings(kwargs.get("style"), length[0], fps, speed, axis, turns, length[1], **angles)
-    try:
-        mesh = load_model(model, options, kwargs)
-        with Renderer(*size) as renderer:
-            with progress_bar(n, output.name, quiet) as bar:
-                for setting in settings:
-                    frame_kwargs = {**kwargs, **setting}
-                    text, _ = svg_drawing(renderer, mesh, frame_kwargs, options, size, roll=frame_kwargs.get("roll"))
-                    writer.write(text)
-                    bar.update(1)
-        writer.close()
-    except BaseException:
-        writer.abort()
-        raise
+    _write_frames(writer, n, output, quiet, model, options, kwargs, size,
+                  lambda renderer, mesh: (svg_drawing(renderer, mesh, {**kwargs, **setting}, options, size,
+                                                      roll=setting.get("roll"))[0] for setting in settings))
     if not quiet:
         click.echo(f"{output}: {n} SVG frames, {size[0]}x{size[1]}")
