@@ -51,6 +51,16 @@ class OutlineReference(BrowserPage):
         return _decode(out["image"], width, height)
 
 
+def open_or_skip() -> "OutlineReference":
+    """An OutlineReference, or a pytest skip naming what is missing (for fixtures)."""
+    import pytest
+    from r73_reference import R73Unavailable
+    try:
+        return OutlineReference()
+    except R73Unavailable as exc:
+        pytest.skip(f"three.js r187 reference unavailable: {exc}")
+
+
 def line_mask(image: np.ndarray, background=(1.0, 1.0, 1.0), threshold: float = 0.5) -> np.ndarray:
     """Pixels much darker than the background: the lines of an image of a
     flat white (or toned) model on a light background."""

@@ -13,11 +13,7 @@ outline_reference = pytest.importorskip("outline_reference")
 
 @pytest.fixture(scope="module")
 def reference():
-    from r73_reference import R73Unavailable
-    try:
-        ref = outline_reference.OutlineReference()
-    except R73Unavailable as exc:
-        pytest.skip(f"three.js r187 reference unavailable: {exc}")
+    ref = outline_reference.open_or_skip()
     yield ref
     ref.close()
 

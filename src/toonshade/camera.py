@@ -171,10 +171,7 @@ def fit_camera(mesh, aspect: float = 1.0, model=None, fov: float = 45.0, directi
     ``model``, the 4x4 model matrix of the frame)."""
     check_extent(mesh)
     fill = FIT_FILL if fill is None else fill
-    hull = getattr(mesh, "hull_points", None)
-    if hull is None:                                  # an object that only knows its sphere
-        return sphere_camera(mesh, aspect, model, fov, direction, fill)
-    points = np.asarray(hull(), dtype=np.float64)
+    points = np.asarray(mesh.hull_points(), dtype=np.float64)
     if model is not None:
         m = np.asarray(model, dtype=np.float64)
         points = points @ m[:3, :3].T + m[:3, 3]

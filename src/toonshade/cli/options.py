@@ -211,16 +211,16 @@ def load_model(model: str | None, options: dict, render: dict | None = None):
     the style of ``render`` (the ``render_kwargs``) wants: user shaders and the
     thesis style see r73's normals."""
     style = render.get("style") if render is not None else None
-    user_shaders = render is not None and "vertex_shader" in render
+    how = load_kwargs(options, style, user_shaders=render is not None and "vertex_shader" in render)
     example = options.get("example")
     if (model is None) == (example is None):
         raise click.UsageError("give a MODEL file or --example NAME (one of the two)")
     if example is not None:
         from .. import examples
-        return examples.load(example, **load_kwargs(options, style, user_shaders=user_shaders))
+        return examples.load(example, **how)
     from ..camera import check_extent
     from ..mesh.load import load
-    mesh = load(model, **load_kwargs(options, style, user_shaders=user_shaders))
+    mesh = load(model, **how)
     check_extent(mesh, str(model))          # before any GL work: say which file cannot be framed
     return mesh
 

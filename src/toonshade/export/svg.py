@@ -49,11 +49,12 @@ import re
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from .base import ExportError, check_parent, part_prefix, publish_mode, sweep_stale_parts
+from .pngdir import PngDirWriter
 
 #: stroke kind -> group id, in drawing order after ``underlay`` and ``hidden``
 GROUPS = (("contour", "contours"), ("crease", "creases"), ("border", "borders"), ("boundary", "boundaries"))
@@ -562,71 +563,24 @@ def svg_frame_name(index: int) -> str:
     return f"frame_{index:05d}.svg"
 
 
-class SvgDirWriter:
-    """A turntable as a folder of numbered SVG files (``frame_00000.svg``, ...),
-    written into a hidden temporary folder beside the target and renamed when
-    complete, like the PNG-frame writer: a failure leaves nothing behind."""
+class SvgDirWriter(PngDirWriter):
+    """A turntable as a folder of numbered SVG files (``frame_00000.svg``, ...):
+    the PNG-frame writer's hidden temporary folder, renamed when complete (a
+    failure leaves nothing behind), with SVG text for frames."""
 
     def __init__(self, target):
-        self.target = Path(target)
-        if self.target.suffix and not self.target.is_dir():
-            raise ExportError(f"{self.target}: SVG frames go into a folder (a name without a suffix)")
-        if self.target.exists():
-            if not self.target.is_dir():
-                raise ExportError(f"cannot write frames to {self.target}: it is a file")
-            if any(self.target.iterdir()):
-                raise ExportError(f"cannot write frames to {self.target}: directory is not empty")
-        self._parent = check_parent(self.target)
-        sweep_stale_parts(self._parent)
-        self._temp: Path | None = None
-        self.count = 0
-        self._done = False
+        target = Path(target)
+        if target.suffix and not target.is_dir():
+            raise ExportError(f"{target}: SVG frames go into a folder (a name without a suffix)")
+        super().__init__(target, fps=1)
 
-    def _error(self, exc: OSError) -> ExportError:
-        what = exc.strerror or " ".join(str(exc).split()) or type(exc).__name__
-        return ExportError(f"cannot write {self.target}: {what}")
+    def _check_frame(self, frame) -> str:
+        if not isinstance(frame, str):
+            raise ExportError(f"frame {self.count}: expected SVG text, got {type(frame).__name__}")
+        return frame
 
-    def write(self, text: str) -> None:
-        if self._done:
-            raise ExportError(f"{self.target}: writer already closed")
-        try:
-            if self._temp is None:
-                self._temp = Path(tempfile.mkdtemp(dir=self._parent,
-                                                   prefix=f".{self.target.name}.part-{os.getpid()}-"))
-                publish_mode(self._temp, directory=True)
-            (self._temp / svg_frame_name(self.count)).write_text(text, encoding="utf-8")
-        except OSError as exc:
-            self.abort()
-            raise self._error(exc) from None
-        self.count += 1
-
-    def close(self) -> None:
-        if self._done:
-            return
-        if self.count == 0:
-            self.abort()
-            raise ExportError(f"{self.target}: no frames to write")
-        try:
-            if self.target.is_dir():
-                if any(self.target.iterdir()):
-                    raise ExportError(f"cannot write frames to {self.target}: directory is not empty")
-                self.target.rmdir()
-            os.replace(self._temp, self.target)
-        except OSError as exc:
-            self.abort()
-            raise self._error(exc) from None
-        except BaseException:
-            self.abort()
-            raise
-        self._done = True
-
-    def abort(self) -> None:
-        if self._done:
-            return
-        self._done = True
-        if self._temp is not None:
-            import shutil
-            shutil.rmtree(self._temp, ignore_errors=True)
+    def _encode(self, text: str) -> None:
+        (self._temp / svg_frame_name(self.count)).write_text(text, encoding="utf-8")
 
 
 __all__ = ["GROUPS", "HIDDEN_MODES", "PAPERS", "Line", "SvgReport", "centerline_d", "is_plotter", "merge_lines",

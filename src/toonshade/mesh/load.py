@@ -107,8 +107,8 @@ def normals_for(normals: str | None = None, style=None, *, user_shaders: bool = 
     if normals:
         return normals
     if user_shaders:
-        from ..styles import resolve_style
-        style = resolve_style("thesis")
+        from ..protocol.style import ProtocolStyle
+        return ProtocolStyle.default_normals
     return getattr(style, "default_normals", "auto")
 
 
@@ -151,12 +151,8 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     if normals not in NORMALS:
         raise ModelError(name, "normals", f"unknown normals mode {normals!r} (use one of: {', '.join(NORMALS)})")
     if crease_angle is not None:
-        try:
-            angle = float(crease_angle)
-        except (TypeError, ValueError):
-            angle = float("nan")
-        if not (angle >= 0 and angle < float("inf")):
-            raise ModelError(name, "crease_angle", f"expected an angle in degrees >= 0, got {crease_angle!r}")
+        from .normals import check_crease_angle
+        check_crease_angle(crease_angle, name)
     if up is not None:
         from .orient import parse_up
         up = parse_up(up, name)

@@ -120,22 +120,30 @@ def split_flat(positions: np.ndarray, indices: np.ndarray):
     return positions[corner], new_idx, n, corner
 
 
+def check_crease_angle(value, name: str) -> float:
+    """A crease angle in degrees (finite, >= 0), or a ModelError naming ``name``."""
+    from .errors import ModelError
+    try:
+        angle = float(value)
+    except (TypeError, ValueError):
+        angle = float("nan")
+    if not (0 <= angle < float("inf")):
+        raise ModelError(name, "crease_angle", f"expected an angle in degrees >= 0, got {value!r}")
+    return angle
+
+
 def with_smooth_normals(mesh, crease_angle_deg: float):
     """A copy of ``mesh`` whose normals are smooth across edges whose faces
     meet at less than ``crease_angle_deg`` degrees and sharp elsewhere
     (180 smooths everything, 0 gives flat shading).
 
-    Vertices are split (or welded) where corners' new normals differ; the
-    other attributes, materials and per-vertex extras are carried over.
+    One vertex per smoothing fan, split further where UVs or colours differ;
+    the other attributes, materials and per-vertex extras are carried over.
     """
     from .corners import float_bits, row_ids, weld_rows
-    from .errors import ModelError
     from .mesh import Mesh
 
-    angle = float(crease_angle_deg)
-    if not np.isfinite(angle) or angle < 0:
-        raise ModelError(mesh.name or "<mesh>", "crease_angle",
-                         f"expected an angle in degrees >= 0, got {crease_angle_deg!r}")
+    angle = check_crease_angle(crease_angle_deg, mesh.name or "<mesh>")
     position_id, n_positions = row_ids(float_bits(mesh.positions))
     group, fan_normal = fan_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)),
                                     welded=(position_id, n_positions))
