@@ -119,6 +119,12 @@ def test_the_thesis_camera_says_when_it_cannot_frame_the_model(tmp_path, preset)
     result, img = render(tmp_path, ("file", str(teapot)), "--style", preset)
     assert result.exit_code == 0 and img is not None
     assert result.stderr.startswith("toonshade: warning: teapot:") and "--camera fit" in result.stderr
+    bunny = next(p for p in FIXTURES if p.name == "bunny.ply")              # tiny at the thesis's camera
+    result, _ = render(tmp_path, ("file", str(bunny)), "--style", preset)
+    assert result.exit_code == 0 and "under 1% of the image" in result.stderr
+    duck = next(p for p in FIXTURES if p.name == "Duck.glb")                 # too big for it
+    result, _ = render(tmp_path, ("file", str(duck)), "--style", preset)
+    assert result.exit_code == 0 and "cut off" in result.stderr
     monkey = next(p for p in FIXTURES if p.name == "monkey.json")
     result, _ = render(tmp_path, ("file", str(monkey)), "--style", preset)
     assert result.exit_code == 0 and result.stderr == ""         # the thesis's own model: no word
