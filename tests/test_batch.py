@@ -189,6 +189,17 @@ def test_png_bytes_are_the_pixels(shape, dtype):
         png_bytes(a.astype(np.float32))
 
 
+def test_fast_level_goes_through_isal():
+    """Level 1, the batch's default, is ISA-L's deflate (installed with toonshade); other levels zlib's."""
+    import zlib
+    isal_zlib = pytest.importorskip("isal.isal_zlib", reason="isal has no wheel on this platform")
+    from toonshade.image import deflate
+    data = np.random.default_rng(5).integers(0, 4, 200_000, dtype=np.uint8).tobytes()
+    assert deflate(data, 1) == isal_zlib.compress(data, 1) != zlib.compress(data, 1)
+    assert deflate(data, 6) == zlib.compress(data, 6)
+    assert zlib.decompress(deflate(data, 1)) == data
+
+
 def test_llvmpipe_threads_and_the_order_jobs_go_out():
     """A worker with two cores or fewer renders in its thread (LP_NUM_THREADS=0), else gets its share;
     the dearest job goes out first (frames x the model's size), ties in order."""

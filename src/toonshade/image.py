@@ -62,6 +62,30 @@ PNG_FILTERS = {"none": 0, "sub": 1, "up": 2}
 _COLOR_TYPES = {1: 0, 2: 4, 3: 2, 4: 6}       # channels -> PNG colour type (grey, grey+alpha, RGB, RGBA)
 
 
+def _deflate_fast():
+    """ISA-L's zlib-compatible deflate (the ``isal`` package), or None where it
+    cannot be imported: at level 1, about 4x zlib's speed on toon frames
+    (512x512 RGBA: 2.5 ms against 9.3 ms on the 2-core benchmark VM) and files
+    a little smaller."""
+    try:
+        from isal import isal_zlib
+    except ImportError:                                   # no wheel for this platform: zlib does it
+        return None
+    return isal_zlib
+
+
+_ISAL = _deflate_fast()
+
+
+def deflate(data, level: int) -> bytes:
+    """zlib-format deflate of ``data`` at ``level`` 0-9: level 1 (fast) through
+    ISA-L where it is installed (its level 1), the rest through zlib. The same
+    data and level give the same bytes on one machine."""
+    if level == 1 and _ISAL is not None:
+        return _ISAL.compress(data, 1)
+    return zlib.compress(data, level)
+
+
 def _chunk(kind: bytes, data) -> bytes:
     return struct.pack(">I", len(data)) + kind + bytes(data) + struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)))
 
@@ -72,8 +96,9 @@ def png_bytes(array: np.ndarray, level: int = 1, filter: str = "none") -> bytes:
     one row ``filter`` for every row ("none": flat colour, toon frames
     compress best so; "up": gradients, e.g. depth and normals). Pillow
     chooses a filter per row by trying all five, which costs more than
-    deflate at level 1 (512x512 cel frame: 6.6 ms, here 2.8 ms; files
-    smaller). The same array, level and filter give the same bytes."""
+    deflate at level 1 (512x512 cel frame: 6.6 ms, zlib here 2.8 ms; files
+    smaller; level 1 goes through ISA-L where installed, :func:`deflate`).
+    The same array, level and filter give the same bytes."""
     a = np.asarray(array)
     if a.ndim == 2:
         a = a[:, :, None]
@@ -99,7 +124,7 @@ def png_bytes(array: np.ndarray, level: int = 1, filter: str = "none") -> bytes:
         raw[0, 1:] = rows[0]
         np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])
     header = struct.pack(">IIBBBBB", w, h, depth, _COLOR_TYPES[c], 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header) + _chunk(b"IDAT", zlib.compress(raw, level))
+    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header) + _chunk(b"IDAT", deflate(raw, level))
             + _chunk(b"IEND", b""))
 
 
