@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .visibility import Pieces
+from .visibility import CUT_NODE, Pieces
 
 
 @dataclass(eq=False)
@@ -45,8 +45,7 @@ class Polylines:
         """(M,) length in output pixels of each polyline."""
         if len(self.q) < 2:
             return np.zeros(len(self))
-        seg = np.sqrt(((self.q[1:] - self.q[:-1]) ** 2).sum(axis=1))
-        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        cum = _arc(self.q)
         return cum[self.offsets[1:] - 1] - cum[self.offsets[:-1]]
 
     def take(self, index: np.ndarray) -> "Polylines":
@@ -54,8 +53,36 @@ class Polylines:
         index = np.asarray(index, np.int64)
         count = self.offsets[index + 1] - self.offsets[index]
         rows = _ranges(self.offsets[index], count)
-        return Polylines(self.q[rows], self.p[rows], np.concatenate([[0], np.cumsum(count)]).astype(np.int64),
+        return Polylines(self.q.take(rows, axis=0), self.p.take(rows, axis=0), _offsets(count),
                          self.kind[index], self.visible[index], self.element[index], self.closed[index])
+
+
+def _arc(q: np.ndarray) -> np.ndarray:
+    """(N,) arc length (pixels) from the first point to each point of ``q``
+    (N, 2), across line boundaries (callers subtract each line's start).
+    Column arithmetic: a reduction over a length-2 axis costs numpy ~5x."""
+    cum = np.zeros(len(q))
+    if len(q) > 1:
+        d = q[1:] - q[:-1]
+        dx, dy = d[:, 0], d[:, 1]
+        np.cumsum(np.sqrt(dx * dx + dy * dy), out=cum[1:])
+    return cum
+
+
+def _offsets(count: np.ndarray) -> np.ndarray:
+    """(M + 1,) int64 offsets of lines of ``count`` points each."""
+    out = np.zeros(len(count) + 1, np.int64)
+    np.cumsum(count, out=out[1:])
+    return out
+
+
+def _pairs_of(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.stack([a, b], axis=1)`` for 1-D or 2-D ``a``, ``b``: rows a0, b0, a1,
+    b1, ... (an end's partner is at index ^ 1), without np.stack's overhead."""
+    out = np.empty((2 * len(a),) + a.shape[1:], np.result_type(a, b))
+    out[0::2] = a
+    out[1::2] = b
+    return out
 
 
 def _ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
@@ -84,38 +111,67 @@ def order_chains(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     ent = np.arange(e_count, dtype=np.int64)
     # entering an item at end e, the item before left through link[e]: it was entered at link[e] ^ 1
     pred = np.where(link >= 0, link ^ 1, ent)
-    rounds = max(1, int(math.ceil(math.log2(e_count))) + 1)
-    p = pred.copy()
-    for _ in range(rounds):
-        p = p[p]
-    cyc = pred[p] != p
+    root, r, cyc = _rank(pred, ent)
     if cyc.any():                                       # cut each cycle at its lowest entry
         m = ent.copy()
         q = pred.copy()
-        for _ in range(rounds):
-            m = np.minimum(m, m[q])
-            q = q[q]
+        for _ in range(_rounds(e_count)):
+            m2 = np.minimum(m, m.take(q))
+            if np.array_equal(m2, m):                   # no lower entry within reach: none further on
+                break
+            m = m2
+            q = q.take(q)
         heads = np.unique(m[cyc])
         pred = pred.copy()
         pred[heads] = heads
-    p = pred.copy()
-    r = (pred != ent).astype(np.int64)
-    for _ in range(rounds):
-        r = r + r[p]
-        p = p[p]
-    root = p
+        root, r, _ = _rank(pred, ent)
     item = ent >> 1
     low = np.full(e_count, e_count, np.int64)
     np.minimum.at(low, root, item)
-    keep = np.flatnonzero(root == root[2 * low[root]])
-    order = keep[np.argsort(root[keep] * e_count + r[keep])]          # (root, rank): unique keys
-    sorted_root = root[order]
+    keep = np.flatnonzero(root == root.take(2 * low.take(root)))
+    # in (root, rank) order: chains by root, each from its root on (ranks 0..L-1), no sort
+    root_k = root.take(keep)
+    per_root = np.bincount(root_k, minlength=e_count)
+    first = np.cumsum(per_root) - per_root
+    order = np.empty(len(keep), np.int64)
+    order[first.take(root_k) + r.take(keep)] = keep
+    sorted_root = root.take(order)
     new = np.ones(len(order), bool)
     new[1:] = sorted_root[1:] != sorted_root[:-1]
     roots = sorted_root[new]
     chain = np.cumsum(new) - 1
-    closed = link[roots] >= 0
-    return item[order], (order & 1).astype(bool), chain.astype(np.int64), closed
+    closed = link.take(roots) >= 0
+    return item.take(order), (order & 1).astype(bool), chain.astype(np.int64), closed
+
+
+def _rounds(n: int) -> int:
+    """Pointer-jumping rounds that reach across any chain of ``n`` entries."""
+    return max(1, int(math.ceil(math.log2(max(n, 2)))) + 1)
+
+
+def _rank(pred: np.ndarray, ent: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """List ranking by pointer jumping: ``(root, rank, cyclic)`` of each entry,
+    ``root`` the first entry of its list (``pred[root] == root``), ``rank`` its
+    distance from it. Stops once no entry got nearer its root: each round
+    doubles the reach, and a list holding an entry farther than the reach
+    holds one just past it, so a round that finishes no entry finishes the
+    lot. Entries on cycles never finish (``cyclic``; their root and rank are
+    meaningless)."""
+    p = pred.copy()
+    r = (pred != ent).astype(np.int64)
+    done = pred.take(p) == p
+    count = int(np.count_nonzero(done))
+    for _ in range(_rounds(len(ent))):
+        if count == len(ent):
+            break
+        r = r + r.take(p)
+        p = p.take(p)
+        done = pred.take(p) == p
+        new = int(np.count_nonzero(done))
+        if new == count:
+            break
+        count = new
+    return p, r, ~done
 
 
 # -- 1. joins on the mesh --------------------------------------------------------
@@ -133,6 +189,28 @@ def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 
+def _group_order(node: np.ndarray, cls: np.ndarray) -> np.ndarray:
+    """The order of a stable sort by (class, node): ends that may join side by
+    side, each group in index order. Node ids below 2^32 (every mesh node; cut
+    ends, at 2^60 and up, meet nothing) and classes below 8 pack with the
+    index into one word for a plain sort (~3x an argsort); else an argsort."""
+    n = len(node)
+    if n == 0:
+        return np.zeros(0, np.int64)
+    bits = max(1, int(n - 1).bit_length())
+    cut = node >= CUT_NODE
+    mesh_top = int(node.max(initial=-1, where=~cut)) + 1
+    # cut ends after the mesh's nodes, in their order (as their ids sort)
+    packed = np.where(cut, node - CUT_NODE + mesh_top, node)
+    if bits <= 29 and int(packed.max()) < (1 << 32):
+        key = ((cls.astype(np.uint64) << np.uint64(61)) | (packed.astype(np.uint64) << np.uint64(bits))
+               | np.arange(n, dtype=np.uint64))
+        key.sort()
+        return (key & np.uint64((1 << bits) - 1)).astype(np.int64)
+    key = node.astype(np.uint64) | (cls.astype(np.uint64) << np.uint64(61))
+    return np.argsort(key, kind="stable")
+
+
 def link_on_mesh(pieces: Pieces) -> np.ndarray:
     """``link`` over the pieces' ends (see :func:`order_chains`): ends of one
     kind and visibility at one node joined; junctions paired straightest first."""
@@ -140,12 +218,10 @@ def link_on_mesh(pieces: Pieces) -> np.ndarray:
     link = np.full(2 * n, -1, np.int64)
     if n == 0:
         return link
-    node = np.stack([pieces.node0, pieces.node1], axis=1).reshape(-1)
+    node = _pairs_of(pieces.node0, pieces.node1)
     cls = np.repeat(pieces.kind.astype(np.int64) * 2 + pieces.visible, 2)
-    # one stable sort on (class, node) packed in 64 bits (node ids < 2^61, classes < 8)
-    key = node.astype(np.uint64) | (cls.astype(np.uint64) << np.uint64(61))
-    order = np.argsort(key, kind="stable")
-    sn, sc = node[order], cls[order]
+    order = _group_order(node, cls)
+    sn, sc = node.take(order), cls.take(order)
     new = np.ones(2 * n, bool)
     new[1:] = (sn[1:] != sn[:-1]) | (sc[1:] != sc[:-1])
     gstart = np.flatnonzero(new)
@@ -155,9 +231,9 @@ def link_on_mesh(pieces: Pieces) -> np.ndarray:
     link[a], link[b] = b, a
     big = np.flatnonzero(gsize > 2)
     if len(big):
-        q = np.stack([pieces.q0, pieces.q1], axis=1).reshape(-1, 2)
-        away = q[np.arange(2 * n) ^ 1] - q                          # from the node into the piece
-        away /= np.maximum(np.sqrt((away ** 2).sum(axis=1)), 1e-12)[:, None]
+        q = _pairs_of(pieces.q0, pieces.q1)
+        away = q.take(np.arange(2 * n) ^ 1, axis=0) - q             # from the node into the piece
+        away /= np.maximum(np.sqrt(away[:, 0] * away[:, 0] + away[:, 1] * away[:, 1]), 1e-12)[:, None]
         for g in big:
             ends = order[gstart[g]:gstart[g] + gsize[g]]
             d = away[ends] @ away[ends].T                            # -1: straight through
@@ -177,24 +253,19 @@ def assemble(pieces: Pieces, item: np.ndarray, rev: np.ndarray, chain: np.ndarra
     """Polylines from ordered pieces: each piece's start, then the last piece's end."""
     c = int(chain.max()) + 1 if len(chain) else 0
     # end 2i of piece i is its start, 2i + 1 its end: walked reversed, a piece starts at its end
-    ends_q = np.stack([pieces.q0, pieces.q1], axis=1).reshape(-1, 2)
-    ends_p = np.stack([pieces.p0, pieces.p1], axis=1).reshape(-1, 3)
+    ends_q = _pairs_of(pieces.q0, pieces.q1)
+    ends_p = _pairs_of(pieces.p0, pieces.p1)
     first_end = 2 * item + rev
-    start_q, start_p = ends_q[first_end], ends_p[first_end]
     count = np.bincount(chain, minlength=c)
     last = np.cumsum(count) - 1                                      # ordered index of each chain's last piece
-    total = len(item) + c
-    slot = np.arange(len(item)) + chain                               # room for one end point per chain
-    q = np.empty((total, 2))
-    p = np.empty((total, 3))
-    q[slot], p[slot] = start_q, start_p
-    eslot = last + np.arange(c) + 1
-    last_end = first_end[last] ^ 1
-    q[eslot], p[eslot] = ends_q[last_end], ends_p[last_end]
-    offsets = np.concatenate([[0], np.cumsum(count + 1)]).astype(np.int64)
-    first = last - count + 1
-    return Polylines(q, p, offsets, pieces.kind[item[first]], pieces.visible[item[first]],
-                     pieces.element[item[first]], closed)
+    # each point's end: the pieces' starts in order, one end point per chain after its last
+    src = np.empty(len(item) + c, np.int64)
+    src[np.arange(len(item)) + chain] = first_end
+    src[last + np.arange(c) + 1] = first_end.take(last) ^ 1
+    offsets = _offsets(count + 1)
+    head = item.take(last - count + 1)
+    return Polylines(ends_q.take(src, axis=0), ends_p.take(src, axis=0), offsets, pieces.kind.take(head),
+                     pieces.visible.take(head), pieces.element.take(head), closed)
 
 
 # -- 2. joins across gaps --------------------------------------------------------
@@ -209,72 +280,78 @@ def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float
     if len(open_) == 0:
         return lines
     off = lines.offsets
-    s_row, e_row = off[open_], off[open_ + 1] - 1
-    ends = np.stack([s_row, e_row], axis=1).reshape(-1)                 # row of each end point
-    pos = lines.q[ends]
+    s_row, e_row = off.take(open_), off.take(open_ + 1) - 1
+    ends = _pairs_of(s_row, e_row)                                   # row of each end point
+    pos = lines.q.take(ends, axis=0)
     # direction out of the line at each end, measured over about `probe` pixels
-    seg = np.sqrt(((lines.q[1:] - lines.q[:-1]) ** 2).sum(axis=1))
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    at_s = np.clip(np.searchsorted(cum, cum[s_row] + probe, "left"), s_row + 1, e_row)
-    at_e = np.clip(np.searchsorted(cum, cum[e_row] - probe, "right") - 1, s_row, e_row - 1)
-    out = pos - lines.q[np.stack([at_s, at_e], axis=1).reshape(-1)]
-    out /= np.maximum(np.sqrt((out ** 2).sum(axis=1)), 1e-12)[:, None]
+    cum = _arc(lines.q)
+    at_s = np.clip(np.searchsorted(cum, cum.take(s_row) + probe, "left"), s_row + 1, e_row)
+    at_e = np.clip(np.searchsorted(cum, cum.take(e_row) - probe, "right") - 1, s_row, e_row - 1)
+    out = pos - lines.q.take(_pairs_of(at_s, at_e), axis=0)
+    out /= np.maximum(np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1]), 1e-12)[:, None]
     from scipy.spatial import cKDTree
     cand = cKDTree(pos).query_pairs(gap, output_type="ndarray")
     if len(cand) == 0:
         return lines
-    i, j = cand[:, 0], cand[:, 1]
-    li, lj = open_[i >> 1], open_[j >> 1]
-    cls_i = lines.kind[li].astype(np.int64) * 2 + lines.visible[li]
-    cls_j = lines.kind[lj].astype(np.int64) * 2 + lines.visible[lj]
-    length = cum[off[1:] - 1] - cum[off[:-1]]                         # lines.lengths(), from the sums above
-    ok = cls_i == cls_j
-    ok &= (li != lj) | (length[li] > 4 * gap)
-    v = pos[j] - pos[i]
-    dist = np.sqrt((v ** 2).sum(axis=1))
+    i, j = cand[:, 0].copy(), cand[:, 1].copy()
+    li, lj = open_.take(i >> 1), open_.take(j >> 1)
+    cls = lines.kind.astype(np.int64) * 2 + lines.visible
+    length = cum.take(off[1:] - 1) - cum.take(off[:-1])             # lines.lengths(), from the sums above
+    ok = cls.take(li) == cls.take(lj)
+    ok &= (li != lj) | (length.take(li) > 4 * gap)
+    v = pos.take(j, axis=0) - pos.take(i, axis=0)
+    vx, vy = v[:, 0], v[:, 1]
+    dist = np.sqrt(vx * vx + vy * vy)
     # turning: the line leaves end i along out[i] and enters j against out[j]
-    turn = -(out[i] * out[j]).sum(axis=1)                            # 1: straight on
+    oi, oj = out.take(i, axis=0), out.take(j, axis=0)
+    turn = -(oi[:, 0] * oj[:, 0] + oi[:, 1] * oj[:, 1])              # 1: straight on
     cos_max = math.cos(math.radians(max_turn))
     touching = dist <= 0.5
     ok &= touching | (turn >= cos_max)
     with np.errstate(invalid="ignore", divide="ignore"):
-        along_i = np.where(dist > 0, (v * out[i]).sum(axis=1) / np.maximum(dist, 1e-12), 1.0)
+        along_i = np.where(dist > 0, (vx * oi[:, 0] + vy * oi[:, 1]) / np.maximum(dist, 1e-12), 1.0)
     ok &= touching | (along_i > -0.2)                                # not back over the line itself
     score = dist + gap * (1.0 - turn)
     keep = np.flatnonzero(ok)
     link_end = np.full(2 * m, -1, np.int64)
-    used = np.zeros(len(ends), bool)
-    line_end = np.stack([2 * open_, 2 * open_ + 1], axis=1).reshape(-1)  # end number in `link_end` terms
-    for k in keep[np.argsort(score[keep], kind="stable")]:
-        a, b = i[k], j[k]
-        if used[a] or used[b]:
+    used = set()
+    line_end = _pairs_of(2 * open_, 2 * open_ + 1)                  # end number in `link_end` terms
+    best = keep[np.argsort(score.take(keep), kind="stable")]
+    ia, ja = [], []
+    for a, b in zip(i.take(best).tolist(), j.take(best).tolist()):  # best first, each end once
+        if a in used or b in used:
             continue
-        used[a] = used[b] = True
-        link_end[line_end[a]], link_end[line_end[b]] = line_end[b], line_end[a]
-    if not used.any():
+        used.add(a)
+        used.add(b)
+        ia.append(a)
+        ja.append(b)
+    if not ia:
         return lines
+    ea, eb = line_end.take(ia), line_end.take(ja)
+    link_end[ea], link_end[eb] = eb, ea
     item, rev, chain, closed = order_chains(link_end)
-    count = off[item + 1] - off[item]
+    count = off.take(item + 1) - off.take(item)
     first = np.cumsum(count) - count
     j_ = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(first, count)
-    rows = np.where(np.repeat(rev, count), np.repeat(off[item + 1] - 1, count) - j_, np.repeat(off[item], count) + j_)
+    rows = np.where(np.repeat(rev, count), np.repeat(off.take(item + 1) - 1, count) - j_,
+                    np.repeat(off.take(item), count) + j_)
     per_chain = np.bincount(chain, weights=count, minlength=int(chain.max()) + 1).astype(np.int64)
     c = len(per_chain)
     # a chain that closed over a gap repeats its first point (closed lines took no part)
     close = closed
     head = np.cumsum(np.bincount(chain, minlength=c)) - np.bincount(chain, minlength=c)
-    q, p = lines.q[rows], lines.p[rows]
-    offsets = np.concatenate([[0], np.cumsum(per_chain)]).astype(np.int64)
+    q, p = lines.q.take(rows, axis=0), lines.p.take(rows, axis=0)
+    offsets = _offsets(per_chain)
     if close.any():
         extra = np.flatnonzero(close)
         at = offsets[extra + 1]
         q = np.insert(q, at, q[offsets[extra]], axis=0)
         p = np.insert(p, at, p[offsets[extra]], axis=0)
         per_chain = per_chain + close
-        offsets = np.concatenate([[0], np.cumsum(per_chain)]).astype(np.int64)
-    firsts = item[head]
-    return Polylines(q, p, offsets, lines.kind[firsts], lines.visible[firsts], lines.element[firsts],
-                     closed | lines.closed[firsts])
+        offsets = _offsets(per_chain)
+    firsts = item.take(head)
+    return Polylines(q, p, offsets, lines.kind.take(firsts), lines.visible.take(firsts), lines.element.take(firsts),
+                     closed | lines.closed.take(firsts))
 
 
 def dedupe_points(lines: Polylines, eps: float = 1e-3) -> Polylines:
@@ -283,9 +360,9 @@ def dedupe_points(lines: Polylines, eps: float = 1e-3) -> Polylines:
     n = len(lines.q)
     if n < 2:
         return lines
-    d = np.sqrt(((lines.q[1:] - lines.q[:-1]) ** 2).sum(axis=1))
+    dq = lines.q[1:] - lines.q[:-1]
     drop = np.zeros(n, bool)
-    drop[1:] = d < eps
+    drop[1:] = np.sqrt(dq[:, 0] * dq[:, 0] + dq[:, 1] * dq[:, 1]) < eps
     drop[lines.offsets[:-1]] = False                                 # a line's first point stays
     if not drop.any():
         return lines
@@ -296,7 +373,7 @@ def dedupe_points(lines: Polylines, eps: float = 1e-3) -> Polylines:
         drop[lines.offsets[thin + 1] - 1] = False
         kept = np.bincount(line, weights=~drop, minlength=len(lines)).astype(np.int64)
     keep = ~drop
-    return Polylines(lines.q[keep], lines.p[keep], np.concatenate([[0], np.cumsum(kept)]).astype(np.int64),
+    return Polylines(lines.q.compress(keep, axis=0), lines.p.compress(keep, axis=0), _offsets(kept),
                      lines.kind, lines.visible, lines.element, lines.closed)
 
 

@@ -73,32 +73,34 @@ def smooth_contours(topo: Topology, eye: np.ndarray, g_fan: np.ndarray | None = 
         g_fan = topo.fan_d - topo.fan_normals @ eye
     pos = g_fan > 0
     fc0, fc1, fc2, fc_flat, corners_flat, edges_flat = _flat(topo)
-    s0, s1, s2 = pos[fc0], pos[fc1], pos[fc2]                     # (column-wise: reductions over
+    s0, s1, s2 = pos.take(fc0), pos.take(fc1), pos.take(fc2)     # (column-wise: reductions over
     mixed = (s0 != s1) | (s0 != s2)                               #  a length-3 axis are slow)
     if topo.solid is not None:
         mixed &= topo.solid                                       # no contour inside a degenerate face
     mixed = np.flatnonzero(mixed)
     if len(mixed) == 0:
         return _empty()
-    a0, a1, a2 = s0[mixed], s1[mixed], s2[mixed]
+    a0, a1, a2 = s0.take(mixed), s1.take(mixed), s2.take(mixed)
     # side k joins corner k and k+1; exactly two sides change sign: the one
     # that does not is where corners k and k+1 agree
     k_same = np.where(a0 == a1, 0, np.where(a1 == a2, 1, 2))
     m3 = 3 * mixed
     nv, ne = topo.vertex_count, topo.edge_count
+    # the crossed sides run from corner c1 to c2 and from c2 to c0 (flat, F*3)
+    c1, c2 = m3 + (k_same + 1) % 3, m3 + (k_same + 2) % 3
+    c0 = m3 + k_same
+    g = [g_fan.take(fc_flat.take(c)) for c in (c0, c1, c2)]
+    pts = [topo.positions.take(corners_flat.take(c), axis=0) for c in (c0, c1, c2)]
 
-    def crossing(k):
-        ia, ib = m3 + (k + 1) % 3, m3 + (k + 2) % 3               # corners k and k+1 of side k, flat (F*3)
-        ga, gb = g_fan[fc_flat[ia]], g_fan[fc_flat[ib]]
-        t = ga / (ga - gb)
-        pa, pb = topo.positions[corners_flat[ia]], topo.positions[corners_flat[ib]]
-        p = pa + t[:, None] * (pb - pa)
-        edge = edges_flat[ia]
-        node = np.where(topo.edge_smooth[edge], nv + edge, nv + ne + ia)
+    def crossing(a, b, ia):
+        t = g[a] / (g[a] - g[b])
+        p = pts[a] + t[:, None] * (pts[b] - pts[a])
+        edge = edges_flat.take(ia)
+        node = np.where(topo.edge_smooth.take(edge), nv + edge, nv + ne + ia)
         return p, node
 
-    p0, n0 = crossing(k_same)                                     # side k_same + 1
-    p1, n1 = crossing(k_same + 1)                                 # side k_same + 2
+    p0, n0 = crossing(1, 2, c1)                                   # side k_same + 1
+    p1, n1 = crossing(2, 0, c2)                                   # side k_same + 2
     m = len(mixed)
     return Segments(p0, p1, n0, n1, np.full(m, CONTOUR, np.int8), mixed.astype(np.int64),
                     np.full(m, EDGE_ON), np.zeros(m, bool))
@@ -127,39 +129,58 @@ def sharp_contours(topo: Topology, g_fan: np.ndarray) -> Segments:
     se = topo.sharp_edges
     if len(se) == 0:
         return _empty()
-    g = g_fan[topo.sharp_fans]                                    # (S, side, end)
-    ga, gb = g[:, 0], g[:, 1]
+    ev0, ev1, half_a, half_b, q0, q1, se64 = _sharp_table(topo)
+    g = g_fan.take(topo.sharp_fans)                               # (S, side, end)
+    ga0, ga1, gb0, gb1 = g[:, 0, 0], g[:, 0, 1], g[:, 1, 0], g[:, 1, 1]
     with np.errstate(invalid="ignore", divide="ignore"):
-        ta = np.where((ga[:, 0] > 0) != (ga[:, 1] > 0), ga[:, 0] / (ga[:, 0] - ga[:, 1]), 2.0)
-        tb = np.where((gb[:, 0] > 0) != (gb[:, 1] > 0), gb[:, 0] / (gb[:, 0] - gb[:, 1]), 2.0)
-    nv, ne = topo.vertex_count, topo.edge_count
-    ev = topo.edge_vertices[se]
+        ta = np.where((ga0 > 0) != (ga1 > 0), ga0 / (ga0 - ga1), 2.0)
+        tb = np.where((gb0 > 0) != (gb1 > 0), gb0 / (gb0 - gb1), 2.0)
+    k = len(se)
     # breakpoints 0 <= t1 <= t2 <= 1 with their nodes; 2.0 = no crossing on that side
     first_a = ta <= tb
     t1 = np.where(first_a, ta, tb)
     t2 = np.where(first_a, tb, ta)
-    n1 = np.where(first_a, topo.sharp_half[:, 0], topo.sharp_half[:, 1]) + nv + ne
-    n2 = np.where(first_a, topo.sharp_half[:, 1], topo.sharp_half[:, 0]) + nv + ne
-    t1c, t2c = np.minimum(t1, 1.0), np.minimum(t2, 1.0)
-    n1 = np.where(t1 > 1.0, ev[:, 1], n1)
-    n2 = np.where(t2 > 1.0, ev[:, 1], n2)
-    starts = np.stack([np.zeros(len(se)), t1c, t2c], axis=1)
-    ends = np.stack([t1c, t2c, np.ones(len(se))], axis=1)
-    nodes_a = np.stack([ev[:, 0], n1, n2], axis=1)
-    nodes_b = np.stack([n1, n2, ev[:, 1]], axis=1)
+    starts, ends = np.empty((k, 3)), np.empty((k, 3))
+    nodes_a, nodes_b = np.empty((k, 3), np.int64), np.empty((k, 3), np.int64)
+    starts[:, 0] = 0.0
+    np.minimum(t1, 1.0, out=starts[:, 1])
+    np.minimum(t2, 1.0, out=starts[:, 2])
+    ends[:, :2] = starts[:, 1:]
+    ends[:, 2] = 1.0
+    nodes_a[:, 0] = ev0
+    nodes_a[:, 1] = np.where(t1 > 1.0, ev1, np.where(first_a, half_a, half_b))
+    nodes_a[:, 2] = np.where(t2 > 1.0, ev1, np.where(first_a, half_b, half_a))
+    nodes_b[:, :2] = nodes_a[:, 1:]
+    nodes_b[:, 2] = ev1
     mid = 0.5 * (starts + ends)
-    sa = (ga[:, :1] + mid * (ga[:, 1:] - ga[:, :1])) > 0
-    sb = (gb[:, :1] + mid * (gb[:, 1:] - gb[:, :1])) > 0
-    take = (sa != sb) & (ends > starts)
-    row, col = np.nonzero(take)
-    if len(row) == 0:
+    sa = (ga0[:, None] + mid * (ga1 - ga0)[:, None]) > 0
+    sb = (gb0[:, None] + mid * (gb1 - gb0)[:, None]) > 0
+    at = np.flatnonzero((sa != sb) & (ends > starts))             # flat (edge, piece): 3 pieces an edge
+    if len(at) == 0:
         return _empty()
-    p0, p1 = topo.positions[ev[row, 0]], topo.positions[ev[row, 1]]
-    ta_, tb_ = starts[row, col], ends[row, col]
+    row = at // 3
+    p0, p1 = q0.take(row, axis=0), q1.take(row, axis=0)
+    ta_, tb_ = starts.reshape(-1).take(at), ends.reshape(-1).take(at)
     m = len(row)
-    return Segments(p0 + ta_[:, None] * (p1 - p0), p0 + tb_[:, None] * (p1 - p0), nodes_a[row, col],
-                    nodes_b[row, col], np.full(m, CONTOUR, np.int8), se[row].astype(np.int64),
+    return Segments(p0 + ta_[:, None] * (p1 - p0), p0 + tb_[:, None] * (p1 - p0), nodes_a.reshape(-1).take(at),
+                    nodes_b.reshape(-1).take(at), np.full(m, CONTOUR, np.int8), se64.take(row),
                     np.full(m, EDGE_ON), np.zeros(m, bool))
+
+
+def _sharp_table(topo: Topology) -> tuple:
+    """The view-independent part of :func:`sharp_contours`: the sharp edges'
+    end vertices, the node ids of their sides' crossings, their end points and
+    the edges as int64, kept on the topology."""
+    table = topo.__dict__.get("_sharp_table")
+    if table is None:
+        se = topo.sharp_edges
+        ev = topo.edge_vertices[se]
+        base = topo.vertex_count + topo.edge_count
+        table = topo.__dict__["_sharp_table"] = (
+            np.ascontiguousarray(ev[:, 0], np.int64), np.ascontiguousarray(ev[:, 1], np.int64),
+            topo.sharp_half[:, 0] + base, topo.sharp_half[:, 1] + base,
+            topo.positions[ev[:, 0]], topo.positions[ev[:, 1]], se.astype(np.int64))
+    return table
 
 
 def _static_table(topo: Topology, want: frozenset) -> tuple:
@@ -178,8 +199,8 @@ def _static_table(topo: Topology, want: frozenset) -> tuple:
         faces = topo.edge_faces[edges]                                  # (K, 2), -1 missing
         has = faces >= 0
         fc = faces.clip(0)
-        table = (edges, kind, v, topo.positions[v[:, 0]], topo.positions[v[:, 1]], has,
-                 topo.face_normals[fc], topo.face_d[fc])
+        p0, p1 = topo.positions[v[:, 0]], topo.positions[v[:, 1]]
+        table = (edges, kind, v, p0, p1, has, topo.face_normals[fc], topo.face_d[fc], 0.5 * (p0 + p1))
         cache[want] = table
     return table
 
@@ -190,24 +211,37 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
     want = frozenset(kinds - {CONTOUR})
     if not want or len(topo.static_edges) == 0:
         return _empty()
-    edges, kind, v, p0, p1, has, normals, d = _static_table(topo, want)
-    if drop is not None and len(drop) and len(edges):
+    table = _static_table(topo, want)
+    if drop is not None and len(drop) and len(table[0]):
         dropped = np.zeros(topo.edge_count, bool)
         dropped[drop] = True
-        keep = np.flatnonzero(~dropped[edges])
-        edges, kind, v, p0, p1, has, normals, d = (x[keep] for x in (edges, kind, v, p0, p1, has, normals, d))
+        keep = np.flatnonzero(~dropped.take(table[0]))
+        table = tuple(x.take(keep, axis=0) for x in table)
+    edges, kind, v, p0, p1, has, normals, d, centre = table
     if len(edges) == 0:
         return _empty()
     # signed n . (p - eye) of each face's plane; < 0: faces the camera
     fg = d - normals @ eye
     front = (fg < 0) & has
-    mid = 0.5 * (p0 + p1) - eye
-    dist = np.sqrt(np.einsum("ij,ij->i", mid, mid))[:, None]
-    cos = np.where(front, -fg / np.maximum(dist, 1e-30), 0.0).max(axis=1)
+    f0, f1 = front[:, 0], front[:, 1]
+    mid = centre - eye
+    dist = np.maximum(np.sqrt(np.einsum("ij,ij->i", mid, mid)), 1e-30)
+    cos = np.maximum(np.where(f0, -fg[:, 0] / dist, 0.0), np.where(f1, -fg[:, 1] / dist, 0.0))
     cos = np.clip(cos, 1e-3, 1.0)
     tan = np.sqrt(1.0 - cos * cos) / cos
-    behind = ~front.any(axis=1)
+    behind = ~(f0 | f1)
     return Segments(p0, p1, v[:, 0].copy(), v[:, 1].copy(), kind, edges.astype(np.int64), tan, behind)
+
+
+def _edge_lengths(topo: Topology) -> np.ndarray:
+    """(E,) model-space length of every edge, kept on the topology."""
+    out = topo.__dict__.get("_edge_lengths")
+    if out is None:
+        ev = topo.edge_vertices
+        d = topo.positions[ev[:, 1]] - topo.positions[ev[:, 0]]
+        dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
+        out = topo.__dict__["_edge_lengths"] = np.sqrt(dx * dx + dy * dy + dz * dz)
+    return out
 
 
 def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:
@@ -221,12 +255,12 @@ def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:
         parts.append(sharp)
         if len(sharp):
             # a static edge that is contour from end to end is drawn once, as contour
-            length = np.sqrt(((sharp.p1 - sharp.p0) ** 2).sum(axis=1))
-            done = np.bincount(sharp.element, weights=length, minlength=topo.edge_count)
+            d = sharp.p1 - sharp.p0
+            dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
+            done = np.bincount(sharp.element, weights=np.sqrt(dx * dx + dy * dy + dz * dz),
+                               minlength=topo.edge_count)
             on = np.flatnonzero(done > 0)
-            ev = topo.edge_vertices[on]
-            full = np.sqrt(((topo.positions[ev[:, 1]] - topo.positions[ev[:, 0]]) ** 2).sum(axis=1))
-            drop = on[done[on] >= 0.999 * full]
+            drop = on[done.take(on) >= 0.999 * _edge_lengths(topo).take(on)]
     parts.append(static_lines(topo, eye, kinds, drop))
     return Segments.concatenate(parts)
 

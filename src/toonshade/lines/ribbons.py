@@ -76,13 +76,14 @@ def thin(points: np.ndarray, width: np.ndarray, offsets: np.ndarray, tol: float 
     i = np.flatnonzero((local & 1).astype(bool) & ~end)        # odd interior points (their neighbours are even or ends)
     if len(i) == 0:
         return keep
-    p, a, b = points[i], points[i - 1], points[i + 1]
+    p, a, b = points.take(i, axis=0), points.take(i - 1, axis=0), points.take(i + 1, axis=0)
     ab, ap = b - a, p - a
     l2 = ab[:, 0] * ab[:, 0] + ab[:, 1] * ab[:, 1]
     t = np.clip((ap[:, 0] * ab[:, 0] + ap[:, 1] * ab[:, 1]) / np.where(l2 > 0, l2, 1.0), 0.0, 1.0)
     ex, ey = ap[:, 0] - t * ab[:, 0], ap[:, 1] - t * ab[:, 1]
     h = 0.5 * width
-    err = np.sqrt(ex * ex + ey * ey) + np.abs(h[i] - (h[i - 1] + t * (h[i + 1] - h[i - 1])))
+    hi, ha, hb = h.take(i), h.take(i - 1), h.take(i + 1)
+    err = np.sqrt(ex * ex + ey * ey) + np.abs(hi - (ha + t * (hb - ha)))
     keep[i[err <= tol]] = False
     return keep
 
@@ -107,30 +108,35 @@ def segment_records(strokes: Strokes, colors, opacity: float, scale: float, targ
     width = strokes.width * scale
     line = np.repeat(np.arange(len(strokes)), np.diff(off))
     kept = thin(pts, width, off, tol) if tol > 0 else np.ones(len(pts), bool)
-    kept &= keep_stroke[line]
+    kept &= keep_stroke.take(line)
     kidx = np.flatnonzero(kept)
-    same = line[kidx[1:]] == line[kidx[:-1]]                  # no segment between strokes
+    kline = line.take(kidx)
+    same = kline[1:] == kline[:-1]                            # no segment between strokes
     a, b = kidx[:-1][same], kidx[1:][same]
     if len(a) == 0:
         return np.zeros((0, RECORD), np.float32)
-    # visible strokes first: pass 2 gives a pixel the colour of the first stroke drawn there
-    order = np.argsort(~vis_stroke[line[a]], kind="stable")
-    a, b = a[order], b[order]
+    seg_line = kline[:-1][same]
+    seg_vis = vis_stroke.take(seg_line)
+    if not seg_vis.all():
+        # visible strokes first: pass 2 gives a pixel the colour of the first stroke drawn there
+        order = np.argsort(~seg_vis, kind="stable")
+        a, b, seg_line, seg_vis = a.take(order), b.take(order), seg_line.take(order), seg_vis.take(order)
+    x = pts[:, 0]
     y = target_height - pts[:, 1]
     rec = np.empty((len(a), RECORD), np.float32)
-    rec[:, 0], rec[:, 1] = pts[a, 0], y[a]
-    rec[:, 2], rec[:, 3] = pts[b, 0], y[b]
-    rec[:, 4] = 0.5 * width[a]
-    rec[:, 5] = 0.5 * width[b]
-    rec[:, 6] = strokes.arc[a] * scale
-    rec[:, 7] = strokes.arc[b] * scale
+    rec[:, 0], rec[:, 1] = x.take(a), y.take(a)
+    rec[:, 2], rec[:, 3] = x.take(b), y.take(b)
+    rec[:, 4] = 0.5 * width.take(a)
+    rec[:, 5] = 0.5 * width.take(b)
+    rec[:, 6] = strokes.arc.take(a) * scale
+    rec[:, 7] = strokes.arc.take(b) * scale
     table = np.empty((len(KINDS), 3), np.float32)
     for k, name in enumerate(KINDS):
         c = colors.get(name, colors.get("default", (0.0, 0.0, 0.0))) if isinstance(colors, dict) else colors
         table[k] = c
-    kind = strokes.kind[line[a]].astype(np.int64)
-    rec[:, 8:11] = table[kind]
-    hid = ~vis_stroke[line[a]]
+    kind = strokes.kind.take(seg_line).astype(np.int64)
+    rec[:, 8:11] = table.take(kind, axis=0)
+    hid = ~seg_vis
     rec[:, 11] = np.where(hid & (hidden == "faint"), opacity * faint, opacity)
     dashed = hid & (hidden == "dashed")
     rec[:, 12] = np.where(dashed, dash[0] * scale, 0.0)
@@ -155,19 +161,20 @@ def _cap_room(rec: np.ndarray, a: np.ndarray, b: np.ndarray, dashed: np.ndarray)
     j = np.flatnonzero(join)
     if len(j) == 0:
         return room
-    d0 = rec[j, 2:4] - rec[j, 0:2]
-    d1 = rec[j + 1, 2:4] - rec[j + 1, 0:2]
-    l0 = np.sqrt((d0 * d0).sum(axis=1))
-    l1 = np.sqrt((d1 * d1).sum(axis=1))
-    cos = (d0 * d1).sum(axis=1) / np.maximum(l0 * l1, 1e-12)
+    r0, r1 = rec.take(j, axis=0), rec.take(j + 1, axis=0)
+    d0 = r0[:, 2:4] - r0[:, 0:2]
+    d1 = r1[:, 2:4] - r1[:, 0:2]
+    l0 = np.sqrt(d0[:, 0] * d0[:, 0] + d0[:, 1] * d0[:, 1])
+    l1 = np.sqrt(d1[:, 0] * d1[:, 0] + d1[:, 1] * d1[:, 1])
+    cos = (d0[:, 0] * d1[:, 0] + d0[:, 1] * d1[:, 1]) / np.maximum(l0 * l1, 1e-12)
     # sin(turn / 2), and a little more (pixel centres on the quad's edge)
     half_turn = np.minimum(np.sqrt(np.clip(0.5 * (1.0 - cos), 0.0, 1.0)) + 0.05, 1.0)
     ok = (l0 > 1e-6) & (l1 > 1e-6)
     # past the end of j: the next segment's radius must not shrink from P
-    end = ok & (rec[j + 1, 5] >= rec[j + 1, 4])
+    end = ok & (r1[:, 5] >= r1[:, 4])
     room[j[end], 1] = half_turn[end]
     # before the start of j + 1: the previous segment's radius must not shrink towards P
-    start = ok & (rec[j, 4] >= rec[j, 5])
+    start = ok & (r0[:, 4] >= r0[:, 5])
     room[j[start] + 1, 0] = half_turn[start]
     return room
 

@@ -28,7 +28,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from .chain import Polylines, _ranges
+from .chain import Polylines, _arc, _ranges
 from .topology import KINDS
 
 
@@ -176,7 +176,8 @@ def resample(lines: Polylines, spacing: float, project) -> Polylines:
     n = len(lines.q)
     if n < 2 or spacing <= 0:
         return lines
-    seg = np.sqrt(((lines.q[1:] - lines.q[:-1]) ** 2).sum(axis=1))
+    d = lines.q[1:] - lines.q[:-1]
+    seg = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
     inside = np.ones(n - 1, bool)
     inside[lines.offsets[1:-1] - 1] = False                         # no segment between lines
     sub = np.where(inside, np.ceil(seg / spacing).clip(1, 4096), 1).astype(np.int64)
@@ -189,13 +190,14 @@ def resample(lines: Polylines, spacing: float, project) -> Polylines:
     reps[:-1] = np.where(last[:-1], 1, sub)
     src = np.repeat(np.arange(n), reps)
     first = np.cumsum(reps) - reps
-    j = np.arange(len(src)) - first[src]
-    t = j / reps[src]
+    j = np.arange(len(src)) - first.take(src)
+    t = j / reps.take(src)
     nxt = np.minimum(src + 1, n - 1)
-    p = lines.p[src] + t[:, None] * (lines.p[nxt] - lines.p[src])
+    ps = lines.p.take(src, axis=0)
+    p = ps + t[:, None] * (lines.p.take(nxt, axis=0) - ps)
     q = project(p)
     exact = j == 0
-    q[exact] = lines.q[src[exact]]
+    q[exact] = lines.q.take(src[exact], axis=0)
     line = np.repeat(np.arange(len(lines)), np.diff(lines.offsets))
     counts = np.bincount(line[src], minlength=len(lines))
     return Polylines(q, p, np.concatenate([[0], np.cumsum(counts)]).astype(np.int64), lines.kind, lines.visible,
@@ -210,12 +212,11 @@ def build(lines: Polylines, style: StrokeStyle, size, project, units_per_px: flo
     q, p, off = lines.q, lines.p, lines.offsets
     n, m = len(q), len(lines)
     line = np.repeat(np.arange(m), np.diff(off))
-    seg = np.sqrt(((q[1:] - q[:-1]) ** 2).sum(axis=1)) if n > 1 else np.zeros(0)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    arc = cum - cum[off[:-1]][line] if n else np.zeros(0)
-    total = arc[off[1:] - 1] if m else np.zeros(0)
+    cum = _arc(q)
+    arc = cum - cum.take(off[:-1]).take(line) if n else np.zeros(0)
+    total = arc.take(off[1:] - 1) if m else np.zeros(0)
     factors = np.asarray(style.kind_widths, np.float64)
-    width = style.width * factors[lines.kind.astype(np.int64)][line] if n else np.zeros(0)
+    width = style.width * factors.take(lines.kind.astype(np.int64)).take(line) if n else np.zeros(0)
     if style.taper > 0 and m:
         free = _free_ends(lines, max(style.width, 2.0))
         lt = np.minimum(style.taper, total / 3.0)
@@ -247,9 +248,12 @@ def _normals(q: np.ndarray, off: np.ndarray, closed: np.ndarray) -> np.ndarray:
     cl = np.flatnonzero(closed & (last - first >= 2))
     prev[first[cl]] = last[cl] - 1                                   # last repeats first
     nxt[last[cl]] = first[cl] + 1
-    t = q[nxt] - q[prev]
-    t /= np.maximum(np.sqrt((t ** 2).sum(axis=1)), 1e-12)[:, None]
-    return np.stack([-t[:, 1], t[:, 0]], axis=1)
+    t = q.take(nxt, axis=0) - q.take(prev, axis=0)
+    t /= np.maximum(np.sqrt(t[:, 0] * t[:, 0] + t[:, 1] * t[:, 1]), 1e-12)[:, None]
+    out = np.empty_like(t)
+    np.negative(t[:, 1], out=out[:, 0])
+    out[:, 1] = t[:, 0]
+    return out
 
 
 def _free_ends(lines: Polylines, radius: float) -> np.ndarray:

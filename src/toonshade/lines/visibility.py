@@ -82,9 +82,10 @@ class Projector:
         """(output pixels (n, 2) y down, eye depth (n,)) of clip coordinates."""
         w = clip[:, 3]
         inv = 1.0 / np.where(np.abs(w) > 1e-30, w, 1e-30)
-        x = (clip[:, 0] * inv + 1.0) * (0.5 * self.size[0])
-        y = (1.0 - clip[:, 1] * inv) * (0.5 * self.size[1])
-        return np.stack([x, y], axis=1), self.eye_depth_of_clip(clip)
+        q = np.empty((len(clip), 2))
+        np.multiply(clip[:, 0] * inv + 1.0, 0.5 * self.size[0], out=q[:, 0])
+        np.multiply(1.0 - clip[:, 1] * inv, 0.5 * self.size[1], out=q[:, 1])
+        return q, self.eye_depth_of_clip(clip)
 
     def eye_depth_of_clip(self, clip: np.ndarray) -> np.ndarray:
         if self.perspective:
@@ -139,9 +140,9 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     near = 1e-9
     if proj.perspective and s and not (c[:, 3] > near).all():     # behind the camera: not drawn
         keep = np.flatnonzero((c[:s, 3] > near) & (c[s:, 3] > near))
-        segs = Segments(*(getattr(segs, n)[keep] for n in
+        segs = Segments(*(getattr(segs, n).take(keep, axis=0) for n in
                           ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind")))
-        c = np.concatenate([c[:s][keep], c[s:][keep]])
+        c = np.concatenate([c[:s].take(keep, axis=0), c[s:].take(keep, axis=0)])
         s = len(segs)
     if s == 0:
         z2 = np.zeros((0, 2))
@@ -158,10 +159,10 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     total = int(n.sum())
     start = np.cumsum(n) - n
     sid = np.repeat(np.arange(s), n)
-    k = np.arange(total) - start[sid]
-    u = (k + 0.5) * (1.0 / n)[sid]                                 # screen fraction of each sample
-    qx = q0[sid, 0] + u * dq[sid, 0]
-    qy = q0[sid, 1] + u * dq[sid, 1]
+    k = np.arange(total) - start.take(sid)
+    u = (k + 0.5) * (1.0 / n).take(sid)                            # screen fraction of each sample
+    qx = q0[:, 0].take(sid) + u * dq[:, 0].take(sid)
+    qy = q0[:, 1].take(sid) + u * dq[:, 1].take(sid)
     # seen: the deepest depth near the sample lies beyond its own depth less
     # the bias; a contour sample also needs what it hides `jump` footprints
     # deeper. That limit is the sample's depth plus `coef` footprints (per
@@ -180,12 +181,12 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
         ahead = grow > 0
         scale = np.where(ahead, 0.5 * b / np.where(ahead, grow, 1.0), -np.inf)
         i0, i1 = 1.0 / d0, 1.0 / d1
-        threshold = (i0[sid] + u * (i1 - i0)[sid]) * scale[sid] + (0.5 - 0.5 * a)
+        threshold = (i0.take(sid) + u * (i1 - i0).take(sid)) * scale.take(sid) + (0.5 - 0.5 * a)
     else:
-        limit = d0[sid] + u * (d1 - d0)[sid] + (per_depth * coef)[sid]
+        limit = d0.take(sid) + u * (d1 - d0).take(sid) + (per_depth * coef).take(sid)
         threshold = 0.5 * (b - a * limit) + 0.5
     np.minimum(threshold, 1.0, out=threshold)
-    threshold[segs.behind[sid]] = 2.0
+    threshold[segs.behind.take(sid)] = 2.0
     out.n, out.start, out.sid, out.k, out.qx, out.qy, out.threshold = n, start, sid, k, qx, qy, threshold
     return out
 
@@ -225,33 +226,42 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     # short runs cleaned in the segments that change visibility (the rest have one run each)
     mixed = np.zeros(s, bool)
     mixed[sid[1:][inner]] = True
-    at = np.flatnonzero(mixed[sid])
-    vis[at] = _clean_runs(vis[at], sid[at], (samples.length * inv_n), min_run)
+    at = np.flatnonzero(mixed.take(sid))
+    vis[at] = _clean_runs(vis.take(at), sid.take(at), (samples.length * inv_n), min_run)
     # runs: cut points where visibility changes within a segment
     brk = np.ones(total, bool)
     brk[1:] = (sid[1:] != sid[:-1]) | (vis[1:] != vis[:-1])
     rstart = np.flatnonzero(brk)
     rend = np.append(rstart[1:], total)
     if visible_only:
-        seen = vis[rstart]
+        seen = vis.take(rstart)
         rstart, rend = rstart[seen], rend[seen]
-    rs = sid[rstart]
-    ua = k[rstart] * inv_n[rs]
-    ub = (k[rend - 1] + 1) * inv_n[rs]
-    p0, p1, qa, qb = segs.p0[rs], segs.p1[rs], q0[rs], q1[rs]
+    rs = sid.take(rstart)
+    ua = k.take(rstart) * inv_n.take(rs)
+    ub = (k.take(rend - 1) + 1) * inv_n.take(rs)
+    p0, p1, qa, qb = (x.take(rs, axis=0) for x in (segs.p0, segs.p1, q0, q1))
     cut = np.flatnonzero((ua > 0) | (ub < 1))                      # runs that end inside their segment
     if len(cut):
-        rc, uac, ubc = rs[cut], ua[cut], ub[cut]
-        ta, tb = _segment_fraction(uac, c[rc, 3], c[s + rc, 3], proj.perspective), \
-            _segment_fraction(ubc, c[rc, 3], c[s + rc, 3], proj.perspective)
-        a0, dp = p0[cut], p1[cut] - p0[cut]
-        b0, dq = qa[cut], qb[cut] - qa[cut]
-        p0[cut], p1[cut] = a0 + ta[:, None] * dp, a0 + tb[:, None] * dp
-        qa[cut], qb[cut] = b0 + uac[:, None] * dq, b0 + ubc[:, None] * dq
+        rc, uac, ubc = rs.take(cut), ua.take(cut), ub.take(cut)
+        w0, w1 = c[:, 3].take(rc), c[:, 3].take(s + rc)
+        ta, tb = _segment_fraction(uac, w0, w1, proj.perspective), _segment_fraction(ubc, w0, w1, proj.perspective)
+        a0, b0 = p0.take(cut, axis=0), qa.take(cut, axis=0)
+        dp, dq = p1.take(cut, axis=0) - a0, qb.take(cut, axis=0) - b0
+        _put_rows(p0, cut, a0 + ta[:, None] * dp)
+        _put_rows(p1, cut, a0 + tb[:, None] * dp)
+        _put_rows(qa, cut, b0 + uac[:, None] * dq)
+        _put_rows(qb, cut, b0 + ubc[:, None] * dq)
     r = np.arange(len(rs), dtype=np.int64)
-    node0 = np.where(ua == 0, segs.node0[rs], CUT_NODE + 2 * r)
-    node1 = np.where(ub == 1, segs.node1[rs], CUT_NODE + 2 * r + 1)
-    return Pieces(p0, p1, qa, qb, node0, node1, segs.kind[rs], segs.element[rs], vis[rstart])
+    node0 = np.where(ua == 0, segs.node0.take(rs), CUT_NODE + 2 * r)
+    node1 = np.where(ub == 1, segs.node1.take(rs), CUT_NODE + 2 * r + 1)
+    return Pieces(p0, p1, qa, qb, node0, node1, segs.kind.take(rs), segs.element.take(rs), vis.take(rstart))
+
+
+def _put_rows(a: np.ndarray, rows: np.ndarray, values: np.ndarray) -> None:
+    """``a[rows] = values`` for a C-contiguous (n, k) ``a``, through its flat
+    view (numpy's row scatter costs ~10x a flat put for short rows)."""
+    k = a.shape[1]
+    np.put(a, (rows[:, None] * k + np.arange(k)).reshape(-1), values)
 
 
 def _segment_fraction(u: np.ndarray, w0: np.ndarray, w1: np.ndarray, perspective: bool) -> np.ndarray:
@@ -266,8 +276,8 @@ def _segment_fraction(u: np.ndarray, w0: np.ndarray, w1: np.ndarray, perspective
 def _whole(segs: Segments, q0, q1, vis, visible_only: bool = False) -> Pieces:
     if visible_only:
         i = np.flatnonzero(vis)
-        return Pieces(segs.p0[i], segs.p1[i], q0[i], q1[i], segs.node0[i], segs.node1[i], segs.kind[i],
-                      segs.element[i], vis[i])
+        return Pieces(*(x.take(i, axis=0) for x in (segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind,
+                                                      segs.element, vis)))
     return Pieces(segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind, segs.element, vis)
 
 
