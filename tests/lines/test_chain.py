@@ -36,6 +36,26 @@ def test_order_chains_path_in_any_order_and_orientation():
     assert list(xs) == list(range(8)) or list(xs) == list(range(7, -1, -1))
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_order_chains_walk_and_pointer_jumping_agree(seed, monkeypatch):
+    """The Python walk (small inputs) and the pointer jumping (large) give the same
+    order, orientation, chain numbers and cycles: paths, cycles, self-loops, singletons."""
+    from toonshade.lines import chain as chain_module
+    rng = np.random.default_rng(seed)
+    for _ in range(300):
+        n = int(rng.integers(1, 90))
+        ends = rng.permutation(2 * n)
+        link = np.full(2 * n, -1, np.int64)
+        k = int(rng.integers(0, n + 1))
+        link[ends[0:2 * k:2]], link[ends[1:2 * k:2]] = ends[1:2 * k:2], ends[0:2 * k:2]
+        monkeypatch.setattr(chain_module, "SMALL", 10 ** 9)
+        walked = order_chains(link)
+        monkeypatch.setattr(chain_module, "SMALL", 0)
+        jumped = order_chains(link)
+        for a, b in zip(walked, jumped):
+            assert a.dtype == b.dtype and np.array_equal(a, b), (n, link)
+
+
 def test_order_chains_cycle_and_singletons():
     # items 0-1-2 in a cycle, 3 alone
     link = np.array([5, 2, 1, 4, 3, 0, -1, -1])

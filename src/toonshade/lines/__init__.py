@@ -126,6 +126,21 @@ class LineFrame:
         #: the segments' visibility samples and the depth each must see (no depth needed yet)
         self.samples = _visibility.sample(self.segments, self.projector, step=params.step, reach=params.reach,
                                           bias=params.bias, jump=params.jump)
+        self.stroke_style = params.stroke_style()
+        # model units per pixel: the noise cell of pressure and wobble (else unused)
+        shaped = self.stroke_style.pressure > 0 or self.stroke_style.wobble > 0
+        self.units = self.units_per_pixel() if shaped else 1.0
+
+    def expect(self, origin: tuple[int, int], shape: tuple[int, int], scale: float = 1.0,
+               dtype: str = "f4") -> None:
+        """Say which depth window :meth:`finish` will get (first target
+        pixel ``origin`` (x, y), ``shape`` (h, w), ``scale`` target pixels per
+        output pixel, ``dtype`` as :func:`read_depth`), so that where each
+        sample reads it is worked out now, while the depth is being drawn
+        (:func:`toonshade.lines.visibility.taps`). Only a saving: a window
+        that turns out different is worked out again."""
+        if self.samples.sid is not None:
+            _visibility.taps(self.samples, self.projector, scale, origin, shape, dtype == "u4")
 
     def units_per_pixel(self) -> float:
         """Model-space length of one output pixel at the model's centre."""
@@ -148,8 +163,8 @@ class LineFrame:
                                       visible_only=p.hidden == "off")
         polylines = _chain.chain(pieces, p.chain_gap, p.min_length)
         proj = self.projector
-        return build(polylines, p.stroke_style(), self.size, lambda pts: proj.pixels(proj.clip(pts))[0],
-                     self.units_per_pixel())
+        return build(polylines, self.stroke_style, self.size, lambda pts: proj.pixels(proj.clip(pts))[0],
+                     self.units)
 
 
 def prepare(mesh, model, view, projection, size, params: LineParams | None = None, **overrides) -> LineFrame:

@@ -108,6 +108,8 @@ def order_chains(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     if e_count == 0:
         z = np.zeros(0, np.int64)
         return z, z.astype(bool), z, z.astype(bool)
+    if e_count <= SMALL:
+        return _order_walk(link)
     ent = np.arange(e_count, dtype=np.int64)
     # entering an item at end e, the item before left through link[e]: it was entered at link[e] ^ 1
     pred = np.where(link >= 0, link ^ 1, ent)
@@ -142,6 +144,41 @@ def order_chains(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     chain = np.cumsum(new) - 1
     closed = link.take(roots) >= 0
     return item.take(order), (order & 1).astype(bool), chain.astype(np.int64), closed
+
+
+#: up to this many ends :func:`order_chains` walks the chains in Python (the
+#: same result as the pointer jumping, whose ~60 numpy calls cost more there)
+SMALL = 256
+
+
+def _order_walk(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`order_chains` by walking each chain: from its lowest item's
+    start back to a free end (a cycle: to that start again, where it is cut),
+    then forwards; chains numbered as their first entries sort."""
+    lk = link.tolist()
+    seen = bytearray(len(lk) // 2)
+    chains = []
+    for low in range(len(seen)):               # the first item not yet seen is its chain's lowest
+        if seen[low]:
+            continue
+        e = start = 2 * low
+        while lk[e] >= 0:                      # back: the item before left through lk[e]
+            e = lk[e] ^ 1
+            if e == start:
+                break                          # a cycle: cut at the lowest item's start
+        root, walk = e, []
+        while True:
+            walk.append(e)
+            seen[e >> 1] = 1
+            e = lk[e ^ 1]                      # out through the other end, into the next item
+            if e < 0 or e == root:
+                break
+        chains.append((root, walk))
+    chains.sort()
+    entries = np.array([e for _, walk in chains for e in walk], np.int64)
+    chain = np.repeat(np.arange(len(chains), dtype=np.int64), [len(walk) for _, walk in chains])
+    closed = np.array([lk[root] >= 0 for root, _ in chains], bool)
+    return entries >> 1, (entries & 1).astype(bool), chain, closed
 
 
 def _rounds(n: int) -> int:

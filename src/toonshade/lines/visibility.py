@@ -281,29 +281,53 @@ def _whole(segs: Segments, q0, q1, vis, visible_only: bool = False) -> Pieces:
     return Pieces(segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind, segs.element, vis)
 
 
+def taps(smp: Samples, proj: Projector, scale: float, origin: tuple[int, int], shape: tuple[int, int],
+         unorm: bool = False) -> tuple:
+    """Where :func:`classify`'s test reads a depth window of ``shape`` (h, w)
+    whose first pixel is target pixel ``origin``, at ``scale`` target pixels
+    per output pixel: each sample's flat index (its neighbourhood's corner),
+    whether the neighbourhood lies inside, the radius, and the thresholds in
+    the window's units (``unorm``: uint32 as the buffer holds it). Nothing
+    here needs the depth itself, so :meth:`toonshade.lines.LineFrame.expect`
+    works it out while the depth is still being drawn; kept on ``smp``."""
+    key = (float(scale), tuple(int(v) for v in origin), tuple(int(v) for v in shape), bool(unorm))
+    kept = smp.__dict__.get("_taps")
+    if kept is not None and kept[0] == key:
+        return kept[1]
+    reach = smp.reach
+    r = max(1, int(round(reach * scale))) if reach > 0 else 0
+    hgt, wid = key[2]
+    threshold = smp.threshold * 4294967295.0 if unorm else smp.threshold
+    if wid <= 2 * r or hgt <= 2 * r:
+        out = (None, None, r, threshold)
+    else:
+        ix = np.floor(smp.qx * scale - origin[0]).astype(np.int64)
+        iy = np.floor((proj.size[1] - smp.qy) * scale - origin[1]).astype(np.int64)     # GL rows, bottom first
+        inside = (ix >= r) & (ix < wid - r) & (iy >= r) & (iy < hgt - r)
+        corner = iy.clip(r, hgt - 1 - r) * wid + ix.clip(r, wid - 1 - r) - (r * wid + r)
+        out = (corner, inside, r, threshold)
+    smp.__dict__["_taps"] = (key, out)
+    return out
+
+
 def _test(smp: Samples, depth, proj: Projector, scale, origin) -> np.ndarray:
     """Visible flags of the samples: the deepest depth within the reach of
     each reaches its threshold (:func:`sample`). A sample whose
     neighbourhood leaves the depth window sees nothing there (the empty
     background: seen unless behind)."""
-    h_out = proj.size[1]
-    reach = smp.reach
-    r = max(1, int(round(reach * scale))) if reach > 0 else 0
     hgt, wid = depth.shape
     unorm = depth.dtype == np.uint32                              # read as the buffer holds it
-    threshold = smp.threshold * 4294967295.0 if unorm else smp.threshold
-    if wid <= 2 * r or hgt <= 2 * r:
+    corner, inside, r, threshold = taps(smp, proj, scale, origin, depth.shape, unorm)
+    if corner is None:
         return threshold <= (4294967295.0 if unorm else 1.0)
-    ix = np.floor(smp.qx * scale - origin[0]).astype(np.int64)
-    iy = np.floor((h_out - smp.qy) * scale - origin[1]).astype(np.int64)     # GL rows, bottom first
-    inside = (ix >= r) & (ix < wid - r) & (iy >= r) & (iy < hgt - r)
-    base = iy.clip(r, hgt - 1 - r) * wid + ix.clip(r, wid - 1 - r)
     flat = np.ascontiguousarray(depth, None if unorm else np.float32).reshape(-1)
-    best = flat.take(base - (r * wid + r))
-    for oy in range(-r, r + 1):                                   # flat offsets: no bounds to check
-        for ox in range(-r, r + 1):
-            if oy != -r or ox != -r:
-                np.maximum(best, flat.take(base + (oy * wid + ox)), out=best)
+    best = flat.take(corner)
+    tap = np.empty_like(best)
+    for dy in range(2 * r + 1):                                   # flat offsets from the corner: a view
+        for dx in range(2 * r + 1):                               #  of the window shifted, no bounds to check
+            if dy or dx:
+                np.take(flat[dy * wid + dx:], corner, out=tap)
+                np.maximum(best, tap, out=best)
     best[~inside] = np.iinfo(np.uint32).max if unorm else 1.0
     return best >= threshold
 

@@ -466,6 +466,9 @@ class ToonPipeline(Pipeline):
         if box is not None and (box[2] == 0 or box[3] == 0):
             self.last_strokes = frame.finish(None)          # nothing on screen: no depth to read
             return
+        if box is None:
+            box = (0, 0, *geom_fbo.size)
+        frame.expect(box[:2], (box[3], box[2]), ssaa, "u4")     # where the test reads it, before it is there
         depth, origin = engine.read_depth(geom_fbo, viewport=box, dtype="u4")   # as stored: 2x faster read
         strokes = self.last_strokes = frame.finish(depth, scale=ssaa, origin=origin)
         if len(strokes):
