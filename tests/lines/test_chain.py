@@ -38,8 +38,9 @@ def test_order_chains_path_in_any_order_and_orientation():
 
 @pytest.mark.parametrize("seed", range(4))
 def test_order_chains_walk_and_pointer_jumping_agree(seed, monkeypatch):
-    """The Python walk (small inputs) and the pointer jumping (large) give the same
-    order, orientation, chain numbers and cycles: paths, cycles, self-loops, singletons."""
+    """The Python walk (small inputs) and the pointer jumping (large; its cycles cut by a
+    walk or by ranking) give the same order, orientation, chain numbers and cycles:
+    paths, cycles, self-loops, singletons."""
     from toonshade.lines import chain as chain_module
     rng = np.random.default_rng(seed)
     for _ in range(300):
@@ -51,9 +52,11 @@ def test_order_chains_walk_and_pointer_jumping_agree(seed, monkeypatch):
         monkeypatch.setattr(chain_module, "SMALL", 10 ** 9)
         walked = order_chains(link)
         monkeypatch.setattr(chain_module, "SMALL", 0)
-        jumped = order_chains(link)
-        for a, b in zip(walked, jumped):
-            assert a.dtype == b.dtype and np.array_equal(a, b), (n, link)
+        for cycles_walked in (10 ** 9, 0):                 # cycles cut by walking them, or by ranking
+            monkeypatch.setattr(chain_module, "SMALL_CYCLES", cycles_walked)
+            jumped = order_chains(link)
+            for a, b in zip(walked, jumped):
+                assert a.dtype == b.dtype and np.array_equal(a, b), (n, link, cycles_walked)
 
 
 def test_order_chains_cycle_and_singletons():

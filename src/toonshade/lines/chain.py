@@ -114,7 +114,27 @@ def order_chains(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     # entering an item at end e, the item before left through link[e]: it was entered at link[e] ^ 1
     pred = np.where(link >= 0, link ^ 1, ent)
     root, r, cyc = _rank(pred, ent)
-    if cyc.any():                                       # cut each cycle at its lowest entry
+    cyc_e = np.flatnonzero(cyc)
+    if 0 < len(cyc_e) <= SMALL_CYCLES:                  # cut each cycle at its lowest entry, walking it
+        lk = link.tolist()
+        seen = bytearray(e_count)
+        at, heads, ranks = [], [], []
+        for e0 in cyc_e.tolist():                       # ascending: a cycle's first entry met is its lowest
+            if seen[e0]:
+                continue
+            e, k = e0, 0
+            while True:
+                seen[e] = 1
+                at.append(e)
+                heads.append(e0)
+                ranks.append(k)
+                k += 1
+                e = lk[e ^ 1]                           # the entry of the next item
+                if e == e0:
+                    break
+        root, r = root.copy(), r.copy()
+        root[at], r[at] = heads, ranks
+    elif len(cyc_e):                                    # cut each cycle at its lowest entry
         m = ent.copy()
         q = pred.copy()
         for _ in range(_rounds(e_count)):
@@ -149,6 +169,8 @@ def order_chains(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
 #: up to this many ends :func:`order_chains` walks the chains in Python (the
 #: same result as the pointer jumping, whose ~60 numpy calls cost more there)
 SMALL = 256
+#: and up to this many entries on cycles it walks those (the rest it ranks)
+SMALL_CYCLES = 4096
 
 
 def _order_walk(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
