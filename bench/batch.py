@@ -172,6 +172,33 @@ def run_one_core(models, outdir: Path, size: int, **kw):
         os.sched_setaffinity(0, cores)
 
 
+def _steady_work(seconds: float) -> int:
+    """Rounds of frame-like work done in ``seconds``: array arithmetic and a
+    sort over an image's worth of memory, and a plain Python loop."""
+    a = np.random.default_rng(0).random(512 * 512)
+    t0 = time.perf_counter()
+    rounds = 0
+    while time.perf_counter() - t0 < seconds:
+        b = np.sort(a[: 1 << 16]) + a[:1 << 16] * 1.5
+        c = np.sqrt(a * a + 2.0)
+        s = 0
+        for i in range(2000):
+            s += i * i
+        rounds += 1 + int(b[0] + c[0] > 1e9)
+    return rounds
+
+
+def machine_scaling(seconds: float = 3.0) -> float:
+    """How much work two processes do together against one, on work with no
+    sharing at all (:func:`_steady_work`): the ceiling this machine puts on
+    "2 workers / 1 worker", whatever the workers do."""
+    import multiprocessing as mp
+    one = _steady_work(seconds)
+    with mp.get_context("spawn").Pool(2) as pool:
+        two = sum(pool.map(_steady_work, [seconds, seconds]))
+    return two / one
+
+
 def run_ray(models, outdir: Path, workers: int, size: int, **kw):
     """The same work through a local Ray with ``workers`` actors; ``ray.init``
     timed apart (``ray_init_s``), the rest (actor start included) in the figure."""
@@ -244,6 +271,9 @@ def main():
     one, two = best["one"]["images_per_s"], best["two"]["images_per_s"]
     print(f"1 worker: {fig('one')}; 2 workers: {fig('two')}; 2 workers / 1 worker: {two / one:.2f}x ({how}mix)",
           flush=True)
+    scaling = machine_scaling()
+    print(f"this machine, 2 processes of independent array + Python work / 1: {scaling:.2f}x (the ceiling on "
+          f"2 workers / 1 worker; one worker also uses some of the second core: its PNG thread)", flush=True)
     if "core" in best:
         core = best["core"]["images_per_s"]
         print(f"1 worker held to one core: {fig('core')}; 2 workers / 1 worker on one core: {two / core:.2f}x; "

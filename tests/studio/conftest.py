@@ -13,7 +13,6 @@ import tempfile
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-import httpx
 import pytest
 import pytest_asyncio
 
@@ -26,6 +25,11 @@ from nicegui.testing.general import nicegui_reset_globals, prepare_simulation
 from nicegui.testing.user import User
 
 from toonshade.studio.config import StudioConfig
+
+try:                                   # NiceGUI 4.2 and later build their test client on httpx2
+    import httpx2 as httpx
+except ImportError:                    # earlier ones on httpx
+    import httpx
 
 
 def pytest_configure(config):
