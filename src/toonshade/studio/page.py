@@ -300,7 +300,8 @@ class StudioPage:
         if client.is_deleted:
             return
         s.set_connected(True)
-        client.run_javascript(f"tsObserve('c{self.preview.id}')")
+        # the DOM id: ng-<id> in NiceGUI 4 (html_id since 2.16), c<id> before
+        client.run_javascript(f"tsObserve('{getattr(self.preview, 'html_id', f'c{self.preview.id}')}')")
         if self.problem:
             ui.notify(self.problem, type="warning", multi_line=True, timeout=10000)
         try:
