@@ -127,6 +127,8 @@ class Samples:
     qx: np.ndarray | None = None      # (T,) output pixels, y down
     qy: np.ndarray | None = None
     threshold: np.ndarray | None = None   # (T,) window depth: seen where the neighbourhood's deepest reaches it
+    new_segment: np.ndarray | None = None  # (T - 1,) sample i + 1 starts another segment than sample i
+    inv_n: np.ndarray | None = None        # (S,) 1 / samples per segment
 
 
 def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
@@ -188,6 +190,8 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     np.minimum(threshold, 1.0, out=threshold)
     threshold[segs.behind.take(sid)] = 2.0
     out.n, out.start, out.sid, out.k, out.qx, out.qy, out.threshold = n, start, sid, k, qx, qy, threshold
+    out.new_segment = sid[1:] != sid[:-1]
+    out.inv_n = 1.0 / n
     return out
 
 
@@ -217,20 +221,25 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
         return _whole(segs, q0, q1, ~segs.behind, visible_only)
     sid, start, k = samples.sid, samples.start, samples.k
     total = len(sid)
-    inv_n = 1.0 / samples.n
+    inv_n = samples.inv_n
+    new_segment = samples.new_segment
     vis = _test(samples, depth, proj, scale, origin)
     # fast path: segments of one visibility throughout
-    inner = (vis[1:] != vis[:-1]) & (sid[1:] == sid[:-1])
+    change = vis[1:] != vis[:-1]
+    inner = change & ~new_segment
     if not inner.any():
-        return _whole(segs, q0, q1, vis[start], visible_only)
+        return _whole(segs, q0, q1, vis.take(start), visible_only)
     # short runs cleaned in the segments that change visibility (the rest have one run each)
     mixed = np.zeros(s, bool)
     mixed[sid[1:][inner]] = True
     at = np.flatnonzero(mixed.take(sid))
-    vis[at] = _clean_runs(vis.take(at), sid.take(at), (samples.length * inv_n), min_run)
+    cleaned = _clean_runs(vis.take(at), sid.take(at), samples.length * inv_n, min_run)
+    if cleaned is not None:
+        vis[at] = cleaned
+        change = vis[1:] != vis[:-1]
     # runs: cut points where visibility changes within a segment
     brk = np.ones(total, bool)
-    brk[1:] = (sid[1:] != sid[:-1]) | (vis[1:] != vis[:-1])
+    np.logical_or(new_segment, change, out=brk[1:])
     rstart = np.flatnonzero(brk)
     rend = np.append(rstart[1:], total)
     if visible_only:
@@ -332,9 +341,10 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> np.ndarray:
     return best >= threshold
 
 
-def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray:
+def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray | None:
     """Flip runs of one visibility shorter than ``min_run`` pixels that have
-    a neighbour run in the same segment (so whole segments keep theirs)."""
+    a neighbour run in the same segment (so whole segments keep theirs);
+    None where there is none to flip."""
     total = len(vis)
     brk = np.ones(total, bool)
     brk[1:] = (sid[1:] != sid[:-1]) | (vis[1:] != vis[:-1])
@@ -345,7 +355,7 @@ def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_ru
     runs_per_seg = np.bincount(rsid)
     short = (rlen < min_run) & (runs_per_seg[rsid] > 1)
     if not short.any():
-        return vis
+        return None
     # flip the shortest first; never both neighbours of a flipped run
     out = vis.copy()
     flip = short.copy()
