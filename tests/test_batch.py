@@ -151,6 +151,44 @@ def test_pool_inline_and_ray_write_the_same(collection, tmp_path):
     assert _strip(via_ray) == _strip(pool)
 
 
+TETRA = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def die_on_marked_models(job):
+    """A pool worker's job that kills its process on models named *crash* (the crash test's)."""
+    if "crash" in Path(job.model).name:
+        os._exit(3)
+    from toonshade.batching import executor
+    return executor._run_local(job)
+
+
+def test_a_worker_that_dies_fails_its_model_alone(tmp_path):
+    """A model that kills its worker process is one failed model; the others in flight with it
+    and the rest of the batch are drawn (the pool restarts, the suspects run one at a time);
+    workers that keep dying on every model give up on the rest at once."""
+    from toonshade.batching.executor import LocalPool
+
+    class DyingPool(LocalPool):
+        target = staticmethod(die_on_marked_models)
+
+    names = ["a.obj", "b.obj", "crash_me.obj", "c.obj", "d.obj", "e.obj"]
+    for n in names:
+        (tmp_path / n).write_text(TETRA)
+    rows = toonshade.batch([tmp_path / n for n in names], tmp_path / "out", styles="cel", views=2,
+                           size=(48, 40), executor=DyingPool(2), progress=False)
+    bad = {r["model"] for r in rows if r["error"]}
+    assert len(rows) == 12 and len(bad) == 1 and "crash_me" in bad.pop()
+    assert all("worker process died" in r["error"] for r in rows if r["error"])
+    assert all((tmp_path / "out" / r["files"]["png"]).is_file() for r in rows if not r["error"])
+    for n in names:
+        (tmp_path / "all" / n.replace(".obj", "_crash.obj")).parent.mkdir(exist_ok=True)
+        (tmp_path / "all" / n.replace(".obj", "_crash.obj")).write_text(TETRA)
+    rows = toonshade.batch(sorted((tmp_path / "all").glob("*.obj")), tmp_path / "out2", styles="cel", views=1,
+                           size=(48, 40), executor=DyingPool(2), progress=False)
+    errors = [r["error"] for r in rows]
+    assert all(errors) and sum("in a row" in e for e in errors) == len(names) - LocalPool.GIVE_UP
+
+
 def test_bad_input_is_one_line_exit_2(collection, tmp_path):
     bad = tmp_path / "bad.jsonl"
     bad.write_text('{"model": "models/spot.obj"}\n{"model": "x.obj", "colour": "red"}\n')

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
 from ..errors import ToonshadeError
@@ -57,12 +57,35 @@ def _run_local(job: Job):
 class LocalPool(Executor):
     """``workers`` spawned processes (None: the cores this process may use), one
     Worker (one GL context) each. ``workers=0`` runs in this process (no pool:
-    for debugging)."""
+    for debugging).
+
+    A worker that dies (a crash in a driver, the OOM killer) takes the pool
+    with it, and every job in flight then fails with it, the one that killed
+    it among them. Those jobs are run again in a new pool one at a time: a job
+    that kills its worker alone is the one, a failed row; the others draw as
+    usual, and so does the rest of the batch. Up to :attr:`IN_FLIGHT` jobs a
+    worker are handed out at once, so few are in flight when that happens.
+    Workers that die :attr:`GIVE_UP` times in a row, each on its own job (no
+    GL in the worker processes, say), fail the rest of the batch at once."""
+
+    IN_FLIGHT = 2
+    GIVE_UP = 3
+    #: what a pool process runs for a job (a module-level function: it is sent by name)
+    target = staticmethod(_run_local)
 
     def __init__(self, workers: int | None = None):
         self.workers = usable_cores() if workers is None else int(workers)
         self._pool = None
         self._inline = None
+
+    def _start(self) -> None:
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_init_local, initargs=(worker_threads(self.workers),))
+
+    def _stop(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
 
     def results(self, jobs):
         if self.workers == 0:
@@ -71,21 +94,54 @@ class LocalPool(Executor):
             for job in jobs:
                 yield self._inline.run(job)
             return
-        self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_init_local, initargs=(worker_threads(self.workers),))
-        futures = {self._pool.submit(_run_local, job): job for job in jobs}
-        for fut in as_completed(futures):
-            try:
-                yield fut.result()
-            except BrokenProcessPool:
-                yield self.failed(futures[fut], "worker process died (crashed or killed) while drawing this model")
-            except Exception as exc:                       # a job that could not even be sent or read back
-                yield self.failed(futures[fut], f"worker: {type(exc).__name__}: {exc}")
+        queue = list(jobs)[::-1]                          # pop() hands them out in the order given
+        suspects: list[Job] = []                          # in flight when a worker died: one at a time
+        died = 0                                          # jobs in a row that killed a worker alone
+        died_msg = "worker process died (crashed or killed) while drawing this model"
+        while queue or suspects:
+            if died >= self.GIVE_UP:
+                for job in suspects[::-1] + queue[::-1]:
+                    yield self.failed(job, f"not drawn: worker processes died on {died} models in a row")
+                break
+            if self._pool is None:
+                self._start()
+            alone = bool(suspects)
+            source, limit = (suspects, 1) if alone else (queue, self.IN_FLIGHT * self.workers)
+            running: dict = {}
+            broken = False
+            while (source or running) and not broken:
+                while source and len(running) < limit:
+                    job = source.pop()
+                    running[self._pool.submit(self.target, job)] = job
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    job = running.pop(fut)
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        if alone:                          # it alone killed a worker: it is the one
+                            died += 1
+                            yield self.failed(job, died_msg)
+                        else:
+                            suspects.append(job)
+                        continue
+                    except Exception as exc:               # a job that could not even be sent or read back
+                        result = self.failed(job, f"worker: {type(exc).__name__}: {exc}")
+                    died = 0
+                    yield result
+            if broken:                                     # the rest in flight went down with it
+                self._stop()
+                for fut, job in running.items():
+                    if fut.done() and not fut.cancelled() and fut.exception() is None:
+                        yield fut.result()
+                    else:
+                        suspects.append(job)
+                suspects.sort(key=lambda j: j.index, reverse=True)
+        self._stop()
 
     def close(self):
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        self._stop()
         if self._inline is not None:
             self._inline.close()
             self._inline = None
