@@ -189,6 +189,35 @@ def test_a_worker_that_dies_fails_its_model_alone(tmp_path):
     assert all(errors) and sum("in a row" in e for e in errors) == len(names) - LocalPool.GIVE_UP
 
 
+def test_a_ray_actor_that_dies_fails_its_model_alone(tmp_path):
+    """The same through Ray: the dead actor is replaced, its queued jobs run again one at a time."""
+    ray = pytest.importorskip("ray", reason="Ray is not installed (pip install 'toonshade[ray]')")
+    from toonshade.batching.executor import RayPool, _RayWorker
+
+    class DyingActor(_RayWorker):
+        def run(self, job):
+            if "crash" in Path(job.model).name:
+                os._exit(3)
+            return super().run(job)
+
+    class DyingRay(RayPool):
+        actor_class = DyingActor
+
+    names = ["a.obj", "crash_me.obj", "b.obj", "c.obj", "d.obj"]
+    for n in names:
+        (tmp_path / n).write_text(TETRA)
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
+    try:
+        with DyingRay(2) as pool:
+            rows = toonshade.batch([tmp_path / n for n in names], tmp_path / "out", styles="cel", views=2,
+                                   size=(48, 40), executor=pool, progress=False)
+    finally:
+        ray.shutdown()
+    bad = {r["model"] for r in rows if r["error"]}
+    assert len(rows) == 10 and len(bad) == 1 and "crash_me" in bad.pop()
+    assert all("Ray actor died" in r["error"] for r in rows if r["error"])
+
+
 def test_bad_input_is_one_line_exit_2(collection, tmp_path):
     bad = tmp_path / "bad.jsonl"
     bad.write_text('{"model": "models/spot.obj"}\n{"model": "x.obj", "colour": "red"}\n')

@@ -177,9 +177,14 @@ class RayPool(Executor):
     unless Ray is already initialised); else the address of a running
     cluster (``ray start --head`` prints it). Output paths must be on a file
     system every node sees. Each actor has up to :attr:`IN_FLIGHT` jobs
-    queued, so it never waits for the driver between two models."""
+    queued, so it never waits for the driver between two models. An actor
+    that dies is replaced, and its jobs run again one at a time, as
+    :class:`LocalPool` does with a dead worker process."""
 
     IN_FLIGHT = 2
+    GIVE_UP = LocalPool.GIVE_UP
+    #: the actor's class (tests put one in that dies on purpose)
+    actor_class = _RayWorker
 
     def __init__(self, workers: int | None = None, address: str | None = "auto", gpus_per_worker: float = 0.0,
                  num_cpus: int | None = None):
@@ -203,28 +208,61 @@ class RayPool(Executor):
         cpus = int(ray.available_resources().get("CPU", 1)) or 1
         self.workers = max(1, cpus if workers is None else int(workers))
         self.gpus = float(gpus_per_worker or 0)
-        actor = ray.remote(num_cpus=1, num_gpus=self.gpus)(_RayWorker)
-        self._actors = [actor.remote() for _ in range(self.workers)]
+        self._actor = ray.remote(num_cpus=1, num_gpus=self.gpus)(self.actor_class)
+        self._actors = [self._actor.remote() for _ in range(self.workers)]
 
     def results(self, jobs):
         ray = self.ray
+        from ray.exceptions import RayActorError
         queue = list(jobs)[::-1]                          # pop() hands them out in the order given
+        suspects: list[Job] = []                          # queued on an actor that died: one at a time
+        died = 0
         running = {}
         free = [a for _ in range(self.IN_FLIGHT) for a in self._actors]    # each actor's first job, then its second
         free.reverse()
-        while queue or running:
-            while queue and free:
-                job = queue.pop()
+        while queue or suspects or running:
+            if died >= self.GIVE_UP:
+                for job in [v[0] for v in running.values()] + suspects[::-1] + queue[::-1]:
+                    yield self.failed(job, f"not drawn: Ray actors died on {died} models in a row")
+                return
+            alone = bool(suspects)
+            while free and (suspects if alone else queue) and (not alone or not running):
+                job = (suspects if alone else queue).pop()
                 actor = free.pop()
-                running[actor.run.remote(job)] = (job, actor)
+                running[actor.run.remote(job)] = (job, actor, alone)
             done, _ = ray.wait(list(running), num_returns=1)
             for ref in done:
-                job, actor = running.pop(ref)
-                free.append(actor)
+                job, actor, was_alone = running.pop(ref)
                 try:
-                    yield ray.get(ref)
+                    result = ray.get(ref)
+                except RayActorError:                     # the actor died: a new one in its place
+                    self._replace(actor, free)
+                    if was_alone:
+                        died += 1
+                        yield self.failed(job, "Ray actor died (crashed or killed) while drawing this model")
+                    else:
+                        suspects.append(job)
+                        suspects.sort(key=lambda j: j.index, reverse=True)
+                    continue
                 except Exception as exc:
-                    yield self.failed(job, f"Ray worker: {type(exc).__name__}: {str(exc).splitlines()[0]}")
+                    result = self.failed(job, f"Ray worker: {type(exc).__name__}: {str(exc).splitlines()[0]}")
+                free.append(actor)
+                died = 0
+                yield result
+
+    def _replace(self, dead, free: list) -> None:
+        """A new actor for ``dead`` (once: its other queued job fails too), which
+        loses its places in ``free``."""
+        free[:] = [a for a in free if a is not dead]
+        if not any(a is dead for a in self._actors):
+            return
+        try:
+            self.ray.kill(dead)
+        except Exception:
+            pass
+        new = self._actor.remote()
+        self._actors = [new if a is dead else a for a in self._actors]
+        free.extend([new] * self.IN_FLIGHT)
 
     def close(self):
         for a in getattr(self, "_actors", []):
