@@ -172,10 +172,14 @@ def run_one_core(models, outdir: Path, size: int, **kw):
         os.sched_setaffinity(0, cores)
 
 
-def _steady_work(seconds: float) -> int:
-    """Rounds of frame-like work done in ``seconds``: array arithmetic and a
-    sort over an image's worth of memory, and a plain Python loop."""
+def _steady_work(args) -> int:
+    """Rounds of frame-like work (array arithmetic and a sort over an image's
+    worth of memory, a plain Python loop) done in ``seconds`` from the wall-clock
+    time ``start`` on (so that processes started one after another work together)."""
+    start, seconds = args
     a = np.random.default_rng(0).random(512 * 512)
+    while time.time() < start:
+        time.sleep(0.001)
     t0 = time.perf_counter()
     rounds = 0
     while time.perf_counter() - t0 < seconds:
@@ -188,14 +192,18 @@ def _steady_work(seconds: float) -> int:
     return rounds
 
 
-def machine_scaling(seconds: float = 3.0) -> float:
-    """How much work two processes do together against one, on work with no
-    sharing at all (:func:`_steady_work`): the ceiling this machine puts on
-    "2 workers / 1 worker", whatever the workers do."""
+def machine_scaling(seconds: float = 3.0, repeat: int = 2) -> float:
+    """How much work two processes do together against one, on work that
+    shares nothing (:func:`_steady_work`), best of ``repeat`` each, one and two
+    in turn: the ceiling this machine puts on "2 workers / 1 worker", whatever
+    the workers do."""
     import multiprocessing as mp
-    one = _steady_work(seconds)
+    one, two = 0, 0
     with mp.get_context("spawn").Pool(2) as pool:
-        two = sum(pool.map(_steady_work, [seconds, seconds]))
+        pool.map(_steady_work, [(0.0, 0.1)] * 2)          # both up before anything is timed
+        for _ in range(repeat):
+            one = max(one, pool.map(_steady_work, [(time.time() + 0.3, seconds)])[0])
+            two = max(two, sum(pool.map(_steady_work, [(time.time() + 0.3, seconds)] * 2, chunksize=1)))
     return two / one
 
 
