@@ -114,11 +114,17 @@ class Strokes(Sequence[Stroke]):
 
 
 # -- noise -------------------------------------------------------------------
-def _hash(ix, iy, iz, seed: int) -> np.ndarray:
-    """Integer lattice -> uniform 0..1 (a 32-bit mix of the coordinates)."""
+def _mix(ix, iy, iz) -> np.ndarray:
+    """The seed-free part of :func:`_hash`: the coordinates mixed into 32 bits."""
     with np.errstate(over="ignore"):
-        h = (ix.astype(np.uint32) * np.uint32(0x8DA6B343) ^ iy.astype(np.uint32) * np.uint32(0xD8163841)
-             ^ iz.astype(np.uint32) * np.uint32(0xCB1AB31F) ^ np.uint32(seed * 0x9E3779B1 & 0xFFFFFFFF))
+        return (ix.astype(np.uint32) * np.uint32(0x8DA6B343) ^ iy.astype(np.uint32) * np.uint32(0xD8163841)
+                ^ iz.astype(np.uint32) * np.uint32(0xCB1AB31F))
+
+
+def _finish(mixed: np.ndarray, seed: int) -> np.ndarray:
+    """:func:`_mix` and a seed -> uniform 0..1."""
+    with np.errstate(over="ignore"):
+        h = mixed ^ np.uint32(seed * 0x9E3779B1 & 0xFFFFFFFF)
         h ^= h >> np.uint32(15)
         h *= np.uint32(0x2C1B3C6D)
         h ^= h >> np.uint32(12)
@@ -127,21 +133,44 @@ def _hash(ix, iy, iz, seed: int) -> np.ndarray:
     return h.astype(np.float64) / 4294967295.0
 
 
-def value_noise(p: np.ndarray, seed: int) -> np.ndarray:
-    """Smooth 3D value noise in 0..1 at points (n, 3) (lattice spacing 1)."""
+def _hash(ix, iy, iz, seed: int) -> np.ndarray:
+    """Integer lattice -> uniform 0..1 (a 32-bit mix of the coordinates)."""
+    return _finish(_mix(ix, iy, iz), seed)
+
+
+#: the 8 corners of a lattice cell, (dx, dy, dz) in the order the noise sums them
+_CORNERS = np.array([(dx, dy, dz) for dx in (0, 1) for dy in (0, 1) for dz in (0, 1)], np.int64)
+
+
+def value_noises(p: np.ndarray, seeds) -> list[np.ndarray]:
+    """Smooth 3D value noise in 0..1 at points (n, 3) (lattice spacing 1), one
+    array per seed: the cell corners and their weights are worked out once,
+    all 8 corners at a time (8 passes over n points cost numpy more)."""
     f = np.floor(p)
     i = f.astype(np.int64)
     t = p - f
     t = t * t * (3.0 - 2.0 * t)
-    out = np.zeros(len(p))
-    for dx in (0, 1):
-        wx = t[:, 0] if dx else 1.0 - t[:, 0]
-        for dy in (0, 1):
-            wy = t[:, 1] if dy else 1.0 - t[:, 1]
-            for dz in (0, 1):
-                wz = t[:, 2] if dz else 1.0 - t[:, 2]
-                out += wx * wy * wz * _hash(i[:, 0] + dx, i[:, 1] + dy, i[:, 2] + dz, seed)
+    # weights per corner: along each axis t where the corner is at 1, else 1 - t
+    one_minus = 1.0 - t
+    c = _CORNERS
+    wx = np.where(c[:, 0:1] == 1, t[:, 0], one_minus[:, 0])           # (8, n)
+    wy = np.where(c[:, 1:2] == 1, t[:, 1], one_minus[:, 1])
+    wz = np.where(c[:, 2:3] == 1, t[:, 2], one_minus[:, 2])
+    w = wx * wy * wz
+    mixed = _mix(i[:, 0] + c[:, 0:1], i[:, 1] + c[:, 1:2], i[:, 2] + c[:, 2:3])
+    out = []
+    for seed in seeds:
+        h = w * _finish(mixed, seed)
+        acc = np.zeros(len(p))
+        for k in range(8):                                             # summed corner by corner, in order
+            acc += h[k]
+        out.append(acc)
     return out
+
+
+def value_noise(p: np.ndarray, seed: int) -> np.ndarray:
+    """Smooth 3D value noise in 0..1 at points (n, 3) (lattice spacing 1)."""
+    return value_noises(p, (seed,))[0]
 
 
 def _stretch(n: np.ndarray) -> np.ndarray:
@@ -226,11 +255,14 @@ def build(lines: Polylines, style: StrokeStyle, size, project, units_per_px: flo
         u = np.minimum(u0, u1)
         width = width * (u * (2.0 - u))
     cell = max(style.wobble_scale * units_per_px, 1e-12)
+    seeds = ([style.seed * 2 + 1] if style.pressure > 0 and n else []) + \
+            ([style.seed * 2] if style.wobble > 0 and n > 1 else [])
+    noise = dict(zip(seeds, value_noises(p / cell, seeds))) if seeds else {}
     if style.pressure > 0 and n:
-        width = width * (1.0 - style.pressure * _stretch(value_noise(p / cell, style.seed * 2 + 1)))
+        width = width * (1.0 - style.pressure * _stretch(noise[style.seed * 2 + 1]))
     wob = np.zeros(n)
     if style.wobble > 0 and n > 1:
-        wob = style.wobble * (2.0 * _stretch(value_noise(p / cell, style.seed * 2)) - 1.0)
+        wob = style.wobble * (2.0 * _stretch(noise[style.seed * 2]) - 1.0)
         q = q + _normals(q, off, lines.closed) * wob[:, None]
     visible = np.repeat(lines.visible, np.diff(off))
     return Strokes(q, width, visible, arc, p, wob, off, lines.kind, stroke_seeds(lines.kind, lines.element),
