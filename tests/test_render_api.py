@@ -217,3 +217,21 @@ def test_a_new_mesh_every_frame_does_not_pile_up_buffers(renderer):
         m = Mesh(positions=tm.vertices, indices=tm.faces, normals=tm.vertex_normals)
         renderer.render(m, style="diffuse", size=(16, 16), yaw=k)
     assert len(renderer.meshes) <= 3
+
+
+@pytest.mark.parametrize("name", ["cel", "ink", "sketch", "gooch", "thesis", "diffuse"])
+def test_drawing_with_a_style_leaves_it_as_it_was(renderer, name):
+    """A Style is drawn as given, not copied first: drawing (render, strokes, scene_camera,
+    with overrides of light, colour and background) must not change it."""
+    import copy
+    from toonshade import examples
+    from toonshade.styles import resolve_style
+    style = resolve_style(name)
+    before = copy.deepcopy(style)
+    mesh = examples.load("spot")
+    renderer.render(mesh, style=style, yaw=0.3, size=(64, 48), light=(1, 2, 3), color="#808080",
+                    background="#102030", ssaa=2)
+    renderer.render(mesh, style=style, yaw=0.6, size=(64, 48))
+    renderer.strokes(mesh, style=style, yaw=0.3, size=(64, 48), hidden=True)
+    renderer.scene_camera(mesh, style=style, yaw=0.3, size=(64, 48))
+    assert style == before

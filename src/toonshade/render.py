@@ -56,6 +56,13 @@ def parse_size(value: Any) -> tuple[int, int]:
     return w, h
 
 
+def _style(style) -> Style:
+    """The Style to draw with: a Style as given (drawing reads it and changes
+    nothing, so no copy: a deep copy of a preset costs ~1 ms a frame), else
+    :func:`~toonshade.styles.resolve_style` of a name or file."""
+    return style if isinstance(style, Style) else resolve_style(style)
+
+
 def _dolly(cam: Camera, zoom) -> Camera:
     """``cam`` moved towards its target by ``zoom`` (1: unchanged); near and far
     shift with the eye (never past it), so whatever ``cam`` saw is still in range."""
@@ -187,7 +194,7 @@ class Renderer:
             from .protocol import ProtocolStyle
             style_obj = ProtocolStyle(vertex=vertex_shader, fragment=fragment_shader)
         else:
-            style_obj = resolve_style(style)
+            style_obj = _style(style)
         user = style_obj.name == "protocol"     # the thesis protocol: its camera depth range under 'fit'
 
         changes = {}
@@ -228,7 +235,7 @@ class Renderer:
             from .styles import resolve_style as _resolve
             style_obj = _resolve("thesis")
         else:
-            style_obj = resolve_style(style)
+            style_obj = _style(style)
         target_size = (out_size[0] * int(ssaa), out_size[1] * int(ssaa))
         with current(self.ctx):
             buffers = self.meshes.get(mesh)
@@ -257,7 +264,7 @@ class Renderer:
         if ssaa not in SSAA:
             raise RenderError(f"ssaa must be one of {SSAA}, not {ssaa!r}")
         out_size = self._check_size(size if size is not None else self._size, ssaa)
-        style_obj = resolve_style(style)
+        style_obj = _style(style)
         lp = getattr(style_obj, "lines", None)
         lp = lp if isinstance(lp, Lines) else Lines()
         params = lp.line_params(out_size, getattr(style_obj, "seed", 0))
