@@ -59,6 +59,20 @@ def test_order_chains_walk_and_pointer_jumping_agree(seed, monkeypatch):
                 assert a.dtype == b.dtype and np.array_equal(a, b), (n, link, cycles_walked)
 
 
+def test_end_grouping_sorts_as_a_stable_argsort_would():
+    """_group_order's packed sort puts ends in the order of a stable argsort by (class, node),
+    cut ends (ids from 2^60) after the mesh's nodes; ids past 32 bits take the argsort itself."""
+    from toonshade.lines.chain import _group_order
+    rng = np.random.default_rng(7)
+    for top in (50, 1 << 20, 1 << 40):
+        node = rng.integers(0, top, 3000).astype(np.int64)               # shared ids: groups
+        cut = rng.random(3000) < 0.25
+        node[cut] = CUT_NODE + 2 * np.arange(int(cut.sum()))
+        cls = rng.integers(0, 8, 3000).astype(np.int64)
+        want = np.argsort(node.astype(np.uint64) | (cls.astype(np.uint64) << np.uint64(61)), kind="stable")
+        assert np.array_equal(_group_order(node, cls), want), top
+
+
 def test_order_chains_cycle_and_singletons():
     # items 0-1-2 in a cycle, 3 alone
     link = np.array([5, 2, 1, 4, 3, 0, -1, -1])
