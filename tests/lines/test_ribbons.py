@@ -121,6 +121,13 @@ def test_depth_read_as_stored_equals_float(preview):
     a = frame.finish(d32, origin=origin)
     b = frame.finish(u32, origin=origin)
     assert len(a) == len(b) and np.allclose(a.points, b.points)
+    # where the samples read, worked out before the depth (expect), is what finish would work out;
+    # a window that turns out different from the one announced is worked out again
+    for announced in (box, (0, 0, 300, 240), (41, 30, 200, 180)):
+        again = lines.prepare(mesh, model, view, proj, size)
+        again.expect(announced[:2], (announced[3], announced[2]), 1.0, "u4")
+        c = again.finish(u32, origin=origin)
+        assert len(c) == len(b) and np.array_equal(c.points, b.points) and np.array_equal(c.offsets, b.offsets)
 
 
 def test_thin_leaves_out_only_points_on_straight_runs():
