@@ -62,19 +62,13 @@ PNG_FILTERS = {"none": 0, "sub": 1, "up": 2}
 _COLOR_TYPES = {1: 0, 2: 4, 3: 2, 4: 6}       # channels -> PNG colour type (grey, grey+alpha, RGB, RGBA)
 
 
-def _deflate_fast():
-    """ISA-L's zlib-compatible deflate (the ``isal`` package), or None where it
-    cannot be imported: at level 1, about 4x zlib's speed on toon frames
-    (512x512 RGBA: 2.5 ms against 9.3 ms on the 2-core benchmark VM) and files
-    a little smaller."""
-    try:
-        from isal import isal_zlib
-    except ImportError:                                   # no wheel for this platform: zlib does it
-        return None
-    return isal_zlib
-
-
-_ISAL = _deflate_fast()
+# ISA-L's zlib-compatible deflate (the ``isal`` package): at level 1 about 4x
+# zlib's speed on toon frames (512x512 RGBA: 2.5 ms against 9.3 ms on the 2-core
+# benchmark VM), files a little smaller; None where it has no wheel (zlib does it)
+try:
+    from isal import isal_zlib as _ISAL
+except ImportError:
+    _ISAL = None
 
 
 def deflate(data, level: int) -> bytes:

@@ -40,6 +40,40 @@ class Executor:
         return job.index, [dict(f.row, error=error, files={}, seconds=0.0) for f in job.frames], {}
 
 
+class _Deaths:
+    """What an executor does when its workers die, whatever runs them: the
+    jobs that were in flight are suspects, run again one at a time; a job
+    that kills a worker alone is a failed row; ``give_up`` of those in a row
+    fail the rest at once. ``who``/``whom``: the worker in the messages,
+    singular and plural."""
+
+    def __init__(self, give_up: int, who: str, whom: str):
+        self.give_up, self.who, self.whom = give_up, who, whom
+        self.suspects: list[Job] = []          # popped from the end: the lowest index first
+        self.in_a_row = 0
+
+    def suspect(self, job: Job) -> None:
+        self.suspects.append(job)
+        self.suspects.sort(key=lambda j: j.index, reverse=True)
+
+    def killed(self, job: Job):
+        """The row of a job that killed its worker alone."""
+        self.in_a_row += 1
+        return Executor.failed(job, f"{self.who} died (crashed or killed) while drawing this model")
+
+    def survived(self) -> None:
+        self.in_a_row = 0
+
+    @property
+    def gave_up(self) -> bool:
+        return self.in_a_row >= self.give_up
+
+    def rest(self, jobs):
+        """The rows of the jobs not drawn once it gave up."""
+        for job in jobs:
+            yield Executor.failed(job, f"not drawn: {self.whom} died on {self.in_a_row} models in a row")
+
+
 # -- local processes ---------------------------------------------------------
 
 _WORKER: Worker | None = None
@@ -95,13 +129,11 @@ class LocalPool(Executor):
                 yield self._inline.run(job)
             return
         queue = list(jobs)[::-1]                          # pop() hands them out in the order given
-        suspects: list[Job] = []                          # in flight when a worker died: one at a time
-        died = 0                                          # jobs in a row that killed a worker alone
-        died_msg = "worker process died (crashed or killed) while drawing this model"
+        deaths = _Deaths(self.GIVE_UP, "worker process", "worker processes")
+        suspects = deaths.suspects
         while queue or suspects:
-            if died >= self.GIVE_UP:
-                for job in suspects[::-1] + queue[::-1]:
-                    yield self.failed(job, f"not drawn: worker processes died on {died} models in a row")
+            if deaths.gave_up:
+                yield from deaths.rest(suspects[::-1] + queue[::-1])
                 break
             if self._pool is None:
                 self._start()
@@ -121,14 +153,13 @@ class LocalPool(Executor):
                     except BrokenProcessPool:
                         broken = True
                         if alone:                          # it alone killed a worker: it is the one
-                            died += 1
-                            yield self.failed(job, died_msg)
+                            yield deaths.killed(job)
                         else:
-                            suspects.append(job)
+                            deaths.suspect(job)
                         continue
                     except Exception as exc:               # a job that could not even be sent or read back
                         result = self.failed(job, f"worker: {type(exc).__name__}: {exc}")
-                    died = 0
+                    deaths.survived()
                     yield result
             if broken:                                     # the rest in flight went down with it
                 self._stop()
@@ -136,8 +167,7 @@ class LocalPool(Executor):
                     if fut.done() and not fut.cancelled() and fut.exception() is None:
                         yield fut.result()
                     else:
-                        suspects.append(job)
-                suspects.sort(key=lambda j: j.index, reverse=True)
+                        deaths.suspect(job)
         self._stop()
 
     def close(self):
@@ -215,15 +245,14 @@ class RayPool(Executor):
         ray = self.ray
         from ray.exceptions import RayActorError
         queue = list(jobs)[::-1]                          # pop() hands them out in the order given
-        suspects: list[Job] = []                          # queued on an actor that died: one at a time
-        died = 0
+        deaths = _Deaths(self.GIVE_UP, "Ray actor", "Ray actors")
+        suspects = deaths.suspects
         running = {}
         free = [a for _ in range(self.IN_FLIGHT) for a in self._actors]    # each actor's first job, then its second
         free.reverse()
         while queue or suspects or running:
-            if died >= self.GIVE_UP:
-                for job in [v[0] for v in running.values()] + suspects[::-1] + queue[::-1]:
-                    yield self.failed(job, f"not drawn: Ray actors died on {died} models in a row")
+            if deaths.gave_up:
+                yield from deaths.rest([v[0] for v in running.values()] + suspects[::-1] + queue[::-1])
                 return
             alone = bool(suspects)
             while free and (suspects if alone else queue) and (not alone or not running):
@@ -238,16 +267,14 @@ class RayPool(Executor):
                 except RayActorError:                     # the actor died: a new one in its place
                     self._replace(actor, free)
                     if was_alone:
-                        died += 1
-                        yield self.failed(job, "Ray actor died (crashed or killed) while drawing this model")
+                        yield deaths.killed(job)
                     else:
-                        suspects.append(job)
-                        suspects.sort(key=lambda j: j.index, reverse=True)
+                        deaths.suspect(job)
                     continue
                 except Exception as exc:
                     result = self.failed(job, f"Ray worker: {type(exc).__name__}: {str(exc).splitlines()[0]}")
                 free.append(actor)
-                died = 0
+                deaths.survived()
                 yield result
 
     def _replace(self, dead, free: list) -> None:

@@ -117,21 +117,17 @@ def order_chains(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     cyc_e = np.flatnonzero(cyc)
     if 0 < len(cyc_e) <= SMALL_CYCLES:                  # cut each cycle at its lowest entry, walking it
         lk = link.tolist()
-        seen = bytearray(e_count)
+        seen = bytearray(e_count)                       # entries: each cycle is walked both ways
         at, heads, ranks = [], [], []
         for e0 in cyc_e.tolist():                       # ascending: a cycle's first entry met is its lowest
             if seen[e0]:
                 continue
-            e, k = e0, 0
-            while True:
+            walk = _walk(lk, e0)
+            for e in walk:
                 seen[e] = 1
-                at.append(e)
-                heads.append(e0)
-                ranks.append(k)
-                k += 1
-                e = lk[e ^ 1]                           # the entry of the next item
-                if e == e0:
-                    break
+            at += walk
+            heads += [e0] * len(walk)
+            ranks += range(len(walk))
         root, r = root.copy(), r.copy()
         root[at], r[at] = heads, ranks
     elif len(cyc_e):                                    # cut each cycle at its lowest entry
@@ -188,19 +184,26 @@ def _order_walk(link: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
             e = lk[e] ^ 1
             if e == start:
                 break                          # a cycle: cut at the lowest item's start
-        root, walk = e, []
-        while True:
-            walk.append(e)
+        walk = _walk(lk, e)
+        for e in walk:
             seen[e >> 1] = 1
-            e = lk[e ^ 1]                      # out through the other end, into the next item
-            if e < 0 or e == root:
-                break
-        chains.append((root, walk))
+        chains.append((walk[0], walk))
     chains.sort()
     entries = np.array([e for _, walk in chains for e in walk], np.int64)
     chain = np.repeat(np.arange(len(chains), dtype=np.int64), [len(walk) for _, walk in chains])
     closed = np.array([lk[root] >= 0 for root, _ in chains], bool)
     return entries >> 1, (entries & 1).astype(bool), chain, closed
+
+
+def _walk(lk: list, root: int) -> list:
+    """The entries met walking forwards from entry ``root`` (``lk``: the link
+    as a list) to a free end or back to ``root``."""
+    walk, e = [], root
+    while True:
+        walk.append(e)
+        e = lk[e ^ 1]                          # out through the other end, into the next item
+        if e < 0 or e == root:
+            return walk
 
 
 def _rounds(n: int) -> int:

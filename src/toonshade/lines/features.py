@@ -106,18 +106,25 @@ def smooth_contours(topo: Topology, eye: np.ndarray, g_fan: np.ndarray | None = 
                     np.full(m, EDGE_ON), np.zeros(m, bool))
 
 
+def _kept(topo: Topology, key, make):
+    """``make()``, worked out once per topology (what does not depend on the
+    view) and kept on it under ``key``."""
+    cache = topo.__dict__.setdefault("_view_free", {})
+    value = cache.get(key)
+    if value is None:
+        value = cache[key] = make()
+    return value
+
+
 def _flat(topo: Topology) -> tuple:
     """The corners' fans as three contiguous columns, and the fans, welded
-    vertices and edges of the corners flat (face f's corner k at 3f + k),
-    kept on the topology."""
-    flat = topo.__dict__.get("_flat_corners")
-    if flat is None:
+    vertices and edges of the corners flat (face f's corner k at 3f + k)."""
+    def make():
         fc = topo.fan_of_corner
-        flat = topo.__dict__["_flat_corners"] = (
-            np.ascontiguousarray(fc[:, 0]), np.ascontiguousarray(fc[:, 1]), np.ascontiguousarray(fc[:, 2]),
-            np.ascontiguousarray(fc).reshape(-1), np.ascontiguousarray(topo.corners).reshape(-1),
-            np.ascontiguousarray(topo.face_edges).reshape(-1))
-    return flat
+        return (np.ascontiguousarray(fc[:, 0]), np.ascontiguousarray(fc[:, 1]), np.ascontiguousarray(fc[:, 2]),
+                np.ascontiguousarray(fc).reshape(-1), np.ascontiguousarray(topo.corners).reshape(-1),
+                np.ascontiguousarray(topo.face_edges).reshape(-1))
+    return _kept(topo, "flat corners", make)
 
 
 def sharp_contours(topo: Topology, g_fan: np.ndarray) -> Segments:
@@ -170,26 +177,22 @@ def sharp_contours(topo: Topology, g_fan: np.ndarray) -> Segments:
 def _sharp_table(topo: Topology) -> tuple:
     """The view-independent part of :func:`sharp_contours`: the sharp edges'
     end vertices, the node ids of their sides' crossings, their end points and
-    the edges as int64, kept on the topology."""
-    table = topo.__dict__.get("_sharp_table")
-    if table is None:
+    the edges as int64."""
+    def make():
         se = topo.sharp_edges
         ev = topo.edge_vertices[se]
         base = topo.vertex_count + topo.edge_count
-        table = topo.__dict__["_sharp_table"] = (
-            np.ascontiguousarray(ev[:, 0], np.int64), np.ascontiguousarray(ev[:, 1], np.int64),
-            topo.sharp_half[:, 0] + base, topo.sharp_half[:, 1] + base,
-            topo.positions[ev[:, 0]], topo.positions[ev[:, 1]], se.astype(np.int64))
-    return table
+        return (np.ascontiguousarray(ev[:, 0], np.int64), np.ascontiguousarray(ev[:, 1], np.int64),
+                topo.sharp_half[:, 0] + base, topo.sharp_half[:, 1] + base,
+                topo.positions[ev[:, 0]], topo.positions[ev[:, 1]], se.astype(np.int64))
+    return _kept(topo, "sharp edges", make)
 
 
 def _static_table(topo: Topology, want: frozenset) -> tuple:
     """The view-independent part of :func:`static_lines` for the kinds in
     ``want``: the edges, their kinds, end vertices and points, and their
-    faces' planes (-1 / zero where a face is missing), kept on the topology."""
-    cache = topo.__dict__.setdefault("_static_tables", {})
-    table = cache.get(want)
-    if table is None:
+    faces' planes (-1 / zero where a face is missing)."""
+    def make():
         wanted = np.zeros(int(max(want)) + 1, bool)                     # table lookups, not np.isin (sorts)
         wanted[list(want)] = True
         k = topo.static_kind.astype(np.int64)
@@ -200,9 +203,8 @@ def _static_table(topo: Topology, want: frozenset) -> tuple:
         has = faces >= 0
         fc = faces.clip(0)
         p0, p1 = topo.positions[v[:, 0]], topo.positions[v[:, 1]]
-        table = (edges, kind, v, p0, p1, has, topo.face_normals[fc], topo.face_d[fc], 0.5 * (p0 + p1))
-        cache[want] = table
-    return table
+        return edges, kind, v, p0, p1, has, topo.face_normals[fc], topo.face_d[fc], 0.5 * (p0 + p1)
+    return _kept(topo, ("static edges", want), make)
 
 
 def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndarray | None = None) -> Segments:
@@ -234,14 +236,13 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
 
 
 def _edge_lengths(topo: Topology) -> np.ndarray:
-    """(E,) model-space length of every edge, kept on the topology."""
-    out = topo.__dict__.get("_edge_lengths")
-    if out is None:
+    """(E,) model-space length of every edge."""
+    def make():
         ev = topo.edge_vertices
         d = topo.positions[ev[:, 1]] - topo.positions[ev[:, 0]]
         dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
-        out = topo.__dict__["_edge_lengths"] = np.sqrt(dx * dx + dy * dy + dz * dz)
-    return out
+        return np.sqrt(dx * dx + dy * dy + dz * dz)
+    return _kept(topo, "edge lengths", make)
 
 
 def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:

@@ -129,6 +129,7 @@ class Samples:
     threshold: np.ndarray | None = None   # (T,) window depth: seen where the neighbourhood's deepest reaches it
     new_segment: np.ndarray | None = None  # (T - 1,) sample i + 1 starts another segment than sample i
     inv_n: np.ndarray | None = None        # (S,) 1 / samples per segment
+    taps_kept: tuple | None = None         # (window key, :func:`taps`) of the depth window last asked for
 
 
 def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
@@ -300,7 +301,7 @@ def taps(smp: Samples, proj: Projector, scale: float, origin: tuple[int, int], s
     here needs the depth itself, so :meth:`toonshade.lines.LineFrame.expect`
     works it out while the depth is still being drawn; kept on ``smp``."""
     key = (float(scale), tuple(int(v) for v in origin), tuple(int(v) for v in shape), bool(unorm))
-    kept = smp.__dict__.get("_taps")
+    kept = smp.taps_kept
     if kept is not None and kept[0] == key:
         return kept[1]
     reach = smp.reach
@@ -315,7 +316,7 @@ def taps(smp: Samples, proj: Projector, scale: float, origin: tuple[int, int], s
         inside = (ix >= r) & (ix < wid - r) & (iy >= r) & (iy < hgt - r)
         corner = iy.clip(r, hgt - 1 - r) * wid + ix.clip(r, wid - 1 - r) - (r * wid + r)
         out = (corner, inside, r, threshold)
-    smp.__dict__["_taps"] = (key, out)
+    smp.taps_kept = (key, out)
     return out
 
 
