@@ -32,7 +32,20 @@ except ImportError:                    # earlier ones on httpx
     import httpx
 
 
+RETRIES = 100      # tries, 0.1 s apart: what the page shows after a thread (a save, a frame) may take
+                   # seconds on a loaded CI machine; NiceGUI's default of 3 (0.3 s) failed there
+
+
+def _patient(method):
+    def wait(self, *args, retries: int = RETRIES, **kwargs):
+        return method(self, *args, retries=retries, **kwargs)
+    wait.__doc__ = method.__doc__
+    return wait
+
+
 def pytest_configure(config):
+    User.should_see = _patient(User.should_see)
+    User.should_not_see = _patient(User.should_not_see)
     # NiceGUI's storage goes to a temporary directory, never the working tree
     from nicegui import app
     Storage.path = Path(tempfile.mkdtemp(prefix="toonshade-nicegui-")).resolve()
