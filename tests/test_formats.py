@@ -597,3 +597,39 @@ def test_up_axis_turns_the_model_without_mirroring():
         toonshade.load(path, up=axis)
     with pytest.raises(ModelError, match="up.*unknown up axis 'w'"):
         toonshade.load(path, up="w")
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"normals": "smooth"}, {"crease_angle": 30}, {"normals": "flat"},
+                                    {"normals": "file"}])
+@pytest.mark.parametrize("fmt", ["ply", "stl", "off"])
+def test_files_without_normals_load_as_if_split_then_smoothed(tmp_path, fmt, kwargs):
+    """PLY, STL and OFF files without normals keep their shared vertices up to
+    the normals step (smoothing needs no split first): the mesh is the one
+    that splitting every triangle, then smoothing, gives, array for array."""
+    import trimesh
+    from dataclasses import replace
+    from toonshade.mesh.build import flat_layout
+    from toonshade.mesh.load import AUTO_CREASE_ANGLE
+    from toonshade.mesh.normals import with_smooth_normals
+    shape = trimesh.creation.icosphere(2)
+    shape.vertices[:, 0] *= 1.0 + 0.5 * (shape.vertices[:, 1] > 0)   # a crease along the equator
+    path = tmp_path / f"s.{fmt}"
+    shape.export(path, **({"vertex_normal": False} if fmt == "ply" else {}))
+    mesh = toonshade.load(path, **kwargs)
+    raw = toonshade.load(path, normals="file")                        # the split, flat-shaded mesh
+    assert raw.vertex_count == 3 * raw.triangle_count and not raw.normals_from_file
+    mode = kwargs.get("normals", "smooth" if "crease_angle" in kwargs else "auto")
+    if mode == "file":
+        split = flat_layout(replace(raw, normals=None))
+        np.testing.assert_array_equal(mesh.normals, split.normals)
+        for k in range(3):
+            np.testing.assert_allclose(mesh.normals[mesh.indices[:, k]], _face_normals(mesh), atol=1e-6)
+        return
+    angle = {"auto": AUTO_CREASE_ANGLE, "smooth": kwargs.get("crease_angle", 180.0), "flat": 0.0}[mode]
+    want = with_smooth_normals(raw, angle)
+    for name in ("positions", "indices", "normals", "colors", "material_ids"):
+        a, b = getattr(mesh, name), getattr(want, name)
+        assert (a is None) == (b is None), name
+        if a is not None:
+            np.testing.assert_array_equal(a, b, err_msg=name)
+    assert mode != "auto" or mesh.vertex_count < raw.vertex_count            # smooth vertices are shared again

@@ -57,6 +57,14 @@ def model_matrix(translate=(0.0, 0.0, 0.0), rotate=(0.0, 0.0, 0.0), scale_by=(1.
     return translation(*translate) @ rotation_x(rx) @ rotation_y(ry) @ rotation_z(rz) @ scale(*scale_by)
 
 
+def _cross(a, b) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, the same numbers without its axis
+    handling (a tenth of the time: it ran thrice per frame)."""
+    a0, a1, a2 = (float(v) for v in a)
+    b0, b1, b2 = (float(v) for v in b)
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
     """View matrix of a camera at ``eye`` looking at ``target``: the inverse of
     the camera's placement, so the world moves around a fixed camera."""
@@ -68,11 +76,11 @@ def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
     if norm == 0:
         raise ValueError("look_at: eye and target are the same point")
     z /= norm
-    x = np.cross(up, z)
+    x = _cross(up, z)
     if np.linalg.norm(x) < 1e-12:                 # looking straight along `up`
-        x = np.cross((0.0, 0.0, 1.0) if abs(z[2]) < 0.9 else (1.0, 0.0, 0.0), z)
+        x = _cross((0.0, 0.0, 1.0) if abs(z[2]) < 0.9 else (1.0, 0.0, 0.0), z)
     x /= np.linalg.norm(x)
-    y = np.cross(z, x)
+    y = _cross(z, x)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = x, y, z
     m[:3, 3] = -m[:3, :3] @ eye
@@ -196,11 +204,11 @@ FIT_FILL = 0.85
 def _view_basis(direction, up=(0.0, 1.0, 0.0)):
     z = np.asarray(direction, dtype=np.float64)
     z = z / np.linalg.norm(z)
-    x = np.cross(np.asarray(up, dtype=np.float64), z)
+    x = _cross(up, z)
     if np.linalg.norm(x) < 1e-12:
-        x = np.cross((0.0, 0.0, 1.0) if abs(z[2]) < 0.9 else (1.0, 0.0, 0.0), z)
+        x = _cross((0.0, 0.0, 1.0) if abs(z[2]) < 0.9 else (1.0, 0.0, 0.0), z)
     x /= np.linalg.norm(x)
-    return x, np.cross(z, x), z
+    return x, _cross(z, x), z
 
 
 def frame_sphere(centre, radius: float, aspect: float = 1.0, fov: float = 45.0,

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .near import close_pairs
 from .visibility import CUT_NODE, Pieces
 
 
@@ -351,8 +352,7 @@ def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float
     at_e = np.clip(np.searchsorted(cum, cum.take(e_row) - probe, "right") - 1, s_row, e_row - 1)
     out = pos - lines.q.take(_pairs_of(at_s, at_e), axis=0)
     out /= np.maximum(np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1]), 1e-12)[:, None]
-    from scipy.spatial import cKDTree
-    cand = cKDTree(pos).query_pairs(gap, output_type="ndarray")
+    cand = close_pairs(pos, gap)
     if len(cand) == 0:
         return lines
     i, j = cand[:, 0].copy(), cand[:, 1].copy()

@@ -29,6 +29,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from .chain import Polylines, _arc, _ranges
+from .near import near_other
 from .topology import KINDS
 
 
@@ -296,24 +297,16 @@ def _free_ends(lines: Polylines, radius: float) -> np.ndarray:
     free[lines.closed] = False
     if m < 2:
         return free
-    from scipy.spatial import cKDTree
     line = np.repeat(np.arange(m), np.diff(lines.offsets))
     ends = np.stack([lines.offsets[:-1], lines.offsets[1:] - 1], axis=1).reshape(-1)
+    end_visible = np.repeat(lines.visible, 2)
     for vis in (True, False):
-        rows = np.flatnonzero(lines.visible[line] == vis)
-        if len(rows) == 0:
+        rows = np.flatnonzero(lines.visible.take(line) == vis)
+        mine = np.flatnonzero(end_visible == vis)
+        if len(rows) == 0 or len(mine) == 0:
             continue
-        tree = cKDTree(lines.q[rows])
-        mine = ends[np.repeat(lines.visible, 2) == vis]
-        if len(mine) == 0:
-            continue
-        k = min(16, len(rows))
-        _, nb = tree.query(lines.q[mine], k=k, distance_upper_bound=radius)
-        nb = nb.reshape(len(mine), k)
-        hit = nb < len(rows)
-        other = np.where(hit, line[rows[nb.clip(0, len(rows) - 1)]], -1)
-        own = line[mine][:, None]
-        touches = ((other != own) & hit).any(axis=1)
-        idx = np.flatnonzero(np.repeat(lines.visible, 2) == vis)
-        free.reshape(-1)[idx] &= ~touches
+        at = ends.take(mine)
+        touches = near_other(lines.q.take(at, axis=0), line.take(at), lines.q.take(rows, axis=0), line.take(rows),
+                             radius)
+        free.reshape(-1)[mine] &= ~touches
     return free

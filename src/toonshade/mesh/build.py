@@ -61,24 +61,39 @@ def check_indices(source: str, faces: np.ndarray, count: int, place_of=None) -> 
 def corner_mesh_arrays(positions: np.ndarray, faces: np.ndarray,
                        normals: np.ndarray | None = None,
                        uvs: np.ndarray | None = None,
-                       colors: np.ndarray | None = None) -> dict:
+                       colors: np.ndarray | None = None, *, defer_normals: bool = False) -> dict:
     """Per-vertex arrays for a mesh whose attributes are all per position.
 
     With ``normals`` the layout stays as it is. Without, every triangle gets
     its own three vertices carrying its flat face normal (how a faceted file
-    looks) and the other attributes follow their position.
+    looks) and the other attributes follow their position; or, with
+    ``defer_normals``, the layout stays and ``normals`` is None, for
+    :func:`~toonshade.mesh.load.load` to give it the normals it was asked
+    for (smoothing needs no split first; :func:`flat_layout` is the split).
     """
-    if normals is not None:
+    if normals is not None or defer_normals:
         return dict(positions=positions, indices=faces, normals=normals,
-                    uv_layers=[uvs] if uvs is not None else [], colors=colors, normals_from_file=True)
+                    uv_layers=[uvs] if uvs is not None else [], colors=colors,
+                    normals_from_file=normals is not None)
+    return _flat(positions, faces, [uvs] if uvs is not None else [], colors)
+
+
+def _flat(positions, faces, uv_layers, colors) -> dict:
     corner = np.asarray(faces, dtype=np.int64).reshape(-1)
     flat = np.repeat(face_normals(positions, faces), 3, axis=0)
     return dict(positions=positions[corner],
                 indices=np.arange(len(corner), dtype=np.uint32).reshape(-1, 3),
                 normals=flat,
-                uv_layers=[uvs[corner]] if uvs is not None else [],
+                uv_layers=[u[corner] for u in uv_layers],
                 colors=colors[corner] if colors is not None else None,
                 normals_from_file=False)
+
+
+def flat_layout(mesh):
+    """``mesh`` (without normals) with three vertices per triangle carrying its
+    face normal: what :func:`corner_mesh_arrays` gives a file without normals."""
+    from dataclasses import replace
+    return replace(mesh, **_flat(mesh.positions, mesh.indices, mesh.uv_layers, mesh.colors))
 
 
 def color_to_unit(values: np.ndarray) -> np.ndarray:

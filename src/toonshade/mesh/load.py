@@ -179,6 +179,9 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     if not mesh.name:
         mesh.name = path.stem if path is not None else format
     from .normals import with_smooth_normals
+    if mesh.normals is None and normals == "file":          # a reader left them to this: flat, as r73 showed it
+        from .build import flat_layout
+        mesh = flat_layout(mesh)
     if normals == "auto" and not mesh.normals_from_file:
         mesh = with_smooth_normals(mesh, AUTO_CREASE_ANGLE if crease_angle is None else crease_angle)
         mesh.normals_from_file = False

@@ -77,4 +77,4 @@ def read_off(data: bytes, name: str) -> Mesh:
     if has_colors:
         rgb = np.asarray(colors, dtype=np.float64)
         rgb = np.clip(rgb / 255.0 if rgb.max(initial=0) > 1.0 else rgb, 0.0, 1.0)
-    return Mesh(**corner_mesh_arrays(positions, faces, normals, None, rgb), source_format="off")
+    return Mesh(**corner_mesh_arrays(positions, faces, normals, None, rgb, defer_normals=True), source_format="off")

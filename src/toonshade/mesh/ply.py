@@ -317,7 +317,7 @@ def read_ply(data: bytes, name: str) -> Mesh:
     corner_uv = face.get("texcoord")
     if corner_uv is not None and uvs is None:
         return _with_corner_uvs(name, positions, faces, tri, normals, colors, corner_uv, lengths)
-    return Mesh(**corner_mesh_arrays(positions, faces, normals, uvs, colors), source_format="ply")
+    return Mesh(**corner_mesh_arrays(positions, faces, normals, uvs, colors, defer_normals=True), source_format="ply")
 
 
 def _with_corner_uvs(name, positions, faces, tri, normals, colors, corner_uv, lengths) -> Mesh:

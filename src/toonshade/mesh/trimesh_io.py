@@ -121,7 +121,7 @@ def _read_stl(data: bytes, name: str) -> Mesh:
     check_finite(name, positions, "vertex", lambda r: f"triangle {r // 3}")
     check_indices(name, faces, len(positions))
     # STL's facet normals are often wrong or zero: shade with the geometry's
-    return Mesh(**corner_mesh_arrays(positions, faces), source_format="stl")
+    return Mesh(**corner_mesh_arrays(positions, faces, defer_normals=True), source_format="stl")
 
 
 # -- glTF / GLB / 3MF -------------------------------------------------------
