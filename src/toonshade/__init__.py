@@ -3,13 +3,28 @@ from .errors import ToonshadeError
 from .mesh import FORMATS, Material, Mesh, ModelError, load
 from .gl.errors import GLUnavailableError, ShaderError
 from .image import save_png
-from .export.svg import save_svg
 from .render import Renderer
-from . import examples
-from .batching import batch
-from .notebook import Viewer, show
 
 __version__ = "0.1.0"
 
 __all__ = ["batch", "FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError", "Viewer",
            "examples", "load", "save_png", "save_svg", "show", "__version__"]
+
+#: the rest of the API, imported on first use (a render, a batch worker, the CLI start without them)
+_LAZY = {"save_svg": ("export.svg", "save_svg"), "batch": ("batching", "batch"), "Viewer": ("notebook", "Viewer"),
+         "show": ("notebook", "show"), "examples": ("examples", None)}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'toonshade' has no attribute {name!r}")
+    from importlib import import_module
+    module, attr = _LAZY[name]
+    value = import_module(f".{module}", __name__)
+    value = value if attr is None else getattr(value, attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
