@@ -217,6 +217,28 @@ def test_stl_ascii_and_binary_with_solid_header():
     np.testing.assert_allclose(b.positions[b.indices], box.vertices[box.faces], atol=1e-6)
 
 
+def test_binary_stl_reads_as_trimesh_reads_it_without_importing_trimesh(tmp_path):
+    import subprocess
+    import sys
+    from trimesh.exchange import stl
+    rng = np.random.default_rng(5)
+    rec = np.zeros(700, dtype=[("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+    rec["normal"] = rng.normal(size=(700, 3))                      # wrong on purpose: never used
+    rec["corners"] = rng.normal(size=(700, 3, 3)) * 10.0 ** rng.integers(-3, 4, (700, 1, 1))
+    rec["attribute"] = rng.integers(0, 2 ** 16, 700)
+    data = b"solid but binary".ljust(80, b"\0") + struct.pack("<I", 700) + rec.tobytes() + b"trailing"
+    ours = toonshade.load(data, format="stl", normals="file")
+    theirs = stl.load_stl_binary(__import__("io").BytesIO(data[:84 + 50 * 700]))
+    np.testing.assert_array_equal(ours.positions, np.asarray(theirs["vertices"], np.float32)[theirs["faces"].reshape(-1)])
+    np.testing.assert_array_equal(ours.indices.reshape(-1), np.arange(3 * 700))
+    path = tmp_path / "r.stl"
+    path.write_bytes(data)
+    code = ("import sys, toonshade; m = toonshade.load(sys.argv[1]); "
+            "print(m.triangle_count, 'trimesh' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["700", "False"]
+
+
 def test_off_polygons_colours_and_order(tmp_path):
     (tmp_path / "q.off").write_text("COFF\n# a quad and a triangle\n5 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n"
                                     "1 1 0 0 0 255\n0 1 0 255 255 255\n0 0 1 0 0 0\n4 0 1 2 3\n3 0 1 4\n")

@@ -1,7 +1,8 @@
 """Every model format but three.js JSON: OBJ, PLY, STL, OFF, glTF/GLB, 3MF.
 
 OBJ, OFF and PLY have their own readers (``obj.py``, ``off.py``, ``ply.py``:
-trimesh reorders their faces), dispatched from here; STL, glTF/GLB and 3MF are
+trimesh reorders their faces), dispatched from here, and so has binary STL
+(:func:`_read_stl`: one numpy view, no trimesh import); ASCII STL, glTF/GLB and 3MF are
 parsed by trimesh with ``process=False``, after their counts and structure are
 checked against the limits (:mod:`toonshade.mesh.limits`); every exception
 trimesh raises on a bad file comes out as a :class:`ModelError` naming the
@@ -82,9 +83,13 @@ def _is_ascii_stl(data: bytes) -> bool:
     return b"facet" in data[:4096] or b"endsolid" in data[-4096:]
 
 
+#: one triangle of a binary STL: its facet normal, three corners, the attribute bytes
+STL_TRIANGLE = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+
+
 def _read_stl(data: bytes, name: str) -> Mesh:
-    from trimesh.exchange import stl
     if _is_ascii_stl(data):
+        from trimesh.exchange import stl
         check_long_number(data, name, "ASCII STL")
         try:
             with _quiet_trimesh():
@@ -102,11 +107,10 @@ def _read_stl(data: bytes, name: str) -> Mesh:
             raise ModelError(name, f"triangle {whole} (byte {84 + 50 * whole})",
                              f"truncated binary STL: the header says {count:,} triangles "
                              f"({expected:,} bytes), the file has {len(data):,} bytes")
-        try:
-            with _quiet_trimesh():
-                loaded = stl.load_stl_binary(io.BytesIO(data[:expected]))
-        except Exception as exc:
-            raise ModelError(name, "binary STL", f"cannot be read ({type(exc).__name__}: {exc})") from None
+        # read here, not by trimesh (the same numbers: every corner its own vertex, in file order),
+        # so that a collection of STL files does not import trimesh in every worker
+        corners = np.frombuffer(data, STL_TRIANGLE, count, 84)["corners"]
+        loaded = {"vertices": corners.reshape(-1, 3), "faces": np.arange(3 * count, dtype=np.int64).reshape(-1, 3)}
     if "geometry" in loaded:          # several solids, or none
         solids = [g for g in loaded["geometry"].values() if len(g.get("faces", ()))]
         if not solids:
