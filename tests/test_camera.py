@@ -142,3 +142,58 @@ def test_fit_camera_frames_the_turned_model():
         lo, hi = n.min(axis=0), n.max(axis=0)
         assert np.allclose((lo[:2] + hi[:2]) / 2, 0, atol=2e-3)
         assert abs(max(hi[0] - lo[0], hi[1] - lo[1]) / 2 - FIT_FILL) < 2e-3
+
+
+def _bumpy_blob(n: int = 90, m: int = 70) -> Mesh:
+    """A closed bumpy surface of n*m vertices (over HULL_MIN_POINTS), most of them inside its hull."""
+    u = np.linspace(0, 2 * np.pi, n, endpoint=False)[:, None]
+    v = np.linspace(0.02, np.pi - 0.02, m)[None, :]
+    r = 1 + 0.15 * np.sin(5 * u) * np.sin(4 * v)
+    pos = np.stack([r * np.sin(v) * np.cos(u), 1.3 * r * np.cos(v), r * np.sin(v) * np.sin(u)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n), np.arange(m - 1), indexing="ij")
+    a, b, c, d = i * m + j, ((i + 1) % n) * m + j, ((i + 1) % n) * m + j + 1, i * m + j + 1
+    tri = np.concatenate([np.stack([a, b, c], -1), np.stack([a, c, d], -1)]).reshape(-1, 3)
+    return Mesh(positions=pos.astype(np.float32), indices=tri.astype(np.uint32))
+
+
+def test_the_hull_is_rented_first_and_frames_the_same():
+    """hull_points hands out every used vertex HULL_RENT times, then the
+    convex hull's vertices; cameras and screen bounds are the same numbers
+    from either (the extremes are hull vertices)."""
+    from toonshade.camera import frame_points, project, screen_bounds
+    from toonshade.mesh.mesh import HULL_MIN_POINTS, HULL_RENT
+    mesh = _bumpy_blob()
+    used = mesh.positions.astype(np.float64)
+    assert len(used) > HULL_MIN_POINTS
+    sizes = [len(mesh.hull_points()) for _ in range(HULL_RENT + 2)]
+    assert sizes[:HULL_RENT] == [len(used)] * HULL_RENT
+    hull = mesh.hull_points()
+    assert sizes[HULL_RENT:] == [len(hull)] * 2 and len(hull) < len(used) / 2
+    assert {tuple(p) for p in hull} <= {tuple(p) for p in used}
+    for az in range(0, 360, 45):
+        for el in (-40, 0, 35):
+            a, e = math.radians(az), math.radians(el)
+            d = (math.cos(e) * math.sin(a), math.sin(e), math.cos(e) * math.cos(a))
+            cam = frame_points(used, 1.25, 45.0, d)
+            assert frame_points(hull, 1.25, 45.0, d) == cam
+            mvp = cam.projection(1.25) @ cam.view
+            assert screen_bounds(project(hull, mvp), (500, 400), 2) == screen_bounds(project(used, mvp), (500, 400), 2)
+    small = Mesh(positions=used[:300].astype(np.float32), indices=np.array([[0, 1, 2]], np.uint32))
+    assert all(len(small.hull_points()) == 3 for _ in range(HULL_RENT + 2))      # few vertices: no hull ever
+
+
+def test_a_still_of_a_large_mesh_imports_no_scipy(tmp_path):
+    import subprocess
+    import sys
+    mesh = _bumpy_blob()
+    path = tmp_path / "blob.ply"
+    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {mesh.vertex_count}\nproperty float x\n"
+              f"property float y\nproperty float z\nelement face {mesh.triangle_count}\n"
+              "property list uchar int vertex_indices\nend_header\n").encode()
+    faces = np.zeros(mesh.triangle_count, dtype=[("n", "u1"), ("i", "<i4", 3)])
+    faces["n"], faces["i"] = 3, mesh.indices
+    path.write_bytes(header + mesh.positions.astype("<f4").tobytes() + faces.tobytes())
+    code = ("import sys, toonshade; r = toonshade.Renderer(96, 96); m = toonshade.load(sys.argv[1]); "
+            "img = r.render(m, style='cel'); print(int((img[..., :3] < 40).all(-1).sum() > 20), 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["1", "False"]

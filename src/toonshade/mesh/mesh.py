@@ -24,6 +24,12 @@ class Material:
 
 #: meshes with more used vertices than this frame and scissor by their convex hull's
 HULL_MIN_POINTS = 4096
+#: how many times :meth:`Mesh.hull_points` hands out every used vertex before it
+#: computes the hull: about as many uses of every point as qhull costs (10-12,
+#: measured on meshes of 12k-50k vertices; importing SciPy, 0.4 s, comes on top).
+#: A frame asks once or twice: a still, or a batch's 4 views in one style, never
+#: pays for a hull; a turntable or the studio buys it within its first frames.
+HULL_RENT = 12
 
 
 @dataclass(eq=False)
@@ -123,24 +129,33 @@ class Mesh:
         return self.positions if used.all() else self.positions[used]
 
     def hull_points(self) -> np.ndarray:
-        """The vertices of the convex hull of the used vertices: what the
-        projected bounds of the model depend on, from any view (their box is
-        the whole model's under any perspective). Small meshes keep every
-        vertex (projecting them costs less than the hull), and so do flat
-        ones (qhull refuses them). Computed once per geometry."""
+        """Points whose projected bounds are the model's from any view (their
+        box is the whole model's under any perspective): the used vertices,
+        or the vertices of their convex hull. The hull is computed for meshes
+        of over :data:`HULL_MIN_POINTS` used vertices once they have been
+        asked for :data:`HULL_RENT` times, "renting" until then (a still never
+        pays for it); the bounds and fit cameras are the same either way (the
+        extremes are hull vertices, computed from the same numbers). Flat
+        meshes keep every vertex (qhull refuses them). Cached per geometry."""
         key = self._geometry_key()
         cached = self.__dict__.get("_hull_cache")
-        if cached is not None and cached[0] == key:
+        if cached is not None and cached[0] == key and cached[2] is None:
             return cached[1]
-        used = self._used_positions()
-        points = np.asarray(used, dtype=np.float64) if len(used) else np.zeros((1, 3))
-        if len(points) > HULL_MIN_POINTS:
+        if cached is not None and cached[0] == key:
+            points, asks = cached[1], cached[2] + 1
+        else:
+            used = self._used_positions()
+            points, asks = (np.asarray(used, dtype=np.float64) if len(used) else np.zeros((1, 3))), 1
+        if len(points) <= HULL_MIN_POINTS:
+            asks = None                                   # small: every vertex, for good
+        elif asks > HULL_RENT:
             try:
                 from scipy.spatial import ConvexHull
                 points = points[ConvexHull(points).vertices]
             except Exception:          # flat or degenerate (qhull refuses): every point counts
                 pass
-        self.__dict__["_hull_cache"] = (key, points)
+            asks = None
+        self.__dict__["_hull_cache"] = (key, points, asks)
         return points
 
     def face_normals(self) -> np.ndarray:
