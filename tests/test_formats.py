@@ -655,3 +655,16 @@ def test_files_without_normals_load_as_if_split_then_smoothed(tmp_path, fmt, kwa
         if a is not None:
             np.testing.assert_array_equal(a, b, err_msg=name)
     assert mode != "auto" or mesh.vertex_count < raw.vertex_count            # smooth vertices are shared again
+
+
+def test_obj_corner_keys_are_numbered_as_numpy_unique_numbers_rows():
+    from toonshade.mesh.obj import _unique_rows
+    rng = np.random.default_rng(9)
+    for nv, nt, nn in [(50, 0, 0), (50, 40, 0), (5, 3, 7), (3000, 2000, 4000), (2 ** 21, 2 ** 21, 2 ** 21)]:
+        keys = np.stack([rng.integers(0, min(nv, 60), 5000), rng.integers(-1, min(nt, 60), 5000) if nt else
+                         np.full(5000, -1), rng.integers(-1, min(nn, 60), 5000) if nn else np.full(5000, -1)], 1)
+        keys[:, 0] = np.minimum(keys[:, 0], nv - 1)
+        want = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        got = _unique_rows(keys, nv, nt, nn)
+        np.testing.assert_array_equal(got[1], want[1])                      # first appearances
+        np.testing.assert_array_equal(got[2], want[2].reshape(-1))           # the same numbering

@@ -95,6 +95,17 @@ def _corners(name: str, tokens: list[str], face_len: list[int], face_line: list[
     return out
 
 
+def _unique_rows(keys: np.ndarray, nv: int, nt: int, nn: int):
+    """``np.unique(keys, axis=0, return_index=True, return_inverse=True)`` for
+    (v, t, n) corner keys (t and n may be -1): the rows packed into one int64
+    in the same order (a tenth of the time), where that fits."""
+    if (nv + 1) * (nt + 1) * (nn + 1) < 2 ** 62:
+        packed = (keys[:, 0] * (nt + 1) + (keys[:, 1] + 1)) * (nn + 1) + (keys[:, 2] + 1)
+        values, first, inverse = np.unique(packed, return_index=True, return_inverse=True)
+        return values, first, inverse.reshape(-1)
+    return np.unique(keys, axis=0, return_index=True, return_inverse=True)
+
+
 def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     text = data.decode("utf-8", errors="replace")
     records: dict[str, list[list[str]]] = {"v": [], "vt": [], "vn": []}
@@ -190,7 +201,7 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
 
     # split vertices wherever corners differ, keeping first-appearance order
     keys = np.stack([tv.reshape(-1), tt.reshape(-1), tn.reshape(-1)], axis=1)
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    _, first, inverse = _unique_rows(keys, len(pos), len(texcoords), len(all_normals))
     order = np.argsort(first)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
