@@ -668,3 +668,60 @@ def test_obj_corner_keys_are_numbered_as_numpy_unique_numbers_rows():
         got = _unique_rows(keys, nv, nt, nn)
         np.testing.assert_array_equal(got[1], want[1])                      # first appearances
         np.testing.assert_array_equal(got[2], want[2].reshape(-1))           # the same numbering
+
+
+def _loop_scan(text: str):
+    """The OBJ scan as a plain loop over lines (what obj._scan does in bulk): the oracle."""
+    out = {"records": {"v": [], "vt": [], "vn": []}, "lines": {"v": [], "vt": [], "vn": []}, "tokens": [],
+           "face_len": [], "face_line": [], "face_mat": [], "face_seen": [], "mtllibs": [], "used": {}}
+    current = -1
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        parts = raw.split()
+        if not parts:
+            continue
+        key = parts[0]
+        if key in ("v", "vt", "vn"):
+            out["records"][key].append(parts)
+            out["lines"][key].append(lineno)
+        elif key == "f":
+            if len(parts) < 4:
+                return f"line {lineno}"
+            out["tokens"] += parts[1:]
+            out["face_len"].append(len(parts) - 1)
+            out["face_line"].append(lineno)
+            out["face_mat"].append(current)
+            out["face_seen"].append([len(out["records"][k]) for k in ("v", "vt", "vn")])
+        elif key == "usemtl":
+            current = out["used"].setdefault(raw.strip()[len("usemtl"):].strip(), len(out["used"]))
+        elif key == "mtllib":
+            out["mtllibs"].append(raw.strip()[len("mtllib"):].strip())
+    return out
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_obj_scan_in_bulk_reads_what_a_loop_over_lines_reads(seed):
+    from toonshade.mesh.obj import _scan
+    rng = np.random.default_rng(seed)
+    pieces = ["v 1 2 3", "v\t0.5  -1 2 0.1 0.2 0.3", "  vt 0.1 0.2", "vn 0 0 1", "f 1 2 3", "f -1 -2 -3 -4",
+              "f 1/1/1 2/1/1 3/1/1", "usemtl red", "usemtl  blue  green ", "mtllib a.mtl", "# f 1 2 3",
+              "o x", "s off", "", "   ", "vp 0.5", "\tf 2 3 1", "usemtl red", "v 4 5 6", "fo 1 2 3"]
+    lines = [str(rng.choice(pieces)) for _ in range(int(rng.integers(5, 200)))] + ["f 1 2 3"]
+    sep = str(rng.choice(["\n", "\r\n", "\r"]))
+    text = sep.join(lines)
+    want = _loop_scan(text)
+    got = _scan(text, "t.obj")
+    assert got.records == want["records"] and got.record_lines == want["lines"]
+    assert got.tokens == want["tokens"] and got.face_len == want["face_len"] and got.face_line == want["face_line"]
+    assert got.face_mat.tolist() == want["face_mat"] and got.face_seen.tolist() == want["face_seen"]
+    assert got.mtllibs == want["mtllibs"] and list(got.used.items()) == list(want["used"].items())
+
+
+def test_obj_scan_reports_the_first_bad_line():
+    from toonshade.mesh.obj import _scan
+    long = "1" * 400
+    with pytest.raises(ModelError, match="line 3: face with 2 corners"):
+        _scan("v 0 0 0\nv 1 0 0\nf 1 2\nf 1 2 " + long + "\n", "t.obj")
+    with pytest.raises(ModelError, match="line 2: a number of 400"):
+        _scan("v 0 0 0\nf 1 2 " + long + "\nf 1 2\n", "t.obj")
+    with pytest.raises(ModelError, match="line 2: a number of 400"):
+        _scan("v 0 0 0\nf 1 " + long + "\n", "t.obj")                 # the long number first, on the same line

@@ -9,6 +9,7 @@ from __future__ import annotations
 import io
 import re
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -106,44 +107,63 @@ def _unique_rows(keys: np.ndarray, nv: int, nt: int, nn: int):
     return np.unique(keys, axis=0, return_index=True, return_inverse=True)
 
 
+@dataclass
+class _Scan:
+    """The records of an OBJ file that a triangle mesh needs, by kind."""
+
+    records: dict            # 'v' / 'vt' / 'vn' -> the records' tokens (the key first)
+    record_lines: dict       # the same -> their 1-based line numbers
+    tokens: list             # every face corner as written, face after face
+    face_len: list           # corners of each face
+    face_line: list          # line of each face
+    face_mat: np.ndarray     # the usemtl in force at each face (-1: none yet)
+    face_seen: np.ndarray    # (F, 3): v, vt, vn records read before each face
+    mtllibs: list
+    used: dict               # usemtl names -> material number, in order of first use
+
+
+def _scan(text: str, name: str) -> _Scan:
+    """Sort the lines by their first token. A line is split as a loop over
+    lines would split it (``splitlines``, then ``split``), and the errors are
+    those of such a loop, the first in the file; the bookkeeping (which
+    records come before each face, which material is in force) is done in
+    bulk: a third of a loop's time."""
+    lines = text.splitlines()
+    split = [line.split() for line in lines]
+    keys = [p[0] if p else "" for p in split]
+    key_of = np.array(keys) if keys else np.zeros(0, "U1")
+    rows = {k: np.flatnonzero(key_of == k).tolist() for k in ("v", "vt", "vn", "f", "usemtl", "mtllib")}
+    faces = rows["f"]
+    short = next((i for i in faces if len(split[i]) < 4), None)
+    long_line = MAX_NUMBER_CHARS + 4          # shorter lines cannot hold a too long number
+    lengths = np.fromiter(map(len, lines), dtype=np.int64, count=len(lines))
+    for i in np.flatnonzero(lengths > long_line).tolist():
+        if short is not None and i > short:
+            break
+        if keys[i] in _NUMBER_RECORDS:
+            check_number_tokens(split[i][1:], name, lambda _, n=i + 1: f"line {n}", 3 if keys[i] == "f" else 1)
+    if short is not None:
+        raise ModelError(name, f"line {short + 1}", f"face with {len(split[short]) - 1} corners (needs at least 3)")
+    used: dict[str, int] = {}
+    materials = [used.setdefault(lines[i].strip()[len("usemtl"):].strip(), len(used)) for i in rows["usemtl"]]
+    at = np.asarray(faces, dtype=np.int64)
+    in_force = np.searchsorted(np.asarray(rows["usemtl"], dtype=np.int64), at) - 1
+    face_mat = np.where(in_force >= 0, np.asarray(materials + [-1], dtype=np.int64)[in_force], -1)
+    seen = np.stack([np.searchsorted(np.asarray(rows[k], dtype=np.int64), at) for k in ("v", "vt", "vn")], axis=1)
+    return _Scan(records={k: [split[i] for i in rows[k]] for k in ("v", "vt", "vn")},
+                 record_lines={k: [i + 1 for i in rows[k]] for k in ("v", "vt", "vn")},
+                 tokens=[t for i in faces for t in split[i][1:]], face_len=[len(split[i]) - 1 for i in faces],
+                 face_line=[i + 1 for i in faces], face_mat=face_mat, face_seen=seen.reshape(-1, 3),
+                 mtllibs=[lines[i].strip()[len("mtllib"):].strip() for i in rows["mtllib"]], used=used)
+
+
 def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     text = data.decode("utf-8", errors="replace")
-    records: dict[str, list[list[str]]] = {"v": [], "vt": [], "vn": []}
-    record_lines: dict[str, list[int]] = {"v": [], "vt": [], "vn": []}
-    tokens: list[str] = []
-    face_len: list[int] = []
-    face_line: list[int] = []
-    face_mat: list[int] = []
-    face_seen: list[tuple[int, int, int]] = []       # v, vt, vn records read before each face
-    mtllibs: list[str] = []
-    used: dict[str, int] = {}
-    current = -1
+    scan = _scan(text, name)
+    records, record_lines, tokens = scan.records, scan.record_lines, scan.tokens
+    face_len, face_line, face_mat, mtllibs, used = scan.face_len, scan.face_line, scan.face_mat, scan.mtllibs, scan.used
     v_rec, vt_rec, vn_rec = records["v"], records["vt"], records["vn"]
-
-    long_line = MAX_NUMBER_CHARS + 4          # shorter lines cannot hold a too long number
-    for lineno, raw in enumerate(text.splitlines(), 1):
-        parts = raw.split()
-        if not parts:
-            continue
-        key = parts[0]
-        if len(raw) > long_line and key in _NUMBER_RECORDS:
-            check_number_tokens(parts[1:], name, lambda i: f"line {lineno}", 3 if key == "f" else 1)
-        if key == "v" or key == "vt" or key == "vn":
-            records[key].append(parts)
-            record_lines[key].append(lineno)
-        elif key == "f":
-            if len(parts) < 4:
-                raise ModelError(name, f"line {lineno}", f"face with {len(parts) - 1} corners (needs at least 3)")
-            tokens += parts[1:]
-            face_len.append(len(parts) - 1)
-            face_line.append(lineno)
-            face_mat.append(current)
-            face_seen.append((len(v_rec), len(vt_rec), len(vn_rec)))
-        elif key == "usemtl":
-            current = used.setdefault(raw.strip()[len("usemtl"):].strip(), len(used))
-        elif key == "mtllib":
-            mtllibs.append(raw.strip()[len("mtllib"):].strip())
-        # comments, o, g, s, l, p, vp, curves...: not needed for a triangle mesh
+    # comments, o, g, s, l, p, vp, curves...: not needed for a triangle mesh
 
     vertex = _vectors(name, "v", v_rec, record_lines["v"], 3)
     pos_line = record_lines["v"]
@@ -165,7 +185,7 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     if len(zero_v):
         raise ModelError(name, f"line {face_line[corner_face[zero_v[0]]]}",
                          "vertex index 0 (OBJ indices start at 1)")
-    seen = np.asarray(face_seen, dtype=np.int64)[corner_face]
+    seen = scan.face_seen[corner_face]
     # positive: 1-based; negative: counting back from the records read so far; 0: absent (t, n)
     resolved = np.where(written > 0, written - 1, np.where(written < 0, seen + written, -1))
     before_start = np.argwhere((written < 0) & (resolved < 0))
