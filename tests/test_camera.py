@@ -185,14 +185,10 @@ def test_the_hull_is_rented_first_and_frames_the_same():
 def test_a_still_of_a_large_mesh_imports_no_scipy(tmp_path):
     import subprocess
     import sys
+    import trimesh
     mesh = _bumpy_blob()
     path = tmp_path / "blob.ply"
-    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {mesh.vertex_count}\nproperty float x\n"
-              f"property float y\nproperty float z\nelement face {mesh.triangle_count}\n"
-              "property list uchar int vertex_indices\nend_header\n").encode()
-    faces = np.zeros(mesh.triangle_count, dtype=[("n", "u1"), ("i", "<i4", 3)])
-    faces["n"], faces["i"] = 3, mesh.indices
-    path.write_bytes(header + mesh.positions.astype("<f4").tobytes() + faces.tobytes())
+    trimesh.Trimesh(mesh.positions, mesh.indices, process=False).export(path, vertex_normal=False)
     code = ("import sys, toonshade; r = toonshade.Renderer(96, 96); m = toonshade.load(sys.argv[1]); "
             "img = r.render(m, style='cel'); print(int((img[..., :3] < 40).all(-1).sum() > 20), 'scipy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True)

@@ -658,16 +658,19 @@ def test_files_without_normals_load_as_if_split_then_smoothed(tmp_path, fmt, kwa
 
 
 def test_obj_corner_keys_are_numbered_as_numpy_unique_numbers_rows():
-    from toonshade.mesh.obj import _unique_rows
+    """The OBJ reader numbers corners by one mixed-radix int64 (corners.combine_keys) instead of
+    the (v, t, n) rows: the same vertices, in the same first-appearance order."""
+    from toonshade.mesh.corners import combine_keys, first_appearance
     rng = np.random.default_rng(9)
     for nv, nt, nn in [(50, 0, 0), (50, 40, 0), (5, 3, 7), (3000, 2000, 4000), (2 ** 21, 2 ** 21, 2 ** 21)]:
         keys = np.stack([rng.integers(0, min(nv, 60), 5000), rng.integers(-1, min(nt, 60), 5000) if nt else
                          np.full(5000, -1), rng.integers(-1, min(nn, 60), 5000) if nn else np.full(5000, -1)], 1)
         keys[:, 0] = np.minimum(keys[:, 0], nv - 1)
-        want = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        got = _unique_rows(keys, nv, nt, nn)
+        want = first_appearance(keys)                                         # np.unique(axis=0) of the rows
+        packed, _ = combine_keys([(keys[:, 0], nv), (keys[:, 1] + 1, nt + 1), (keys[:, 2] + 1, nn + 1)])
+        got = first_appearance(packed)
         np.testing.assert_array_equal(got[1], want[1])                      # first appearances
-        np.testing.assert_array_equal(got[2], want[2].reshape(-1))           # the same numbering
+        np.testing.assert_array_equal(got[0], want[0])                      # the same numbering
 
 
 def _loop_scan(text: str):
@@ -725,3 +728,22 @@ def test_obj_scan_reports_the_first_bad_line():
         _scan("v 0 0 0\nf 1 2 " + long + "\nf 1 2\n", "t.obj")
     with pytest.raises(ModelError, match="line 2: a number of 400"):
         _scan("v 0 0 0\nf 1 " + long + "\n", "t.obj")                 # the long number first, on the same line
+
+
+def test_obj_and_ply_number_vertices_in_the_order_corners_first_use_them():
+    obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 3 1 2\nf 4 3 2\n"
+    mesh = toonshade.load(obj, format="obj", normals="file")
+    np.testing.assert_array_equal(mesh.positions[:, :2], [[0, 1], [0, 0], [1, 0], [1, 1], [0, 1], [1, 0]])
+    np.testing.assert_array_equal(mesh.indices, [[0, 1, 2], [3, 4, 5]])      # flat: each triangle its own
+    mesh = toonshade.load(obj.replace(b"f 3 1 2", b"vn 0 0 1\nf 3//1 1//1 2//1").replace(b"f 4 3 2", b"f 4//1 3//1 2//1"),
+                          format="obj")
+    np.testing.assert_array_equal(mesh.positions[:, :2], [[0, 1], [0, 0], [1, 0], [1, 1]])
+    np.testing.assert_array_equal(mesh.indices, [[0, 1, 2], [3, 0, 2]])
+    ply = (b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+           b"property float nx\nproperty float ny\nproperty float nz\n"
+           b"element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+           b"0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n"
+           b"3 2 0 1 6 0 1 0 0 1 0\n3 3 2 1 6 1 1 0 1 1 0\n")
+    mesh = toonshade.load(ply, format="ply")
+    np.testing.assert_array_equal(mesh.positions[:, :2], [[0, 1], [0, 0], [1, 0], [1, 1]])
+    np.testing.assert_array_equal(mesh.indices, [[0, 1, 2], [3, 0, 2]])

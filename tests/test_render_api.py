@@ -235,3 +235,20 @@ def test_drawing_with_a_style_leaves_it_as_it_was(renderer, name):
     renderer.strokes(mesh, style=style, yaw=0.3, size=(64, 48), hidden=True)
     renderer.scene_camera(mesh, style=style, yaw=0.3, size=(64, 48))
     assert style == before
+
+
+def test_a_mesh_without_normals_draws_faceted(renderer):
+    """The GPU upload gives a mesh without normals its face normals, one
+    vertex per corner: the picture of the same mesh split flat by hand."""
+    s = sphere()
+    bare = Mesh(positions=s.positions, indices=s.indices, normals=None)
+    corner = s.indices.reshape(-1)
+    tri = s.positions[s.indices].astype(np.float64)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n = np.repeat(n / np.linalg.norm(n, axis=1, keepdims=True), 3, axis=0)
+    split = Mesh(positions=s.positions[corner], indices=np.arange(len(corner)).reshape(-1, 3), normals=n)
+    a = renderer.render(bare, style="diffuse", size=(64, 64), camera="fit")
+    b = renderer.render(split, style="diffuse", size=(64, 64), camera="fit")
+    assert np.abs(a.astype(int) - b.astype(int)).max() <= 1
+    smooth = renderer.render(s, style="diffuse", size=(64, 64), camera="fit")
+    assert np.abs(a.astype(int) - smooth.astype(int)).max() > 10            # faceted, not the smooth sphere

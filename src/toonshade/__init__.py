@@ -7,12 +7,12 @@ from .render import Renderer
 
 __version__ = "0.1.0"
 
-__all__ = ["batch", "FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError", "Viewer",
-           "examples", "load", "save_png", "save_svg", "show", "__version__"]
-
 #: the rest of the API, imported on first use (a render, a batch worker, the CLI start without them)
 _LAZY = {"save_svg": ("export.svg", "save_svg"), "batch": ("batching", "batch"), "Viewer": ("notebook", "Viewer"),
          "show": ("notebook", "show"), "examples": ("examples", None)}
+
+__all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError",
+           "load", "save_png", "__version__", *_LAZY]
 
 
 def __getattr__(name: str):

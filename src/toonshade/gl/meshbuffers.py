@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
+from ..mesh.build import flat_arrays
 from ..mesh.mesh import Material, Mesh
-from ..mesh.normals import face_normals
 from .resources import on_release
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "color": "3f", "material_id": "1i"}
@@ -55,13 +55,10 @@ def vertex_data(mesh: Mesh) -> VertexData:
         raise ModelError(mesh.name or "<mesh>", "indices", f"vertex index {int(idx.max())} out of range "
                          f"({len(pos)} vertices)")
     if nrm is None:
-        corner = idx.reshape(-1).astype(np.int64)
-        pos = pos[corner]
-        nrm = np.repeat(face_normals(mesh.positions, idx), 3, axis=0)
-        uv = uv[corner] if uv is not None else None
-        col = col[corner] if col is not None else None
+        flat = flat_arrays(pos, idx, [uv] if uv is not None else [], col)
+        pos, nrm, idx, col = flat["positions"], flat["normals"], flat["indices"], flat["colors"]
+        uv = flat["uv_layers"][0] if uv is not None else None
         vmat = np.repeat(mids, 3).astype(np.int32)
-        idx = np.arange(len(corner), dtype=np.uint32).reshape(-1, 3)
     elif len(mids) and mids.min() != mids.max():
         corner = idx.reshape(-1).astype(np.int64)
         corner_mat = np.repeat(mids.astype(np.int64), 3)

@@ -15,15 +15,19 @@ class _Bands:
 
     def __init__(self, points: np.ndarray, radius: float, lo: np.ndarray, span: float):
         self.x, self.y = points[:, 0], points[:, 1]
-        band = np.floor((self.y - lo[1]) * (1.0 / radius))
+        self.radius, self.lo = radius, lo
         # one band's keys never reach the next's (a margin of the radius either side)
         self.stride = span + 4.0 * radius + 1.0
-        key = band * self.stride + (self.x - lo[0])
+        key = self.keys(points)
         self.order = np.argsort(key, kind="stable")
         self.sorted = key.take(self.order)
-        self.key = key
         # the runs are found a little wide (the keys' rounding); the distance test is exact
         self.slack = radius * (1.0 + 1e-9) + 1e-12 * float(np.abs(key).max(initial=0.0) + self.stride)
+
+    def keys(self, points: np.ndarray) -> np.ndarray:
+        """The key of each of ``points`` (N, 2) on this grid."""
+        band = np.floor((points[:, 1] - self.lo[1]) * (1.0 / self.radius))
+        return band * self.stride + (points[:, 0] - self.lo[0])
 
     def run(self, key: np.ndarray, shift: float):
         """(start, count) of the sorted points with keys within the slack of ``key + shift``."""
@@ -81,10 +85,10 @@ def near_other(queries: np.ndarray, query_label: np.ndarray, points: np.ndarray,
         return out
     lo, span = _frame(points, queries)
     b = _Bands(points, radius, lo, span)
-    q = _Bands(queries, radius, lo, span)               # the queries' keys on the same grid
+    qkey = b.keys(queries)                              # the queries on the points' grid
     label, query_label = np.asarray(label), np.asarray(query_label)
     for shift in (-b.stride, 0.0, b.stride):            # the band above, its own, the band below
-        owner, at = _expand(*b.run(q.key, shift))
+        owner, at = _expand(*b.run(qkey, shift))
         if len(owner) == 0:
             continue
         p = b.order.take(at)

@@ -75,10 +75,12 @@ def corner_mesh_arrays(positions: np.ndarray, faces: np.ndarray,
         return dict(positions=positions, indices=faces, normals=normals,
                     uv_layers=[uvs] if uvs is not None else [], colors=colors,
                     normals_from_file=normals is not None)
-    return _flat(positions, faces, [uvs] if uvs is not None else [], colors)
+    return flat_arrays(positions, faces, [uvs] if uvs is not None else [], colors)
 
 
-def _flat(positions, faces, uv_layers, colors) -> dict:
+def flat_arrays(positions, faces, uv_layers, colors) -> dict:
+    """Mesh arrays with three vertices per triangle carrying its face normal (a faceted look);
+    the uv layers and colours, per position, follow their corners."""
     corner = np.asarray(faces, dtype=np.int64).reshape(-1)
     flat = np.repeat(face_normals(positions, faces), 3, axis=0)
     return dict(positions=positions[corner],
@@ -93,7 +95,7 @@ def flat_layout(mesh):
     """``mesh`` (without normals) with three vertices per triangle carrying its
     face normal: what :func:`corner_mesh_arrays` gives a file without normals."""
     from dataclasses import replace
-    return replace(mesh, **_flat(mesh.positions, mesh.indices, mesh.uv_layers, mesh.colors))
+    return replace(mesh, **flat_arrays(mesh.positions, mesh.indices, mesh.uv_layers, mesh.colors))
 
 
 def color_to_unit(values: np.ndarray) -> np.ndarray:

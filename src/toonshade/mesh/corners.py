@@ -40,6 +40,17 @@ def combine_keys(columns: list[tuple[np.ndarray, int]]) -> tuple[np.ndarray, int
     return key, span
 
 
+def first_appearance(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Number equal keys (M,) as one, or equal rows of (M, k), 0..K-1 in the
+    order each first appears: ``(number of each (M,), its first place (K,))``
+    (the readers keep the file's vertex order so)."""
+    _, first, inverse = np.unique(keys, axis=0 if keys.ndim == 2 else None, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return rank[inverse.reshape(-1)], first[order]
+
+
 def _compress(values: np.ndarray) -> tuple[np.ndarray, int]:
     uniq, inverse = np.unique(values, return_inverse=True)
     return inverse.reshape(-1).astype(np.int64), len(uniq)

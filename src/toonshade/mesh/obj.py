@@ -16,6 +16,7 @@ import numpy as np
 
 from . import sidefiles
 from .build import check_finite, image_to_rgba, triangulate
+from .corners import combine_keys, first_appearance
 from .errors import ModelError
 from .jsonparse import short
 from .limits import MAX_NUMBER_CHARS, check_number_tokens, check_triangles
@@ -96,17 +97,6 @@ def _corners(name: str, tokens: list[str], face_len: list[int], face_line: list[
     return out
 
 
-def _unique_rows(keys: np.ndarray, nv: int, nt: int, nn: int):
-    """``np.unique(keys, axis=0, return_index=True, return_inverse=True)`` for
-    (v, t, n) corner keys (t and n may be -1): the rows packed into one int64
-    in the same order (a tenth of the time), where that fits."""
-    if (nv + 1) * (nt + 1) * (nn + 1) < 2 ** 62:
-        packed = (keys[:, 0] * (nt + 1) + (keys[:, 1] + 1)) * (nn + 1) + (keys[:, 2] + 1)
-        values, first, inverse = np.unique(packed, return_index=True, return_inverse=True)
-        return values, first, inverse.reshape(-1)
-    return np.unique(keys, axis=0, return_index=True, return_inverse=True)
-
-
 @dataclass
 class _Scan:
     """The records of an OBJ file that a triangle mesh needs, by kind."""
@@ -127,7 +117,8 @@ def _scan(text: str, name: str) -> _Scan:
     lines would split it (``splitlines``, then ``split``), and the errors are
     those of such a loop, the first in the file; the bookkeeping (which
     records come before each face, which material is in force) is done in
-    bulk: a third of a loop's time."""
+    bulk: a third of a loop's time. Comments, o, g, s, l, p, vp, curves...
+    are not needed for a triangle mesh."""
     lines = text.splitlines()
     split = [line.split() for line in lines]
     keys = [p[0] if p else "" for p in split]
@@ -148,7 +139,7 @@ def _scan(text: str, name: str) -> _Scan:
     materials = [used.setdefault(lines[i].strip()[len("usemtl"):].strip(), len(used)) for i in rows["usemtl"]]
     at = np.asarray(faces, dtype=np.int64)
     in_force = np.searchsorted(np.asarray(rows["usemtl"], dtype=np.int64), at) - 1
-    face_mat = np.where(in_force >= 0, np.asarray(materials + [-1], dtype=np.int64)[in_force], -1)
+    face_mat = np.asarray(materials + [-1], dtype=np.int64)[in_force]              # -1: before any usemtl
     seen = np.stack([np.searchsorted(np.asarray(rows[k], dtype=np.int64), at) for k in ("v", "vt", "vn")], axis=1)
     return _Scan(records={k: [split[i] for i in rows[k]] for k in ("v", "vt", "vn")},
                  record_lines={k: [i + 1 for i in rows[k]] for k in ("v", "vt", "vn")},
@@ -163,7 +154,6 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
     records, record_lines, tokens = scan.records, scan.record_lines, scan.tokens
     face_len, face_line, face_mat, mtllibs, used = scan.face_len, scan.face_line, scan.face_mat, scan.mtllibs, scan.used
     v_rec, vt_rec, vn_rec = records["v"], records["vt"], records["vn"]
-    # comments, o, g, s, l, p, vp, curves...: not needed for a triangle mesh
 
     vertex = _vectors(name, "v", v_rec, record_lines["v"], 3)
     pos_line = record_lines["v"]
@@ -221,12 +211,12 @@ def read_obj(data: bytes, name: str, path: Path | None) -> Mesh:
 
     # split vertices wherever corners differ, keeping first-appearance order
     keys = np.stack([tv.reshape(-1), tt.reshape(-1), tn.reshape(-1)], axis=1)
-    _, first, inverse = _unique_rows(keys, len(pos), len(texcoords), len(all_normals))
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    indices = rank[inverse.reshape(-1)].reshape(-1, 3)
-    unique_keys = keys[first[order]]
+    # one int64 per corner in the rows' order (a tenth of np.unique(axis=0)'s time)
+    packed, _ = combine_keys([(keys[:, 0], len(pos)), (keys[:, 1] + 1, len(texcoords) + 1),
+                              (keys[:, 2] + 1, len(all_normals) + 1)])
+    vertex, src = first_appearance(packed)
+    indices = vertex.reshape(-1, 3)
+    unique_keys = keys[src]
 
     uv_layers = []
     if (ct >= 0).any():

@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .build import check_finite, corner_mesh_arrays, triangulate
+from .corners import first_appearance
 from .errors import ModelError
 from .limits import check_long_number, check_triangles
 from .mesh import Mesh
-from .normals import face_normals
 
 _TYPES = {"char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "i2", "ushort": "u2",
           "int16": "i2", "uint16": "u2", "int": "i4", "uint": "u4", "int32": "i4", "uint32": "u4",
@@ -337,17 +337,9 @@ def _with_corner_uvs(name, positions, faces, tri, normals, colors, corner_uv, le
     uv = flat_uv.reshape(-1, 2)[tri].reshape(-1, 2)               # per triangle corner
     check_finite(name, uv, "texture", lambda r: f"face corner {r}")
     corner = faces.reshape(-1)
-    if normals is None:
-        n = np.repeat(face_normals(positions, faces), 3, axis=0)
-        return Mesh(positions=positions[corner], indices=np.arange(len(corner)).reshape(-1, 3), normals=n,
-                    normals_from_file=False,
-                    uv_layers=[uv], colors=colors[corner] if colors is not None else None, source_format="ply")
-    keys = np.concatenate([corner[:, None].astype(np.float64), uv], axis=1)
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    src = first[order]
-    return Mesh(positions=positions[corner[src]], indices=rank[inverse.reshape(-1)].reshape(-1, 3),
-                normals=normals[corner[src]], uv_layers=[uv[src]],
+    vertex, src = first_appearance(np.concatenate([corner[:, None].astype(np.float64), uv], axis=1))
+    # without normals in the file, load() gives it the normals asked for (as corner_mesh_arrays(defer_normals))
+    return Mesh(positions=positions[corner[src]], indices=vertex.reshape(-1, 3),
+                normals=normals[corner[src]] if normals is not None else None, normals_from_file=normals is not None,
+                uv_layers=[uv[src]],
                 colors=colors[corner[src]] if colors is not None else None, source_format="ply")
