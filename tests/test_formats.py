@@ -425,12 +425,16 @@ def test_ply_mixed_triangles_and_quads_in_file_order(fmt):
     np.testing.assert_array_equal(tri, np.array(points, np.float32)[[[0, 1, 2], [0, 1, 3], [1, 2, 3]]])
 
 
+#: an ASCII PLY of 4 vertices with normals and 2 faces with per-corner texcoords: the body follows
+TEXCOORD_PLY = (b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                b"property float nx\nproperty float ny\nproperty float nz\n"
+                b"element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+                b"end_header\n")
+
+
 def test_ply_corner_texcoords_split_vertices():
-    data = (b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-            b"property float nx\nproperty float ny\nproperty float nz\n"
-            b"element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
-            b"end_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n1 1 0 0 0 1\n0 1 0 0 0 1\n"
-            b"3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0.5 0.5 1 1 0 1\n")
+    data = TEXCOORD_PLY + (b"0 0 0 0 0 1\n1 0 0 0 0 1\n1 1 0 0 0 1\n0 1 0 0 0 1\n"
+                           b"3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0.5 0.5 1 1 0 1\n")
     mesh = toonshade.load(data, format="ply")
     assert mesh.triangle_count == 2 and mesh.vertex_count == 5        # vertex 0 has two uvs
     np.testing.assert_allclose(mesh.uvs[mesh.indices[1]], [[0.5, 0.5], [1, 1], [0, 1]])
@@ -739,11 +743,8 @@ def test_obj_and_ply_number_vertices_in_the_order_corners_first_use_them():
                           format="obj")
     np.testing.assert_array_equal(mesh.positions[:, :2], [[0, 1], [0, 0], [1, 0], [1, 1]])
     np.testing.assert_array_equal(mesh.indices, [[0, 1, 2], [3, 0, 2]])
-    ply = (b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-           b"property float nx\nproperty float ny\nproperty float nz\n"
-           b"element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"
-           b"0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n"
-           b"3 2 0 1 6 0 1 0 0 1 0\n3 3 2 1 6 1 1 0 1 1 0\n")
+    ply = TEXCOORD_PLY + (b"0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n"
+                          b"3 2 0 1 6 0 1 0 0 1 0\n3 3 2 1 6 1 1 0 1 1 0\n")
     mesh = toonshade.load(ply, format="ply")
     np.testing.assert_array_equal(mesh.positions[:, :2], [[0, 1], [0, 0], [1, 0], [1, 1]])
     np.testing.assert_array_equal(mesh.indices, [[0, 1, 2], [3, 0, 2]])
