@@ -185,6 +185,17 @@ def test_noise_is_seeded():
     assert not np.array_equal(noise_image(3), noise_image(4))
 
 
+def test_the_noise_texture_is_made_for_styles_that_sample_it_only(sphere):
+    """Making the noise costs ~50 ms: a cel frame (no paper, hatching or
+    image-space wobble) makes none; ink's paper grain samples it."""
+    with Renderer(64, 64) as fresh:
+        fresh.render(sphere, style="cel")
+        pipe = fresh._pipeline(resolve_style("cel"))
+        assert len(pipe._noise) == 0
+        fresh.render(sphere, style="ink")
+        assert len(fresh._pipeline(resolve_style("ink"))._noise) == 1
+
+
 def test_wobble_is_deterministic(r, sphere):
     style = resolve_style("sketch")
     a = r.render(sphere, style=style, yaw=0.3)

@@ -362,8 +362,6 @@ class ToonPipeline(Pipeline):
         strokes_on = style.lines.method == "mesh" and half > 0 and scene.source is not None
         self.last_strokes = None
         geom, geom_fbo, mrt = self.gbuffer(target)
-        noise = self.noise(style.seed)
-        noise.use(2)
         gl_state.flat(ctx)
 
         # the background: paper (copied), or cleared; the G-buffer and depth
@@ -517,8 +515,13 @@ class ToonPipeline(Pipeline):
         vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
 
     def _set_common(self, prog, scene: Scene, style) -> None:
-        """What the toon programs share (each declares its own subset)."""
+        """What the toon programs share (each declares its own subset). The
+        noise texture is made and bound for a program that samples it only
+        (hatching, paper, wobble, pencil: making it costs ~50 ms, a cel
+        still's or a batch worker's first frame pays nothing for it)."""
         depth_range(scene.projection)                        # a perspective camera, or a StyleError
+        if prog.get("uNoise", None) is not None:
+            self.noise(style.seed).use(2)
         for name, value in (("uNoise", 2), ("uPixelScale", float(scene.ssaa)),
                             ("uBackground", tuple(scene.background)), ("uPaperColor", tuple(scene.background[:3])),
                             ("uPaperGrain", style.paper.grain), ("uPaperScale", style.paper.scale)):
