@@ -34,6 +34,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 GOAL_TRIANGLES = 50_000           # the goal: >= 60 images/s for cel on meshes up to 50k triangles
+#: the issue that set the goal: "one process ... encodes its [the cel monkey's 512x512] PNG in 10.7 ms"
+GOAL_MACHINE_PILLOW_MS = 10.7
 SHARED = Path(os.environ.get("TOONSHADE_SHARED", ROOT.parent / "shared")) / "models"
 
 
@@ -103,6 +105,38 @@ def make_collection(folder: Path, count: int) -> list[Path]:
         write_ply(path, pos, tri)
         out.append(path)
     return out
+
+
+def compile_package(package) -> str:
+    """Compile the package's modules to bytecode, as ``pip install`` does: a
+    worker process then reads them instead of compiling every module from
+    source at its start (a source checkout run with PYTHONDONTWRITEBYTECODE=1
+    never writes them: ~0.2 s of CPU more per worker)."""
+    import compileall
+    root = Path(package.__file__).resolve().parent
+    ok = compileall.compile_dir(str(root), quiet=1)
+    return f"compiled ({root})" if ok else f"not all compiled ({root})"
+
+
+def reference_encode_ms(repeat: int = 7) -> float | None:
+    """Pillow's PNG encode (zlib, its own filter choice) of the cel monkey
+    at 512x512, median ms: a fixed piece of CPU work that the goal's
+    machine timed when the goal was set (:data:`GOAL_MACHINE_PILLOW_MS`), so
+    that a reader can tell this machine's speed from the code's."""
+    import io
+    from PIL import Image
+    import toonshade
+    path = SHARED / "thesis" / "monkey.json"
+    if not path.is_file():
+        return None
+    with toonshade.Renderer(512, 512) as r:
+        img = r.render(toonshade.load(path), style="cel")
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        Image.fromarray(img).save(io.BytesIO(), format="PNG")
+        times.append(time.perf_counter() - t0)
+    return 1000 * statistics.median(times)
 
 
 def machine_busy_s() -> float | None:
@@ -236,6 +270,12 @@ def main():
     work = args.keep or Path(tempfile.mkdtemp(prefix="toonshade-bench-batch-"))
     models = make_collection(work / "models", args.models)
     import toonshade
+    compiled = compile_package(toonshade)
+    ref = reference_encode_ms()
+    print(f"the package's bytecode: {compiled}; this machine against the one the goal was set on: "
+          + (f"Pillow encodes the cel monkey at 512x512 as PNG in {ref:.1f} ms (that machine: "
+             f"{GOAL_MACHINE_PILLOW_MS} ms)" if ref is not None else f"no {SHARED / 'thesis'}, not measured"),
+          flush=True)
     tris = [len(toonshade.load(m).indices) for m in models]
     print(f"{len(models)} models, {min(tris)}-{max(tris)} triangles (median {int(np.median(tris))}); "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores; "

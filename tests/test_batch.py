@@ -52,7 +52,9 @@ def test_batch_cli_layout_manifest_failures_resume(collection, tmp_path):
     assert res.exit_code == 1, res.output                      # the broken model failed, the rest went on
     assert "toonshade: batch: 4 of 15 images failed (1 model); first:" in res.output
     assert "broken.off" in res.output.splitlines()[-1]
-    rows = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    lines = (out / "manifest.jsonl").read_text().splitlines()
+    rows = [json.loads(line) for line in lines]
+    assert lines == [json.dumps(r, sort_keys=True) for r in rows]        # canonical JSON text, a row a line
     # order: sources in order (folder sorted, recursive), then styles, then views
     views = ["az000_el20", "az180_el20"]
     expected = [(m, st, v) for m in ("spot.obj", "broken.off", "teapot.stl") for st in ("cel", "ink") for v in views]
@@ -114,6 +116,23 @@ def test_batch_cli_layout_manifest_failures_resume(collection, tmp_path):
     changed = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
     assert all((out / f).stat().st_mtime_ns != stamps[f] for r in changed if not r["error"]
                for f in r["files"].values())
+
+
+def test_style_parameters_encoded_once_give_the_same_text():
+    """The driver encodes a style's parameters once (batching.run._Encoded);
+    a row's text is json.dumps's all the same, key order and unicode included."""
+    from toonshade.batching.run import _Encoded
+    enc = _Encoded()
+    style = toonshade.styles.resolve_style("cel")
+    params = enc.parameters(style)
+    assert enc.parameters(style) is params and params["lines"]["width"] > 0
+    row = {"view": "az000", "style_parameters": params, "camera": {"K": [[1.5, 0, 2]], "near": 0.1},
+           "error": None, "model": "d\u00e9j\u00e0.obj", "files": {}}
+    assert enc.dumps(row, "style_parameters") == json.dumps(row, sort_keys=True)
+    again = json.loads(json.dumps(row))                  # equal parameters, another object: encoded afresh
+    assert enc.dumps(again, "style_parameters") == json.dumps(again, sort_keys=True)
+    key = {"style": params, "size": [64, 64], "model_sha256": None, "view": {"camera": Path("x")}}
+    assert enc.dumps(key, "style", str) == json.dumps(key, sort_keys=True, default=str)
 
 
 def test_aov_of_a_facing_quad_is_exact(tmp_path):

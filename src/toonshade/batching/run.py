@@ -51,6 +51,35 @@ def style_parameters(style) -> dict:
     return _jsonable(style)
 
 
+class _Encoded:
+    """JSON text of a batch's rows and keys (the text ``json.dumps(data,
+    sort_keys=True)`` gives) with each style's parameters, the bulk of a row,
+    encoded once per style rather than once per image: the driver shares the
+    cores with the workers, and re-encoding them cost it ~1 ms an image."""
+
+    def __init__(self):
+        self._styles: dict[int, tuple] = {}      # id(style) -> (style: keeps the id its own, parameters)
+        self._text: dict[int, str] = {}          # id(parameters) -> their JSON text
+
+    def parameters(self, style) -> dict:
+        """:func:`style_parameters` of ``style``: the same object for the same style."""
+        got = self._styles.get(id(style))
+        if got is None:
+            params = style_parameters(style)
+            got = self._styles[id(style)] = (style, params)
+            self._text[id(params)] = json.dumps(params, sort_keys=True)
+        return got[1]
+
+    def dumps(self, data: dict, key: str, default=None) -> str:
+        """``json.dumps(data, sort_keys=True, default=default)``; ``data[key]``'s
+        text from the cache when it is parameters this object made."""
+        text = self._text.get(id(data.get(key)))
+        if text is None:
+            return json.dumps(data, sort_keys=True, default=default)
+        parts = {k: text if k == key else json.dumps(v, sort_keys=True, default=default) for k, v in data.items()}
+        return "{" + ", ".join(f"{json.dumps(k)}: {parts[k]}" for k in sorted(parts)) + "}"
+
+
 def _num(x: float) -> str:
     return f"{int(round(x)):03d}" if abs(x - round(x)) < 1e-9 else f"{x:07.3f}"
 
@@ -186,6 +215,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     jobs: list[Job] = []
     plan: list[tuple[Entry, list]] = []      # entry, [(row, None) done | (None, job index) to draw]
     style_cache: dict = {}
+    encoded = _Encoded()
     for index, (entry, stem) in enumerate(zip(entries, stems)):
         model = str(entry.path)
         try:
@@ -222,7 +252,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
                 job = by_load[load_key] = Job(len(jobs), model, load_kwargs, str(outdir), size, formats, aov,
                                               png_level=png_level, model_bytes=model_bytes)
                 jobs.append(job)
-            params = style_parameters(style)
+            params = encoded.parameters(style)
             for vname, view, vspec in entry_views:
                 if "camera_file" not in vspec:
                     spec = vspec
@@ -237,7 +267,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
                 key_data = {"model_sha256": sha, "load": load_kwargs, "style": params, "view": spec,
                             "size": list(size), "formats": list(formats), "aov": list(aov), "png_level": png_level,
                             "toonshade": __version__}
-                params_hash = hashlib.sha256(json.dumps(key_data, sort_keys=True, default=str).encode()).hexdigest()
+                params_hash = hashlib.sha256(encoded.dumps(key_data, "style", str).encode()).hexdigest()
                 row = {"model": model, "model_sha256": sha, "stem": stem, "style": style_name,
                        "style_parameters": params, "view": vname, "view_spec": spec, "size": list(size),
                        "load": load_kwargs, "params_hash": params_hash}
@@ -266,6 +296,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
         bar = tqdm(total=total, unit="img", desc="toonshade batch", dynamic_ncols=True, smoothing=0.1)
         own_bar = True
     done: dict[int, list[dict]] = {}
+    lines: dict[int, str] = {}                       # id(row) -> its line (the journal's, the manifest's)
+    by_index = {j.index: j for j in jobs}
     partial = outdir / (MANIFEST + ".partial")
     from .executor import make_executor
     ex = executor if executor is not None else make_executor(workers, ray, gpus_per_worker)
@@ -273,8 +305,11 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
         with open(partial, "a", encoding="utf-8") as log:
             for index, rows, st in ex.results(longest_first(jobs)):     # the manifest is put in order below
                 done[index] = rows
-                for row in rows:
-                    log.write(json.dumps(row, sort_keys=True) + "\n")
+                for frame, row in zip(by_index[index].frames, rows):   # rows come back in frame order
+                    if row.get("style_parameters") == frame.row["style_parameters"]:
+                        row["style_parameters"] = frame.row["style_parameters"]     # the driver's (encoded) copy
+                    lines[id(row)] = line = encoded.dumps(row, "style_parameters")
+                    log.write(line + "\n")
                 log.flush()
                 if stats is not None:
                     stats.append(st)
@@ -290,7 +325,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     for entry, slots in plan:
         for row, job_index in slots:
             out_rows.append(row if row is not None else next(by_job[job_index]))
-    _write_atomic(outdir / MANIFEST, (json.dumps(r, sort_keys=True) for r in out_rows))
+    _write_atomic(outdir / MANIFEST, (lines.get(id(r)) or encoded.dumps(r, "style_parameters") for r in out_rows))
     partial.unlink(missing_ok=True)
     return out_rows
 
