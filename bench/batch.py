@@ -13,7 +13,11 @@ a user passes ``--ray ADDRESS``) is timed and printed on its own; the actors'
 start (imports, GL context) is counted, as the pool's workers' is. Each line
 carries the 1-minute load average when it finished and ``other_load``, the share
 of the machine's CPU that other processes used during the run (a shared machine
-is noisy: a figure is this machine's only where that is near 0).
+is noisy: a figure is this machine's only where that is near 0). Before any
+run it compiles the package's bytecode (as ``pip install`` does) and times a
+fixed piece of CPU work that the goal's issue timed on its machine (Pillow's
+PNG encode of the cel monkey at 512x512), so that a slower machine can be
+told from slower code.
 
     .venv/bin/python bench/batch.py [--models 100] [--size 512] [--no-ray] [--repeat N] [--json out.json]
 """
