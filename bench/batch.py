@@ -321,7 +321,10 @@ def main():
                 f"others used {100 * (b['other_load'] or 0):.0f}% of the CPU")
 
     one, two = best["one"]["images_per_s"], best["two"]["images_per_s"]
-    print(f"1 worker: {fig('one')}; 2 workers: {fig('two')}; 2 workers / 1 worker: {two / one:.2f}x ({how}mix)",
+    # within one repetition the two ran minutes apart, on the same VM moment (its speed drifts)
+    paired = [t["images_per_s"] / o["images_per_s"] for o, t in zip(runs["one"], runs["two"])]
+    each = f"; within each repetition: {', '.join(f'{r:.2f}x' for r in paired)}" if len(paired) > 1 else ""
+    print(f"1 worker: {fig('one')}; 2 workers: {fig('two')}; 2 workers / 1 worker: {two / one:.2f}x ({how}mix{each})",
           flush=True)
     scaling = machine_scaling()
     print(f"this machine, 2 processes of independent array + Python work / 1: {scaling:.2f}x (the ceiling on "
