@@ -268,8 +268,9 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
                             "size": list(size), "formats": list(formats), "aov": list(aov), "png_level": png_level,
                             "toonshade": __version__}
                 params_hash = hashlib.sha256(encoded.dumps(key_data, "style", str).encode()).hexdigest()
+                # (the style's parameters join the row in this process: a worker has no use for them)
                 row = {"model": model, "model_sha256": sha, "stem": stem, "style": style_name,
-                       "style_parameters": params, "view": vname, "view_spec": spec, "size": list(size),
+                       "view": vname, "view_spec": spec, "size": list(size),
                        "load": load_kwargs, "params_hash": params_hash}
                 key = (model, stem, style_name, vname)
                 prev = old.get(key)
@@ -278,7 +279,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
                     slots.append((prev, None))
                     continue
                 if read_error is not None:
-                    slots.append((dict(row, error=read_error, files={}, seconds=0.0), None))
+                    slots.append((dict(row, style_parameters=params, error=read_error, files={}, seconds=0.0), None))
                     continue
                 slots.append((None, job.index))
                 job.frames.append(Frame(style_name, style, vname, view, row, files))
@@ -306,8 +307,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
             for index, rows, st in ex.results(longest_first(jobs)):     # the manifest is put in order below
                 done[index] = rows
                 for frame, row in zip(by_index[index].frames, rows):   # rows come back in frame order
-                    if row.get("style_parameters") == frame.row["style_parameters"]:
-                        row["style_parameters"] = frame.row["style_parameters"]     # the driver's (encoded) copy
+                    row["style_parameters"] = encoded.parameters(frame.style)      # encoded once, here
                     lines[id(row)] = line = encoded.dumps(row, "style_parameters")
                     log.write(line + "\n")
                 log.flush()

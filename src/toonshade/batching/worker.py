@@ -27,7 +27,8 @@ class Frame:
     style: object                     # a Style
     view_name: str
     view: object                      # a ViewCamera (fit from a direction) or a Camera (from a file)
-    row: dict                         # the manifest row so far (the driver's: model, style, view, params)
+    row: dict                         # the manifest row so far (the driver's: model, style, view; it adds
+                                      # the style's parameters to what comes back)
     files: dict                       # kind -> path relative to the output folder
 
 

@@ -76,6 +76,7 @@ from .base import GPU, MATERIAL, Pipeline, Scene, StyleError, Target, bind_base_
 TONE_CODES = {"bands": 0, "ramp": 1, "gooch": 2, "flat": 3, "none": 4}
 NOISE_SIZE = 256          # keep in step with toon_noise.glsl
 NOISE_FEATURE = 16.0
+NOISE_UNIT = 2            # the texture unit of uNoise
 #: noise textures (one per seed) and ramp images a pipeline keeps
 TEXTURE_CACHE_SIZE = 8
 
@@ -521,8 +522,9 @@ class ToonPipeline(Pipeline):
         still's or a batch worker's first frame pays nothing for it)."""
         depth_range(scene.projection)                        # a perspective camera, or a StyleError
         if prog.get("uNoise", None) is not None:
-            self.noise(style.seed).use(2)
-        for name, value in (("uNoise", 2), ("uPixelScale", float(scene.ssaa)),
+            self.noise(style.seed).use(NOISE_UNIT)
+            set_uniform(prog, "uNoise", NOISE_UNIT)
+        for name, value in (("uPixelScale", float(scene.ssaa)),
                             ("uBackground", tuple(scene.background)), ("uPaperColor", tuple(scene.background[:3])),
                             ("uPaperGrain", style.paper.grain), ("uPaperScale", style.paper.scale)):
             set_uniform_if_declared(prog, name, value)
