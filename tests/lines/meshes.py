@@ -84,3 +84,58 @@ def big_sphere(triangles: int = 1_000_000) -> Mesh:
     p = m.positions.astype(np.float64)
     bump = 1.0 + 0.08 * np.sin(5 * np.arctan2(p[:, 2], p[:, 0])) * np.sin(4 * np.arccos(np.clip(p[:, 1], -1, 1)))
     return Mesh(positions=(p * bump[:, None]).astype(np.float32), indices=m.indices, name="bumpy_sphere")
+
+
+def icosahedron(radius: float = 1.0, subdivide: int = 0, bumps: float = 0.0, seed: int = 0) -> Mesh:
+    """An icosahedron (``subdivide`` times split in four and pushed to the
+    sphere; ``bumps``: radial noise of that share), shared vertices and no
+    normals: the coarse, smooth-shaded case (its dihedral angles, 42 degrees
+    and less, are under the crease angle)."""
+    t = (1.0 + 5 ** 0.5) / 2.0
+    pos = np.array([(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
+                    (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)], float)
+    faces = np.array([(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+                      (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
+                      (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)])
+    pos = list(pos / np.linalg.norm(pos, axis=1, keepdims=True))
+    for _ in range(subdivide):
+        mid: dict = {}
+
+        def middle(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mid:
+                m = pos[a] + pos[b]
+                pos.append(m / np.linalg.norm(m))
+                mid[key] = len(pos) - 1
+            return mid[key]
+        new = []
+        for a, b, c in faces:
+            ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
+            new += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        faces = np.array(new)
+    pos = np.array(pos)
+    if bumps:
+        pos *= 1.0 + bumps * np.random.default_rng(seed).uniform(-1, 1, (len(pos), 1))
+    return Mesh(positions=(pos * radius).astype(np.float32), indices=faces.astype(np.uint32), name="icosahedron",
+                normals_from_file=False)
+
+
+def cylinder(segments: int = 12, radius: float = 0.6, height: float = 2.0, caps: bool = True) -> Mesh:
+    """A ``segments``-sided cylinder along y with shared vertices (its side
+    smooth-shaded, the caps' rims creases) and no normals."""
+    a = np.linspace(0, 2 * np.pi, segments, endpoint=False)
+    ring = np.stack([radius * np.cos(a), np.zeros(segments), -radius * np.sin(a)], axis=1)
+    top, bottom = ring + (0, height / 2, 0), ring - (0, height / 2, 0)
+    pos = [*bottom, *top]
+    idx = []
+    for i in range(segments):
+        j = (i + 1) % segments
+        idx += [(i, j, segments + j), (i, segments + j, segments + i)]
+    if caps:
+        pos += [(0, -height / 2, 0), (0, height / 2, 0)]
+        cb, ct = 2 * segments, 2 * segments + 1
+        for i in range(segments):
+            j = (i + 1) % segments
+            idx += [(cb, j, i), (ct, segments + i, segments + j)]
+    return Mesh(positions=np.array(pos, np.float32), indices=np.array(idx, np.uint32), name="cylinder",
+                normals_from_file=False)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from toonshade.lines import topology
-from toonshade.lines.features import camera_in_model, find_segments
+from toonshade.lines.features import FACE, SMOOTH, camera_in_model, face_contours, find_segments
 from toonshade.lines.topology import BOUNDARY, CONTOUR, CREASE
 
 from .conftest import corner_view, front_view
@@ -16,8 +16,9 @@ def test_sphere_contour_is_the_tangent_circle():
     model, view, _ = front_view(5.0)
     eye = camera_in_model(view @ model)
     assert np.allclose(eye, (0, 0, 5))
-    segs = find_segments(topology(m), eye, {CONTOUR})
-    assert len(segs) > 100 and (segs.kind == CONTOUR).all()
+    every = find_segments(topology(m), eye, {CONTOUR})
+    assert len(every) > 100 and (every.kind == CONTOUR).all()
+    segs = every.take(np.flatnonzero(every.role == SMOOTH))
     pts = np.concatenate([segs.p0, segs.p1])
     # the contour of the unit sphere seen from distance 5 is the circle z = 1/5, radius sqrt(24)/5
     # (its points lie on the mesh's chords, so a little inside the sphere)
@@ -27,6 +28,25 @@ def test_sphere_contour_is_the_tangent_circle():
     # each crossing of a smooth edge is one node shared by two segments: a closed loop
     nodes, counts = np.unique(np.concatenate([segs.node0, segs.node1]), return_counts=True)
     assert (counts == 2).all()
+
+
+def test_sphere_face_contour_is_the_polygons_front_back_boundary():
+    m = sphere(rings=48, segments=96)
+    topo = topology(m)
+    eye = np.array([0.0, 0.0, 5.0])
+    segs = face_contours(topo, eye)
+    assert len(segs) > 100 and (segs.role == FACE).all()
+    # every segment is a whole mesh edge between a face towards the camera and one away from it
+    faces = topo.edge_faces[segs.element]
+    g = topo.face_d[faces] - np.einsum("ijk,k->ij", topo.face_normals[faces], eye)
+    assert ((g[:, 0] < 0) != (g[:, 1] < 0)).all()
+    ends = topo.positions[topo.edge_vertices[segs.element]]
+    assert np.allclose(np.sort(np.stack([segs.p0, segs.p1], 1), 1), np.sort(ends, 1))
+    # the nodes are welded vertices, each on two segments: closed loops on the mesh
+    nodes, counts = np.unique(np.concatenate([segs.node0, segs.node1]), return_counts=True)
+    assert nodes.max() < topo.vertex_count and (counts % 2 == 0).all()
+    # it lies on the tangent circle within a chord's sagitta (z = 1/5)
+    assert np.allclose(np.concatenate([segs.p0, segs.p1])[:, 2], 0.2, atol=0.05)
 
 
 def test_cube_corner_view_contour_edges():

@@ -38,6 +38,13 @@ from .topology import CONTOUR, Topology
 #: ``tan`` of a smooth-contour segment: the surface is seen edge-on there
 EDGE_ON = 1e3
 
+#: ``Segments.role``: where a segment lies. ``EXACT``: on the mesh's edges as
+#: the polygons are rasterised (static edges, contours along sharp edges);
+#: ``SMOOTH``: the interpolated contour, inside the polygons; ``FACE``: the
+#: polygonal contour of smooth edges, drawn where the smooth one is not
+#: (:func:`toonshade.lines.visibility.classify` states the rule)
+EXACT, SMOOTH, FACE = 0, 1, 2
+
 
 @dataclass(eq=False)
 class Segments:
@@ -51,14 +58,19 @@ class Segments:
     element: np.ndarray     # (S,) int64: face (smooth contour) or edge id
     tan: np.ndarray         # (S,) tan of the angle between the view ray and the surface normal
     behind: np.ndarray      # (S,) bool: on faces that all face away (hidden without a depth test)
+    role: np.ndarray        # (S,) int8: EXACT, SMOOTH or FACE
+
+    FIELDS = ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind", "role")
 
     def __len__(self) -> int:
         return len(self.kind)
 
+    def take(self, index: np.ndarray) -> "Segments":
+        return Segments(*(getattr(self, name).take(index, axis=0) for name in self.FIELDS))
+
     @staticmethod
     def concatenate(parts: list["Segments"]) -> "Segments":
-        return Segments(*(np.concatenate([getattr(p, name) for p in parts]) for name in
-                          ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind")))
+        return Segments(*(np.concatenate([getattr(p, name) for p in parts]) for name in Segments.FIELDS))
 
 
 def camera_in_model(model_view: np.ndarray) -> np.ndarray:
@@ -103,7 +115,7 @@ def smooth_contours(topo: Topology, eye: np.ndarray, g_fan: np.ndarray | None = 
     p1, n1 = crossing(2, 0, c2)                                   # side k_same + 2
     m = len(mixed)
     return Segments(p0, p1, n0, n1, np.full(m, CONTOUR, np.int8), mixed.astype(np.int64),
-                    np.full(m, EDGE_ON), np.zeros(m, bool))
+                    np.full(m, EDGE_ON), np.zeros(m, bool), np.full(m, SMOOTH, np.int8))
 
 
 def _kept(topo: Topology, key, make):
@@ -171,7 +183,7 @@ def sharp_contours(topo: Topology, g_fan: np.ndarray) -> Segments:
     m = len(row)
     return Segments(p0 + ta_[:, None] * (p1 - p0), p0 + tb_[:, None] * (p1 - p0), nodes_a.reshape(-1).take(at),
                     nodes_b.reshape(-1).take(at), np.full(m, CONTOUR, np.int8), se64.take(row),
-                    np.full(m, EDGE_ON), np.zeros(m, bool))
+                    np.full(m, EDGE_ON), np.zeros(m, bool), np.zeros(m, np.int8))
 
 
 def _sharp_table(topo: Topology) -> tuple:
@@ -232,7 +244,41 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
     cos = np.clip(cos, 1e-3, 1.0)
     tan = np.sqrt(1.0 - cos * cos) / cos
     behind = ~(f0 | f1)
-    return Segments(p0, p1, v[:, 0].copy(), v[:, 1].copy(), kind, edges.astype(np.int64), tan, behind)
+    return Segments(p0, p1, v[:, 0].copy(), v[:, 1].copy(), kind, edges.astype(np.int64), tan, behind,
+                    np.zeros(len(edges), np.int8))
+
+
+def _face_table(topo: Topology) -> tuple:
+    """The edges that can carry the polygonal contour :func:`face_contours`
+    draws: two faces with an area, smooth (sharp edges have their own
+    contour), no static kind (drawn as that), with their faces and ends."""
+    def make():
+        ef = topo.edge_faces
+        ok = (ef[:, 1] >= 0) & topo.edge_smooth
+        ok &= topo.solid.take(ef[:, 0].clip(0)) & topo.solid.take(ef[:, 1].clip(0))
+        ok[topo.static_edges] = False
+        e = np.flatnonzero(ok)
+        ev = topo.edge_vertices.take(e, axis=0)
+        return (e, np.ascontiguousarray(ef[e, 0]), np.ascontiguousarray(ef[e, 1]), np.ascontiguousarray(ev[:, 0]),
+                np.ascontiguousarray(ev[:, 1]), topo.positions.take(ev[:, 0], axis=0),
+                topo.positions.take(ev[:, 1], axis=0))
+    return _kept(topo, "face contour edges", make)
+
+
+def face_contours(topo: Topology, eye: np.ndarray) -> Segments:
+    """The polygonal contour over smooth edges: the edges between a face
+    that faces the camera and one that faces away (face normals). Exact for
+    the polygons the depth buffer holds, so it is what the rasterised
+    silhouette is made of; its nodes are the welded vertices."""
+    e, f0, f1, v0, v1, p0, p1 = _face_table(topo)
+    if len(e) == 0:
+        return _empty()
+    front = (topo.face_d - topo.face_normals @ eye) < 0
+    at = np.flatnonzero(front.take(f0) != front.take(f1))
+    m = len(at)
+    return Segments(p0.take(at, axis=0), p1.take(at, axis=0), v0.take(at), v1.take(at),
+                    np.full(m, CONTOUR, np.int8), e.take(at).astype(np.int64), np.full(m, EDGE_ON),
+                    np.zeros(m, bool), np.full(m, FACE, np.int8))
 
 
 def _edge_lengths(topo: Topology) -> np.ndarray:
@@ -252,6 +298,7 @@ def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:
     if CONTOUR in kinds:
         g_fan = topo.fan_d - topo.fan_normals @ eye
         parts.append(smooth_contours(topo, eye, g_fan))
+        parts.append(face_contours(topo, eye))
         sharp = sharp_contours(topo, g_fan)
         parts.append(sharp)
         if len(sharp):
@@ -269,4 +316,4 @@ def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:
 def _empty() -> Segments:
     z3 = np.zeros((0, 3))
     zi = np.zeros(0, np.int64)
-    return Segments(z3, z3, zi, zi, np.zeros(0, np.int8), zi, np.zeros(0), np.zeros(0, bool))
+    return Segments(z3, z3, zi, zi, np.zeros(0, np.int8), zi, np.zeros(0), np.zeros(0, bool), np.zeros(0, np.int8))

@@ -23,6 +23,22 @@ pixels and, per sample, the window depth its neighbourhood's deepest texel
 must reach (the rule above in the depth buffer's terms; window depth is
 monotonic in eye depth), so that the test after the depth is a gather, a
 maximum and a compare.
+Which contour is drawn, so that it agrees with the rasterised polygons: the
+smooth contour (interpolated from the vertex normals) lies inside the
+polygons, a little or, on a coarse mesh, far; the polygonal contour (edges
+between faces towards and away from the camera) is what the depth buffer's
+silhouette is made of. The rule (:func:`_disagree`):
+
+* the outline against the background is the polygonal contour's: its
+  samples whose neighbourhood reaches the background are drawn;
+* a smooth-contour sample is drawn where it lies within ``agree`` pixels
+  (:data:`AGREE`) of the polygonal contour (seen or not), and not within
+  ``agree`` of that outline;
+* the polygonal contour inside the outline is drawn where it is seen and no
+  drawn smooth-contour sample lies within ``agree`` + ``step`` of it.
+
+So the outline is whole and exact, dense models keep their smooth inner
+contours, and coarse ones get their polygons'.
 Runs of one visibility shorter than ``min_run`` pixels inside a segment are
 given to their neighbours (a stub of a hidden edge poking out at a corner,
 a speck of a visible one behind a silhouette), then segments are cut where
@@ -34,7 +50,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .features import EDGE_ON, Segments
+from .features import EDGE_ON, EXACT, FACE, SMOOTH, Segments
+from .near import near_other
+
+#: pixels: how close the smooth contour must lie to the polygonal one to be drawn (:func:`_disagree`)
+AGREE = 2.0
 
 #: node ids from here on are cut points (ends that meet nothing)
 CUT_NODE = np.int64(1) << np.int64(60)
@@ -130,6 +150,7 @@ class Samples:
     new_segment: np.ndarray | None = None  # (T - 1,) sample i + 1 starts another segment than sample i
     inv_n: np.ndarray | None = None        # (S,) 1 / samples per segment
     taps_kept: tuple | None = None         # (window key, :func:`taps`) of the depth window last asked for
+    role: np.ndarray | None = None         # (T,) Segments.role of each sample, where there are FACE ones
 
 
 def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
@@ -143,8 +164,7 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     near = 1e-9
     if proj.perspective and s and not (c[:, 3] > near).all():     # behind the camera: not drawn
         keep = np.flatnonzero((c[:s, 3] > near) & (c[s:, 3] > near))
-        segs = Segments(*(getattr(segs, n).take(keep, axis=0) for n in
-                          ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind")))
+        segs = segs.take(keep)
         c = np.concatenate([c[:s].take(keep, axis=0), c[s:].take(keep, axis=0)])
         s = len(segs)
     if s == 0:
@@ -193,13 +213,44 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     out.n, out.start, out.sid, out.k, out.qx, out.qy, out.threshold = n, start, sid, k, qx, qy, threshold
     out.new_segment = sid[1:] != sid[:-1]
     out.inv_n = 1.0 / n
+    roles = segs.role.take(sid)
+    if (roles == FACE).any():
+        out.role = roles
     return out
+
+
+def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, cover: float) -> np.ndarray:
+    """The samples not drawn, by the rule that makes the contour agree with
+    the rasterised polygons (see the module). ``open_``: the sample's
+    neighbourhood reaches the background."""
+    role = smp.role
+    smooth, face = np.flatnonzero(role == SMOOTH), np.flatnonzero(role == FACE)
+    pts = np.empty((len(role), 2))
+    pts[:, 0], pts[:, 1] = smp.qx, smp.qy
+    drop = np.ones(len(role), bool)
+    drop[role == EXACT] = False
+    outline = vis.take(face) & open_.take(face)                    # the polygons' silhouette: always drawn
+    drop[face.compress(outline)] = False
+    if len(smooth) == 0:
+        drop[face.compress(vis.take(face))] = False
+        return drop
+    zs, zf = np.zeros(len(smooth), np.int8), np.zeros(len(face), np.int8)
+    ps, pf = pts.take(smooth, axis=0), pts.take(face, axis=0)
+    agrees = near_other(ps, zs, pf, zf + 1, radius)
+    agrees &= ~near_other(ps, zs, pf.compress(outline, axis=0), np.ones(int(outline.sum()), np.int8), radius)
+    drop[smooth.compress(agrees)] = False
+    drawn = agrees & vis.take(smooth)
+    inner = vis.take(face) & ~outline
+    fill = ~near_other(pf.compress(inner, axis=0), np.zeros(int(inner.sum()), np.int8), ps.compress(drawn, axis=0),
+                       np.ones(int(drawn.sum()), np.int8), radius + cover)
+    drop[face.compress(inner).compress(fill)] = False
+    return drop
 
 
 def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale: float = 1.0,
              origin: tuple[int, int] = (0, 0), step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
              max_tan: float = 4.0, min_run: float = 2.5, jump: float = 3.0, max_samples: int = 512,
-             samples: Samples | None = None, visible_only: bool = False) -> Pieces:
+             samples: Samples | None = None, visible_only: bool = False, agree: float = AGREE) -> Pieces:
     """Cut ``segs`` into visible and hidden pieces (see the module). With
     ``depth`` None every piece not ``behind`` counts as visible. ``samples``:
     :func:`sample` of ``segs`` with these parameters, made beforehand (while
@@ -218,33 +269,51 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     if s == 0:
         z2, zi = np.zeros((0, 2)), np.zeros(0, np.int64)
         return Pieces(segs.p0, segs.p1, z2, z2, zi, zi, segs.kind, segs.element, np.zeros(0, bool))
-    if depth is None:
-        return _whole(segs, q0, q1, ~segs.behind, visible_only)
+    if depth is None:                                             # no depth: the smooth contour stands alone
+        shown = _whole(segs, q0, q1, ~segs.behind, visible_only)
+        return shown.take(np.flatnonzero(segs.role != FACE)) if (segs.role == FACE).any() \
+            else shown
     sid, start, k = samples.sid, samples.start, samples.k
     total = len(sid)
     inv_n = samples.inv_n
     new_segment = samples.new_segment
-    vis = _test(samples, depth, proj, scale, origin)
+    vis, open_ = _test(samples, depth, proj, scale, origin)
+    drop = _disagree(samples, vis, open_, agree, step) if samples.role is not None else None
     # fast path: segments of one visibility throughout
     change = vis[1:] != vis[:-1]
+    if drop is not None:
+        change |= drop[1:] != drop[:-1]
     inner = change & ~new_segment
     if not inner.any():
-        return _whole(segs, q0, q1, vis.take(start), visible_only)
+        keep = None if drop is None else np.flatnonzero(~drop.take(start))
+        whole = _whole(segs, q0, q1, vis.take(start), visible_only and keep is None)
+        if keep is None:
+            return whole
+        whole = whole.take(keep)
+        return whole.take(np.flatnonzero(whole.visible)) if visible_only else whole
     # short runs cleaned in the segments that change visibility (the rest have one run each)
     mixed = np.zeros(s, bool)
     mixed[sid[1:][inner]] = True
     at = np.flatnonzero(mixed.take(sid))
-    cleaned = _clean_runs(vis.take(at), sid.take(at), samples.length * inv_n, min_run)
-    if cleaned is not None:
-        vis[at] = cleaned
-        change = vis[1:] != vis[:-1]
-    # runs: cut points where visibility changes within a segment
+    sample_len = samples.length * inv_n
+    for flags in (vis, drop):
+        if flags is None:
+            continue
+        cleaned = _clean_runs(flags.take(at), sid.take(at), sample_len, min_run)
+        if cleaned is not None:
+            flags[at] = cleaned
+    change = vis[1:] != vis[:-1]
+    if drop is not None:
+        change |= drop[1:] != drop[:-1]
+    # runs: cut points where visibility (or what is drawn) changes within a segment
     brk = np.ones(total, bool)
     np.logical_or(new_segment, change, out=brk[1:])
     rstart = np.flatnonzero(brk)
     rend = np.append(rstart[1:], total)
-    if visible_only:
-        seen = vis.take(rstart)
+    if visible_only or drop is not None:
+        seen = vis.take(rstart) if visible_only else np.ones(len(rstart), bool)
+        if drop is not None:
+            seen &= ~drop.take(rstart)
         rstart, rend = rstart[seen], rend[seen]
     rs = sid.take(rstart)
     ua = k.take(rstart) * inv_n.take(rs)
@@ -320,16 +389,18 @@ def taps(smp: Samples, proj: Projector, scale: float, origin: tuple[int, int], s
     return out
 
 
-def _test(smp: Samples, depth, proj: Projector, scale, origin) -> np.ndarray:
+def _test(smp: Samples, depth, proj: Projector, scale, origin) -> tuple[np.ndarray, np.ndarray]:
     """Visible flags of the samples: the deepest depth within the reach of
-    each reaches its threshold (:func:`sample`). A sample whose
-    neighbourhood leaves the depth window sees nothing there (the empty
-    background: seen unless behind)."""
+    each reaches its threshold (:func:`sample`); and whether that deepest
+    depth is the empty background (the sample lies on the outline). A
+    sample whose neighbourhood leaves the depth window sees nothing there
+    (the empty background: seen unless behind)."""
     hgt, wid = depth.shape
     unorm = depth.dtype == np.uint32                              # read as the buffer holds it
     corner, inside, r, threshold = taps(smp, proj, scale, origin, depth.shape, unorm)
+    empty = 4294967295.0 if unorm else 1.0
     if corner is None:
-        return threshold <= (4294967295.0 if unorm else 1.0)
+        return threshold <= empty, np.ones(len(threshold), bool)
     flat = np.ascontiguousarray(depth, None if unorm else np.float32).reshape(-1)
     best = flat.take(corner)
     tap = np.empty_like(best)
@@ -339,7 +410,7 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> np.ndarray:
                 np.take(flat[dy * wid + dx:], corner, out=tap)
                 np.maximum(best, tap, out=best)
     best[~inside] = np.iinfo(np.uint32).max if unorm else 1.0
-    return best >= threshold
+    return best >= threshold, best >= (np.iinfo(np.uint32).max if unorm else 1.0)
 
 
 def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray | None:
