@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from toonshade import lines
-from toonshade.lines.chain import chain, order_chains
+from toonshade.lines.chain import Polylines, chain, order_chains
 from toonshade.lines.visibility import CUT_NODE, Pieces
 
 from .conftest import corner_view, front_view
@@ -101,7 +101,7 @@ def test_gap_join_and_min_length():
     q1 = [[20.0, 0.0], [40.0, 0.0], [103.0, 100.0]]
     nodes = CUT_NODE + np.arange(6)
     p = _pieces(q0, q1, nodes[::2], nodes[1::2])
-    assert len(chain(p, gap=1.0, min_length=0)) == 3
+    assert len(chain(p, gap=0.5, min_length=0)) == 3
     joined = chain(p, gap=3.0, min_length=0)
     assert len(joined) == 2
     assert sorted(np.round(joined.lengths(), 6)) == [3.0, 40.0]
@@ -109,6 +109,47 @@ def test_gap_join_and_min_length():
     # a join that turns back on itself is refused
     p2 = _pieces([[0.0, 0.0], [18.0, 2.0]], [[20.0, 0.0], [0.0, 2.0]], nodes[:2], nodes[2:4])
     assert len(chain(p2, gap=3.0, min_length=0)) == 2
+
+
+def test_dashes_of_one_line_join_across_three_gaps_when_straight():
+    # three collinear dashes 7 px apart join at gap 3 (each heads straight at the next) ...
+    q0 = [[0.0, 0.0], [27.0, 0.0], [54.0, 0.0]]
+    q1 = [[20.0, 0.0], [47.0, 0.0], [74.0, 0.0]]
+    nodes = CUT_NODE + np.arange(6)
+    out = chain(_pieces(q0, q1, nodes[::2], nodes[1::2]), gap=3.0, min_length=0)
+    assert len(out) == 1 and np.isclose(out.lengths()[0], 74.0)
+    # ... but not across 10 px, nor when the next dash is offset sideways (not straight on)
+    q0b, q1b = [[0.0, 0.0], [30.0, 0.0]], [[20.0, 0.0], [50.0, 0.0]]
+    assert len(chain(_pieces(q0b, q1b, nodes[:2], nodes[2:4]), gap=3.0, min_length=0)) == 2
+    q0c, q1c = [[0.0, 0.0], [26.0, 5.0]], [[20.0, 0.0], [46.0, 5.0]]
+    assert len(chain(_pieces(q0c, q1c, nodes[:2], nodes[2:4]), gap=3.0, min_length=0)) == 2
+
+
+def test_u_turn_spurs_are_trimmed_and_slits_kept():
+    from toonshade.lines.chain import trim_spurs
+    from toonshade.lines.measure import reversals
+    # a line with a 6 px spur that goes out and back on itself
+    spur = np.array([[0.0, 0.0], [20.0, 0.0], [26.0, 0.0], [20.2, 0.1], [40.0, 0.0]])
+    p = _pieces(spur[:-1], spur[1:], CUT_NODE + np.arange(4), CUT_NODE + np.arange(1, 5))
+    p.node0[1:] = p.node1[:-1]
+    out = chain(p, gap=0, min_length=0)
+    assert len(out) == 1 and len(reversals(out.q)) == 0
+    assert np.isclose(out.q[:, 0].max(), 40.0)
+    # a slit (the legs 3 px apart) is the outline of something thin: kept
+    slit = Polylines(np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 3.0]]), np.zeros((3, 3)), np.array([0, 3]),
+                     np.zeros(1, np.int8), np.ones(1, bool), np.zeros(1, np.int64), np.zeros(1, bool))
+    assert len(trim_spurs(slit).q) == 3
+
+
+def test_short_isolated_creases_are_dropped():
+    from toonshade.lines.chain import CREASE_LENGTH
+    from toonshade.lines.topology import CREASE
+    q0, q1 = [[0.0, 0.0], [0.0, 50.0]], [[15.0, 0.0], [15.0, 50.0]]
+    p = _pieces(q0, q1, CUT_NODE + np.array([0, 2]), CUT_NODE + np.array([1, 3]))
+    assert 15.0 < CREASE_LENGTH * 8.0
+    assert len(chain(p, gap=3.0, min_length=8.0)) == 2              # as contours both stay
+    p.kind[:] = CREASE
+    assert len(chain(p, gap=3.0, min_length=8.0)) == 0              # as isolated creases both go
 
 
 def test_kinds_and_visibility_chain_apart():

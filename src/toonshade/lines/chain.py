@@ -8,8 +8,13 @@
 2. **Across screen gaps**: open chain ends of one kind and visibility closer
    than ``gap`` output pixels are joined, best first by distance plus a
    penalty for turning (a join may turn by at most ``max_turn`` degrees
-   unless the ends touch); a chain whose two ends meet is closed.
-3. Polylines shorter than ``min_length`` pixels are dropped.
+   unless the ends touch); ends farther apart, up to three gaps, are joined
+   only where both lines head straight at each other (the dashes of one
+   contour); a chain whose two ends meet is closed.
+3. U-turn spurs (a stub that doubles back) are trimmed (:func:`trim_spurs`).
+4. Polylines shorter than ``min_length`` pixels are dropped; creases shorter
+   than :data:`CREASE_LENGTH` times that (a crease chain is that short only
+   when nothing joins it: the noise of a scan, each a pen lift).
 
 Ordering the pieces of every chain is list ranking, done for all chains at
 once by pointer jumping over the ends (O(n log n) numpy, no per-piece
@@ -24,7 +29,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .near import close_pairs
+from .topology import CREASE
 from .visibility import CUT_NODE, Pieces
+
+
+#: creases shorter than this many ``min_length`` are dropped (see the module)
+CREASE_LENGTH = 3.0
 
 
 @dataclass(eq=False)
@@ -332,10 +342,14 @@ def assemble(pieces: Pieces, item: np.ndarray, rev: np.ndarray, chain: np.ndarra
 
 
 # -- 2. joins across gaps --------------------------------------------------------
-def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float = 3.0) -> Polylines:
+def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float = 3.0, reach: float = 3.0,
+              far_turn: float = 30.0) -> Polylines:
     """Join open polylines whose ends (same kind and visibility) are within
     ``gap`` pixels; see the module. ``probe``: how far into a line (pixels)
-    its end direction is measured."""
+    its end direction is measured. Ends up to ``reach`` times ``gap`` apart
+    are joined too where both lines head straight at each other (each end's
+    direction and the gap within ``far_turn`` degrees): the dashes of one
+    contour broken by the surface's noise."""
     m = len(lines)
     if m == 0 or gap <= 0:
         return lines
@@ -352,7 +366,7 @@ def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float
     at_e = np.clip(np.searchsorted(cum, cum.take(e_row) - probe, "right") - 1, s_row, e_row - 1)
     out = pos - lines.q.take(_pairs_of(at_s, at_e), axis=0)
     out /= np.maximum(np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1]), 1e-12)[:, None]
-    cand = close_pairs(pos, gap)
+    cand = close_pairs(pos, reach * gap)
     if len(cand) == 0:
         return lines
     i, j = cand[:, 0].copy(), cand[:, 1].copy()
@@ -373,6 +387,11 @@ def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float
     with np.errstate(invalid="ignore", divide="ignore"):
         along_i = np.where(dist > 0, (vx * oi[:, 0] + vy * oi[:, 1]) / np.maximum(dist, 1e-12), 1.0)
     ok &= touching | (along_i > -0.2)                                # not back over the line itself
+    # past `gap`, only a line going on straight across the gap (a dashed contour made whole)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        along_j = np.where(dist > 0, -(vx * oj[:, 0] + vy * oj[:, 1]) / np.maximum(dist, 1e-12), 1.0)
+    cos_far = math.cos(math.radians(far_turn))
+    ok &= (dist <= gap) | ((turn >= cos_far) & (along_i >= cos_far) & (along_j >= cos_far))
     score = dist + gap * (1.0 - turn)
     keep = np.flatnonzero(ok)
     link_end = np.full(2 * m, -1, np.int64)
@@ -439,13 +458,63 @@ def dedupe_points(lines: Polylines, eps: float = 1e-3) -> Polylines:
                      lines.kind, lines.visible, lines.element, lines.closed)
 
 
+def trim_spurs(lines: Polylines, length: float = 12.0, angle: float = 162.0, overlap: float = 0.5,
+               rounds: int = 16) -> Polylines:
+    """Remove U-turn spurs: an inner point where its line turns back by
+    ``angle`` degrees or more, with a leg on either side at most ``length``
+    pixels long whose far end lies within ``overlap`` pixels of the other
+    leg (the line retraces itself, inside its own width), is dropped (its
+    neighbours joined), round after round until none is left. (Where a
+    contour meets the outline a stub often doubles back; a plotter would
+    retrace it.)"""
+    cos_max = math.cos(math.radians(angle))
+    for _ in range(rounds):
+        n = len(lines.q)
+        if n < 3:
+            return lines
+        q = lines.q
+        d = q[1:] - q[:-1]
+        seg = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+        inner = np.ones(n, bool)
+        inner[lines.offsets[:-1]] = False
+        inner[lines.offsets[1:] - 1] = False
+        k = np.flatnonzero(inner)
+        if len(k) == 0:
+            return lines
+        a, b = seg.take(k - 1), seg.take(k)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = (d[k - 1, 0] * d[k, 0] + d[k - 1, 1] * d[k, 1]) / (a * b)
+        # the legs must retrace each other: the short leg's far end within
+        # `overlap` of the long leg's line (a slit in the outline is kept)
+        short_a = a <= b
+        far = np.where(short_a[:, None], q.take(k - 1, axis=0), q.take(k + 1, axis=0)) - q.take(k, axis=0)
+        u = np.where(short_a[:, None], d.take(k, axis=0), -d.take(k - 1, axis=0))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            off = np.abs(far[:, 0] * u[:, 1] - far[:, 1] * u[:, 0]) / np.maximum(np.maximum(a, b), 1e-12)
+        tip = k.compress((cos <= cos_max) & (np.minimum(a, b) <= length) & (off <= overlap))
+        if len(tip) == 0:
+            return lines
+        # never two neighbours in one round: the line between them would go too
+        tip = tip.compress(np.append(True, np.diff(tip) > 1))
+        drop = np.zeros(n, bool)
+        drop[tip] = True
+        line = np.repeat(np.arange(len(lines)), np.diff(lines.offsets))
+        kept = np.bincount(line, weights=~drop, minlength=len(lines)).astype(np.int64)
+        keep = ~drop
+        lines = Polylines(q.compress(keep, axis=0), lines.p.compress(keep, axis=0), _offsets(kept), lines.kind,
+                          lines.visible, lines.element, lines.closed)
+    return lines
+
+
 def chain(pieces: Pieces, gap: float = 3.0, min_length: float = 8.0, max_turn: float = 60.0) -> Polylines:
-    """Pieces -> polylines: joined on the mesh, then across gaps, short ones dropped."""
+    """Pieces -> polylines: joined on the mesh, then across gaps, spurs
+    trimmed, short ones dropped."""
     link = link_on_mesh(pieces)
     item, rev, ch, closed = order_chains(link)
     lines = assemble(pieces, item, rev, ch, closed)
     lines = join_gaps(lines, gap, max_turn)
-    lines = dedupe_points(lines)
+    lines = trim_spurs(dedupe_points(lines))
     if min_length > 0 and len(lines):
-        lines = lines.take(np.flatnonzero(lines.lengths() >= min_length))
+        floor = np.where(lines.kind == CREASE, CREASE_LENGTH * min_length, min_length)
+        lines = lines.take(np.flatnonzero(lines.lengths() >= floor))
     return lines

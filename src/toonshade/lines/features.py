@@ -42,8 +42,10 @@ EDGE_ON = 1e3
 #: the polygons are rasterised (static edges, contours along sharp edges);
 #: ``SMOOTH``: the interpolated contour, inside the polygons; ``FACE``: the
 #: polygonal contour of smooth edges, drawn where the smooth one is not
-#: (:func:`toonshade.lines.visibility.classify` states the rule)
-EXACT, SMOOTH, FACE = 0, 1, 2
+#: (:func:`toonshade.lines.visibility.classify` states the rule); ``RIM``: the
+#: polygonal contour along sharp and static edges, drawn only as the outline
+#: (inside it those edges draw their own lines)
+EXACT, SMOOTH, FACE, RIM = 0, 1, 2, 3
 
 
 @dataclass(eq=False)
@@ -250,18 +252,18 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
 
 def _face_table(topo: Topology) -> tuple:
     """The edges that can carry the polygonal contour :func:`face_contours`
-    draws: two faces with an area, smooth (sharp edges have their own
-    contour), no static kind (drawn as that), with their faces and ends."""
+    draws: two faces with an area, with their faces, ends and role (``RIM``
+    where the edge is sharp or has a static kind, else ``FACE``)."""
     def make():
         ef = topo.edge_faces
-        ok = (ef[:, 1] >= 0) & topo.edge_smooth
-        ok &= topo.solid.take(ef[:, 0].clip(0)) & topo.solid.take(ef[:, 1].clip(0))
-        ok[topo.static_edges] = False
+        ok = (ef[:, 1] >= 0) & topo.solid.take(ef[:, 0].clip(0)) & topo.solid.take(ef[:, 1].clip(0))
+        rim = ~topo.edge_smooth
+        rim[topo.static_edges] = True
         e = np.flatnonzero(ok)
         ev = topo.edge_vertices.take(e, axis=0)
         return (e, np.ascontiguousarray(ef[e, 0]), np.ascontiguousarray(ef[e, 1]), np.ascontiguousarray(ev[:, 0]),
                 np.ascontiguousarray(ev[:, 1]), topo.positions.take(ev[:, 0], axis=0),
-                topo.positions.take(ev[:, 1], axis=0))
+                topo.positions.take(ev[:, 1], axis=0), np.where(rim.take(e), RIM, FACE).astype(np.int8))
     return _kept(topo, "face contour edges", make)
 
 
@@ -270,7 +272,7 @@ def face_contours(topo: Topology, eye: np.ndarray) -> Segments:
     that faces the camera and one that faces away (face normals). Exact for
     the polygons the depth buffer holds, so it is what the rasterised
     silhouette is made of; its nodes are the welded vertices."""
-    e, f0, f1, v0, v1, p0, p1 = _face_table(topo)
+    e, f0, f1, v0, v1, p0, p1, role = _face_table(topo)
     if len(e) == 0:
         return _empty()
     front = (topo.face_d - topo.face_normals @ eye) < 0
@@ -278,7 +280,7 @@ def face_contours(topo: Topology, eye: np.ndarray) -> Segments:
     m = len(at)
     return Segments(p0.take(at, axis=0), p1.take(at, axis=0), v0.take(at), v1.take(at),
                     np.full(m, CONTOUR, np.int8), e.take(at).astype(np.int64), np.full(m, EDGE_ON),
-                    np.zeros(m, bool), np.full(m, FACE, np.int8))
+                    np.zeros(m, bool), role.take(at))
 
 
 def _edge_lengths(topo: Topology) -> np.ndarray:

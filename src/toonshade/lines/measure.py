@@ -50,3 +50,22 @@ def outline_closure(alpha: np.ndarray, ink: np.ndarray, radius: int = 2) -> dict
         labels, n = ndimage.label(miss, structure=np.ones((3, 3)))
         gap = int(np.bincount(labels.ravel())[1:].max())
     return {"drawn": 1.0 if total == 0 else 1.0 - missing / total, "boundary": total, "missing": missing, "gap": gap}
+
+
+def reversals(points: np.ndarray, angle: float = 162.0, eps: float = 1e-6) -> np.ndarray:
+    """Indices of the inner points of a polyline ``points`` (N, 2) where it
+    turns back by ``angle`` degrees or more (a U-turn spur that a pen
+    plotter retraces). Points closer than ``eps`` to the one before count once."""
+    q = np.asarray(points, np.float64)
+    if len(q) < 3:
+        return np.zeros(0, np.int64)
+    keep = np.ones(len(q), bool)
+    keep[1:] = np.hypot(*(q[1:] - q[:-1]).T) > eps
+    idx = np.flatnonzero(keep)
+    q = q[idx]
+    if len(q) < 3:
+        return np.zeros(0, np.int64)
+    d = q[1:] - q[:-1]
+    d /= np.hypot(d[:, 0], d[:, 1])[:, None]
+    cos = (d[1:] * d[:-1]).sum(axis=1)
+    return idx[1:-1][cos <= np.cos(np.radians(angle))]

@@ -29,13 +29,15 @@ polygons, a little or, on a coarse mesh, far; the polygonal contour (edges
 between faces towards and away from the camera) is what the depth buffer's
 silhouette is made of. The rule (:func:`_disagree`):
 
-* the outline against the background is the polygonal contour's: its
-  samples whose neighbourhood reaches the background are drawn;
+* the outline against the background is the polygonal contour's (over
+  every edge): its samples whose neighbourhood reaches the background are
+  drawn, and other lines within :data:`OVERLAP` of them are not (drawn once);
 * a smooth-contour sample is drawn where it lies within ``agree`` pixels
   (:data:`AGREE`) of the polygonal contour (seen or not), and not within
   ``agree`` of that outline;
-* the polygonal contour inside the outline is drawn where it is seen and no
-  drawn smooth-contour sample lies within ``agree`` + ``step`` of it.
+* the polygonal contour inside the outline is drawn where it is seen, on
+  edges at least 2 ``agree`` long on screen (a coarse mesh), and no drawn
+  smooth-contour sample lies within ``agree`` + ``step`` of it.
 
 So the outline is whole and exact, dense models keep their smooth inner
 contours, and coarse ones get their polygons'.
@@ -50,11 +52,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .features import EDGE_ON, EXACT, FACE, SMOOTH, Segments
+from .features import EDGE_ON, EXACT, FACE, RIM, SMOOTH, Segments
 from .near import near_other
 
 #: pixels: how close the smooth contour must lie to the polygonal one to be drawn (:func:`_disagree`)
 AGREE = 2.0
+#: pixels: a line this close to the drawn outline is the outline (drawn once, by the polygons)
+OVERLAP = 1.0
 
 #: node ids from here on are cut points (ends that meet nothing)
 CUT_NODE = np.int64(1) << np.int64(60)
@@ -214,7 +218,7 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     out.new_segment = sid[1:] != sid[:-1]
     out.inv_n = 1.0 / n
     roles = segs.role.take(sid)
-    if (roles == FACE).any():
+    if (roles >= FACE).any():
         out.role = roles
     return out
 
@@ -224,23 +228,32 @@ def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, c
     the rasterised polygons (see the module). ``open_``: the sample's
     neighbourhood reaches the background."""
     role = smp.role
-    smooth, face = np.flatnonzero(role == SMOOTH), np.flatnonzero(role == FACE)
+    smooth, face = np.flatnonzero(role == SMOOTH), np.flatnonzero((role == FACE) | (role == RIM))
+    exact = np.flatnonzero(role == EXACT)
     pts = np.empty((len(role), 2))
     pts[:, 0], pts[:, 1] = smp.qx, smp.qy
     drop = np.ones(len(role), bool)
-    drop[role == EXACT] = False
     outline = vis.take(face) & open_.take(face)                    # the polygons' silhouette: always drawn
     drop[face.compress(outline)] = False
+    po = pts.take(face.compress(outline), axis=0)
+    ones_o = np.ones(len(po), np.int8)
+    if len(exact):                                                  # the outline drawn once: by the polygons
+        pe = pts.take(exact, axis=0)
+        drop[exact] = near_other(pe, np.zeros(len(pe), np.int8), po, ones_o, OVERLAP) & vis.take(exact)
     if len(smooth) == 0:
-        drop[face.compress(vis.take(face))] = False
+        drop[face.compress(vis.take(face) & (role.take(face) == FACE))] = False
         return drop
-    zs, zf = np.zeros(len(smooth), np.int8), np.zeros(len(face), np.int8)
+    zs = np.zeros(len(smooth), np.int8)
     ps, pf = pts.take(smooth, axis=0), pts.take(face, axis=0)
-    agrees = near_other(ps, zs, pf, zf + 1, radius)
-    agrees &= ~near_other(ps, zs, pf.compress(outline, axis=0), np.ones(int(outline.sum()), np.int8), radius)
+    agrees = near_other(ps, zs, pf, np.ones(len(pf), np.int8), radius)
+    agrees &= ~near_other(ps, zs, po, ones_o, radius)
     drop[smooth.compress(agrees)] = False
     drawn = agrees & vis.take(smooth)
-    inner = vis.take(face) & ~outline
+    # inside the outline, only on smooth edges, and only where the mesh is
+    # coarse on screen: where its edges are short the smooth contour lies
+    # within `radius` of the polygons anyway, and their contour's zig-zag is noise
+    inner = vis.take(face) & ~outline & (role.take(face) == FACE)
+    inner &= smp.length.take(smp.sid.take(face)) >= 2.0 * radius
     fill = ~near_other(pf.compress(inner, axis=0), np.zeros(int(inner.sum()), np.int8), ps.compress(drawn, axis=0),
                        np.ones(int(drawn.sum()), np.int8), radius + cover)
     drop[face.compress(inner).compress(fill)] = False
@@ -271,8 +284,7 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
         return Pieces(segs.p0, segs.p1, z2, z2, zi, zi, segs.kind, segs.element, np.zeros(0, bool))
     if depth is None:                                             # no depth: the smooth contour stands alone
         shown = _whole(segs, q0, q1, ~segs.behind, visible_only)
-        return shown.take(np.flatnonzero(segs.role != FACE)) if (segs.role == FACE).any() \
-            else shown
+        return shown.take(np.flatnonzero(segs.role < FACE)) if (segs.role >= FACE).any() else shown
     sid, start, k = samples.sid, samples.start, samples.k
     total = len(sid)
     inv_n = samples.inv_n
