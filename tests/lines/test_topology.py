@@ -6,6 +6,8 @@ import numpy as np
 from toonshade.lines import topology
 from toonshade.lines.topology import BORDER, BOUNDARY, CREASE
 
+from toonshade.mesh.mesh import Mesh
+
 from .meshes import cube, grid, sphere
 
 
@@ -67,3 +69,53 @@ def test_cache_per_mesh_and_geometry():
     b = topology(m, 50.0)
     assert b is not a
     assert np.isclose(np.abs(b.positions).max(), 2.0)
+
+
+def _halves(left_n: int, right_n: int, gap: float) -> Mesh:
+    """Two open grids side by side in the xy plane, not sharing vertices: the
+    left one ``left_n`` squares high, the right one ``right_n`` (a T-junction
+    where they differ), the right one moved ``gap`` along x (a crack)."""
+    from toonshade.mesh.mesh import Mesh as _Mesh
+    parts, idx, base = [], [], 0
+    for n, x0 in ((left_n, -1.0), (right_n, 0.0 + gap)):
+        xs = np.linspace(x0, x0 + 1.0, n + 1)
+        ys = np.linspace(-1.0, 1.0, n + 1)
+        x, y = np.meshgrid(xs, ys, indexing="xy")
+        parts.append(np.stack([x, y, np.zeros_like(x)], -1).reshape(-1, 3))
+        for i in range(n):
+            for j in range(n):
+                a = base + i * (n + 1) + j
+                idx += [(a, a + 1, a + n + 2), (a, a + n + 2, a + n + 1)]
+        base += (n + 1) ** 2
+    return _Mesh(positions=np.concatenate(parts).astype(np.float32), indices=np.array(idx, np.uint32))
+
+
+def _seam_boundaries(topo) -> int:
+    """Boundary edges on the seam x = 0 (within 0.01)."""
+    e = topo.static_edges[topo.static_kind == BOUNDARY]
+    x = topo.positions[topo.edge_vertices[e]][:, :, 0]
+    return int((np.abs(x) < 0.01).all(axis=1).sum())
+
+
+def test_cracks_and_t_junctions_are_not_boundaries():
+    # the same seam on both sides, unwelded and 1e-5 apart: a crack, no boundary on it
+    t = topology(_halves(4, 4, 1e-5))
+    assert _seam_boundaries(t) == 0
+    assert t.kind_counts()["boundary"] == 4 * 4 + 2 * 4 - 0        # the outer rim stays: 24 edges
+    # a T-junction: 4 edges on one side of the seam, 2 long ones on the other
+    t = topology(_halves(4, 2, 0.0))
+    assert _seam_boundaries(t) == 0
+    assert t.kind_counts()["boundary"] == 4 + 4 + 2 + 2 + 4 + 2    # left 4+4+4, right 2+2+2, seams gone
+    # a real slit, wider than the tolerance (1 % of the size): both sides are boundaries
+    t = topology(_halves(4, 4, 0.03))
+    assert _seam_boundaries(t) == 4                                 # the left side's (the right one moved off)
+    assert t.kind_counts()["boundary"] == 32
+
+
+def test_crack_tolerance_is_tied_to_the_model_size():
+    from toonshade.lines.topology import CRACK_TOLERANCE
+    m = _halves(4, 4, 1e-5)
+    m.positions *= 1000.0                                           # the same crack on a 1000x model: still a crack
+    t = topology(m)
+    assert t.kind_counts()["boundary"] == 24
+    assert 1e-5 < CRACK_TOLERANCE * np.sqrt(8) < 0.03

@@ -13,7 +13,8 @@ array after changing geometry, or call :func:`forget`).
   angle between their normals (``dihedral``, radians; NaN on boundaries).
   Edges with three or more faces (non-manifold) keep their first two.
 * **Kinds of static line**: ``crease`` (dihedral above the crease angle),
-  ``boundary`` (one face), ``border`` (faces of different ``material_ids``);
+  ``boundary`` (one face, unless it lies on other open edges: a crack or a
+  T-junction, :func:`_cracks`), ``border`` (faces of different ``material_ids``);
   each edge gets at most one, in that priority: boundary, border, crease.
 * **Smoothing fans** for the contour: the corners around a welded vertex fall
   into fans of faces joined through edges sharper than the crease angle
@@ -246,6 +247,7 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
     kind[crease] = CREASE
     kind[base.border] = BORDER
     boundary = (ef[:, 0] >= 0) & ~two
+    boundary[_cracks(base.positions, base.edge_vertices, np.flatnonzero(boundary))] = False
     kind[boundary] = BOUNDARY
     static_edges = np.flatnonzero(kind >= 0)
     return Topology(crease_angle, base.positions, base.welded, base.corners, base.face_normals, base.face_d,
@@ -254,6 +256,41 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
                     base.material_ids, solid,
                     0.5 * (base.positions.min(axis=0) + base.positions.max(axis=0)) if len(base.positions)
                     else np.zeros(3))
+
+
+#: open edges closer than this share of the bounding box's diagonal to other open edges are a crack
+CRACK_TOLERANCE = 2.0 ** -10
+#: at most this many open edges are searched for cracks (the search is quadratic)
+CRACK_SEARCH = 5000
+
+
+def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.ndarray) -> np.ndarray:
+    """The open edges that are no boundary of the surface: those whose
+    points at 1/4, 1/2 and 3/4 each lie within :data:`CRACK_TOLERANCE` of
+    the diagonal from another open edge (the two sides of a crack, a
+    T-junction's long edge and its short ones, open edges lying on each
+    other). Searched on meshes with at most :data:`CRACK_SEARCH` open edges."""
+    n = len(open_edges)
+    if n < 2 or n > CRACK_SEARCH:
+        return np.zeros(0, np.int64)
+    lo, hi = positions.min(axis=0), positions.max(axis=0)
+    tol = float(np.sqrt(((hi - lo) ** 2).sum())) * CRACK_TOLERANCE
+    a = positions[edge_vertices[open_edges, 0]]
+    d = positions[edge_vertices[open_edges, 1]] - a
+    dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    covered = np.ones(n, bool)
+    for t in (0.25, 0.5, 0.75):
+        pts = a + t * d
+        hit = np.zeros(n, bool)
+        for s in range(0, n, 256):                                   # points in chunks against every edge
+            p = pts[s:s + 256, None, :] - a[None, :, :]
+            u = np.clip(np.einsum("pej,ej->pe", p, d) / dd, 0.0, 1.0)
+            gap = p - u[..., None] * d[None, :, :]
+            dist2 = np.einsum("pej,pej->pe", gap, gap)
+            dist2[np.arange(len(p)), np.arange(s, s + len(p))] = np.inf     # not its own edge
+            hit[s:s + 256] = (dist2 <= tol * tol).any(axis=1)
+        covered &= hit
+    return open_edges[covered]
 
 
 # -- the cache ------------------------------------------------------------------
