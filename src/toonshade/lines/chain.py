@@ -12,9 +12,9 @@
    only where both lines head straight at each other (the dashes of one
    contour); a chain whose two ends meet is closed.
 3. U-turn spurs (a stub that doubles back) are trimmed (:func:`trim_spurs`).
-4. Polylines shorter than ``min_length`` pixels are dropped; creases shorter
-   than :data:`CREASE_LENGTH` times that (a crease chain is that short only
-   when nothing joins it: the noise of a scan, each a pen lift).
+4. Polylines shorter than ``min_length`` pixels are dropped; so are creases
+   shorter than :data:`CREASE_LENGTH` times that whose ends touch no other
+   line (within the gap): the noise of a scan, each a pen lift.
 
 Ordering the pieces of every chain is list ranking, done for all chains at
 once by pointer jumping over the ends (O(n log n) numpy, no per-piece
@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .near import close_pairs
+from .near import close_pairs, near_other
 from .topology import CREASE
 from .visibility import CUT_NODE, Pieces
 
@@ -515,6 +515,19 @@ def chain(pieces: Pieces, gap: float = 3.0, min_length: float = 8.0, max_turn: f
     lines = join_gaps(lines, gap, max_turn)
     lines = trim_spurs(dedupe_points(lines))
     if min_length > 0 and len(lines):
-        floor = np.where(lines.kind == CREASE, CREASE_LENGTH * min_length, min_length)
-        lines = lines.take(np.flatnonzero(lines.lengths() >= floor))
+        length = lines.lengths()
+        floor = np.full(len(lines), float(min_length))
+        short = np.flatnonzero((lines.kind == CREASE) & (length < CREASE_LENGTH * min_length) & ~lines.closed)
+        if len(short):
+            floor[short[~_touching(lines, short, max(gap, 1.0))]] = CREASE_LENGTH * min_length
+        lines = lines.take(np.flatnonzero(length >= floor))
     return lines
+
+
+def _touching(lines: Polylines, which: np.ndarray, radius: float) -> np.ndarray:
+    """(len(which),) bool: whether an end of each line in ``which`` lies
+    within ``radius`` pixels of a point of another line."""
+    owner = np.repeat(np.arange(len(lines)), np.diff(lines.offsets))
+    ends = np.concatenate([lines.offsets[which], lines.offsets[which + 1] - 1])
+    near = near_other(lines.q.take(ends, axis=0), np.concatenate([which, which]), lines.q, owner, radius)
+    return near[:len(which)] | near[len(which):]

@@ -261,7 +261,7 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
 #: open edges closer than this share of the bounding box's diagonal to other open edges are a crack
 CRACK_TOLERANCE = 2.0 ** -10
 #: at most this many open edges are searched for cracks (the search is quadratic)
-CRACK_SEARCH = 5000
+CRACK_SEARCH = 2000
 
 
 def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.ndarray) -> np.ndarray:
@@ -278,18 +278,30 @@ def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.nda
     a = positions[edge_vertices[open_edges, 0]]
     d = positions[edge_vertices[open_edges, 1]] - a
     dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-    covered = np.ones(n, bool)
-    for t in (0.25, 0.5, 0.75):
-        pts = a + t * d
-        hit = np.zeros(n, bool)
-        for s in range(0, n, 256):                                   # points in chunks against every edge
-            p = pts[s:s + 256, None, :] - a[None, :, :]
-            u = np.clip(np.einsum("pej,ej->pe", p, d) / dd, 0.0, 1.0)
-            gap = p - u[..., None] * d[None, :, :]
+    lo_e = np.minimum(a, a + d) - tol                               # each edge's box, grown by the tolerance
+    hi_e = np.maximum(a, a + d) + tol
+    axis = int(np.argmax(hi - lo))
+    cand = np.arange(n)                                             # edges still possibly on others
+    for t in (0.5, 0.25, 0.75):
+        pts = a[cand] + t * d[cand]
+        order = np.argsort(pts[:, axis], kind="stable")             # chunks of nearby points ...
+        hit = np.zeros(len(cand), bool)
+        for s in range(0, len(cand), 128):
+            rows = order[s:s + 128]
+            q = pts[rows]
+            near = np.flatnonzero(((lo_e <= q.max(axis=0)) & (hi_e >= q.min(axis=0))).all(axis=1))
+            p = q[:, None, :] - a[near][None, :, :]                   # ... against the edges whose box meets theirs
+            dn = d[near]
+            u = np.clip(np.einsum("pej,ej->pe", p, dn) / dd[near], 0.0, 1.0)
+            gap = p - u[..., None] * dn[None, :, :]
             dist2 = np.einsum("pej,pej->pe", gap, gap)
-            dist2[np.arange(len(p)), np.arange(s, s + len(p))] = np.inf     # not its own edge
-            hit[s:s + 256] = (dist2 <= tol * tol).any(axis=1)
-        covered &= hit
+            dist2[cand[rows][:, None] == near[None, :]] = np.inf    # not its own edge
+            hit[rows] = (dist2 <= tol * tol).any(axis=1)
+        cand = cand[hit]
+        if len(cand) == 0:
+            break
+    covered = np.zeros(n, bool)
+    covered[cand] = True
     return open_edges[covered]
 
 
