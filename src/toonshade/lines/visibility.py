@@ -53,7 +53,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .features import EDGE_ON, EXACT, FACE, RIM, SMOOTH, Segments
-from .near import near_other
 
 #: pixels: how close the smooth contour must lie to the polygonal one to be drawn (:func:`_disagree`)
 AGREE = 2.0
@@ -223,7 +222,37 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     return out
 
 
-def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, cover: float) -> np.ndarray:
+def _near(queries: np.ndarray, points: np.ndarray, radius: float, size: tuple[int, int]) -> np.ndarray:
+    """(Q,) bool: whether a point of ``points`` (N, 2, output pixels) lies
+    within about ``radius`` pixels of each query: both are put on the pixel
+    grid and a disc of pixels around each query's is looked up (the points
+    are thousands a frame, every one on the screen)."""
+    out = np.zeros(len(queries), bool)
+    if len(queries) == 0 or len(points) == 0:
+        return out
+    r = max(1, int(round(radius)))
+    w, h = int(size[0]) + 2 * r + 2, int(size[1]) + 2 * r + 2
+    grid = np.zeros(w * h, bool)
+    px = np.floor(points[:, 0]).astype(np.int64) + r + 1
+    py = np.floor(points[:, 1]).astype(np.int64) + r + 1
+    ok = (px >= 0) & (px < w) & (py >= 0) & (py < h)
+    grid[(py * w + px).compress(ok)] = True
+    qx = np.floor(queries[:, 0]).astype(np.int64) + r + 1
+    qy = np.floor(queries[:, 1]).astype(np.int64) + r + 1
+    inside = (qx >= r) & (qx < w - r) & (qy >= r) & (qy < h - r)
+    at = np.flatnonzero(inside)
+    flat = qy.take(at) * w + qx.take(at)
+    hit = np.zeros(len(at), bool)
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            if dx * dx + dy * dy <= (radius + 0.5) ** 2:
+                hit |= grid.take(flat + (dy * w + dx))
+    out[at] = hit
+    return out
+
+
+def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, cover: float,
+              size: tuple[int, int]) -> np.ndarray:
     """The samples not drawn, by the rule that makes the contour agree with
     the rasterised polygons (see the module). ``open_``: the sample's
     neighbourhood reaches the background."""
@@ -236,17 +265,13 @@ def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, c
     outline = vis.take(face) & open_.take(face)                    # the polygons' silhouette: always drawn
     drop[face.compress(outline)] = False
     po = pts.take(face.compress(outline), axis=0)
-    ones_o = np.ones(len(po), np.int8)
     if len(exact):                                                  # the outline drawn once: by the polygons
-        pe = pts.take(exact, axis=0)
-        drop[exact] = near_other(pe, np.zeros(len(pe), np.int8), po, ones_o, OVERLAP) & vis.take(exact)
+        drop[exact] = _near(pts.take(exact, axis=0), po, OVERLAP, size) & vis.take(exact)
     if len(smooth) == 0:
         drop[face.compress(vis.take(face) & (role.take(face) == FACE))] = False
         return drop
-    zs = np.zeros(len(smooth), np.int8)
     ps, pf = pts.take(smooth, axis=0), pts.take(face, axis=0)
-    agrees = near_other(ps, zs, pf, np.ones(len(pf), np.int8), radius)
-    agrees &= ~near_other(ps, zs, po, ones_o, radius)
+    agrees = _near(ps, pf, radius, size) & ~_near(ps, po, radius, size)
     drop[smooth.compress(agrees)] = False
     drawn = agrees & vis.take(smooth)
     # inside the outline, only on smooth edges, and only where the mesh is
@@ -254,8 +279,7 @@ def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, c
     # within `radius` of the polygons anyway, and their contour's zig-zag is noise
     inner = vis.take(face) & ~outline & (role.take(face) == FACE)
     inner &= smp.length.take(smp.sid.take(face)) >= 2.0 * radius
-    fill = ~near_other(pf.compress(inner, axis=0), np.zeros(int(inner.sum()), np.int8), ps.compress(drawn, axis=0),
-                       np.ones(int(drawn.sum()), np.int8), radius + cover)
+    fill = ~_near(pf.compress(inner, axis=0), ps.compress(drawn, axis=0), radius + cover, size)
     drop[face.compress(inner).compress(fill)] = False
     return drop
 
@@ -290,7 +314,7 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     inv_n = samples.inv_n
     new_segment = samples.new_segment
     vis, open_ = _test(samples, depth, proj, scale, origin)
-    drop = _disagree(samples, vis, open_, agree, step) if samples.role is not None else None
+    drop = _disagree(samples, vis, open_, agree, step, proj.size) if samples.role is not None else None
     # fast path: segments of one visibility throughout
     change = vis[1:] != vis[:-1]
     if drop is not None:
