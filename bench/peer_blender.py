@@ -36,6 +36,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "models"
+sys.path.insert(0, str(ROOT / "tests"))
 MODELS = {"monkey": "thesis/monkey.json", "bunny": "classic/bunny.ply", "duck": "classic/Duck.glb",
           "spot": "classic/spot.obj", "fandisk": "classic/fandisk.obj", "suzanne": "classic/suzanne.ply",
           "teapot": "classic/teapot.stl"}
@@ -62,16 +63,6 @@ def blender_python() -> tuple[str | None, str]:
     return str(py), ""
 
 
-def masks_agree(ours: np.ndarray, theirs: np.ndarray, radius: int = 2) -> tuple[float, float]:
-    from scipy import ndimage
-    size = 2 * radius + 1
-    near_ours = ndimage.maximum_filter(ours, size=size)
-    near_theirs = ndimage.maximum_filter(theirs, size=size)
-    recall = float((theirs & near_ours).sum() / max(theirs.sum(), 1))
-    precision = float((ours & near_theirs).sum() / max(ours.sum(), 1))
-    return recall, precision
-
-
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("names", nargs="*")
@@ -84,6 +75,7 @@ def main() -> None:
         print(f"skipped: {why}")
         return
     import toonshade
+    from outline_reference import completeness
     from PIL import Image
     from toonshade.lines import topology
     from toonshade.lines.measure import litter, luminance
@@ -143,7 +135,7 @@ def main() -> None:
         fs = np.asarray(Image.open(tmp / f"{i}.png"))
         theirs = fs[..., 3] > 127
         mine = luminance(ours[i]) < 0.5
-        rec, prec = masks_agree(mine, theirs)
+        rec, prec = completeness(theirs, mine), completeness(mine, theirs)
         specks = litter(ours[i])
         ratio = theirs_s[i] / ours_s[i]
         rows.append((rec, prec, specks, ours_s[i], theirs_s[i], ratio))

@@ -139,3 +139,15 @@ def cylinder(segments: int = 12, radius: float = 0.6, height: float = 2.0, caps:
             idx += [(cb, j, i), (ct, segments + i, segments + j)]
     return Mesh(positions=np.array(pos, np.float32), indices=np.array(idx, np.uint32), name="cylinder",
                 normals_from_file=False)
+
+
+#: the generated coarse meshes of the outline checks (tests/lines/test_outline.py, bench/outline.py)
+COARSE = {"icosahedron": lambda: icosahedron(), "ico-bumpy": lambda: icosahedron(subdivide=1, bumps=0.12),
+          "cylinder12": lambda: cylinder(12), "octagon-prism": lambda: cylinder(8, caps=True)}
+
+
+def coarse(name: str) -> Mesh:
+    """``COARSE[name]`` with the normals `load(normals="auto")` gives a file without them."""
+    from toonshade.mesh.load import AUTO_CREASE_ANGLE
+    from toonshade.mesh.normals import with_smooth_normals
+    return with_smooth_normals(COARSE[name](), AUTO_CREASE_ANGLE)

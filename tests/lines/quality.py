@@ -62,3 +62,22 @@ def measure(renderer, mesh, preset: str, reference=None, artifacts: Path | None 
     if artifacts is not None:
         toonshade.save_png(img, artifacts / f"preset_{name}_{preset}.png")
     return out
+
+
+#: the outline checks (tests/lines/test_outline.py, bench/outline.py): shared fixtures and views (yaw, pitch)
+OUTLINE_FIXTURES = ["thesis/monkey.json", "classic/bunny.ply", "classic/Duck.glb", "classic/spot.obj",
+                    "classic/fandisk.obj", "classic/suzanne.ply", "classic/teapot.stl", "classic/BoxTextured.glb",
+                    "threejs/LeePerrySmith.js", "threejs/Suzanne.js", "threejs/WaltHeadLo.js"]
+OUTLINE_VIEWS = {"front": (0.0, 0.0), "side-above": (2.2, 0.45), "below": (0.8, -1.1)}
+
+
+def closure(renderer, mesh, yaw: float, pitch: float) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The outline closure of ``plotter``'s lines against the coverage of
+    ``diffuse`` (transparent) through the same camera
+    (:func:`toonshade.lines.measure.outline_closure`), with the line image
+    and the coverage (alpha)."""
+    from toonshade.lines.measure import luminance, outline_closure
+    cover = renderer.render(mesh, "diffuse", yaw=yaw, pitch=pitch, transparent=True)[..., 3]
+    img = renderer.render(mesh, apply_overrides(resolve_style("plotter"), ["background=#ffffff"]), yaw=yaw,
+                          pitch=pitch)
+    return outline_closure(cover, luminance(img) < 0.5), img, cover

@@ -63,3 +63,16 @@ def test_empty_and_degenerate_input():
     assert close_pairs(np.zeros((3, 2)), 1.0).tolist() == [[0, 1], [0, 2], [1, 2]]       # one spot
     assert near_other(np.zeros((0, 2)), np.zeros(0), np.zeros((3, 2)), np.zeros(3), 1.0).shape == (0,)
     assert near_other(np.zeros((2, 2)), np.zeros(2), np.zeros((0, 2)), np.zeros(0), 1.0).tolist() == [False, False]
+
+
+def test_pixel_set_finds_points_within_about_the_radius():
+    from toonshade.lines.near import PixelSet
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(0, 100, (300, 2))
+    queries = rng.uniform(-5, 105, (2000, 2))
+    d = np.sqrt(((queries[:, None, :] - pts[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    got = PixelSet(pts, (100, 100), 2.0).near(queries, 2.0)
+    on = (queries >= 0).all(axis=1) & (queries < 100).all(axis=1)
+    assert got[on & (d <= 1.0)].all()                 # a point within radius - 1 is always found
+    assert not got[d > 2.0 + 2.0].any()               # nothing beyond radius + 2 (the pixels' rounding)
+    assert not PixelSet(np.zeros((0, 2)), (10, 10), 2.0).near(queries, 2.0).any()

@@ -6,31 +6,14 @@ meshes, in three views, in `plotter` (lines only) through the camera of
 inside the polygons, so only the polygonal contour closes the outline."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import toonshade
-from toonshade.lines.measure import luminance, outline_closure
-from toonshade.styles import apply_overrides, resolve_style
 
-from . import meshes
+from . import meshes, quality
 
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "models"
-FIXTURES = ["thesis/monkey.json", "classic/bunny.ply", "classic/Duck.glb", "classic/spot.obj", "classic/fandisk.obj",
-            "classic/suzanne.ply", "classic/teapot.stl", "threejs/LeePerrySmith.js", "threejs/Suzanne.js",
-            "threejs/WaltHeadLo.js"]
-VIEWS = [(0.0, 0.0), (2.2, 0.45), (0.8, -1.1)]
 SIZE = 512
-
-
-def _coarse(name):
-    from toonshade.mesh.load import AUTO_CREASE_ANGLE
-    from toonshade.mesh.normals import with_smooth_normals
-    make = {"icosahedron": meshes.icosahedron, "ico-bumpy": lambda: meshes.icosahedron(subdivide=1, bumps=0.12),
-            "cylinder12": lambda: meshes.cylinder(12), "octagon-prism": lambda: meshes.cylinder(8, caps=True)}[name]
-    return with_smooth_normals(make(), AUTO_CREASE_ANGLE)
 
 
 @pytest.fixture(scope="module")
@@ -42,22 +25,19 @@ def renderer(preview):
 
 
 def _closure(renderer, mesh, yaw, pitch):
-    cover = renderer.render(mesh, "diffuse", yaw=yaw, pitch=pitch, transparent=True)[..., 3]
-    style = apply_overrides(resolve_style("plotter"), ["background=#ffffff"])
-    ink = luminance(renderer.render(mesh, style, yaw=yaw, pitch=pitch)) < 0.5
-    return outline_closure(cover, ink)
+    return quality.closure(renderer, mesh, yaw, pitch)[0]
 
 
 def _check(renderer, mesh, label):
-    for yaw, pitch in VIEWS:
+    for yaw, pitch in quality.OUTLINE_VIEWS.values():
         c = _closure(renderer, mesh, yaw, pitch)
         assert c["boundary"] > 200, (label, yaw, pitch, c)
         assert c["drawn"] >= 0.995 and c["gap"] <= 3, (label, yaw, pitch, c)
 
 
-@pytest.mark.parametrize("name", ["icosahedron", "ico-bumpy", "cylinder12", "octagon-prism"])
+@pytest.mark.parametrize("name", list(meshes.COARSE))
 def test_coarse_meshes_have_a_closed_outline(renderer, name):
-    _check(renderer, _coarse(name), name)
+    _check(renderer, meshes.coarse(name), name)
 
 
 @pytest.mark.parametrize("name", ["spot", "teapot", "torus_knot"])
@@ -66,9 +46,9 @@ def test_examples_have_a_closed_outline(renderer, name):
     _check(renderer, examples.load(name), name)
 
 
-@pytest.mark.parametrize("rel", FIXTURES)
+@pytest.mark.parametrize("rel", quality.OUTLINE_FIXTURES)
 def test_fixtures_have_a_closed_outline(renderer, rel):
-    path = SHARED / rel
+    path = quality.SHARED / rel
     if not path.exists():
         pytest.skip(f"{rel}: ../shared/models is absent")
     _check(renderer, toonshade.load(path), rel)
@@ -79,7 +59,7 @@ def test_the_smooth_contour_alone_leaves_a_coarse_outline_open(renderer, monkeyp
     outline opens (its smooth contour is a circle inside the polygons)."""
     from toonshade.lines import features
     monkeypatch.setattr(features, "face_contours", lambda topo, eye: features._empty())
-    mesh = _coarse("icosahedron")
+    mesh = meshes.coarse("icosahedron")
     c = _closure(renderer, mesh, 0.0, 0.0)
     assert c["drawn"] < 0.9 and c["gap"] > 50
 
@@ -89,8 +69,8 @@ def test_the_coarse_contour_follows_the_rendered_silhouette(renderer):
     ink's centre within 1 px of it (the plotter's line is 1 px either side),
     not a smooth curve cutting inside the polygons."""
     from scipy import ndimage
-    mesh = _coarse("icosahedron")
-    for yaw, pitch in VIEWS:
+    mesh = meshes.coarse("icosahedron")
+    for yaw, pitch in quality.OUTLINE_VIEWS.values():
         cover = renderer.render(mesh, "diffuse", yaw=yaw, pitch=pitch, transparent=True)[..., 3] > 0
         strokes = renderer.strokes(mesh, "plotter", yaw=yaw, pitch=pitch)
         pts = np.concatenate([s.points for s in strokes])

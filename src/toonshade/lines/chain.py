@@ -13,8 +13,8 @@
    contour); a chain whose two ends meet is closed.
 3. U-turn spurs (a stub that doubles back) are trimmed (:func:`trim_spurs`).
 4. Polylines shorter than ``min_length`` pixels are dropped; so are creases
-   shorter than :data:`CREASE_LENGTH` times that whose ends touch no other
-   line (within the gap): the noise of a scan, each a pen lift.
+   shorter than :data:`CREASE_LENGTH` times that whose ends are both free
+   (:func:`free_ends`, within the gap): the noise of a scan, each a pen lift.
 
 Ordering the pieces of every chain is list ranking, done for all chains at
 once by pointer jumping over the ends (O(n log n) numpy, no per-piece
@@ -51,6 +51,17 @@ class Polylines:
 
     def __len__(self) -> int:
         return len(self.kind)
+
+    def owner(self) -> np.ndarray:
+        """(N,) the polyline of each point."""
+        return np.repeat(np.arange(len(self)), np.diff(self.offsets))
+
+    def without(self, drop: np.ndarray) -> "Polylines":
+        """These polylines less the points where ``drop`` (N,) is True."""
+        keep = ~drop
+        kept = np.bincount(self.owner(), weights=keep, minlength=len(self)).astype(np.int64)
+        return Polylines(self.q.compress(keep, axis=0), self.p.compress(keep, axis=0), _offsets(kept), self.kind,
+                         self.visible, self.element, self.closed)
 
     def lengths(self) -> np.ndarray:
         """(M,) length in output pixels of each polyline."""
@@ -385,11 +396,11 @@ def join_gaps(lines: Polylines, gap: float, max_turn: float = 60.0, probe: float
     touching = dist <= 0.5
     ok &= touching | (turn >= cos_max)
     with np.errstate(invalid="ignore", divide="ignore"):
-        along_i = np.where(dist > 0, (vx * oi[:, 0] + vy * oi[:, 1]) / np.maximum(dist, 1e-12), 1.0)
+        inv = np.where(dist > 0, 1.0 / np.maximum(dist, 1e-12), 0.0)
+    along_i = np.where(dist > 0, (vx * oi[:, 0] + vy * oi[:, 1]) * inv, 1.0)
+    along_j = np.where(dist > 0, -(vx * oj[:, 0] + vy * oj[:, 1]) * inv, 1.0)
     ok &= touching | (along_i > -0.2)                                # not back over the line itself
     # past `gap`, only a line going on straight across the gap (a dashed contour made whole)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        along_j = np.where(dist > 0, -(vx * oj[:, 0] + vy * oj[:, 1]) / np.maximum(dist, 1e-12), 1.0)
     cos_far = math.cos(math.radians(far_turn))
     ok &= (dist <= gap) | ((turn >= cos_far) & (along_i >= cos_far) & (along_j >= cos_far))
     score = dist + gap * (1.0 - turn)
@@ -447,15 +458,12 @@ def dedupe_points(lines: Polylines, eps: float = 1e-3) -> Polylines:
     drop[lines.offsets[:-1]] = False                                 # a line's first point stays
     if not drop.any():
         return lines
-    line = np.repeat(np.arange(len(lines)), np.diff(lines.offsets))
+    line = lines.owner()
     kept = np.bincount(line, weights=~drop, minlength=len(lines)).astype(np.int64)
     thin = np.flatnonzero(kept < 2)
     if len(thin):                                                    # keep the last point of those
         drop[lines.offsets[thin + 1] - 1] = False
-        kept = np.bincount(line, weights=~drop, minlength=len(lines)).astype(np.int64)
-    keep = ~drop
-    return Polylines(lines.q.compress(keep, axis=0), lines.p.compress(keep, axis=0), _offsets(kept),
-                     lines.kind, lines.visible, lines.element, lines.closed)
+    return lines.without(drop)
 
 
 def trim_spurs(lines: Polylines, length: float = 12.0, angle: float = 162.0, overlap: float = 0.5,
@@ -469,41 +477,44 @@ def trim_spurs(lines: Polylines, length: float = 12.0, angle: float = 162.0, ove
     retrace it.)"""
     cos_max = math.cos(math.radians(angle))
     for _ in range(rounds):
-        n = len(lines.q)
-        if n < 3:
+        if len(lines.q) < 3:
             return lines
-        q = lines.q
-        d = q[1:] - q[:-1]
-        seg = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
-        inner = np.ones(n, bool)
-        inner[lines.offsets[:-1]] = False
-        inner[lines.offsets[1:] - 1] = False
-        k = np.flatnonzero(inner)
-        if len(k) == 0:
-            return lines
-        a, b = seg.take(k - 1), seg.take(k)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cos = (d[k - 1, 0] * d[k, 0] + d[k - 1, 1] * d[k, 1]) / (a * b)
-        # the legs must retrace each other: the short leg's far end within
-        # `overlap` of the long leg's line (a slit in the outline is kept)
-        short_a = a <= b
-        far = np.where(short_a[:, None], q.take(k - 1, axis=0), q.take(k + 1, axis=0)) - q.take(k, axis=0)
-        u = np.where(short_a[:, None], d.take(k, axis=0), -d.take(k - 1, axis=0))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            off = np.abs(far[:, 0] * u[:, 1] - far[:, 1] * u[:, 0]) / np.maximum(np.maximum(a, b), 1e-12)
-        tip = k.compress((cos <= cos_max) & (np.minimum(a, b) <= length) & (off <= overlap))
+        tip = _spur_tips(lines.q, np.flatnonzero(_inner(lines)), cos_max, length, overlap)
         if len(tip) == 0:
             return lines
         # never two neighbours in one round: the line between them would go too
         tip = tip.compress(np.append(True, np.diff(tip) > 1))
-        drop = np.zeros(n, bool)
+        drop = np.zeros(len(lines.q), bool)
         drop[tip] = True
-        line = np.repeat(np.arange(len(lines)), np.diff(lines.offsets))
-        kept = np.bincount(line, weights=~drop, minlength=len(lines)).astype(np.int64)
-        keep = ~drop
-        lines = Polylines(q.compress(keep, axis=0), lines.p.compress(keep, axis=0), _offsets(kept), lines.kind,
-                          lines.visible, lines.element, lines.closed)
+        lines = lines.without(drop)
     return lines
+
+
+def _inner(lines: Polylines) -> np.ndarray:
+    """(N,) bool: the points that are not a line's first or last."""
+    inner = np.ones(len(lines.q), bool)
+    inner[lines.offsets[:-1]] = False
+    inner[lines.offsets[1:] - 1] = False
+    return inner
+
+
+def _spur_tips(q: np.ndarray, k: np.ndarray, cos_max: float, length: float, overlap: float) -> np.ndarray:
+    """The inner points ``k`` (sorted) that are U-turn tips (:func:`trim_spurs`)."""
+    if len(k) == 0:
+        return k
+    qa, qk, qb = q.take(k - 1, axis=0), q.take(k, axis=0), q.take(k + 1, axis=0)
+    din, dout = qk - qa, qb - qk
+    a = np.sqrt(din[:, 0] * din[:, 0] + din[:, 1] * din[:, 1])
+    b = np.sqrt(dout[:, 0] * dout[:, 0] + dout[:, 1] * dout[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = (din[:, 0] * dout[:, 0] + din[:, 1] * dout[:, 1]) / (a * b)
+    # the legs must retrace each other: the short leg's far end within
+    # `overlap` of the long leg's line (a slit in the outline is kept)
+    short_a = a <= b
+    far = np.where(short_a[:, None], qa, qb) - qk
+    u = np.where(short_a[:, None], dout, -din)
+    off = np.abs(far[:, 0] * u[:, 1] - far[:, 1] * u[:, 0]) / np.maximum(np.maximum(a, b), 1e-12)
+    return k.compress((cos <= cos_max) & (np.minimum(a, b) <= length) & (off <= overlap))
 
 
 def chain(pieces: Pieces, gap: float = 3.0, min_length: float = 8.0, max_turn: float = 60.0) -> Polylines:
@@ -519,15 +530,32 @@ def chain(pieces: Pieces, gap: float = 3.0, min_length: float = 8.0, max_turn: f
         floor = np.full(len(lines), float(min_length))
         short = np.flatnonzero((lines.kind == CREASE) & (length < CREASE_LENGTH * min_length) & ~lines.closed)
         if len(short):
-            floor[short[~_touching(lines, short, max(gap, 1.0))]] = CREASE_LENGTH * min_length
+            alone = free_ends(lines, max(gap, 1.0), any_visibility=True).take(short, axis=0).all(axis=1)
+            floor[short.compress(alone)] = CREASE_LENGTH * min_length
         lines = lines.take(np.flatnonzero(length >= floor))
     return lines
 
 
-def _touching(lines: Polylines, which: np.ndarray, radius: float) -> np.ndarray:
-    """(len(which),) bool: whether an end of each line in ``which`` lies
-    within ``radius`` pixels of a point of another line."""
-    owner = np.repeat(np.arange(len(lines)), np.diff(lines.offsets))
-    ends = np.concatenate([lines.offsets[which], lines.offsets[which + 1] - 1])
-    near = near_other(lines.q.take(ends, axis=0), np.concatenate([which, which]), lines.q, owner, radius)
-    return near[:len(which)] | near[len(which):]
+def free_ends(lines: Polylines, radius: float, any_visibility: bool = False) -> np.ndarray:
+    """(M, 2) bool: whether each end of each open line touches no other line
+    of the same visibility (``any_visibility``: no other line at all) within
+    ``radius`` pixels."""
+    m = len(lines)
+    free = np.ones((m, 2), bool)
+    free[lines.closed] = False
+    if m < 2:
+        return free
+    line = lines.owner()
+    ends = np.stack([lines.offsets[:-1], lines.offsets[1:] - 1], axis=1).reshape(-1)
+    group = np.zeros(m, bool) if any_visibility else lines.visible
+    end_group = np.repeat(group, 2)
+    for g in (True, False):
+        rows = np.flatnonzero(group.take(line) == g)
+        mine = np.flatnonzero(end_group == g)
+        if len(rows) == 0 or len(mine) == 0:
+            continue
+        at = ends.take(mine)
+        touches = near_other(lines.q.take(at, axis=0), line.take(at), lines.q.take(rows, axis=0), line.take(rows),
+                             radius)
+        free.reshape(-1)[mine] &= ~touches
+    return free

@@ -60,7 +60,7 @@ class Segments:
     element: np.ndarray     # (S,) int64: face (smooth contour) or edge id
     tan: np.ndarray         # (S,) tan of the angle between the view ray and the surface normal
     behind: np.ndarray      # (S,) bool: on faces that all face away (hidden without a depth test)
-    role: np.ndarray        # (S,) int8: EXACT, SMOOTH or FACE
+    role: np.ndarray        # (S,) int8: EXACT, SMOOTH, FACE or RIM
 
     FIELDS = ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind", "role")
 
@@ -268,10 +268,11 @@ def _face_table(topo: Topology) -> tuple:
 
 
 def face_contours(topo: Topology, eye: np.ndarray) -> Segments:
-    """The polygonal contour over smooth edges: the edges between a face
-    that faces the camera and one that faces away (face normals). Exact for
-    the polygons the depth buffer holds, so it is what the rasterised
-    silhouette is made of; its nodes are the welded vertices."""
+    """The polygonal contour: the edges between a face that faces the
+    camera and one that faces away (face normals), ``FACE`` on smooth edges,
+    ``RIM`` on sharp and static ones. Exact for the polygons the depth buffer
+    holds, so it is what the rasterised silhouette is made of; its nodes are
+    the welded vertices."""
     e, f0, f1, v0, v1, p0, p1, role = _face_table(topo)
     if len(e) == 0:
         return _empty()

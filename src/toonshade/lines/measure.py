@@ -30,20 +30,27 @@ def ink_p5(img: np.ndarray, background: float = 0.9) -> float:
     return float(np.percentile(lum[line], 5)) if line.any() else 1.0
 
 
-def outline_closure(alpha: np.ndarray, ink: np.ndarray, radius: int = 2) -> dict:
-    """How much of the outline against the background is drawn: the pixels of
-    the coverage mask (``alpha`` > 0) with a 4-neighbour outside it, each
-    counted as drawn when ``ink`` (a bool mask) lies within ``radius`` pixels
-    (Chebyshev). Returns ``drawn`` (the share, 1.0 with no outline),
-    ``boundary`` (pixels), ``missing`` (pixels) and ``gap`` (the largest
-    8-connected run of undrawn outline pixels)."""
+def outline_missing(alpha: np.ndarray, ink: np.ndarray, radius: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """The outline against the background and its pixels without ink: the
+    pixels of the coverage mask (``alpha`` > 0) with a 4-neighbour outside
+    it, and those of them with no ``ink`` (a bool mask) within ``radius``
+    pixels (Chebyshev). Returns (outline, missing), bool masks."""
     from scipy import ndimage
     cover = np.asarray(alpha) > 0
     pad = np.pad(cover, 1)
     inner = pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
     edge = cover & ~inner
     near = ndimage.maximum_filter(np.asarray(ink, bool), size=2 * radius + 1, mode="constant")
-    miss = edge & ~near
+    return edge, edge & ~near
+
+
+def outline_closure(alpha: np.ndarray, ink: np.ndarray, radius: int = 2) -> dict:
+    """How much of the outline against the background is drawn
+    (:func:`outline_missing`). Returns ``drawn`` (the share, 1.0 with no
+    outline), ``boundary`` (pixels), ``missing`` (pixels) and ``gap`` (the
+    largest 8-connected run of undrawn outline pixels)."""
+    from scipy import ndimage
+    edge, miss = outline_missing(alpha, ink, radius)
     total, missing = int(edge.sum()), int(miss.sum())
     gap = 0
     if missing:

@@ -4,8 +4,12 @@ few pixels. The points are cut into bands as tall as the radius and sorted
 by (band, x), so that the neighbours of a point within the radius are two
 runs of that order (its band and the next one's), found by ``searchsorted``.
 Plain numpy: as fast as a k-d tree at these sizes, and a frame imports no
-SciPy (half a second of every process's start)."""
+SciPy (half a second of every process's start). Where every point lies on
+the screen and a near miss may count, :class:`PixelSet` answers by pixels:
+a mark per point, a disc looked up per query."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -96,3 +100,44 @@ def near_other(queries: np.ndarray, query_label: np.ndarray, points: np.ndarray,
         hit = (dx * dx + dy * dy < radius * radius) & (label.take(p) != query_label.take(owner))
         out[owner.compress(hit)] = True
     return out
+
+
+class PixelSet:
+    """``points`` (N, 2, output pixels) marked on the pixel grid of an image
+    of ``size`` (w, h), for queries of radius up to ``reach``: whether a
+    point lies within about a radius of a query (the pixels of a disc of
+    that radius around the query's pixel). Points and queries off the image
+    by more than ``reach`` count as near nothing."""
+
+    def __init__(self, points: np.ndarray, size: tuple[int, int], reach: float):
+        self.margin = max(1, int(math.ceil(reach))) + 1
+        self.w = int(size[0]) + 2 * self.margin
+        self.h = int(size[1]) + 2 * self.margin
+        self.grid = np.zeros(self.w * self.h, bool)
+        self.empty = len(points) == 0
+        if not self.empty:
+            flat, ok = self._cells(points, 0)
+            self.grid[flat.compress(ok)] = True
+
+    def _cells(self, pts: np.ndarray, border: int):
+        x = np.floor(pts[:, 0]).astype(np.int64) + self.margin
+        y = np.floor(pts[:, 1]).astype(np.int64) + self.margin
+        ok = (x >= border) & (x < self.w - border) & (y >= border) & (y < self.h - border)
+        return y * self.w + x, ok
+
+    def near(self, queries: np.ndarray, radius: float) -> np.ndarray:
+        """(Q,) bool: a point lies within about ``radius`` (<= ``reach``) of each query."""
+        out = np.zeros(len(queries), bool)
+        if len(queries) == 0 or self.empty:
+            return out
+        r = max(1, int(round(radius)))
+        flat, ok = self._cells(queries, r)
+        at = np.flatnonzero(ok)
+        flat = flat.take(at)
+        hit = np.zeros(len(at), bool)
+        for dy in range(-r, r + 1):
+            for dx in range(-r, r + 1):
+                if dx * dx + dy * dy <= (radius + 0.5) ** 2:
+                    hit |= self.grid.take(flat + (dy * self.w + dx))
+        out[at] = hit
+        return out

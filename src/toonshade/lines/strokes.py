@@ -28,8 +28,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from .chain import Polylines, _arc, _ranges
-from .near import near_other
+from .chain import Polylines, _arc, _ranges, free_ends
 from .topology import KINDS
 
 
@@ -248,7 +247,7 @@ def build(lines: Polylines, style: StrokeStyle, size, project, units_per_px: flo
     factors = np.asarray(style.kind_widths, np.float64)
     width = style.width * factors.take(lines.kind.astype(np.int64)).take(line) if n else np.zeros(0)
     if style.taper > 0 and m:
-        free = _free_ends(lines, max(style.width, 2.0))
+        free = free_ends(lines, max(style.width, 2.0))
         lt = np.minimum(style.taper, total / 3.0)
         lt_p = np.maximum(lt[line], 1e-9)
         u0 = np.where(free[line, 0], np.clip(arc / lt_p, 0, 1), 1.0)
@@ -287,26 +286,3 @@ def _normals(q: np.ndarray, off: np.ndarray, closed: np.ndarray) -> np.ndarray:
     np.negative(t[:, 1], out=out[:, 0])
     out[:, 1] = t[:, 0]
     return out
-
-
-def _free_ends(lines: Polylines, radius: float) -> np.ndarray:
-    """(M, 2) bool: whether each end of each open visible-class line touches
-    no other line of the same visibility within ``radius`` pixels."""
-    m = len(lines)
-    free = np.ones((m, 2), bool)
-    free[lines.closed] = False
-    if m < 2:
-        return free
-    line = np.repeat(np.arange(m), np.diff(lines.offsets))
-    ends = np.stack([lines.offsets[:-1], lines.offsets[1:] - 1], axis=1).reshape(-1)
-    end_visible = np.repeat(lines.visible, 2)
-    for vis in (True, False):
-        rows = np.flatnonzero(lines.visible.take(line) == vis)
-        mine = np.flatnonzero(end_visible == vis)
-        if len(rows) == 0 or len(mine) == 0:
-            continue
-        at = ends.take(mine)
-        touches = near_other(lines.q.take(at, axis=0), line.take(at), lines.q.take(rows, axis=0), line.take(rows),
-                             radius)
-        free.reshape(-1)[mine] &= ~touches
-    return free

@@ -106,12 +106,17 @@ class _Base:
 WELD_TOLERANCE = 2.0 ** -22
 
 
+def _extent(pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The bounding box's corners and its diagonal: the model's size, which the tolerances are shares of."""
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    return lo, hi, float(np.sqrt(((hi - lo) ** 2).sum()))
+
+
 def _weld_keys(pos: np.ndarray) -> np.ndarray:
     """Integer keys (n, 3) equal for positions equal up to :data:`WELD_TOLERANCE`
     of the model's size (a seam written with sin(2 pi) = -2e-16 instead of 0
     is no boundary); bit patterns where the grid would be too fine."""
-    lo, hi = pos.min(axis=0), pos.max(axis=0)
-    diag = float(np.sqrt(((hi - lo) ** 2).sum()))
+    lo, hi, diag = _extent(pos)
     if not np.isfinite(diag) or diag == 0.0:
         return float_bits(pos)
     step = diag * WELD_TOLERANCE
@@ -273,8 +278,8 @@ def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.nda
     n = len(open_edges)
     if n < 2 or n > CRACK_SEARCH:
         return np.zeros(0, np.int64)
-    lo, hi = positions.min(axis=0), positions.max(axis=0)
-    tol = float(np.sqrt(((hi - lo) ** 2).sum())) * CRACK_TOLERANCE
+    lo, hi, diag = _extent(positions)
+    tol = diag * CRACK_TOLERANCE
     a = positions[edge_vertices[open_edges, 0]]
     d = positions[edge_vertices[open_edges, 1]] - a
     dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)

@@ -52,7 +52,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .features import EDGE_ON, EXACT, FACE, RIM, SMOOTH, Segments
+from .features import EDGE_ON, EXACT, FACE, SMOOTH, Segments
+from .near import PixelSet
 
 #: pixels: how close the smooth contour must lie to the polygonal one to be drawn (:func:`_disagree`)
 AGREE = 2.0
@@ -216,38 +217,8 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     out.n, out.start, out.sid, out.k, out.qx, out.qy, out.threshold = n, start, sid, k, qx, qy, threshold
     out.new_segment = sid[1:] != sid[:-1]
     out.inv_n = 1.0 / n
-    roles = segs.role.take(sid)
-    if (roles >= FACE).any():
-        out.role = roles
-    return out
-
-
-def _near(queries: np.ndarray, points: np.ndarray, radius: float, size: tuple[int, int]) -> np.ndarray:
-    """(Q,) bool: whether a point of ``points`` (N, 2, output pixels) lies
-    within about ``radius`` pixels of each query: both are put on the pixel
-    grid and a disc of pixels around each query's is looked up (the points
-    are thousands a frame, every one on the screen)."""
-    out = np.zeros(len(queries), bool)
-    if len(queries) == 0 or len(points) == 0:
-        return out
-    r = max(1, int(round(radius)))
-    w, h = int(size[0]) + 2 * r + 2, int(size[1]) + 2 * r + 2
-    grid = np.zeros(w * h, bool)
-    px = np.floor(points[:, 0]).astype(np.int64) + r + 1
-    py = np.floor(points[:, 1]).astype(np.int64) + r + 1
-    ok = (px >= 0) & (px < w) & (py >= 0) & (py < h)
-    grid[(py * w + px).compress(ok)] = True
-    qx = np.floor(queries[:, 0]).astype(np.int64) + r + 1
-    qy = np.floor(queries[:, 1]).astype(np.int64) + r + 1
-    inside = (qx >= r) & (qx < w - r) & (qy >= r) & (qy < h - r)
-    at = np.flatnonzero(inside)
-    flat = qy.take(at) * w + qx.take(at)
-    hit = np.zeros(len(at), bool)
-    for dy in range(-r, r + 1):
-        for dx in range(-r, r + 1):
-            if dx * dx + dy * dy <= (radius + 0.5) ** 2:
-                hit |= grid.take(flat + (dy * w + dx))
-    out[at] = hit
+    if (segs.role >= FACE).any():
+        out.role = segs.role.take(sid)
     return out
 
 
@@ -257,31 +228,49 @@ def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, c
     the rasterised polygons (see the module). ``open_``: the sample's
     neighbourhood reaches the background."""
     role = smp.role
-    smooth, face = np.flatnonzero(role == SMOOTH), np.flatnonzero((role == FACE) | (role == RIM))
+    smooth, face = np.flatnonzero(role == SMOOTH), np.flatnonzero(role >= FACE)
     exact = np.flatnonzero(role == EXACT)
     pts = np.empty((len(role), 2))
     pts[:, 0], pts[:, 1] = smp.qx, smp.qy
     drop = np.ones(len(role), bool)
     outline = vis.take(face) & open_.take(face)                    # the polygons' silhouette: always drawn
     drop[face.compress(outline)] = False
-    po = pts.take(face.compress(outline), axis=0)
+    drawn_outline = PixelSet(pts.take(face.compress(outline), axis=0), size, max(OVERLAP, radius))
     if len(exact):                                                  # the outline drawn once: by the polygons
-        drop[exact] = _near(pts.take(exact, axis=0), po, OVERLAP, size) & vis.take(exact)
+        drop[exact] = drawn_outline.near(pts.take(exact, axis=0), OVERLAP) & vis.take(exact)
+    on_smooth_edge = role.take(face) == FACE
     if len(smooth) == 0:
-        drop[face.compress(vis.take(face) & (role.take(face) == FACE))] = False
+        drop[face.compress(vis.take(face) & on_smooth_edge)] = False
         return drop
     ps, pf = pts.take(smooth, axis=0), pts.take(face, axis=0)
-    agrees = _near(ps, pf, radius, size) & ~_near(ps, po, radius, size)
+    agrees = PixelSet(pf, size, radius).near(ps, radius) & ~drawn_outline.near(ps, radius)
     drop[smooth.compress(agrees)] = False
     drawn = agrees & vis.take(smooth)
     # inside the outline, only on smooth edges, and only where the mesh is
     # coarse on screen: where its edges are short the smooth contour lies
     # within `radius` of the polygons anyway, and their contour's zig-zag is noise
-    inner = vis.take(face) & ~outline & (role.take(face) == FACE)
+    inner = vis.take(face) & ~outline & on_smooth_edge
     inner &= smp.length.take(smp.sid.take(face)) >= 2.0 * radius
-    fill = ~_near(pf.compress(inner, axis=0), ps.compress(drawn, axis=0), radius + cover, size)
+    fill = ~PixelSet(ps.compress(drawn, axis=0), size, radius + cover).near(pf.compress(inner, axis=0),
+                                                                            radius + cover)
     drop[face.compress(inner).compress(fill)] = False
     return drop
+
+
+def _shown(vis: np.ndarray, drop: np.ndarray | None, visible_only: bool) -> np.ndarray | None:
+    """Which of these pieces (or runs) are returned: not dropped, and seen
+    where ``visible_only``; None for all of them."""
+    if drop is None:
+        return vis if visible_only else None
+    return ~drop & vis if visible_only else ~drop
+
+
+def _changes(vis: np.ndarray, drop: np.ndarray | None) -> np.ndarray:
+    """(T - 1,) where visibility, or whether a sample is drawn, changes."""
+    change = vis[1:] != vis[:-1]
+    if drop is not None:
+        change |= drop[1:] != drop[:-1]
+    return change
 
 
 def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale: float = 1.0,
@@ -307,8 +296,8 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
         z2, zi = np.zeros((0, 2)), np.zeros(0, np.int64)
         return Pieces(segs.p0, segs.p1, z2, z2, zi, zi, segs.kind, segs.element, np.zeros(0, bool))
     if depth is None:                                             # no depth: the smooth contour stands alone
-        shown = _whole(segs, q0, q1, ~segs.behind, visible_only)
-        return shown.take(np.flatnonzero(segs.role < FACE)) if (segs.role >= FACE).any() else shown
+        drop = segs.role >= FACE
+        return _whole(segs, q0, q1, ~segs.behind, _shown(~segs.behind, drop if drop.any() else None, visible_only))
     sid, start, k = samples.sid, samples.start, samples.k
     total = len(sid)
     inv_n = samples.inv_n
@@ -316,17 +305,11 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     vis, open_ = _test(samples, depth, proj, scale, origin)
     drop = _disagree(samples, vis, open_, agree, step, proj.size) if samples.role is not None else None
     # fast path: segments of one visibility throughout
-    change = vis[1:] != vis[:-1]
-    if drop is not None:
-        change |= drop[1:] != drop[:-1]
+    change = _changes(vis, drop)
     inner = change & ~new_segment
     if not inner.any():
-        keep = None if drop is None else np.flatnonzero(~drop.take(start))
-        whole = _whole(segs, q0, q1, vis.take(start), visible_only and keep is None)
-        if keep is None:
-            return whole
-        whole = whole.take(keep)
-        return whole.take(np.flatnonzero(whole.visible)) if visible_only else whole
+        seen = vis.take(start)
+        return _whole(segs, q0, q1, seen, _shown(seen, None if drop is None else drop.take(start), visible_only))
     # short runs cleaned in the segments that change visibility (the rest have one run each)
     mixed = np.zeros(s, bool)
     mixed[sid[1:][inner]] = True
@@ -338,19 +321,14 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
         cleaned = _clean_runs(flags.take(at), sid.take(at), sample_len, min_run)
         if cleaned is not None:
             flags[at] = cleaned
-    change = vis[1:] != vis[:-1]
-    if drop is not None:
-        change |= drop[1:] != drop[:-1]
     # runs: cut points where visibility (or what is drawn) changes within a segment
     brk = np.ones(total, bool)
-    np.logical_or(new_segment, change, out=brk[1:])
+    np.logical_or(new_segment, _changes(vis, drop), out=brk[1:])
     rstart = np.flatnonzero(brk)
     rend = np.append(rstart[1:], total)
-    if visible_only or drop is not None:
-        seen = vis.take(rstart) if visible_only else np.ones(len(rstart), bool)
-        if drop is not None:
-            seen &= ~drop.take(rstart)
-        rstart, rend = rstart[seen], rend[seen]
+    shown = _shown(vis.take(rstart), None if drop is None else drop.take(rstart), visible_only)
+    if shown is not None:
+        rstart, rend = rstart[shown], rend[shown]
     rs = sid.take(rstart)
     ua = k.take(rstart) * inv_n.take(rs)
     ub = (k.take(rend - 1) + 1) * inv_n.take(rs)
@@ -388,9 +366,10 @@ def _segment_fraction(u: np.ndarray, w0: np.ndarray, w1: np.ndarray, perspective
     return np.where((u == 0) | (u == 1), u, t)
 
 
-def _whole(segs: Segments, q0, q1, vis, visible_only: bool = False) -> Pieces:
-    if visible_only:
-        i = np.flatnonzero(vis)
+def _whole(segs: Segments, q0, q1, vis, shown: np.ndarray | None = None) -> Pieces:
+    """The segments as pieces, whole; ``shown``: only those (a mask)."""
+    if shown is not None:
+        i = np.flatnonzero(shown)
         return Pieces(*(x.take(i, axis=0) for x in (segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind,
                                                       segs.element, vis)))
     return Pieces(segs.p0, segs.p1, q0, q1, segs.node0, segs.node1, segs.kind, segs.element, vis)
@@ -434,7 +413,7 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> tuple[np.ndarr
     hgt, wid = depth.shape
     unorm = depth.dtype == np.uint32                              # read as the buffer holds it
     corner, inside, r, threshold = taps(smp, proj, scale, origin, depth.shape, unorm)
-    empty = 4294967295.0 if unorm else 1.0
+    empty = np.iinfo(np.uint32).max if unorm else 1.0                # the cleared buffer: nothing drawn
     if corner is None:
         return threshold <= empty, np.ones(len(threshold), bool)
     flat = np.ascontiguousarray(depth, None if unorm else np.float32).reshape(-1)
@@ -445,8 +424,8 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> tuple[np.ndarr
             if dy or dx:
                 np.take(flat[dy * wid + dx:], corner, out=tap)
                 np.maximum(best, tap, out=best)
-    best[~inside] = np.iinfo(np.uint32).max if unorm else 1.0
-    return best >= threshold, best >= (np.iinfo(np.uint32).max if unorm else 1.0)
+    best[~inside] = empty
+    return best >= threshold, best >= empty
 
 
 def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray | None:
