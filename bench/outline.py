@@ -10,7 +10,7 @@ ink lies within 2 px (tests/lines/quality.closure, as the tests). Prints the
 share drawn and the largest gap per model and view, and the worst.
 Goal: >= 99.5 % drawn and no gap over 3 px in every view.
 
-    .venv/bin/python bench/outline.py [--size 512] [--out DIR] [MODEL ...]
+    .venv/bin/python bench/outline.py [--size 512] [--out DIR] [MODEL ...] [--files FILE ...]
 """
 from __future__ import annotations
 
@@ -49,6 +49,8 @@ def main() -> None:
     ap.add_argument("names", nargs="*")
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--files", nargs="*", type=Path, default=[],
+                    help="more model files to measure (real meshes: parts from PyPI wheels)")
     a = ap.parse_args()
     import quality
     import toonshade
@@ -58,7 +60,9 @@ def main() -> None:
     worst = []
     with toonshade.Renderer(a.size, a.size) as r:
         print(f"{'model':<16} " + "  ".join(f"{v:>18}" for v in quality.OUTLINE_VIEWS))
-        for name, make in models(a.names).items():
+        todo = models(a.names)
+        todo.update({f.stem: (lambda f=f: toonshade.load(f)) for f in a.files})
+        for name, make in todo.items():
             mesh = make()
             cells = []
             for view, (yaw, pitch) in quality.OUTLINE_VIEWS.items():

@@ -146,8 +146,13 @@ COARSE = {"icosahedron": lambda: icosahedron(), "ico-bumpy": lambda: icosahedron
           "cylinder12": lambda: cylinder(12), "octagon-prism": lambda: cylinder(8, caps=True)}
 
 
-def coarse(name: str) -> Mesh:
-    """``COARSE[name]`` with the normals `load(normals="auto")` gives a file without them."""
+def with_auto_normals(mesh: Mesh) -> Mesh:
+    """``mesh`` with the normals `load(normals="auto")` gives a file without them."""
     from toonshade.mesh.load import AUTO_CREASE_ANGLE
     from toonshade.mesh.normals import with_smooth_normals
-    return with_smooth_normals(COARSE[name](), AUTO_CREASE_ANGLE)
+    return with_smooth_normals(mesh, AUTO_CREASE_ANGLE)
+
+
+def coarse(name: str) -> Mesh:
+    """``COARSE[name]`` with the normals `load(normals="auto")` gives a file without them."""
+    return with_auto_normals(COARSE[name]())

@@ -82,3 +82,23 @@ def test_the_coarse_contour_follows_the_rendered_silhouette(renderer):
         on_outline = ~inner_free[ij[:, 0], ij[:, 1]]
         assert on_outline.mean() > 0.9
         assert np.percentile(dist[ij[on_outline, 0], ij[on_outline, 1]], 95) <= 1.5
+
+
+def test_a_crack_on_the_outline_is_drawn(renderer):
+    """A cylinder made of two open halves whose seam (unwelded, 1e-5 apart:
+    a crack, no boundary) runs along the silhouette seen from the front:
+    the crack is the outline there, so it is drawn."""
+    from toonshade.mesh.mesh import Mesh
+    whole = meshes.cylinder(12, caps=False)
+    pos = whole.positions.astype(np.float64)
+    idx = whole.indices.astype(np.int64)
+    side = pos[idx].mean(axis=1)[:, 2] < 0                          # the back half's triangles
+    extra = pos.copy()
+    extra[:, 0] += 1e-5 * np.sign(extra[:, 0])                      # the back half on its own vertices
+    idx[side] += len(pos)
+    mesh = meshes.with_auto_normals(Mesh(positions=np.concatenate([pos, extra]).astype(np.float32),
+                                         indices=idx.astype(np.uint32), normals_from_file=False))
+    from toonshade.lines import topology
+    assert len(topology(mesh).cracks) > 0
+    c = _closure(renderer, mesh, 0.0, 0.0)
+    assert c["drawn"] >= 0.995 and c["gap"] <= 3, c

@@ -119,3 +119,21 @@ def test_crack_tolerance_is_tied_to_the_model_size():
     t = topology(m)
     assert t.kind_counts()["boundary"] == 24
     assert 1e-5 < CRACK_TOLERANCE * np.sqrt(8) < 0.03
+
+
+def test_a_seam_that_folds_stays_a_line():
+    # the right half turned up by 90 degrees about the seam x = 0 (1e-5 apart): a fold, not a crack
+    m = _halves(4, 4, 1e-5)
+    right = m.positions[:, 0] > 1e-6
+    x = m.positions[right, 0].copy()
+    m.positions[right, 0] = 1e-5
+    m.positions[right, 2] = x - 1e-5
+    t = topology(m)
+    e = t.static_edges[t.static_kind == BOUNDARY]
+    ends = t.positions[t.edge_vertices[e]]
+    on_seam = (np.abs(ends[:, :, 0]) < 0.01).all(axis=1) & (np.abs(ends[:, :, 2]) < 0.01).all(axis=1)
+    assert on_seam.sum() == 8                                       # both sides of the fold stay boundaries
+    assert len(t.cracks) == 0
+    # flat, the same seam is a crack, and one side of it stands for it on the outline
+    t = topology(_halves(4, 4, 1e-5))
+    assert _seam_boundaries(t) == 0 and len(t.cracks) == 4

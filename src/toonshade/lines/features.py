@@ -253,15 +253,20 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
 def _face_table(topo: Topology) -> tuple:
     """The edges that can carry the polygonal contour :func:`face_contours`
     draws: two faces with an area, with their faces, ends and role (``RIM``
-    where the edge is sharp or has a static kind, else ``FACE``)."""
+    where the edge is sharp or has a static kind, else ``FACE``); and the
+    cracks (open edges on others), ``RIM`` whatever the view (one face given
+    twice): where they make the outline, they are it."""
     def make():
         ef = topo.edge_faces
         ok = (ef[:, 1] >= 0) & topo.solid.take(ef[:, 0].clip(0)) & topo.solid.take(ef[:, 1].clip(0))
         rim = ~topo.edge_smooth
         rim[topo.static_edges] = True
-        e = np.flatnonzero(ok)
+        cracks = topo.cracks if topo.cracks is not None else np.zeros(0, np.int64)
+        rim[cracks] = True
+        e = np.concatenate([np.flatnonzero(ok), cracks])
+        f1 = np.where(ef[e, 1] >= 0, ef[e, 1], ef[e, 0])
         ev = topo.edge_vertices.take(e, axis=0)
-        return (e, np.ascontiguousarray(ef[e, 0]), np.ascontiguousarray(ef[e, 1]), np.ascontiguousarray(ev[:, 0]),
+        return (e, np.ascontiguousarray(ef[e, 0]), np.ascontiguousarray(f1), np.ascontiguousarray(ev[:, 0]),
                 np.ascontiguousarray(ev[:, 1]), topo.positions.take(ev[:, 0], axis=0),
                 topo.positions.take(ev[:, 1], axis=0), np.where(rim.take(e), RIM, FACE).astype(np.int8))
     return _kept(topo, "face contour edges", make)
@@ -277,7 +282,7 @@ def face_contours(topo: Topology, eye: np.ndarray) -> Segments:
     if len(e) == 0:
         return _empty()
     front = (topo.face_d - topo.face_normals @ eye) < 0
-    at = np.flatnonzero(front.take(f0) != front.take(f1))
+    at = np.flatnonzero((front.take(f0) != front.take(f1)) | (f0 == f1))
     m = len(at)
     return Segments(p0.take(at, axis=0), p1.take(at, axis=0), v0.take(at), v1.take(at),
                     np.full(m, CONTOUR, np.int8), e.take(at).astype(np.int64), np.full(m, EDGE_ON),

@@ -13,8 +13,9 @@ array after changing geometry, or call :func:`forget`).
   angle between their normals (``dihedral``, radians; NaN on boundaries).
   Edges with three or more faces (non-manifold) keep their first two.
 * **Kinds of static line**: ``crease`` (dihedral above the crease angle),
-  ``boundary`` (one face, unless it lies on other open edges: a crack or a
-  T-junction, :func:`_cracks`), ``border`` (faces of different ``material_ids``);
+  ``boundary`` (one face, unless it lies on other open edges with faces
+  meeting it smoothly: a crack or a T-junction, :func:`_cracks`; those are
+  drawn where they make the outline), ``border`` (faces of different ``material_ids``);
   each edge gets at most one, in that priority: boundary, border, crease.
 * **Smoothing fans** for the contour: the corners around a welded vertex fall
   into fans of faces joined through edges sharper than the crease angle
@@ -65,6 +66,7 @@ class Topology:
     sharp_half: np.ndarray              # (S, 2): half-edge 3f + k of each side's face on the edge
     material_ids: np.ndarray            # (F,) int32
     solid: np.ndarray | None = None     # (F,) bool: the face has an area (a normal)
+    cracks: np.ndarray | None = None    # (C,) open edges that are no boundary as they lie on others (:func:`_cracks`), one side each
     centre: np.ndarray | None = None    # (3,) the centre of the bounding box
 
     @property
@@ -252,13 +254,23 @@ def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
     kind[crease] = CREASE
     kind[base.border] = BORDER
     boundary = (ef[:, 0] >= 0) & ~two
-    boundary[_cracks(base.positions, base.edge_vertices, np.flatnonzero(boundary))] = False
+    crack, partner = _cracks(base.positions, base.edge_vertices, np.flatnonzero(boundary))
+    if len(crack):
+        # a seam that folds (the faces on its sides meet sharper than the crease angle) stays a line
+        cos = np.einsum("ij,ij->i", base.face_normals[ef[crack, 0]], base.face_normals[ef[partner, 0]])
+        smooth_seam = cos >= math.cos(math.radians(crease_angle))
+        crack, partner = crack[smooth_seam], partner[smooth_seam]
+    boundary[crack] = False
+    # one side of each crack stands for it on the outline: not the one whose partner is a crack of lower id
+    is_crack = np.zeros(e, bool)
+    is_crack[crack] = True
+    crack_side = crack[~(is_crack[partner] & (partner < crack))]
     kind[boundary] = BOUNDARY
     static_edges = np.flatnonzero(kind >= 0)
     return Topology(crease_angle, base.positions, base.welded, base.corners, base.face_normals, base.face_d,
                     base.edge_vertices, ef, base.face_edges, base.dihedral, smooth, static_edges,
                     kind[static_edges], fan_of_corner, fan_normals_, fan_d, sharp_edges, sharp_fans, sharp_half,
-                    base.material_ids, solid,
+                    base.material_ids, solid, crack_side,
                     0.5 * (base.positions.min(axis=0) + base.positions.max(axis=0)) if len(base.positions)
                     else np.zeros(3))
 
@@ -269,15 +281,18 @@ CRACK_TOLERANCE = 2.0 ** -10
 CRACK_SEARCH = 2000
 
 
-def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.ndarray) -> np.ndarray:
-    """The open edges that are no boundary of the surface: those whose
-    points at 1/4, 1/2 and 3/4 each lie within :data:`CRACK_TOLERANCE` of
-    the diagonal from another open edge (the two sides of a crack, a
-    T-junction's long edge and its short ones, open edges lying on each
-    other). Searched on meshes with at most :data:`CRACK_SEARCH` open edges."""
+def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.ndarray) -> tuple[np.ndarray,
+                                                                                                  np.ndarray]:
+    """The open edges that lie on other open edges (the two sides of a
+    crack, a T-junction's long edge and its short ones, open edges lying on
+    each other): those whose points at 1/4, 1/2 and 3/4 each lie within
+    :data:`CRACK_TOLERANCE` of the diagonal from another open edge, and for
+    each the open edge its middle lies on. Searched on meshes with at most
+    :data:`CRACK_SEARCH` open edges."""
     n = len(open_edges)
+    none = np.zeros(0, np.int64)
     if n < 2 or n > CRACK_SEARCH:
-        return np.zeros(0, np.int64)
+        return none, none
     lo, hi, diag = _extent(positions)
     tol = diag * CRACK_TOLERANCE
     a = positions[edge_vertices[open_edges, 0]]
@@ -287,6 +302,7 @@ def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.nda
     hi_e = np.maximum(a, a + d) + tol
     axis = int(np.argmax(hi - lo))
     cand = np.arange(n)                                             # edges still possibly on others
+    partner = np.full(n, -1, np.int64)
     for t in (0.5, 0.25, 0.75):
         pts = a[cand] + t * d[cand]
         order = np.argsort(pts[:, axis], kind="stable")             # chunks of nearby points ...
@@ -302,12 +318,12 @@ def _cracks(positions: np.ndarray, edge_vertices: np.ndarray, open_edges: np.nda
             dist2 = np.einsum("pej,pej->pe", gap, gap)
             dist2[cand[rows][:, None] == near[None, :]] = np.inf    # not its own edge
             hit[rows] = (dist2 <= tol * tol).any(axis=1)
+            if t == 0.5 and len(near):
+                partner[cand[rows]] = near[np.argmin(dist2, axis=1)]
         cand = cand[hit]
         if len(cand) == 0:
             break
-    covered = np.zeros(n, bool)
-    covered[cand] = True
-    return open_edges[covered]
+    return open_edges[cand], open_edges[partner[cand]]
 
 
 # -- the cache ------------------------------------------------------------------
