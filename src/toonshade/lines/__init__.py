@@ -125,7 +125,7 @@ class LineFrame:
         self.segments = _features.find_segments(self.topology, self.eye, params.kinds())
         #: the segments' visibility samples and the depth each must see (no depth needed yet)
         self.samples = _visibility.sample(self.segments, self.projector, step=params.step, reach=params.reach,
-                                          bias=params.bias, jump=params.jump)
+                                          bias=params.bias, jump=params.jump, topology=self.topology)
         self.stroke_style = params.stroke_style()
         # model units per pixel: the noise cell of pressure and wobble (else unused)
         shaped = self.stroke_style.pressure > 0 or self.stroke_style.wobble > 0

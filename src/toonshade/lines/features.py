@@ -61,8 +61,10 @@ class Segments:
     tan: np.ndarray         # (S,) tan of the angle between the view ray and the surface normal
     behind: np.ndarray      # (S,) bool: on faces that all face away (hidden without a depth test)
     role: np.ndarray        # (S,) int8: EXACT, SMOOTH, FACE or RIM
+    faces: np.ndarray       # (S, 2) the faces whose depth says whether an edge is seen (its faces
+                            # towards the camera, :func:`seen_faces`); -1 for none (smooth contour)
 
-    FIELDS = ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind", "role")
+    FIELDS = ("p0", "p1", "node0", "node1", "kind", "element", "tan", "behind", "role", "faces")
 
     def __len__(self) -> int:
         return len(self.kind)
@@ -117,7 +119,7 @@ def smooth_contours(topo: Topology, eye: np.ndarray, g_fan: np.ndarray | None = 
     p1, n1 = crossing(2, 0, c2)                                   # side k_same + 2
     m = len(mixed)
     return Segments(p0, p1, n0, n1, np.full(m, CONTOUR, np.int8), mixed.astype(np.int64),
-                    np.full(m, EDGE_ON), np.zeros(m, bool), np.full(m, SMOOTH, np.int8))
+                    np.full(m, EDGE_ON), np.zeros(m, bool), np.full(m, SMOOTH, np.int8), np.full((m, 2), -1, np.int64))
 
 
 def _kept(topo: Topology, key, make):
@@ -141,7 +143,7 @@ def _flat(topo: Topology) -> tuple:
     return _kept(topo, "flat corners", make)
 
 
-def sharp_contours(topo: Topology, g_fan: np.ndarray) -> Segments:
+def sharp_contours(topo: Topology, g_fan: np.ndarray, eye: np.ndarray) -> Segments:
     """The contour along sharp edges: where the two sides' g, each linear
     along the edge from its own fans' normals, have opposite signs (one side
     faces the camera, the other away). With flat normals this is the face
@@ -183,9 +185,11 @@ def sharp_contours(topo: Topology, g_fan: np.ndarray) -> Segments:
     p0, p1 = q0.take(row, axis=0), q1.take(row, axis=0)
     ta_, tb_ = starts.reshape(-1).take(at), ends.reshape(-1).take(at)
     m = len(row)
+    ef = topo.edge_faces.take(se64.take(row), axis=0)
     return Segments(p0 + ta_[:, None] * (p1 - p0), p0 + tb_[:, None] * (p1 - p0), nodes_a.reshape(-1).take(at),
                     nodes_b.reshape(-1).take(at), np.full(m, CONTOUR, np.int8), se64.take(row),
-                    np.full(m, EDGE_ON), np.zeros(m, bool), np.zeros(m, np.int8))
+                    np.full(m, EDGE_ON), np.zeros(m, bool), np.zeros(m, np.int8),
+                    seen_faces(topo, ef[:, 0], ef[:, 1], eye))
 
 
 def _sharp_table(topo: Topology) -> tuple:
@@ -246,8 +250,9 @@ def static_lines(topo: Topology, eye: np.ndarray, kinds: set[int], drop: np.ndar
     cos = np.clip(cos, 1e-3, 1.0)
     tan = np.sqrt(1.0 - cos * cos) / cos
     behind = ~(f0 | f1)
+    ef = topo.edge_faces.take(edges, axis=0)
     return Segments(p0, p1, v[:, 0].copy(), v[:, 1].copy(), kind, edges.astype(np.int64), tan, behind,
-                    np.zeros(len(edges), np.int8))
+                    np.zeros(len(edges), np.int8), seen_faces(topo, ef[:, 0], ef[:, 1], eye, f0, f1))
 
 
 def _face_table(topo: Topology) -> tuple:
@@ -284,9 +289,27 @@ def face_contours(topo: Topology, eye: np.ndarray) -> Segments:
     front = (topo.face_d - topo.face_normals @ eye) < 0
     at = np.flatnonzero((front.take(f0) != front.take(f1)) | (f0 == f1))
     m = len(at)
+    a, b = f0.take(at), f1.take(at)
     return Segments(p0.take(at, axis=0), p1.take(at, axis=0), v0.take(at), v1.take(at),
                     np.full(m, CONTOUR, np.int8), e.take(at).astype(np.int64), np.full(m, EDGE_ON),
-                    np.zeros(m, bool), role.take(at))
+                    np.zeros(m, bool), role.take(at), seen_faces(topo, a, b, eye, front.take(a), front.take(b)))
+
+
+def seen_faces(topo: Topology, f0: np.ndarray, f1: np.ndarray, eye: np.ndarray,
+               front0: np.ndarray | None = None, front1: np.ndarray | None = None) -> np.ndarray:
+    """(S, 2): of the faces ``f0``, ``f1`` (-1: none) of each edge, those that
+    face the camera (the one in both slots where only one does; -1 where
+    neither does): an edge is seen where one of them is
+    (:func:`toonshade.lines.visibility.sample`). The toon geometry pass culls
+    back faces, so a face turned away holds no depth of its own."""
+    f1 = np.where(f1 >= 0, f1, f0)
+    if front0 is None or front1 is None:
+        g = topo.face_d - topo.face_normals @ eye
+        front0, front1 = g.take(f0) < 0, g.take(f1) < 0
+    out = np.empty((len(f0), 2), np.int64)
+    out[:, 0] = np.where(front0, f0, np.where(front1, f1, -1))
+    out[:, 1] = np.where(front1, f1, np.where(front0, f0, -1))
+    return out
 
 
 def _edge_lengths(topo: Topology) -> np.ndarray:
@@ -307,7 +330,7 @@ def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:
         g_fan = topo.fan_d - topo.fan_normals @ eye
         parts.append(smooth_contours(topo, eye, g_fan))
         parts.append(face_contours(topo, eye))
-        sharp = sharp_contours(topo, g_fan)
+        sharp = sharp_contours(topo, g_fan, eye)
         parts.append(sharp)
         if len(sharp):
             # a static edge that is contour from end to end is drawn once, as contour
@@ -324,4 +347,5 @@ def find_segments(topo: Topology, eye: np.ndarray, kinds: set[int]) -> Segments:
 def _empty() -> Segments:
     z3 = np.zeros((0, 3))
     zi = np.zeros(0, np.int64)
-    return Segments(z3, z3, zi, zi, np.zeros(0, np.int8), zi, np.zeros(0), np.zeros(0, bool), np.zeros(0, np.int8))
+    return Segments(z3, z3, zi, zi, np.zeros(0, np.int8), zi, np.zeros(0), np.zeros(0, bool), np.zeros(0, np.int8),
+                    np.zeros((0, 2), np.int64))

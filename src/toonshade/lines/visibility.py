@@ -8,21 +8,37 @@ pixels per output pixel when supersampling), possibly only a window of it
 (``origin``: the target pixel of its first element; outside it counts as
 empty). :func:`toonshade.lines.depth.render_depth` draws one.
 
-Each segment is sampled at least every ``step`` output pixels. A sample is
-visible when some depth within ``reach`` output pixels of it lies at or
-beyond its own depth less a bias: the nearest-depth rule of lines.md. A
-contour lies where the surface turns away, so the surface beside it is at
-its depth or nearer and only the far side shows whether it is seen; a
-naive test at the sample's own pixel hides half of every contour. The bias
-is ``bias`` pixel footprints at the sample's depth, plus ``reach`` footprints
-times the tangent of the angle at which the surface is seen (how far its
-depth moves over the neighbourhood), the tangent capped at ``max_tan``.
+Each segment is sampled at least every ``step`` output pixels. Two tests,
+by what the sample lies on:
+
+* **On the mesh's edges** (creases, boundaries, borders, the polygonal
+  contour: everything but the smooth contour) the test is exact against the
+  polygons the depth buffer holds: an edge is seen where one of its faces
+  that faces the camera is. For each tap within ``reach`` output pixels the
+  face's own window depth there is known (it is affine on the screen), so a
+  tap inside the face (on screen) that holds at least that depth, less
+  :data:`PLANE_TOLERANCE` footprints, shows the face; an occluder one
+  footprint in front of the edge hides it however steep the face. Where no
+  tap lies inside the faces (thinner than a pixel), a tap must reach both
+  the edge's depth and the nearer face's plane, or show the background. A
+  static edge is also seen where a tap lies ``jump`` footprints beyond it;
+  a contour needs that too (what it hides lies deeper: an occluding contour,
+  not a fold in the noise of a scan).
+* **The smooth contour** lies inside the polygons, on faces folded behind
+  the front ones, so no depth buffer tells whether it is seen: a sample is
+  visible when some depth within ``reach`` of it lies at or beyond its own
+  depth less a bias (the nearest-depth rule of lines.md), and only within
+  ``agree`` pixels of a polygonal-contour sample that is seen. The bias is
+  ``bias`` pixel footprints at the sample's depth, plus ``reach`` footprints
+  times the tangent of the angle at which the surface is seen, the tangent
+  capped at ``max_tan``; a contour also needs what it hides ``jump``
+  footprints deeper.
+
 All of that but the depth itself is known before the depth pass ends
 (:func:`sample`, run by :func:`toonshade.lines.prepare`): the samples'
-pixels and, per sample, the window depth its neighbourhood's deepest texel
-must reach (the rule above in the depth buffer's terms; window depth is
-monotonic in eye depth), so that the test after the depth is a gather, a
-maximum and a compare.
+pixels, the window depth each must see, and the faces' depth and
+barycentric maps, so that the test after the depth is gathers, maxima and
+compares.
 Which contour is drawn, so that it agrees with the rasterised polygons: the
 smooth contour (interpolated from the vertex normals) lies inside the
 polygons, a little or, on a coarse mesh, far; the polygonal contour (edges
@@ -54,11 +70,17 @@ import numpy as np
 
 from .features import EDGE_ON, EXACT, FACE, SMOOTH, Segments
 from .near import PixelSet
+from .topology import CONTOUR
 
 #: pixels: how close the smooth contour must lie to the polygonal one to be drawn (:func:`_disagree`)
 AGREE = 2.0
 #: pixels: a line this close to the drawn outline is the outline (drawn once, by the polygons)
 OVERLAP = 1.0
+#: pixel footprints: an edge is seen where one of its faces' planes is, within this much in depth
+#: (the depth buffer's rounding; an occluder a footprint in front hides it)
+PLANE_TOLERANCE = 0.25
+#: window depth: the least tolerance, a few steps of a 24-bit depth buffer
+DEPTH_ULPS = 4.0 / (1 << 24)
 
 #: node ids from here on are cut points (ends that meet nothing)
 CUT_NODE = np.int64(1) << np.int64(60)
@@ -155,10 +177,13 @@ class Samples:
     inv_n: np.ndarray | None = None        # (S,) 1 / samples per segment
     taps_kept: tuple | None = None         # (window key, :func:`taps`) of the depth window last asked for
     role: np.ndarray | None = None         # (T,) Segments.role of each sample, where there are FACE ones
+    faces: tuple | None = None             # (samples tested on their faces (A,), (A, 2, 3) the faces' depth rise
+                                           #  and barycentrics at the sample, their steps per output pixel x, y)
 
 
 def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
-           max_tan: float = 4.0, jump: float = 3.0, max_samples: int = 512, depth_test: bool = True) -> Samples:
+           max_tan: float = 4.0, jump: float = 3.0, max_samples: int = 512, depth_test: bool = True,
+           topology=None) -> Samples:
     """Sample ``segs`` for :func:`classify` (see the module): the samples'
     pixels and the window depth each must see (the bias rule turned into the
     depth buffer's own terms, so the test after the depth pass is a compare).
@@ -204,14 +229,39 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     if proj.perspective:
         # limit = d (1 + k coef); 1 / d is linear on the screen; window depth
         # 0.5 (b / limit - a) + 0.5; a limit at or behind the eye: always seen
-        grow = 1.0 + per_depth * coef
-        ahead = grow > 0
-        scale = np.where(ahead, 0.5 * b / np.where(ahead, grow, 1.0), -np.inf)
-        i0, i1 = 1.0 / d0, 1.0 / d1
-        threshold = (i0.take(sid) + u * (i1 - i0).take(sid)) * scale.take(sid) + (0.5 - 0.5 * a)
+        inv_d = (lambda i0, i1: i0.take(sid) + u * (i1 - i0).take(sid))(1.0 / d0, 1.0 / d1)
+
+        def window(coef):
+            grow = 1.0 + per_depth * coef
+            ahead = grow > 0
+            scale = np.where(ahead, 0.5 * b / np.where(ahead, grow, 1.0), -np.inf)
+            return inv_d * (scale if np.ndim(scale) == 0 else scale.take(sid)) + (0.5 - 0.5 * a)
     else:
-        limit = d0.take(sid) + u * (d1 - d0).take(sid) + (per_depth * coef).take(sid)
-        threshold = 0.5 * (b - a * limit) + 0.5
+        depth_at = d0.take(sid) + u * (d1 - d0).take(sid)
+
+        def window(coef):
+            return 0.5 * (b - a * (depth_at + (per_depth * coef if np.ndim(coef) == 0 else
+                                                (per_depth * coef).take(sid)))) + 0.5
+    threshold = window(coef)
+    maps = _face_maps(segs, proj, topology)
+    if maps is not None:
+        # an edge is seen where one of its faces is: a tap inside the face
+        # (on screen) whose depth reaches the face's own there, less the
+        # tolerance (:func:`_on_faces`); a static edge also where a tap lies
+        # `jump` footprints beyond it, a contour only there too (what it
+        # hides lies deeper: it is an occluding contour, not a fold in noise)
+        planar, m = maps
+        at = np.flatnonzero(planar.take(sid))
+        z0 = window(0.0).take(at)
+        zf = np.maximum(z0 - window(-1.0).take(at), 0.0)           # window depth of one footprint
+        threshold[at] = window(max(jump, 0.0)).take(at)
+        ms = m.take(sid.take(at), axis=0)                          # (A, 2, 3, 3)
+        value = ms[..., 0] * qx.take(at)[:, None, None] + ms[..., 1] * qy.take(at)[:, None, None] + ms[..., 2]
+        value[:, :, 0] = 0.0                                       # depth: the rise from the edge's own
+        seg_at = sid.take(at)
+        on_face = np.where(segs.behind.take(seg_at), 2.0, z0 - np.maximum(PLANE_TOLERANCE * zf, DEPTH_ULPS))
+        out.faces = (at, value, ms[..., 0], ms[..., 1], np.minimum(on_face, 1.0),
+                     segs.kind.take(seg_at) == CONTOUR)
     np.minimum(threshold, 1.0, out=threshold)
     threshold[segs.behind.take(sid)] = 2.0
     out.n, out.start, out.sid, out.k, out.qx, out.qy, out.threshold = n, start, sid, k, qx, qy, threshold
@@ -220,6 +270,55 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     if (segs.role >= FACE).any():
         out.role = segs.role.take(sid)
     return out
+
+
+def _face_maps(segs: Segments, proj: Projector, topology) -> tuple | None:
+    """(segments that have faces (S,) bool, (S, 2, 3, 3)): for each of a
+    segment's two faces, the window depth and two barycentric coordinates
+    as affine maps of the output pixel (x right, y down): rows (depth, l1,
+    l2), columns (d/dx, d/dy, value at (0, 0)). A face that has no area on
+    the screen, or a corner behind the camera, is inside nowhere (l1 = -1).
+    None where no segment has faces (or no ``topology`` is given)."""
+    faces = segs.faces
+    planar = (faces >= 0).any(axis=1)
+    if topology is None or not planar.any():
+        return None
+    pts = topology.positions.take(topology.corners.take(faces.clip(0), axis=0), axis=0)   # (S, 2, 3, 3)
+    c = proj.clip(pts.reshape(-1, 3))
+    q, _ = proj.pixels(c)
+    w = c[:, 3]
+    ok = (w > 1e-9) if proj.perspective else np.ones(len(w), bool)
+    z = 0.5 * c[:, 2] / np.where(ok, w, 1.0) + 0.5
+    shape = faces.shape + (3,)
+    x, y, z, ok = q[:, 0].reshape(shape), q[:, 1].reshape(shape), z.reshape(shape), ok.reshape(shape)
+    e1x, e1y, e2x, e2y = x[..., 1] - x[..., 0], y[..., 1] - y[..., 0], x[..., 2] - x[..., 0], y[..., 2] - y[..., 0]
+    det = e1x * e2y - e1y * e2x
+    valid = ok.all(axis=2) & (np.abs(det) > 1e-9) & (faces >= 0)
+    inv = np.where(valid, 1.0 / np.where(valid, det, 1.0), 0.0)
+    m = np.zeros(faces.shape + (3, 3))
+    m[..., 1, 0], m[..., 1, 1] = e2y * inv, -e2x * inv
+    m[..., 2, 0], m[..., 2, 1] = -e1y * inv, e1x * inv
+    for k in (1, 2):
+        m[..., k, 2] = -(x[..., 0] * m[..., k, 0] + y[..., 0] * m[..., k, 1])
+    dz1, dz2 = z[..., 1] - z[..., 0], z[..., 2] - z[..., 0]
+    m[..., 0, :2] = dz1[..., None] * m[..., 1, :2] + dz2[..., None] * m[..., 2, :2]
+    m[~valid, 1, 2] = -1.0
+    return planar, m
+
+
+def _seen_by_polygons(smp: Samples, vis: np.ndarray, radius: float, size: tuple[int, int]) -> None:
+    """The smooth contour lies on polygons folded behind the front ones, so
+    the depth buffer cannot tell whether it is seen: a smooth-contour sample
+    is seen (besides its own test) only within ``radius`` of a polygonal
+    contour sample that is (tested exactly, on its faces' planes). In place."""
+    role = smp.role
+    smooth = np.flatnonzero(role == SMOOTH)
+    if len(smooth) == 0:
+        return
+    face = np.flatnonzero(role >= FACE)
+    face = face.compress(vis.take(face))
+    pts = np.stack([smp.qx, smp.qy], axis=1)
+    vis[smooth] &= PixelSet(pts.take(face, axis=0), size, radius).near(pts.take(smooth, axis=0), radius)
 
 
 def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, cover: float,
@@ -276,7 +375,8 @@ def _changes(vis: np.ndarray, drop: np.ndarray | None) -> np.ndarray:
 def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale: float = 1.0,
              origin: tuple[int, int] = (0, 0), step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
              max_tan: float = 4.0, min_run: float = 2.5, jump: float = 3.0, max_samples: int = 512,
-             samples: Samples | None = None, visible_only: bool = False, agree: float = AGREE) -> Pieces:
+             samples: Samples | None = None, visible_only: bool = False, agree: float = AGREE,
+             topology=None) -> Pieces:
     """Cut ``segs`` into visible and hidden pieces (see the module). With
     ``depth`` None every piece not ``behind`` counts as visible. ``samples``:
     :func:`sample` of ``segs`` with these parameters, made beforehand (while
@@ -289,7 +389,7 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     back into the segment's own fraction only where visibility changes."""
     if samples is None or (depth is not None and samples.sid is None):
         samples = sample(segs, proj, step=step, reach=reach, bias=bias, max_tan=max_tan, jump=jump,
-                         max_samples=max_samples, depth_test=depth is not None)
+                         max_samples=max_samples, depth_test=depth is not None, topology=topology)
     segs, c, q0, q1 = samples.segs, samples.clip, samples.q0, samples.q1
     s = len(segs)
     if s == 0:
@@ -303,7 +403,10 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     inv_n = samples.inv_n
     new_segment = samples.new_segment
     vis, open_ = _test(samples, depth, proj, scale, origin)
-    drop = _disagree(samples, vis, open_, agree, step, proj.size) if samples.role is not None else None
+    drop = None
+    if samples.role is not None:
+        _seen_by_polygons(samples, vis, agree, proj.size)
+        drop = _disagree(samples, vis, open_, agree, step, proj.size)
     # fast path: segments of one visibility throughout
     change = _changes(vis, drop)
     inner = change & ~new_segment
@@ -393,13 +496,28 @@ def taps(smp: Samples, proj: Projector, scale: float, origin: tuple[int, int], s
     hgt, wid = key[2]
     threshold = smp.threshold * 4294967295.0 if unorm else smp.threshold
     if wid <= 2 * r or hgt <= 2 * r:
-        out = (None, None, r, threshold)
+        out = (None, None, r, threshold, None)
     else:
         ix = np.floor(smp.qx * scale - origin[0]).astype(np.int64)
         iy = np.floor((proj.size[1] - smp.qy) * scale - origin[1]).astype(np.int64)     # GL rows, bottom first
         inside = (ix >= r) & (ix < wid - r) & (iy >= r) & (iy < hgt - r)
-        corner = iy.clip(r, hgt - 1 - r) * wid + ix.clip(r, wid - 1 - r) - (r * wid + r)
-        out = (corner, inside, r, threshold)
+        ix, iy = ix.clip(r, wid - 1 - r), iy.clip(r, hgt - 1 - r)
+        corner = iy * wid + ix - (r * wid + r)
+        planes = None
+        if smp.faces is not None:
+            # each face's depth rise and barycentrics at tap (dx, dy) of the
+            # (2r+1)^2 from the corner: base + dx step_x + dy step_y
+            at, value, gx, gy, on_face, contour = smp.faces
+            bx = (ix.take(at) + (0.5 - r) + origin[0]) / scale - smp.qx.take(at)       # the corner tap's
+            by = proj.size[1] - (iy.take(at) + (0.5 - r) + origin[1]) / scale - smp.qy.take(at)   # offset, y down
+            base = value + gx * bx[:, None, None] + gy * by[:, None, None]
+            sx, sy = gx / scale, -gy / scale
+            if unorm:
+                for a in (base, sx, sy):
+                    a[:, :, 0] *= 4294967295.0
+                on_face = on_face * 4294967295.0
+            planes = (at, base, sx, sy, on_face, contour)
+        out = (corner, inside, r, threshold, planes)
     smp.taps_kept = (key, out)
     return out
 
@@ -412,20 +530,56 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> tuple[np.ndarr
     (the empty background: seen unless behind)."""
     hgt, wid = depth.shape
     unorm = depth.dtype == np.uint32                              # read as the buffer holds it
-    corner, inside, r, threshold = taps(smp, proj, scale, origin, depth.shape, unorm)
+    corner, inside, r, threshold, planes = taps(smp, proj, scale, origin, depth.shape, unorm)
     empty = np.iinfo(np.uint32).max if unorm else 1.0                # the cleared buffer: nothing drawn
     if corner is None:
         return threshold <= empty, np.ones(len(threshold), bool)
     flat = np.ascontiguousarray(depth, None if unorm else np.float32).reshape(-1)
-    best = flat.take(corner)
-    tap = np.empty_like(best)
+    raw = flat.take(corner)
+    tap = np.empty_like(raw)
     for dy in range(2 * r + 1):                                   # flat offsets from the corner: a view
         for dx in range(2 * r + 1):                               #  of the window shifted, no bounds to check
             if dy or dx:
                 np.take(flat[dy * wid + dx:], corner, out=tap)
-                np.maximum(best, tap, out=best)
-    best[~inside] = empty
-    return best >= threshold, best >= empty
+                np.maximum(raw, tap, out=raw)
+    raw[~inside] = empty
+    vis = raw >= threshold
+    if planes is not None:
+        _on_faces(flat, wid, corner, r, planes, inside, vis, empty)
+    return vis, raw >= empty
+
+
+def _on_faces(flat, wid, corner, r, planes, inside, vis, empty) -> None:
+    """The edge samples' test on their faces: seen where a tap inside one of
+    their faces (on screen) reaches that face's depth there, less the
+    tolerance; where no tap lies inside them (faces thinner than a pixel),
+    where a tap reaches both the edge's depth and the nearer of their planes
+    there, or shows the background. A static edge seen past (``vis``) needs no more; a contour needs
+    both. In place, on ``vis``."""
+    at, base, sx, sy, on_face, contour = planes
+    past = vis.take(at)
+    sel = np.flatnonzero((contour | ~past) & inside.take(at))
+    if len(sel) == 0:
+        return
+    at, contour, past = at.take(sel), contour.take(sel), past.take(sel)
+    base, sx, sy = base.take(sel, axis=0), sx.take(sel, axis=0), sy.take(sel, axis=0)
+    corner_at = corner.take(at)
+    best = np.full(len(at), -np.inf)                               # on the faces, inside them
+    near = np.full(len(at), -np.inf)                               # past the edge and their planes
+    covered = np.zeros(len(at), bool)
+    eps = 1e-6
+    for dy in range(2 * r + 1):
+        for dx in range(2 * r + 1):
+            q = base + (dx * sx + dy * sy)                         # (C, 2, 3): rise, l1, l2
+            l1, l2 = q[:, :, 1], q[:, :, 2]
+            inside_face = (l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1.0 + eps)
+            rise = q[:, :, 0]
+            tap = flat.take(corner_at + (dy * wid + dx))
+            np.maximum(best, tap - np.where(inside_face, rise, np.inf).min(axis=1), out=best)
+            np.maximum(near, np.where(tap >= empty, np.inf, tap - np.maximum(rise.min(axis=1), 0.0)), out=near)
+            covered |= inside_face.any(axis=1)
+    seen = np.where(covered, best, near) >= on_face.take(sel)
+    vis[at] = np.where(contour, past & seen, seen)
 
 
 def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray | None:
