@@ -545,41 +545,60 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> tuple[np.ndarr
     raw[~inside] = empty
     vis = raw >= threshold
     if planes is not None:
-        _on_faces(flat, wid, corner, r, planes, inside, vis, empty)
+        _on_faces(flat, wid, corner, r, planes, inside, vis, raw, empty)
     return vis, raw >= empty
 
 
-def _on_faces(flat, wid, corner, r, planes, inside, vis, empty) -> None:
+def _on_faces(flat, wid, corner, r, planes, inside, vis, raw, empty) -> None:
     """The edge samples' test on their faces: seen where a tap inside one of
     their faces (on screen) reaches that face's depth there, less the
     tolerance; where no tap lies inside them (faces thinner than a pixel),
     where a tap reaches both the edge's depth and the nearer of their planes
-    there, or shows the background. A static edge seen past (``vis``) needs no more; a contour needs
-    both. In place, on ``vis``."""
+    there, or shows the background. A static edge seen past (``vis``) needs
+    no more; a contour needs both, and one whose neighbourhood reaches the
+    background (``raw``: the deepest tap) is the outline, seen. In place."""
     at, base, sx, sy, on_face, contour = planes
     past = vis.take(at)
-    sel = np.flatnonzero((contour | ~past) & inside.take(at))
+    sel = np.flatnonzero(np.where(contour, past & (raw.take(at) < empty), ~past) & inside.take(at))
     if len(sel) == 0:
         return
-    at, contour, past = at.take(sel), contour.take(sel), past.take(sel)
-    base, sx, sy = base.take(sel, axis=0), sx.take(sel, axis=0), sy.take(sel, axis=0)
+    at = at.take(sel)
     corner_at = corner.take(at)
+    n = 2 * r + 1
+    taps = np.empty((n * n, len(at)))
+    for k in range(n * n):
+        taps[k] = flat.take(corner_at + ((k // n) * wid + k % n))
+    background = taps >= empty
     best = np.full(len(at), -np.inf)                               # on the faces, inside them
-    near = np.full(len(at), -np.inf)                               # past the edge and their planes
+    near = np.where(background.any(axis=0), np.inf, -np.inf)       # past the edge and their planes
     covered = np.zeros(len(at), bool)
     eps = 1e-6
-    for dy in range(2 * r + 1):
-        for dx in range(2 * r + 1):
-            q = base + (dx * sx + dy * sy)                         # (C, 2, 3): rise, l1, l2
-            l1, l2 = q[:, :, 1], q[:, :, 2]
-            inside_face = (l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1.0 + eps)
-            rise = q[:, :, 0]
-            tap = flat.take(corner_at + (dy * wid + dx))
-            np.maximum(best, tap - np.where(inside_face, rise, np.inf).min(axis=1), out=best)
-            np.maximum(near, np.where(tap >= empty, np.inf, tap - np.maximum(rise.min(axis=1), 0.0)), out=near)
-            covered |= inside_face.any(axis=1)
+    two = np.flatnonzero((base[sel, 0] != base[sel, 1]).any(axis=1) | (sx[sel, 0] != sx[sel, 1]).any(axis=1))
+    for slot, rows in ((0, None), (1, two)):
+        pick = sel if rows is None else sel.take(rows)
+        if len(pick) == 0:
+            continue
+        b, gx, gy = base[pick, slot], sx[pick, slot], sy[pick, slot]          # (C, 3): rise, l1, l2
+        t = taps if rows is None else taps[:, rows]
+        dx = np.tile(np.arange(n, dtype=np.float64), n)[:, None]
+        dy = np.repeat(np.arange(n, dtype=np.float64), n)[:, None]
+        rise = b[:, 0] + dx * gx[:, 0] + dy * gy[:, 0]             # (taps, C)
+        l1 = b[:, 1] + dx * gx[:, 1] + dy * gy[:, 1]
+        l2 = b[:, 2] + dx * gx[:, 2] + dy * gy[:, 2]
+        in_face = (l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1.0 + eps)
+        val = t - rise
+        face_best = np.where(in_face, val, -np.inf).max(axis=0)
+        plane_best = (t - np.maximum(rise, 0.0)).max(axis=0)
+        hit = in_face.any(axis=0)
+        if rows is None:
+            best, covered = face_best, hit
+            np.maximum(near, plane_best, out=near)
+        else:
+            best[rows] = np.maximum(best[rows], face_best)
+            covered[rows] |= hit
+            near[rows] = np.maximum(near[rows], plane_best)
     seen = np.where(covered, best, near) >= on_face.take(sel)
-    vis[at] = np.where(contour, past & seen, seen)
+    vis[at] = np.where(contour.take(sel), past.take(sel) & seen, seen)
 
 
 def _clean_runs(vis: np.ndarray, sid: np.ndarray, sample_len: np.ndarray, min_run: float) -> np.ndarray | None:
