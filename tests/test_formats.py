@@ -724,14 +724,47 @@ def test_obj_scan_in_bulk_reads_what_a_loop_over_lines_reads(seed):
 
 
 def test_obj_scan_reports_the_first_bad_line():
+    from toonshade.mesh.errors import strictness
     from toonshade.mesh.obj import _scan
     long = "1" * 400
-    with pytest.raises(ModelError, match="line 3: face with 2 corners"):
+    with strictness(True), pytest.raises(ModelError, match="line 3: face with 2 corners"):
         _scan("v 0 0 0\nv 1 0 0\nf 1 2\nf 1 2 " + long + "\n", "t.obj")
+    with pytest.raises(ModelError, match="line 4: a number of 400"):
+        _scan("v 0 0 0\nv 1 0 0\nf 1 2\nf 1 2 " + long + "\n", "t.obj")   # lenient: the short face left out
     with pytest.raises(ModelError, match="line 2: a number of 400"):
         _scan("v 0 0 0\nf 1 2 " + long + "\nf 1 2\n", "t.obj")
     with pytest.raises(ModelError, match="line 2: a number of 400"):
         _scan("v 0 0 0\nf 1 " + long + "\n", "t.obj")                 # the long number first, on the same line
+
+
+SHORT_FACES_OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nusemtl a\nf 1 2 3\nf 1 2\nusemtl b\nf 2 4 3\nf 3\n"
+
+
+def test_obj_faces_of_fewer_than_3_corners_are_dropped_with_one_warning_that_counts_them():
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mesh = toonshade.load(SHORT_FACES_OBJ, format="obj", normals="file")
+    assert [str(w.message) for w in caught] == [
+        "<bytes>: dropped 2 faces with fewer than 3 corners (the first: line 7: face with 2 corners "
+        "(needs at least 3); --strict refuses the file)"]
+    assert mesh.triangle_count == 2
+    assert len(set(mesh.material_ids.tolist())) == 2                     # the materials still follow their faces
+    with pytest.raises(ModelError, match=r"^<bytes>: line 7: face with 2 corners \(needs at least 3\)$"):
+        toonshade.load(SHORT_FACES_OBJ, format="obj", strict=True)
+
+
+def test_cli_drops_short_faces_with_a_warning_and_refuses_them_with_strict(tmp_path):
+    from click.testing import CliRunner
+    from toonshade.cli import main
+    path = tmp_path / "short.obj"
+    path.write_bytes(SHORT_FACES_OBJ)
+    ok = CliRunner().invoke(main, ["info", str(path)])
+    assert ok.exit_code == 0 and "triangles   2" in ok.output
+    assert ok.stderr.count("toonshade: warning: short.obj: dropped 2 faces") == 1
+    bad = CliRunner().invoke(main, ["info", "--strict", str(path)])
+    assert bad.exit_code == 2
+    assert bad.stderr.strip() == "toonshade: short.obj: line 7: face with 2 corners (needs at least 3)"
 
 
 def test_obj_and_ply_number_vertices_in_the_order_corners_first_use_them():

@@ -157,7 +157,7 @@ def _write_atomic(path: Path, lines) -> None:
 def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, elevation: float = DEFAULT_ELEVATION,
           cameras=None, size=DEFAULT_SIZE, formats=("png",), aov=(), workers: int | None = None,
           resume: bool = False, ray: str | None = None, gpus_per_worker: float = 0.0, settings=(),
-          normals=None, crease_angle=None, up=None, max_triangles=None, progress=None, executor=None,
+          normals=None, crease_angle=None, up=None, max_triangles=None, strict=False, progress=None, executor=None,
           stats: list | None = None, png_level: int = 1) -> list[dict]:
     """Render a collection; returns the manifest rows (also written to
     ``OUTDIR/manifest.jsonl``), one per image in order (model, style, view),
@@ -172,7 +172,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     0: in this process). ``resume``: keep images an earlier run made with
     the same model bytes and parameters. ``ray``: 'auto' (a local Ray) or a
     cluster address. ``progress``: a tqdm bar (None: when stderr is a
-    terminal). ``stats``: a list that gets each job's worker stats.
+    terminal). ``strict``: refuse models with faults that can be left out
+    (``toonshade.load(strict=)``). ``stats``: a list that gets each job's worker stats.
     ``png_level``: zlib level of the PNGs (1: fast; 9: smallest; the pixels are the same)."""
     from ..camera_json import camera_record, read_cameras
     from ..mesh.limits import MAX_TRIANGLES
@@ -241,6 +242,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
         entry_views = fixed_views or plan_views(ov.get("views", views), ov.get("elevation", float(elevation)))
         load = {"max_triangles": max_triangles or MAX_TRIANGLES, "crease_angle": ov.get("crease_angle", crease_angle),
                 "up": ov.get("up", up)}
+        if strict:                            # (only where asked: a lenient run keeps the keys it always had)
+            load["strict"] = True
         by_load: dict[str, Job] = {}          # one job per way of loading (thesis loads r73's normals)
         slots = []
         for style_name, style in entry_styles:

@@ -66,7 +66,7 @@ def command(sources, outdir, styles, settings, views, elevation, cameras, size, 
                  size=size, formats=formats, aov=aov or (), workers=workers, resume=resume, ray=ray,
                  gpus_per_worker=gpus, settings=settings, normals=load.get("normals"),
                  crease_angle=load.get("crease_angle"), up=load.get("up"), max_triangles=load.get("max_triangles"),
-                 progress=progress, png_level=png_level)
+                 strict=bool(load.get("strict")), progress=progress, png_level=png_level)
     click.echo(str(outdir / "manifest.jsonl"))
     line = summary(rows)
     if line is not None:

@@ -27,7 +27,7 @@ from ..render import DEFAULT_STYLE
 
 OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera", "view", "vertex_shader",
                 "fragment_shader", "light", "color", "background", "transparent", "ssaa", "max_triangles",
-                "normals", "crease_angle", "up")
+                "normals", "crease_angle", "up", "strict")
 
 
 def _size(ctx, param, value):
@@ -81,6 +81,9 @@ LOAD_OPTIONS = [
     click.option("--up", type=click.Choice(UP_AXES, case_sensitive=False), default=None,
                  help="The model's up axis; it is turned to point up on screen. "
                       "[default: what the file says: Z for 3MF and for Blender's STL and PLY, else Y]"),
+    click.option("--strict", is_flag=True, default=False,
+                 help="Refuse a file with faults that can be left out (an OBJ face with fewer than 3 corners) "
+                      "instead of dropping them with a warning."),
 ]
 
 
@@ -98,7 +101,8 @@ def load_kwargs(options: dict, style=None, *, user_shaders: bool = False) -> dic
     from ..mesh.load import normals_for
     normals = normals_for(options.get("normals"), style, user_shaders=user_shaders)
     return {"max_triangles": options.get("max_triangles") or MAX_TRIANGLES, "normals": normals,
-            "crease_angle": options.get("crease_angle"), "up": options.get("up")}
+            "crease_angle": options.get("crease_angle"), "up": options.get("up"),
+            "strict": bool(options.get("strict"))}
 
 
 _OPTIONS = [

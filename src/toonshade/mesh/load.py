@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 from typing import Any, BinaryIO, Union
 
-from .errors import ModelError
+from .errors import ModelError, strictness
 from .limits import MAX_TRIANGLES, applying, check_limit_value, check_triangles
 from .mesh import Mesh
 from .sidefiles import serving
@@ -114,7 +114,7 @@ def normals_for(normals: str | None = None, style=None, *, user_shaders: bool = 
 
 def load(source: Source, format: str | None = None, *, normals: str | None = None,
          crease_angle: float | None = None, up: str | None = None,
-         max_triangles: int = MAX_TRIANGLES, side_files=None) -> Mesh:
+         max_triangles: int = MAX_TRIANGLES, side_files=None, strict: bool = False) -> Mesh:
     """Load a model into a :class:`Mesh`.
 
     ``source``: a path, a binary file object, bytes, or an already parsed
@@ -141,6 +141,10 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     ``side_files``: a lookup ``name -> bytes | None`` asked for every side file
     (MTL, textures, glTF buffers) instead of the disk; see :mod:`toonshade.mesh.sidefiles`.
 
+    ``strict``: refuse a file with faults a reader can leave out (an OBJ face
+    with fewer than 3 corners) instead of dropping them with one warning that
+    counts them (:func:`~toonshade.mesh.errors.recoverable`).
+
     Raises :class:`ModelError` naming the file and the place on bad input;
     every failure to read a model is one.
     """
@@ -164,7 +168,7 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         format = detect_format(data, path, name)
 
     try:
-        with applying(max_triangles), serving(side_files):
+        with applying(max_triangles), serving(side_files), strictness(strict):
             if format == "threejs":
                 from .threejs import read_threejs
                 mesh = read_threejs(data, name, path)

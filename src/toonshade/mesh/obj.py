@@ -17,7 +17,7 @@ import numpy as np
 from . import sidefiles
 from .build import check_finite, image_to_rgba, triangulate
 from .corners import combine_keys, first_appearance
-from .errors import ModelError
+from .errors import ModelError, is_strict, recoverable
 from .jsonparse import short
 from .limits import MAX_NUMBER_CHARS, check_number_tokens, check_triangles
 from .mesh import Material, Mesh
@@ -125,16 +125,20 @@ def _scan(text: str, name: str) -> _Scan:
     key_of = np.array(keys) if keys else np.zeros(0, "U1")
     rows = {k: np.flatnonzero(key_of == k).tolist() for k in ("v", "vt", "vn", "f", "usemtl", "mtllib")}
     faces = rows["f"]
-    short = next((i for i in faces if len(split[i]) < 4), None)
+    short = [i for i in faces if len(split[i]) < 4]       # recoverable: dropped, or the first error if strict
+    first = short[0] if short and is_strict() else None
     long_line = MAX_NUMBER_CHARS + 4          # shorter lines cannot hold a too long number
     lengths = np.fromiter(map(len, lines), dtype=np.int64, count=len(lines))
     for i in np.flatnonzero(lengths > long_line).tolist():
-        if short is not None and i > short:
+        if first is not None and i > first:
             break
         if keys[i] in _NUMBER_RECORDS:
             check_number_tokens(split[i][1:], name, lambda _, n=i + 1: f"line {n}", 3 if keys[i] == "f" else 1)
-    if short is not None:
-        raise ModelError(name, f"line {short + 1}", f"face with {len(split[short]) - 1} corners (needs at least 3)")
+    if short:
+        recoverable(name, f"line {short[0] + 1}", f"face with {len(split[short[0]]) - 1} corners (needs at least 3)",
+                    len(short), "faces with fewer than 3 corners")
+        dropped = set(short)
+        faces = [i for i in faces if i not in dropped]
     used: dict[str, int] = {}
     materials = [used.setdefault(lines[i].strip()[len("usemtl"):].strip(), len(used)) for i in rows["usemtl"]]
     at = np.asarray(faces, dtype=np.int64)
