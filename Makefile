@@ -13,8 +13,10 @@ PIPLOG  := 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' |
 
 .PHONY: demo test system-runtime system-test clean
 
-demo: $(STAMPS)/system-runtime $(STAMPS)/venv
+demo: $(STAMPS)/system-runtime $(STAMPS)/venv-core
+	@echo "make demo: rendering the shipped spot cow in the cel style ..."
 	@$(VENV)/bin/toonshade render --example spot --style cel --ssaa 2 -o $(DEMO_OUT)
+	@echo "make demo: done. Run toonshade as $(VENV)/bin/toonshade, or after 'source $(VENV)/bin/activate' as toonshade"
 
 test: $(STAMPS)/system-test $(STAMPS)/venv $(STAMPS)/npm
 	@$(VPY) -m pytest -q
@@ -31,10 +33,17 @@ $(VPY):
 	@$(PY) -m venv $(VENV)
 	@$(VPY) -m pip install -q --upgrade pip $(PIPLOG)
 
-# everything, for both commands: the package, the studio, notebook and ray extras and the test tools
-$(STAMPS)/venv: pyproject.toml | $(VPY)
-	@$(VPY) -m pip install -q -e '.[test,studio,notebook,ray]' $(PIPLOG)
+# the demo: the package alone (numpy, moderngl, Pillow, trimesh, click...)
+$(STAMPS)/venv-core: pyproject.toml | $(VPY)
+	@echo "make demo: installing toonshade into $(VENV) (the package alone; make test adds the extras) ..."
+	@$(VPY) -m pip install -q -e . $(PIPLOG)
 	@mkdir -p $(STAMPS) && touch $@
+
+# the tests: the package, the studio, notebook and ray extras and the test tools
+$(STAMPS)/venv: pyproject.toml | $(VPY)
+	@echo "make test: installing toonshade with the studio, notebook, ray and test extras into $(VENV) ..."
+	@$(VPY) -m pip install -q -e '.[test,studio,notebook,ray]' $(PIPLOG)
+	@mkdir -p $(STAMPS) && touch $@ $(STAMPS)/venv-core
 
 $(STAMPS)/npm: tests/js/package.json
 	@cd tests/js && npm install --no-audit --no-fund --silent
