@@ -98,7 +98,7 @@ def test_load_passes_options(monkeypatch):
         return real(source, format)
     monkeypatch.setattr(load_module, "load", spy)
     examples.load("teapot", crease_angle=45)
-    assert seen == {"crease_angle": 45}
+    assert seen == {"crease_angle": 45, "up": "y"}                  # (examples are Y up: load_options)
 
 
 def test_examples_are_reachable_after_import_toonshade_alone():

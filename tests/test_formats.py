@@ -153,7 +153,7 @@ def test_obj_materials_in_face_order(tmp_path):
     (tmp_path / "m.obj").write_text(
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 1\n"
         "usemtl red\nf 1 2 3 4\nusemtl blue\nf 1/1 2/2 5/1\nusemtl red\nf -4 -3 -1\n")
-    mesh = toonshade.load(tmp_path / "m.obj")
+    mesh = toonshade.load(tmp_path / "m.obj", up="y")          # the file's own axes
     assert mesh.triangle_count == 4
     assert mesh.material_ids.tolist() == [0, 0, 1, 0]
     assert [m.name for m in mesh.materials] == ["red", "blue"]
@@ -208,11 +208,11 @@ def test_stl_ascii_and_binary_with_solid_header():
     import trimesh
     box = trimesh.creation.box()
     ascii_stl = trimesh.exchange.stl.export_stl_ascii(box).encode()
-    a = toonshade.load(ascii_stl)
+    a = toonshade.load(ascii_stl, up="y")
     assert a.source_format == "stl" and a.triangle_count == 12
     binary = bytearray(trimesh.exchange.stl.export_stl(box))
     binary[:5] = b"solid"                       # some exporters do this; the size decides
-    b = toonshade.load(bytes(binary), format="stl")
+    b = toonshade.load(bytes(binary), format="stl", up="y")
     np.testing.assert_allclose(a.positions, b.positions, atol=1e-5)
     np.testing.assert_allclose(b.positions[b.indices], box.vertices[box.faces], atol=1e-6)
 
@@ -227,7 +227,7 @@ def test_binary_stl_reads_as_trimesh_reads_it_without_importing_trimesh(tmp_path
     rec["corners"] = rng.normal(size=(700, 3, 3)) * 10.0 ** rng.integers(-3, 4, (700, 1, 1))
     rec["attribute"] = rng.integers(0, 2 ** 16, 700)
     data = b"solid but binary".ljust(80, b"\0") + struct.pack("<I", 700) + rec.tobytes() + b"trailing"
-    ours = toonshade.load(data, format="stl", normals="file")
+    ours = toonshade.load(data, format="stl", normals="file", up="y")
     theirs = stl.load_stl_binary(__import__("io").BytesIO(data[:84 + 50 * 700]))
     np.testing.assert_array_equal(ours.positions, np.asarray(theirs["vertices"], np.float32)[theirs["faces"].reshape(-1)])
     np.testing.assert_array_equal(ours.indices.reshape(-1), np.arange(3 * 700))
@@ -242,7 +242,7 @@ def test_binary_stl_reads_as_trimesh_reads_it_without_importing_trimesh(tmp_path
 def test_off_polygons_colours_and_order(tmp_path):
     (tmp_path / "q.off").write_text("COFF\n# a quad and a triangle\n5 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n"
                                     "1 1 0 0 0 255\n0 1 0 255 255 255\n0 0 1 0 0 0\n4 0 1 2 3\n3 0 1 4\n")
-    mesh = toonshade.load(tmp_path / "q.off")
+    mesh = toonshade.load(tmp_path / "q.off", up="y")
     assert mesh.triangle_count == 3 and mesh.source_format == "off"
     np.testing.assert_array_equal(mesh.positions[mesh.indices[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     np.testing.assert_allclose(mesh.colors[mesh.indices[0]], [[1, 0, 0], [0, 1, 0], [1, 1, 1]])
@@ -641,8 +641,8 @@ def test_files_without_normals_load_as_if_split_then_smoothed(tmp_path, fmt, kwa
     shape.vertices[:, 0] *= 1.0 + 0.5 * (shape.vertices[:, 1] > 0)   # a crease along the equator
     path = tmp_path / f"s.{fmt}"
     shape.export(path, **({"vertex_normal": False} if fmt == "ply" else {}))
-    mesh = toonshade.load(path, **kwargs)
-    raw = toonshade.load(path, normals="file")                        # the split, flat-shaded mesh
+    mesh = toonshade.load(path, up="y", **kwargs)                     # (the files' own axes: STL's habit is Z)
+    raw = toonshade.load(path, normals="file", up="y")                # the split, flat-shaded mesh
     assert raw.vertex_count == 3 * raw.triangle_count and not raw.normals_from_file
     mode = kwargs.get("normals", "smooth" if "crease_angle" in kwargs else "auto")
     if mode == "file":
@@ -781,3 +781,64 @@ def test_obj_and_ply_number_vertices_in_the_order_corners_first_use_them():
     mesh = toonshade.load(ply, format="ply")
     np.testing.assert_array_equal(mesh.positions[:, :2], [[0, 1], [0, 0], [1, 0], [1, 1]])
     np.testing.assert_array_equal(mesh.indices, [[0, 1, 2], [3, 0, 2]])
+
+
+def _bracket(up: str = "z"):
+    """An L bracket standing on a 4 x 2 foot (1/4 thick) with a 2-high upright
+    wall: a CAD part, Z up (``up="y"``: the same part in Y-up axes)."""
+    import trimesh
+    foot = trimesh.creation.box((4.0, 2.0, 0.25))
+    foot.apply_translation((0, 0, 0.125))
+    wall = trimesh.creation.box((0.25, 2.0, 2.0))
+    wall.apply_translation((-1.875, 0, 1.0))
+    part = trimesh.util.concatenate([foot, wall])
+    if up == "y":
+        part.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, (1, 0, 0)))
+    return part
+
+
+@pytest.mark.parametrize("fmt", ["stl", "obj", "ply", "off"])
+def test_up_from_the_base_a_part_rests_on(tmp_path, fmt):
+    for up in ("z", "y"):
+        path = tmp_path / f"bracket_{up}.{fmt}"
+        _bracket(up).export(path)
+        mesh = toonshade.load(path)
+        assert mesh.up.axis == up and mesh.up.default == up, mesh.up
+        assert "rests on a base facing -" + up.upper() in mesh.up.why
+        lo, hi = mesh.bounds()
+        assert hi[1] - lo[1] == pytest.approx(2.0, abs=1e-5)          # standing: the wall's height is Y
+        assert lo[1] == pytest.approx(0.0, abs=1e-5) or up == "y"
+        asked = toonshade.load(path, up="x")                            # --up still wins
+        assert asked.up.axis == "x" and asked.up.why == "asked for" and asked.up.default == up
+
+
+def test_up_without_a_base_is_the_format_habit_and_a_stated_axis_is_kept(tmp_path):
+    import trimesh
+    ball = trimesh.creation.icosphere(3)
+    for fmt, axis in (("stl", "z"), ("obj", "y"), ("ply", "y")):
+        path = tmp_path / f"ball.{fmt}"
+        ball.export(path)
+        up = toonshade.load(path).up
+        assert up.axis == axis and up.why.startswith("no flat base tells"), up
+    glb = tmp_path / "bracket.glb"
+    _bracket("z").export(glb)                                           # a base facing -Z, but glTF says Y
+    assert toonshade.load(glb).up == ("y", "glb states Y up", "y")
+
+
+@pytest.mark.parametrize("name,axis", [("spot.obj", "y"), ("bunny.ply", "y"), ("fandisk.obj", "y"),
+                                       ("teapot.stl", "z"), ("suzanne.ply", "y")])
+def test_the_fixtures_stand_upright_by_default(name, axis):
+    mesh = toonshade.load(shared_path("models", "classic", name))
+    assert mesh.up.axis == axis, mesh.up
+
+
+def test_info_says_which_up_axis_and_why(tmp_path):
+    from click.testing import CliRunner
+    from toonshade.cli import main
+    path = tmp_path / "bracket.stl"
+    _bracket("z").export(path)
+    out = CliRunner().invoke(main, ["info", str(path)])
+    assert out.exit_code == 0
+    assert "  up          Z: it rests on a base facing -Z (" in out.output
+    facts = json.loads(CliRunner().invoke(main, ["info", "--json", str(path)]).output)
+    assert facts["up"]["axis"] == "z" and facts["up"]["default"] == "z"

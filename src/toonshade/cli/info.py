@@ -35,6 +35,7 @@ def describe(mesh, file: str) -> dict:
         "materials": materials,
         "bounds": {"min": [round(float(x), 6) for x in lo], "max": [round(float(x), 6) for x in hi],
                    "size": [round(float(x), 6) for x in hi - lo]},
+        "up": None if mesh.up is None else {"axis": mesh.up.axis, "why": mesh.up.why, "default": mesh.up.default},
         "extras": sorted(mesh.extras),
     }
 
@@ -60,6 +61,8 @@ def _text(facts: dict) -> str:
         lines.append("  materials   none")
     b = facts["bounds"]
     lines.append(f"  bounds      min {_vec(b['min'])}  max {_vec(b['max'])}  size {_vec(b['size'])}")
+    if facts["up"]:
+        lines.append(f"  up          {facts['up']['axis'].upper()}: {facts['up']['why']}")
     if facts["extras"]:
         lines.append(f"  extras      {', '.join(facts['extras'])}")
     return "\n".join(lines)
@@ -93,7 +96,7 @@ def command(model: Path | None, example: str | None, list_examples: bool, format
         warnings.simplefilter("always")
         if example is not None:
             mesh = (examples.load(example, **load_kwargs(options)) if format is None
-                    else load(examples.path(example), format, **load_kwargs(options)))
+                    else load(examples.path(example), format, **examples.load_options(load_kwargs(options))))
             file = f"example {example} ({examples.path(example).name})"
         else:
             mesh = load(model, format, **load_kwargs(options))

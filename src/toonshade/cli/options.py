@@ -79,8 +79,9 @@ LOAD_OPTIONS = [
                  help="Where normals are smoothed, edges sharper than this stay sharp. "
                       "[default: 40 for auto, 180 for smooth]"),
     click.option("--up", type=click.Choice(UP_AXES, case_sensitive=False), default=None,
-                 help="The model's up axis; it is turned to point up on screen. "
-                      "[default: what the file says: Z for 3MF and for Blender's STL and PLY, else Y]"),
+                 help="The model's up axis; it is turned to point up on screen. [default: what the format "
+                      "states (glTF, three.js: Y; 3MF: Z), else the axis of the flat base the model rests on, "
+                      "else Z for STL and Y for the rest; `toonshade info` says which and why]"),
     click.option("--strict", is_flag=True, default=False,
                  help="Refuse a file with faults that can be left out (an OBJ face with fewer than 3 corners) "
                       "instead of dropping them with a warning."),

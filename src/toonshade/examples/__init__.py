@@ -65,13 +65,26 @@ def path(name: str) -> Path:
     return _DIR / info(name).file
 
 
+def load_options(options: dict | None) -> dict:
+    """``toonshade.load`` options for an example: ``options`` with Y up where
+    they ask for no axis (the generator writes them Y up; by its shape
+    alone the torus knot would rest on its flat side). Every caller that
+    loads an example by its path (studio, notebook) goes through this."""
+    options = dict(options or {})
+    if options.get("up") is None:
+        options["up"] = "y"
+    return options
+
+
 def load(name: str, **kwargs):
     """Load an example model as a :class:`toonshade.Mesh` (keyword arguments
-    go to :func:`toonshade.load`, e.g. ``crease_angle``)."""
+    go to :func:`toonshade.load`, e.g. ``crease_angle``). The generator
+    writes them Y up, so that is their up unless ``up`` is given (the torus
+    knot would rest on its flat side)."""
     from ..mesh.load import load as _load
-    mesh = _load(path(name), **kwargs)
+    mesh = _load(path(name), **load_options(kwargs))
     mesh.name = name
     return mesh
 
 
-__all__ = ["EXAMPLES", "Example", "ExampleNotFound", "info", "load", "names", "path"]
+__all__ = ["EXAMPLES", "Example", "ExampleNotFound", "info", "load", "load_options", "names", "path"]

@@ -130,9 +130,11 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     given: smooth everywhere); ``"flat"``: one normal per triangle. A
     ``crease_angle`` without ``normals`` means ``"smooth"`` at that angle.
     ``up``: the model's up axis (``y``, ``z``, ``-z``, ``x`` ...); the model is
-    turned so that it points up on screen. By default what the file says
-    (:func:`~toonshade.mesh.orient.file_up`: 3MF is Z up, and so are STL and
-    PLY files whose header names Blender; everything else Y).
+    turned so that it points up on screen. By default
+    :func:`~toonshade.mesh.orient.default_up`: what the format states (glTF
+    and three.js Y, 3MF Z), else the axis of the flat base the model rests on
+    (its convex hull), else the format's habit (STL Z, the others Y).
+    ``mesh.up`` says which axis was used and why.
     ``max_triangles``: a model that would expand to more triangles is refused,
     from the counts the file declares, before it is built
     (:data:`~toonshade.mesh.limits.MAX_TRIANGLES` by default; see
@@ -193,5 +195,8 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         mesh = with_smooth_normals(mesh, 180.0 if crease_angle is None else crease_angle)
     elif normals == "flat":
         mesh = with_smooth_normals(mesh, 0.0)
-    from .orient import file_up, with_up
-    return with_up(mesh, up if up is not None else file_up(data, format))
+    from .orient import UpAxis, default_up, with_up
+    axis, why = default_up(mesh.positions, format)
+    mesh = with_up(mesh, up if up is not None else axis)
+    mesh.up = UpAxis(up or axis, "asked for" if up is not None else why, axis)
+    return mesh

@@ -54,6 +54,8 @@ class Mesh:
     #: False when the file gave no normals and the reader made flat ones
     #: (``load(normals="auto")`` then builds smooth normals split at creases)
     normals_from_file: bool = True
+    #: the up axis ``load`` turned to +Y and why (a :class:`~toonshade.mesh.orient.UpAxis`; None: not loaded)
+    up: Any = None
 
     def __post_init__(self) -> None:
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)

@@ -3,9 +3,13 @@
 toonshade (like three.js and glTF) draws Y up. Files of other conventions
 (3MF and most CAD: Z up) are turned as they are loaded, by a rotation (never
 a mirror), so their front stays in front: Z up turns -Y, Blender's front, to
-+Z, towards the default camera.
++Z, towards the default camera. Where the format states no axis (OBJ, PLY,
+STL, OFF), the geometry decides between Y and Z (:func:`default_up`).
 """
 from __future__ import annotations
+
+import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -22,28 +26,68 @@ ROTATIONS: dict[str, np.ndarray] = {
 }
 UP_AXES = tuple(ROTATIONS)
 
-#: the up axis a format's convention says, for ``up=None`` (formats not named: Y up).
-#: glTF is Y up by its specification, 3MF Z up; STL, PLY, OBJ and OFF state no axis
-#: (but see :func:`file_up`).
-FORMAT_UP = {"3mf": "z"}
-#: formats whose writers Blender keeps in its own Z-up axes by default (its OBJ
-#: exporter turns models to Y up; its STL and PLY exporters do not)
-BLENDER_Z_UP = ("stl", "ply")
+class UpAxis(NamedTuple):
+    """The up axis a model was loaded with: ``axis``, ``why`` (asked for, or
+    :func:`default_up`'s reason) and ``default`` (what ``up=None`` gives)."""
+
+    axis: str
+    why: str
+    default: str
 
 
-def file_up(data: bytes, format: str) -> str:
-    """The up axis a file says, by its format's convention or by its writer:
-    an STL or PLY whose header names Blender is Z up; otherwise
-    :data:`FORMAT_UP`, else Y."""
-    if format in BLENDER_Z_UP:
-        if format == "stl":
-            head = data[:80]
-        else:
-            end = data.find(b"end_header", 0, 65536)
-            head = data[:end if end >= 0 else 4096]
-        if b"blender" in head.lower():
-            return "z"
-    return FORMAT_UP.get(format, "y")
+#: the up axis a format's specification states (glTF and three.js: Y; 3MF: Z)
+FORMAT_UP = {"gltf": "y", "glb": "y", "threejs": "y", "3mf": "z"}
+#: formats that state none: the habit of their writers, where the geometry does not tell
+#: (STL is the format of CAD and 3D printing, which are Z up; OBJ, PLY and OFF: Y, most programs' default)
+HABIT_UP = {"stl": "z"}
+#: the resting rule (:func:`resting_shares`): a base counts where this share of
+#: the convex hull's area faces down within REST_ANGLE degrees, and this many
+#: times the other candidate's
+REST_SHARE = 0.02
+REST_RATIO = 1.5
+REST_ANGLE = 3.0
+#: the vertices the hull is built from at most (an even subset of a larger model's)
+HULL_POINTS = 100_000
+
+
+def resting_shares(positions) -> dict[str, float]:
+    """For Y up and Z up: the share of the convex hull's area that faces
+    down (-Y, -Z) within :data:`REST_ANGLE` degrees: the flat base the model
+    would stand on (a cow's four hooves, a scan's cut, a part's machined
+    foot, a tray's bottom). 0 for both where no hull can be built."""
+    p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    p = p[np.isfinite(p).all(axis=1)]
+    if len(p) > HULL_POINTS:
+        p = p[:: -(-len(p) // HULL_POINTS)]
+    try:
+        from scipy.spatial import ConvexHull
+        hull = ConvexHull(p)
+    except Exception:                                   # flat, degenerate or too few points
+        return {"y": 0.0, "z": 0.0}
+    tri = p[hull.simplices]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    total = float(area.sum()) or 1.0
+    cos = math.cos(math.radians(REST_ANGLE))
+    normal = hull.equations[:, :3]                      # outward, unit
+    return {axis: float(area[normal[:, k] < -cos].sum()) / total for axis, k in (("y", 1), ("z", 2))}
+
+
+def default_up(positions, format: str) -> tuple[str, str]:
+    """The up axis of a model loaded with ``up=None``, and why: what its
+    format's specification states (:data:`FORMAT_UP`); else the axis whose
+    flat base it rests on (:func:`resting_shares`: the larger share, if at
+    least :data:`REST_SHARE` and :data:`REST_RATIO` times the other); else
+    its format's habit (:data:`HABIT_UP`, else Y)."""
+    if format in FORMAT_UP:
+        axis = FORMAT_UP[format]
+        return axis, f"{format} states {axis.upper()} up"
+    shares = resting_shares(positions)
+    (a, sa), (b, sb) = sorted(shares.items(), key=lambda kv: -kv[1])
+    if sa >= REST_SHARE and sa >= REST_RATIO * sb:
+        return a, f"it rests on a base facing -{a.upper()} ({sa:.0%} of its convex hull, -{b.upper()} {sb:.0%})"
+    axis = HABIT_UP.get(format, "y")
+    return axis, (f"no flat base tells (-Y {shares['y']:.0%}, -Z {shares['z']:.0%} of its convex hull); "
+                  f"{format or 'the format'} files are usually {axis.upper()} up")
 
 
 def parse_up(value, name: str = "<mesh>") -> str:
@@ -71,5 +115,4 @@ def with_up(mesh, up: str):
     extras = dict(mesh.extras)
     if "morph_targets" in extras:
         extras["morph_targets"] = [dict(t, positions=turn(t.get("positions"))) for t in extras["morph_targets"]]
-    extras["up"] = key
     return replace(mesh, positions=turn(mesh.positions), normals=turn(mesh.normals), extras=extras)

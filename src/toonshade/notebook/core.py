@@ -55,6 +55,7 @@ def as_mesh(model, **load_options) -> Mesh:
         if not path.exists() and isinstance(model, str) and model in examples.names():
             path = examples.path(model)
             name = model
+            load_options = examples.load_options(load_options)
         elif not path.exists():
             raise NotebookError(f"{model}: no such file, and not an example model "
                                 f"(examples: {', '.join(examples.names())})")

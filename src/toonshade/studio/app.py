@@ -104,7 +104,8 @@ class Studio:
     def example(self, name: str, load_options: dict | None = None) -> tuple[LoadedModel, str | None]:
         """A shipped example, read with ``load_options`` (the tab's normals and up: ModelOptions.load_kwargs)."""
         from .. import examples
-        model, data = open_server_model(examples.path(name), self.config.max_triangles, load_options)
+        model, data = open_server_model(examples.path(name), self.config.max_triangles,
+                                        examples.load_options(load_options))
         model = self._opened(model)
         return model, (self.store.store_model(data, model.name) if model.text is None else None)
 

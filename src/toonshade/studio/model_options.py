@@ -29,7 +29,7 @@ class ModelOptionError(ToonshadeError):
 class ModelOptions:
     normals: str | None = None          # None: the style's (Style.default_normals, via normals_for)
     crease_angle: float | None = None   # None: load()'s (40 for auto where a file has none, 180 for smooth)
-    up: str | None = None               # None: what the file says (mesh.orient.file_up)
+    up: str | None = None               # None: mesh.orient.default_up (the format, else the geometry)
 
     def with_value(self, name: Any, value: Any) -> "ModelOptions":
         """This with one field changed to a browser's ``value`` (checked)."""

@@ -9,7 +9,6 @@ from pathlib import Path
 
 from ..mesh import Mesh, ModelError, load
 from ..mesh.load import AUTO_CREASE_ANGLE
-from ..mesh.orient import file_up
 from ..mesh.sidefiles import CapturedFiles, FolderFiles, no_side_files
 from .config import DEFAULT_MAX_TRIANGLES
 from .workspace import safe_model_name
@@ -38,7 +37,7 @@ class LoadedModel:
     digest: str = ""          # the source's content hash (sha256)
     #: the ``toonshade.load`` options it was read with (normals, crease_angle, up: see model_options)
     load: dict = field(default_factory=dict)
-    file_up: str = "y"        # the up axis the file says (what ``up=None`` follows)
+    file_up: str = "y"        # the up axis ``up=None`` gives (mesh.orient.default_up)
 
 
 def load_model(data: bytes, name: str, side_files: CapturedFiles | None = None,
@@ -95,7 +94,7 @@ def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_tr
     return LoadedModel(mesh=mesh, name=name, key=mesh_key(digest, options), size=len(data),
                        text=editable_text(data, name), notes=[str(w.message) for w in caught],
                        side_files=captured, digest=digest, load=options,
-                       file_up=file_up(data, mesh.source_format))
+                       file_up=mesh.up.default if mesh.up is not None else "y")
 
 
 def mesh_key(digest: str, options: dict) -> str:

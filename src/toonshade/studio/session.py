@@ -221,12 +221,15 @@ class Session:
         the model (``side_files``); an upload's text has none. Nothing is read from disk but
         the workspace's own stored model (``data`` None: the model's source, read again)."""
         await asyncio.sleep(debounce)
+        before = self.model
         try:
             model = await asyncio.to_thread(self._read, data, name, side_files, self.load_kwargs())
         except ModelError as exc:
+            if self.model is not before:       # another model came meanwhile: this text's error is stale
+                return
             self.model_error = str(exc)
         else:
-            if self.closed:
+            if self.closed or self.model is not before:    # gone, or a model picked or uploaded meanwhile
                 return
             self.model, self.model_error = model, None
             if self.live:
