@@ -112,7 +112,7 @@ _OPTIONS = [
     click.option("--style", "-s", default=DEFAULT_STYLE, show_default=True, metavar="NAME|FILE",
                  help="A style preset (`toonshade styles`) or a style file."),
     click.option("--set", "settings", multiple=True, metavar="KEY=VALUE",
-                 help="Override a style parameter, e.g. --set threshold=0.05 (repeatable)."),
+                 help="Override a style parameter, e.g. --set lines.width=3 (repeatable; `toonshade styles --show NAME` lists them)."),
     click.option("--size", default="800x700", show_default=True, callback=_size, metavar="WxH",
                  help="Output size in pixels."),
     click.option("--yaw", type=float, default=0.0, show_default=True, metavar="DEG",

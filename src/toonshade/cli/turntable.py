@@ -9,7 +9,10 @@ from pathlib import Path
 
 import click
 
+from ..animation import DEFAULT_SPEED, frame_count
 from .options import load_model, render_kwargs, render_options
+
+DEFAULT_FPS = 30.0
 from .render import check_svg_options, svg_options
 
 
@@ -30,9 +33,11 @@ def progress_bar(total: int, label: str, quiet: bool, stream=None):
 @click.option("--output", "-o", required=True, type=click.Path(path_type=Path),
               help="File to write: .gif (looping), .mp4 (H.264), .webm (VP9, alpha if --transparent), "
                    ".apng, or a directory (numbered PNG frames).")
-@click.option("--frames", "count", type=int, default=None, metavar="N", help="Number of frames.")
+@click.option("--frames", "count", type=int, default=None, metavar="N",
+              help=f"Number of frames. [default: one turn at {DEFAULT_SPEED:g} rad/s: "
+                   f"{frame_count(fps=DEFAULT_FPS)} at {DEFAULT_FPS:g} fps]")
 @click.option("--seconds", type=float, default=None, metavar="S", help="Length in seconds (frames = S x fps).")
-@click.option("--fps", type=float, default=30.0, show_default=True, help="Frames per second.")
+@click.option("--fps", type=float, default=DEFAULT_FPS, show_default=True, help="Frames per second.")
 @click.option("--speed", type=float, default=None, metavar="RAD/S",
               help="Turn at this speed in radians per second (the thesis's Animate: 1) instead of "
                    "one seamless turn over --frames / --seconds.")

@@ -131,6 +131,36 @@ def _parse_like(current, text: str, key: str):
         raise StyleError(f"--set {key}={text}: not a valid value (expected {kind})") from None
 
 
+def parameter_keys(style) -> list[str]:
+    """Every key ``--set`` takes for ``style``: its parameters, dotted into
+    nested dataclass parameters (``lines.width``)."""
+    import dataclasses
+    keys = []
+    for f in dataclasses.fields(style):
+        value = getattr(style, f.name)
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            keys += [f"{f.name}.{k}" for k in parameter_keys(value)]
+        else:
+            keys.append(f.name)
+    return keys
+
+
+def _no_parameter(style: Style, key: str) -> str:
+    """The one line for a ``--set`` key the style lacks: the nearest keys it has."""
+    import difflib
+    keys = parameter_keys(style)
+    tail = key.rsplit(".", 1)[-1]
+
+    def score(k: str) -> float:                    # the whole key, or its last name alone ('widht': lines.width)
+        return max(difflib.SequenceMatcher(None, key, k).ratio(),
+                   difflib.SequenceMatcher(None, tail, k.rsplit(".", 1)[-1]).ratio())
+    scored = sorted(((score(k), k) for k in keys), key=lambda sk: (-sk[0], sk[1]))
+    near = [k for sc, k in scored[:3] if sc >= 0.75]
+    hint = f"did you mean {' or '.join(repr(k) for k in near)}? " if near else ""
+    return (f"--set {key}: style {style.name!r} has no parameter {key!r} ({hint}"
+            f"`toonshade styles --show {style.name}` lists its {len(keys)} parameters)")
+
+
 def apply_overrides(style: Style, settings) -> Style:
     """Apply ``key=value`` strings (``--set``): ``key`` names a parameter of
     the style, dotted for nested dataclass parameters (``lines.width=3``)."""
@@ -145,13 +175,12 @@ def apply_overrides(style: Style, settings) -> Style:
         for part in path[:-1]:
             parent = chain[-1]
             if not dataclasses.is_dataclass(parent) or part not in {f.name for f in dataclasses.fields(parent)}:
-                raise StyleError(f"--set {key}: style {style.name!r} has no parameter {part!r}")
+                raise StyleError(_no_parameter(style, key))
             chain.append(getattr(parent, part))
         leaf = chain[-1]
         by_name = {f.name: f for f in dataclasses.fields(leaf)} if dataclasses.is_dataclass(leaf) else {}
         if path[-1] not in by_name:
-            raise StyleError(f"--set {key}: style {style.name!r} has no parameter {key!r} "
-                             f"(it has: {', '.join(sorted(by_name))})")
+            raise StyleError(_no_parameter(style, key))
         kind = kind_of(by_name[path[-1]])
         if kind is not None:
             value = kind.parse(text, key)
