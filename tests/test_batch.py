@@ -295,3 +295,28 @@ def test_llvmpipe_threads_and_the_order_jobs_go_out():
     jobs = [Job(i, f"m{i}", {}, "out", (8, 8), ("png",), (), frames=[None] * n, model_bytes=b)
             for i, (n, b) in enumerate([(8, 10_000), (8, 2_000_000), (1, 2_000_000), (8, 10_000), (16, 10_000)])]
     assert [j.index for j in longest_first(jobs)] == [1, 4, 0, 3, 2]
+
+
+def test_batch_says_what_it_did_names_skipped_files_and_gives_workers_warnings_one_line(tmp_path):
+    from toonshade import examples
+    models = tmp_path / "models"
+    models.mkdir()
+    shutil.copy(examples.path("spot"), models / "spot.obj")
+    (models / "short.obj").write_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2\nf 1 3 4\n")
+    (models / "duck.dae").write_text("<COLLADA/>")
+    (models / "texture.png").write_bytes(b"")
+    args = [models, "-o", tmp_path / "out", "--styles", "cel", "--views", "1", "--size", "48x48", "--workers", "1"]
+    res = cli(*args)
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    assert f"toonshade: warning: {models}: skipped 1 file of formats toonshade does not read (.dae; " \
+           f"the first: {models / 'duck.dae'})" in lines                  # (not the texture: no 3D format)
+    short = [line for line in lines if "short.obj" in line]
+    assert short == ["toonshade: warning: short.obj: dropped 1 faces with fewer than 3 corners (it: line 6: "
+                     "face with 2 corners (needs at least 3); --strict refuses the file)"]
+    assert "toonshade: batch: 2 images: 2 rendered, 0 kept from an earlier run, 0 failed" in lines
+    assert not any("warnings.warn" in line or ".py:" in line for line in lines)
+    again = cli(*args, "--resume")
+    assert "toonshade: batch: 2 images: 0 rendered, 2 kept from an earlier run, 0 failed" in again.output.splitlines()
+    strict = cli(*args, "--strict")
+    assert strict.exit_code == 1 and "short.obj: line 6: face with 2 corners" in strict.output

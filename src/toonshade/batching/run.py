@@ -333,6 +333,24 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     return out_rows
 
 
+def counts(rows: list[dict], stats: list[dict]) -> str:
+    """One line of what a run did: images rendered (``stats``: its jobs'
+    worker stats), kept from an earlier run (``--resume``), failed."""
+    failed = sum(1 for r in rows if r.get("error"))
+    rendered = sum(int(st.get("images", 0)) for st in stats)
+    return (f"{len(rows)} images: {rendered} rendered, {len(rows) - rendered - failed} kept from an earlier run, "
+            f"{failed} failed")
+
+
+def warned(rows: list[dict]) -> list[str]:
+    """Each model's warnings (from reading or drawing it) once: 'MODEL: message'."""
+    out: dict[str, None] = {}
+    for r in rows:
+        for w in r.get("warnings") or ():
+            out[w if w.startswith(Path(r["model"]).name) else f"{r['model']}: {w}"] = None
+    return list(out)
+
+
 def summary(rows: list[dict]) -> str | None:
     """One line about the failures, or None when every image was drawn."""
     failed = [r for r in rows if r.get("error")]

@@ -14,6 +14,9 @@ from ..errors import ToonshadeError, read_text
 from ..mesh.load import FORMATS
 
 MODEL_EXTENSIONS = tuple(sorted({ext for exts in FORMATS.values() for ext in exts}))
+#: other formats of 3D models: files of these in a folder are named as skipped (textures, URDFs... are not)
+OTHER_MODEL_EXTENSIONS = (".3ds", ".abc", ".blend", ".dae", ".dxf", ".fbx", ".ifc", ".iges", ".igs", ".step",
+                          ".stp", ".usd", ".usda", ".usdc", ".usdz", ".wrl", ".x3d")
 MANIFEST_EXTENSIONS = (".jsonl", ".csv")
 
 #: per-row override columns of a manifest -> what they set
@@ -138,8 +141,17 @@ def read_manifest(path: Path) -> list[Entry]:
 
 
 def _models_in(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.rglob("*") if p.is_file() and p.suffix.lower() in MODEL_EXTENSIONS
-                  and not any(part.startswith(".") for part in p.relative_to(folder).parts))
+    """The model files under ``folder`` (hidden ones left out); files of 3D
+    formats toonshade does not read are named in one warning."""
+    files = sorted(p for p in folder.rglob("*") if p.is_file()
+                   and not any(part.startswith(".") for part in p.relative_to(folder).parts))
+    other = [p for p in files if p.suffix.lower() in OTHER_MODEL_EXTENSIONS]
+    if other:
+        import warnings
+        kinds = ", ".join(sorted({p.suffix.lower() for p in other}))
+        warnings.warn(f"{folder}: skipped {len(other)} file{'s' * (len(other) != 1)} of formats toonshade does "
+                      f"not read ({kinds}; the first: {other[0]})", stacklevel=2)
+    return [p for p in files if p.suffix.lower() in MODEL_EXTENSIONS]
 
 
 def expand(sources) -> list[Entry]:

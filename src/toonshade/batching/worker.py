@@ -120,7 +120,10 @@ class Worker:
                  "lp_threads": os.environ.get("LP_NUM_THREADS")}
         t0 = time.perf_counter()
         try:
-            mesh = load(job.model, **job.load)
+            with warnings.catch_warnings(record=True) as caught:    # the model's own: in each of its rows
+                warnings.simplefilter("always")
+                mesh = load(job.model, **job.load)
+            load_notes = sorted({one_line(w.message) for w in caught})
             check_extent(mesh, job.model)
         except Exception as exc:                                   # a row with its error; the batch goes on
             stats["load"] = time.perf_counter() - t0
@@ -146,6 +149,8 @@ class Worker:
                 row["files"] = {}
             else:
                 stats["images"] += 1
+            if load_notes:
+                row["warnings"] = sorted(set(load_notes) | set(row.get("warnings", ())))
             rows.append(row)
         try:
             self.renderer.invalidate(mesh)                         # memory stays flat over the batch

@@ -61,13 +61,19 @@ def command(sources, outdir, styles, settings, views, elevation, cameras, size, 
     views, elevation, up, normals, crease_angle, name) in every style and view;
     prints the manifest's path. Exit 1 with a summary line when any image failed."""
     import sys
+    import warnings
     from ..batching import batch, summary
+    from ..batching.run import counts, warned
+    stats: list[dict] = []
     rows = batch(list(sources), outdir, styles=styles, views=views, elevation=elevation, cameras=cameras,
                  size=size, formats=formats, aov=aov or (), workers=workers, resume=resume, ray=ray,
                  gpus_per_worker=gpus, settings=settings, normals=load.get("normals"),
                  crease_angle=load.get("crease_angle"), up=load.get("up"), max_triangles=load.get("max_triangles"),
-                 strict=bool(load.get("strict")), progress=progress, png_level=png_level)
+                 strict=bool(load.get("strict")), progress=progress, png_level=png_level, stats=stats)
+    for message in warned(rows):                   # the workers' warnings, one line each, once per model
+        warnings.warn(message, stacklevel=1)
     click.echo(str(outdir / "manifest.jsonl"))
+    click.echo(f"toonshade: batch: {counts(rows, stats)}", err=True)
     line = summary(rows)
     if line is not None:
         click.echo(f"toonshade: batch: {line}", err=True)
