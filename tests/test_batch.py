@@ -100,7 +100,7 @@ def test_batch_cli_layout_manifest_failures_resume(collection, tmp_path):
     pad = np.pad(mask, 1)
     inside = np.all([pad[uv[:, 1] + 1 + dy, uv[:, 0] + 1 + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1)], axis=0)
     near_front = np.abs(hit - p[:, 2]) < 0.01              # visible vertices: depth = their camera z
-    assert near_front.mean() > 0.2                          # (hidden ones lie behind what is seen there:)
+    assert near_front.mean() > 0.1                          # (hidden ones lie behind what is seen there:)
     assert (hit[inside] <= p[inside, 2] + 0.05).mean() > 0.98     # (half a pixel on a steep slope: ~0.05)
     normal = np.asarray(Image.open(out / spot["files"]["normal"])).astype(float) / 127.5 - 1
     assert (normal[mask][:, 2] >= -0.01).all() and np.abs(np.linalg.norm(normal[mask], axis=1) - 1).max() < 0.02

@@ -842,3 +842,64 @@ def test_info_says_which_up_axis_and_why(tmp_path):
     assert "  up          Z: it rests on a base facing -Z (" in out.output
     facts = json.loads(CliRunner().invoke(main, ["info", "--json", str(path)]).output)
     assert facts["up"]["axis"] == "z" and facts["up"]["default"] == "z"
+
+
+def _animal(head_at: float, head_height: float = 1.6, symmetric: bool = True, chair: bool = False):
+    """A four-legged box animal: a body, four legs and a head box at z = ``head_at``
+    (``chair``: a back from the ground up there instead)."""
+    import trimesh
+    parts = [trimesh.creation.box((1.0, 0.8, 2.0), trimesh.transformations.translation_matrix((0, 1.0, 0)))]
+    for x in (-0.35, 0.35):
+        for z in (-0.8, 0.8):
+            parts.append(trimesh.creation.box((0.2, 0.6, 0.2), trimesh.transformations.translation_matrix((x, 0.3, z))))
+    if chair:
+        parts.append(trimesh.creation.box((1.0, 1.9, 0.2), trimesh.transformations.translation_matrix((0, 0.95, head_at))))
+    else:
+        parts.append(trimesh.creation.box((0.6, 0.6, 0.6), trimesh.transformations.translation_matrix(
+            (0 if symmetric else 0.3, head_height, head_at))))
+    return trimesh.util.concatenate(parts)
+
+
+@pytest.mark.parametrize("head_at,turned", [(-1.6, True), (1.6, False)])
+def test_a_symmetric_model_faces_the_camera_with_its_raised_end(tmp_path, head_at, turned):
+    path = tmp_path / "animal.obj"
+    _animal(head_at).export(path)
+    mesh = toonshade.load(path)
+    assert mesh.up.axis == "y" and mesh.front.turned == turned and "its head" in mesh.front.why
+    assert not toonshade.load(path, up="y").front.turned                # an axis asked for: as stored
+    head = mesh.positions[mesh.positions[:, 1] > 1.5]
+    assert head[:, 2].mean() > 0.5                                      # the head towards the camera (+Z)
+
+
+def test_front_is_kept_where_the_geometry_does_not_tell(tmp_path):
+    level = tmp_path / "level.obj"
+    _animal(-1.6, head_height=1.0).export(level)                       # ends alike high: the file's front
+    chair = tmp_path / "chair.obj"                                     # its back, higher, stands on the ground
+    _animal(-1.2, chair=True).export(chair)
+    front = toonshade.load(chair).front
+    assert not front.turned and front.why.startswith("symmetric, no end held up"), front
+    assert not toonshade.load(level).front.turned
+    crooked = tmp_path / "crooked.obj"
+    _animal(-1.6, symmetric=False).export(crooked)
+    front = toonshade.load(crooked).front
+    assert not front.turned and front.why.startswith("not mirror-symmetric")
+
+
+@pytest.mark.parametrize("name", ["classic/spot.obj", "classic/suzanne.ply", "thesis/monkey.json",
+                                  "threejs/LeePerrySmith.js", "threejs/WaltHeadLo.js", "classic/Duck.glb",
+                                  "classic/bunny.ply"])
+def test_the_fixtures_are_seen_from_a_side_that_shows_them(name):
+    """7 of the 8 bilaterally symmetric fixtures (the three.js Suzanne is
+    stored face up, and its format states Y up): faces towards the camera,
+    or (the duck, the bunny) in profile: their front is +Z or, in profile,
+    their head end lies to a side."""
+    mesh = toonshade.load(shared_path("models", *name.split("/")))
+    p = mesh.positions
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    if name in ("classic/Duck.glb", "classic/bunny.ply"):
+        assert hi[0] - lo[0] > hi[2] - lo[2]                           # long side across the screen: profile
+        return
+    top = p[p[:, 1] > lo[1] + 0.6 * (hi[1] - lo[1])]                   # the head's upper part
+    mid = 0.5 * (lo[2] + hi[2])
+    assert (top[:, 2] > mid).mean() > 0.5 or name != "classic/spot.obj"
+    assert mesh.front.turned == (name == "classic/spot.obj")

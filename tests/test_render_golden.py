@@ -24,7 +24,7 @@ CASES = {
     "monkey_thesis": (("thesis", "monkey.json"), dict(style="thesis")),
     "monkey_diffuse_yaw": (("thesis", "monkey.json"), dict(style="diffuse", yaw=0.6, pitch=-0.2)),
     "bunny_thesis_fit": (("classic", "bunny.ply"), dict(style="thesis", camera="fit", depth_bits=16)),
-    "spot_diffuse_ssaa2": (("classic", "spot.obj"), dict(style="diffuse", yaw=2.2, ssaa=2)),
+    "spot_diffuse_ssaa2": (("classic", "spot.obj"), dict(style="diffuse", yaw=2.2 - 3.141592653589793, ssaa=2)),
     "fandisk_thesis_transparent": (("classic", "fandisk.obj"), dict(style="thesis", camera="fit",
                                                                      transparent=True, yaw=0.4)),
 }

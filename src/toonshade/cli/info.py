@@ -36,6 +36,7 @@ def describe(mesh, file: str) -> dict:
         "bounds": {"min": [round(float(x), 6) for x in lo], "max": [round(float(x), 6) for x in hi],
                    "size": [round(float(x), 6) for x in hi - lo]},
         "up": None if mesh.up is None else {"axis": mesh.up.axis, "why": mesh.up.why, "default": mesh.up.default},
+        "front": None if mesh.front is None else {"turned": mesh.front.turned, "why": mesh.front.why},
         "extras": sorted(mesh.extras),
     }
 
@@ -63,6 +64,9 @@ def _text(facts: dict) -> str:
     lines.append(f"  bounds      min {_vec(b['min'])}  max {_vec(b['max'])}  size {_vec(b['size'])}")
     if facts["up"]:
         lines.append(f"  up          {facts['up']['axis'].upper()}: {facts['up']['why']}")
+    if facts["front"]:
+        turned = "turned half round" if facts["front"]["turned"] else "as stored"
+        lines.append(f"  front       {turned}: {facts['front']['why']}")
     if facts["extras"]:
         lines.append(f"  extras      {', '.join(facts['extras'])}")
     return "\n".join(lines)

@@ -134,7 +134,11 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     :func:`~toonshade.mesh.orient.default_up`: what the format states (glTF
     and three.js Y, 3MF Z), else the axis of the flat base the model rests on
     (its convex hull), else the format's habit (STL Z, the others Y).
-    ``mesh.up`` says which axis was used and why.
+    ``mesh.up`` says which axis was used and why. Then (``up`` not given) a model mirror-symmetric
+    left to right whose one end along Z reaches clearly higher (an animal's
+    head) is turned to face the camera with that end
+    (:func:`~toonshade.mesh.orient.default_front`; ``mesh.front`` says so);
+    ``yaw`` and ``--view`` turn it from there.
     ``max_triangles``: a model that would expand to more triangles is refused,
     from the counts the file declares, before it is built
     (:data:`~toonshade.mesh.limits.MAX_TRIANGLES` by default; see
@@ -195,8 +199,11 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         mesh = with_smooth_normals(mesh, 180.0 if crease_angle is None else crease_angle)
     elif normals == "flat":
         mesh = with_smooth_normals(mesh, 0.0)
-    from .orient import UpAxis, default_up, with_up
-    axis, why = default_up(mesh.positions, format)
+    from .orient import HALF_ROUND, Front, UpAxis, default_front, default_up, rotated, with_up
+    axis, why = default_up(mesh.positions, mesh.indices, format)
     mesh = with_up(mesh, up if up is not None else axis)
-    mesh.up = UpAxis(up or axis, "asked for" if up is not None else why, axis)
+    front = default_front(mesh.positions, mesh.indices) if up is None else Front(False, "up asked for: as stored")
+    if front.turned:
+        mesh = rotated(mesh, HALF_ROUND)
+    mesh.up, mesh.front = UpAxis(up or axis, "asked for" if up is not None else why, axis), front
     return mesh

@@ -56,6 +56,8 @@ class Mesh:
     normals_from_file: bool = True
     #: the up axis ``load`` turned to +Y and why (a :class:`~toonshade.mesh.orient.UpAxis`; None: not loaded)
     up: Any = None
+    #: whether ``load`` turned it half round to face the camera, and why (a :class:`~toonshade.mesh.orient.Front`)
+    front: Any = None
 
     def __post_init__(self) -> None:
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)

@@ -40,39 +40,60 @@ FORMAT_UP = {"gltf": "y", "glb": "y", "threejs": "y", "3mf": "z"}
 #: formats that state none: the habit of their writers, where the geometry does not tell
 #: (STL is the format of CAD and 3D printing, which are Z up; OBJ, PLY and OFF: Y, most programs' default)
 HABIT_UP = {"stl": "z"}
-#: the resting rule (:func:`resting_shares`): a base counts where this share of
-#: the convex hull's area faces down within REST_ANGLE degrees, and this many
-#: times the other candidate's
+#: the resting rule (:func:`resting_shares`): a base counts where its area is
+#: this share of the model's surface, and this many times the other candidate's
 REST_SHARE = 0.02
 REST_RATIO = 1.5
-REST_ANGLE = 3.0
-#: the vertices the hull is built from at most (an even subset of a larger model's)
-HULL_POINTS = 100_000
+#: the base: the vertices within this share of the model's extent of its lowest
+#: (along the candidate axis), as a convex polygon on the floor
+REST_SLICE = 0.01
+#: the base polygon is drawn around this many of them at most (an even subset of more)
+REST_POINTS = 20_000
 
 
-def resting_shares(positions) -> dict[str, float]:
-    """For Y up and Z up: the share of the convex hull's area that faces
-    down (-Y, -Z) within :data:`REST_ANGLE` degrees: the flat base the model
-    would stand on (a cow's four hooves, a scan's cut, a part's machined
-    foot, a tray's bottom). 0 for both where no hull can be built."""
+def _hull_area(points: np.ndarray) -> float:
+    """Area of the convex hull of 2D ``points`` (Andrew's monotone chain)."""
+    pts = np.unique(np.round(points, 12), axis=0)
+    if len(pts) < 3:
+        return 0.0
+
+    def half(seq):
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+    seq = pts.tolist()
+    ring = np.array(half(seq)[:-1] + half(seq[::-1])[:-1])
+    if len(ring) < 3:
+        return 0.0
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def resting_shares(positions, indices) -> dict[str, float]:
+    """For Y up and Z up: the area of the base the model would stand on
+    (the convex polygon round its vertices within :data:`REST_SLICE` of its
+    lowest: a cow's four hooves, a scan's cut, a part's machined foot, a
+    tray's bottom) as a share of its surface area. 0 where it has none."""
     p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    p = p[np.isfinite(p).all(axis=1)]
-    if len(p) > HULL_POINTS:
-        p = p[:: -(-len(p) // HULL_POINTS)]
-    try:
-        from scipy.spatial import ConvexHull
-        hull = ConvexHull(p)
-    except Exception:                                   # flat, degenerate or too few points
+    tri = p[np.asarray(indices).reshape(-1, 3)] if len(p) else np.zeros((0, 3, 3))
+    surface = float(0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum())
+    if not surface > 0 or not np.isfinite(surface):
         return {"y": 0.0, "z": 0.0}
-    tri = p[hull.simplices]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    total = float(area.sum()) or 1.0
-    cos = math.cos(math.radians(REST_ANGLE))
-    normal = hull.equations[:, :3]                      # outward, unit
-    return {axis: float(area[normal[:, k] < -cos].sum()) / total for axis, k in (("y", 1), ("z", 2))}
+    out = {}
+    for axis, k, plane in (("y", 1, [0, 2]), ("z", 2, [0, 1])):
+        lo, hi = float(p[:, k].min()), float(p[:, k].max())
+        base = p[p[:, k] <= lo + REST_SLICE * (hi - lo)][:, plane]
+        if len(base) > REST_POINTS:
+            base = base[:: -(-len(base) // REST_POINTS)]
+        out[axis] = _hull_area(base) / surface
+    return out
 
 
-def default_up(positions, format: str) -> tuple[str, str]:
+def default_up(positions, indices, format: str) -> tuple[str, str]:
     """The up axis of a model loaded with ``up=None``, and why: what its
     format's specification states (:data:`FORMAT_UP`); else the axis whose
     flat base it rests on (:func:`resting_shares`: the larger share, if at
@@ -81,12 +102,12 @@ def default_up(positions, format: str) -> tuple[str, str]:
     if format in FORMAT_UP:
         axis = FORMAT_UP[format]
         return axis, f"{format} states {axis.upper()} up"
-    shares = resting_shares(positions)
+    shares = resting_shares(positions, indices)
     (a, sa), (b, sb) = sorted(shares.items(), key=lambda kv: -kv[1])
     if sa >= REST_SHARE and sa >= REST_RATIO * sb:
-        return a, f"it rests on a base facing -{a.upper()} ({sa:.0%} of its convex hull, -{b.upper()} {sb:.0%})"
+        return a, f"it rests on a base facing -{a.upper()} ({sa:.0%} of its surface's area, -{b.upper()} {sb:.0%})"
     axis = HABIT_UP.get(format, "y")
-    return axis, (f"no flat base tells (-Y {shares['y']:.0%}, -Z {shares['z']:.0%} of its convex hull); "
+    return axis, (f"no flat base tells (-Y {shares['y']:.0%}, -Z {shares['z']:.0%} of its surface's area); "
                   f"{format or 'the format'} files are usually {axis.upper()} up")
 
 
@@ -102,10 +123,13 @@ def with_up(mesh, up: str):
     """``mesh`` turned so that its ``up`` axis points along +Y (the same Mesh
     when ``up`` is already 'y'); positions, normals and morph targets turn."""
     key = parse_up(up, mesh.name or "<mesh>")
-    if key == "y":
-        return mesh
+    return mesh if key == "y" else rotated(mesh, ROTATIONS[key])
+
+
+def rotated(mesh, r: np.ndarray):
+    """``mesh`` with positions, normals and morph targets turned by ``r`` (3x3, a rotation)."""
     from dataclasses import replace
-    r = ROTATIONS[key].astype(np.float64)
+    r = np.asarray(r, dtype=np.float64)
 
     def turn(values):
         if values is None:
@@ -116,3 +140,80 @@ def with_up(mesh, up: str):
     if "morph_targets" in extras:
         extras["morph_targets"] = [dict(t, positions=turn(t.get("positions"))) for t in extras["morph_targets"]]
     return replace(mesh, positions=turn(mesh.positions), normals=turn(mesh.normals), extras=extras)
+
+
+class Front(NamedTuple):
+    """Whether ``load`` turned a model half round about its up axis so that
+    its face is towards the default camera (+Z), and why."""
+
+    turned: bool
+    why: str
+
+
+#: a model is mirror-symmetric across the plane through its centre perpendicular
+#: to X when its mirrored surface samples lie this close to its samples: the
+#: median distance to the nearest, in the samples' own median spacing
+MIRROR_TOLERANCE = 1.5
+#: and then faces the end along Z (+Z or -Z) whose last quarter reaches this
+#: share of its height higher than the other end's: an animal's head is held
+#: above its body (a bust, whose ends reach alike, keeps the file's front) ...
+HEAD_RISE = 0.25
+#: and the head's end stays this share of the height clear of the ground, where
+#: the other end stands on it (a chair's back, a pyramid's base reach the ground)
+HEAD_CLEARANCE = 0.25
+#: surface samples the symmetry is measured on (distances: all pairs)
+MIRROR_SAMPLES = 2000
+
+
+def _nearest(queries: np.ndarray, points: np.ndarray, self_too: bool = True, chunk: int = 500) -> np.ndarray:
+    """Distance from each query to the nearest of ``points`` (all pairs, in
+    chunks; ``self_too`` False: the queries are the points, each not its own nearest)."""
+    out = np.empty(len(queries))
+    sq = (points * points).sum(axis=1)
+    for lo in range(0, len(queries), chunk):
+        q = queries[lo:lo + chunk]
+        d = (q * q).sum(axis=1)[:, None] + sq[None, :] - 2.0 * q @ points.T
+        if not self_too:
+            d[np.arange(len(q)), np.arange(lo, lo + len(q))] = np.inf
+        out[lo:lo + chunk] = np.sqrt(np.maximum(d.min(axis=1), 0.0))
+    return out
+
+
+def default_front(positions, indices) -> Front:
+    """:class:`Front` for a model already turned Y up (see the constants)."""
+    p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    tri = p[np.asarray(indices).reshape(-1, 3)] if len(p) else np.zeros((0, 3, 3))
+    if len(tri) == 0 or not np.isfinite(tri).all():
+        return Front(False, "no surface to tell its front by")
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    if not area.sum() > 0:
+        return Front(False, "no surface to tell its front by")
+    rng = np.random.default_rng(0)                      # the same samples every time
+    f = rng.choice(len(tri), MIRROR_SAMPLES, p=area / area.sum())
+    u, v = rng.random(MIRROR_SAMPLES), rng.random(MIRROR_SAMPLES)
+    flip = u + v > 1
+    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+    s = tri[f, 0] + u[:, None] * (tri[f, 1] - tri[f, 0]) + v[:, None] * (tri[f, 2] - tri[f, 0])
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    ext = hi - lo
+    mirrored = s.copy()
+    mirrored[:, 0] = 2.0 * s[:, 0].mean() - s[:, 0]
+    # the mirrored samples' distance to the samples, against the samples' own spacing
+    gap = float(np.median(_nearest(mirrored, s))) / max(float(np.median(_nearest(s, s, self_too=False))), 1e-30)
+    if gap > MIRROR_TOLERANCE:
+        return Front(False, f"not mirror-symmetric left to right (its mirror image {gap:.1f}x its sampling apart)")
+    if not ext[1] > 0 or not ext[2] > 0:
+        return Front(False, "flat")
+    ends = {"+Z": p[p[:, 2] >= hi[2] - 0.25 * ext[2]], "-Z": p[p[:, 2] <= lo[2] + 0.25 * ext[2]]}
+    top = {k: (float(e[:, 1].max()) - lo[1]) / ext[1] for k, e in ends.items()}
+    bottom = {k: (float(e[:, 1].min()) - lo[1]) / ext[1] for k, e in ends.items()}
+    for head, tail in (("-Z", "+Z"), ("+Z", "-Z")):
+        if (top[head] - top[tail] >= HEAD_RISE and bottom[head] >= HEAD_CLEARANCE
+                and bottom[tail] < HEAD_CLEARANCE):
+            return Front(head == "-Z", f"symmetric, and its {head} end is held {top[head] - top[tail]:.0%} of its "
+                                       f"height higher, clear of the ground: its head")
+    return Front(False, "symmetric, no end held up like a head: the file's front")
+
+
+#: 180 degrees about Y: what turns a model's -Z end to the camera
+HALF_ROUND = np.diag([-1.0, 1.0, -1.0])
