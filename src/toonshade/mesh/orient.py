@@ -77,11 +77,15 @@ def resting_shares(positions, indices) -> dict[str, float]:
     """For Y up and Z up: the area of the base the model would stand on
     (the convex polygon round its vertices within :data:`REST_SLICE` of its
     lowest: a cow's four hooves, a scan's cut, a part's machined foot, a
-    tray's bottom) as a share of its surface area. 0 where it has none."""
+    tray's bottom) as a share of its surface area. 0 where it has none, and
+    for a flat model (no thickness along an axis)."""
     p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     tri = p[np.asarray(indices).reshape(-1, 3)] if len(p) else np.zeros((0, 3, 3))
     surface = float(0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum())
     if not surface > 0 or not np.isfinite(surface):
+        return {"y": 0.0, "z": 0.0}
+    ext = p.max(axis=0) - p.min(axis=0)
+    if (ext <= 1e-6 * float(np.linalg.norm(ext))).any():      # flat: it rests on any side as well
         return {"y": 0.0, "z": 0.0}
     out = {}
     for axis, k, plane in (("y", 1, [0, 2]), ("z", 2, [0, 1])):
