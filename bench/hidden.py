@@ -1,7 +1,7 @@
 """Are only visible lines drawn? (issue "Lines that never break", item 3)
 
-For every shared fixture of the outline checks and the generated coarse
-meshes, in three views at 512x512 (the fit camera): the line engine's drawn
+For the models of bench/outline.py (the outline checks' shared fixtures, the
+shipped examples, the generated coarse meshes), in three views at 512x512 (the fit camera): the line engine's drawn
 pieces (the plotter's line parameters, the engine's own depth pass) sampled
 every pixel, against exact ray casting of the mesh's own line-carrying edges
 (polygonal contour, creases, boundaries, borders): drawn length farther
@@ -26,24 +26,13 @@ sys.path[:0] = [str(ROOT / "tests" / "lines")]
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", type=int, default=512)
-    ap.add_argument("models", nargs="*", help="model names (file stems or coarse mesh names) to keep")
+    ap.add_argument("models", nargs="*", help="model names (as bench/outline.py names them) to keep")
     args = ap.parse_args()
-    import meshes
     import quality
     import raycast
-    import toonshade
+    from outline import models                      # the same models as the outline closure
     from toonshade.lines.preview import LinePreview, fit_matrices
-    todo = {}
-    for rel in quality.OUTLINE_FIXTURES:
-        path = quality.SHARED / rel
-        if path.exists():
-            todo[path.stem] = lambda path=path: toonshade.load(path)
-        else:
-            print(f"  (skipped {rel}: ../shared is absent)")
-    for name in meshes.COARSE:
-        todo[name] = lambda name=name: meshes.coarse(name)
-    if args.models:
-        todo = {k: v for k, v in todo.items() if k in args.models}
+    todo = models(args.models)
     size = (args.size, args.size)
     preview = LinePreview()
     total, worst, t0 = 0.0, (0.0, ""), time.perf_counter()

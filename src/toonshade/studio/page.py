@@ -531,13 +531,13 @@ class StudioPage:
     async def apply_workspace(self, ws: Workspace) -> None:
         """Browser storage holds a newer save than the server (e.g. a new --workspace directory)."""
         s = self.s
-        before = s.model
+        before = s.model_choices
         try:
             model, digest = await asyncio.to_thread(self.studio.model_of, ws)
         except (ModelError, WorkspaceError) as exc:
             ui.notify(f"browser storage holds a workspace whose model does not read: {exc}", type="warning")
             return
-        if s.model is not before:             # the user opened a model meanwhile: theirs stays
+        if s.model_choices != before:         # the user opened a model meanwhile: theirs stays
             return
         self.vert.set_value(ws.vertex)
         self.frag.set_value(ws.fragment)

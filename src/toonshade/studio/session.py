@@ -58,6 +58,8 @@ class Session:
         self.hung: set[tuple[str, str, int, int]] = set()
         self.shader_error: dict[str, Any] | None = None
         self.model_error: str | None = None
+        #: models chosen (picked, uploaded, restored) so far: a read that began before the last one is stale
+        self.model_choices = 0
         self.notice: str | None = None          # watchdog / render failures, shown with the errors
         self.param_error: str | None = None     # a style value the style refused (the last good one is drawn)
         self.option_error: str | None = None    # a normals / crease angle / up value refused (Model tab)
@@ -221,15 +223,15 @@ class Session:
         the model (``side_files``); an upload's text has none. Nothing is read from disk but
         the workspace's own stored model (``data`` None: the model's source, read again)."""
         await asyncio.sleep(debounce)
-        before = self.model
+        before = self.model_choices
         try:
             model = await asyncio.to_thread(self._read, data, name, side_files, self.load_kwargs())
         except ModelError as exc:
-            if self.model is not before:       # another model came meanwhile: this text's error is stale
+            if self.model_choices != before:   # another model came meanwhile: this text's error is stale
                 return
             self.model_error = str(exc)
         else:
-            if self.closed or self.model is not before:    # gone, or a model picked or uploaded meanwhile
+            if self.closed or self.model_choices != before:    # gone, or a model chosen meanwhile
                 return
             self.model, self.model_error = model, None
             if self.live:
@@ -240,6 +242,7 @@ class Session:
         """A model picked or uploaded (already read)."""
         if self.closed:                        # an upload that finished after its tab left
             return
+        self.model_choices += 1
         self.model = model
         self.model_text = model.text
         self.model_hash = stored_hash if model.text is None else None
