@@ -177,8 +177,8 @@ class Samples:
     inv_n: np.ndarray | None = None        # (S,) 1 / samples per segment
     taps_kept: tuple | None = None         # (window key, :func:`taps`) of the depth window last asked for
     role: np.ndarray | None = None         # (T,) Segments.role of each sample, where there are FACE ones
-    faces: tuple | None = None             # (samples tested on their faces (A,), (A, 2, 3) the faces' depth rise
-                                           #  and barycentrics at the sample, their steps per output pixel x, y)
+    faces: tuple | None = None             # (samples tested on their faces (A,), the window depth each face must
+                                           #  show (A,), whether a contour (A,), the topology): see _on_faces
 
 
 def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
@@ -243,25 +243,21 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
             return 0.5 * (b - a * (depth_at + (per_depth * coef if np.ndim(coef) == 0 else
                                                 (per_depth * coef).take(sid)))) + 0.5
     threshold = window(coef)
-    maps = _face_maps(segs, proj, topology)
-    if maps is not None:
+    planar = (segs.faces >= 0).any(axis=1) if topology is not None else None
+    if planar is not None and planar.any():
         # an edge is seen where one of its faces is: a tap inside the face
         # (on screen) whose depth reaches the face's own there, less the
-        # tolerance (:func:`_on_faces`); a static edge also where a tap lies
+        # tolerance (:func:`_on_faces`: the faces' maps are made there, for
+        # the few samples that need them); a static edge also where a tap lies
         # `jump` footprints beyond it, a contour only there too (what it
         # hides lies deeper: it is an occluding contour, not a fold in noise)
-        planar, m = maps
         at = np.flatnonzero(planar.take(sid))
         z0 = window(0.0).take(at)
         zf = np.maximum(z0 - window(-1.0).take(at), 0.0)           # window depth of one footprint
         threshold[at] = window(max(jump, 0.0)).take(at)
-        ms = m.take(sid.take(at), axis=0)                          # (A, 2, 3, 3)
-        value = ms[..., 0] * qx.take(at)[:, None, None] + ms[..., 1] * qy.take(at)[:, None, None] + ms[..., 2]
-        value[:, :, 0] = 0.0                                       # depth: the rise from the edge's own
         seg_at = sid.take(at)
         on_face = np.where(segs.behind.take(seg_at), 2.0, z0 - np.maximum(PLANE_TOLERANCE * zf, DEPTH_ULPS))
-        out.faces = (at, value, ms[..., 0], ms[..., 1], np.minimum(on_face, 1.0),
-                     segs.kind.take(seg_at) == CONTOUR)
+        out.faces = (at, np.minimum(on_face, 1.0), segs.kind.take(seg_at) == CONTOUR, topology)
     np.minimum(threshold, 1.0, out=threshold)
     threshold[segs.behind.take(sid)] = 2.0
     out.n, out.start, out.sid, out.k, out.qx, out.qy, out.threshold = n, start, sid, k, qx, qy, threshold
@@ -505,18 +501,11 @@ def taps(smp: Samples, proj: Projector, scale: float, origin: tuple[int, int], s
         corner = iy * wid + ix - (r * wid + r)
         planes = None
         if smp.faces is not None:
-            # each face's depth rise and barycentrics at tap (dx, dy) of the
-            # (2r+1)^2 from the corner: base + dx step_x + dy step_y
-            at, value, gx, gy, on_face, contour = smp.faces
-            bx = (ix.take(at) + (0.5 - r) + origin[0]) / scale - smp.qx.take(at)       # the corner tap's
-            by = proj.size[1] - (iy.take(at) + (0.5 - r) + origin[1]) / scale - smp.qy.take(at)   # offset, y down
-            base = value + gx * bx[:, None, None] + gy * by[:, None, None]
-            sx, sy = gx / scale, -gy / scale
-            if unorm:
-                for a in (base, sx, sy):
-                    a[:, :, 0] *= 4294967295.0
-                on_face = on_face * 4294967295.0
-            planes = (at, base, sx, sy, on_face, contour)
+            # the corner tap's offset from each sample (output pixels, y down)
+            at, on_face, contour, topology = smp.faces
+            bx = (ix.take(at) + (0.5 - r) + origin[0]) / scale - smp.qx.take(at)
+            by = proj.size[1] - (iy.take(at) + (0.5 - r) + origin[1]) / scale - smp.qy.take(at)
+            planes = (at, bx, by, on_face * 4294967295.0 if unorm else on_face, contour, topology)
         out = (corner, inside, r, threshold, planes)
     smp.taps_kept = (key, out)
     return out
@@ -545,11 +534,12 @@ def _test(smp: Samples, depth, proj: Projector, scale, origin) -> tuple[np.ndarr
     raw[~inside] = empty
     vis = raw >= threshold
     if planes is not None:
-        _on_faces(flat, wid, corner, r, planes, inside, vis, raw, empty)
+        _on_faces(smp, proj, scale, unorm, flat, wid, corner, r, planes, inside, vis, raw, empty)
     return vis, raw >= empty
 
 
-def _on_faces(flat, wid, corner, r, planes, inside, vis, raw, empty) -> None:
+def _on_faces(smp: Samples, proj: Projector, scale: float, unorm: bool, flat, wid, corner, r, planes, inside,
+              vis, raw, empty) -> None:
     """The edge samples' test on their faces: seen where a tap inside one of
     their faces (on screen) reaches that face's depth there, less the
     tolerance; where no tap lies inside them (faces thinner than a pixel),
@@ -557,12 +547,26 @@ def _on_faces(flat, wid, corner, r, planes, inside, vis, raw, empty) -> None:
     there, or shows the background. A static edge seen past (``vis``) needs
     no more; a contour needs both, and one whose neighbourhood reaches the
     background (``raw``: the deepest tap) is the outline, seen. In place."""
-    at, base, sx, sy, on_face, contour = planes
+    at, bx, by, on_face, contour, topology = planes
     past = vis.take(at)
     sel = np.flatnonzero(np.where(contour, past & (raw.take(at) < empty), ~past) & inside.take(at))
     if len(sel) == 0:
         return
     at = at.take(sel)
+    # the faces' maps, for the segments of these samples only: each face's
+    # depth rise and barycentrics at tap (dx, dy) = base + dx step_x + dy step_y
+    segs, inverse = np.unique(smp.sid.take(at), return_inverse=True)
+    _, m = _face_maps(smp.segs.take(segs), proj, topology)
+    ms = m.take(inverse.reshape(-1), axis=0)                        # (C, 2, 3, 3)
+    gx, gy = ms[..., 0], ms[..., 1]
+    qx, qy = smp.qx.take(at)[:, None, None], smp.qy.take(at)[:, None, None]
+    base = gx * (qx + bx.take(sel)[:, None, None]) + gy * (qy + by.take(sel)[:, None, None]) + ms[..., 2]
+    base[:, :, 0] = gx[:, :, 0] * bx.take(sel)[:, None] + gy[:, :, 0] * by.take(sel)[:, None]   # rise from the edge
+    sx, sy = gx / scale, -gy / scale
+    if unorm:
+        for a in (base, sx, sy):
+            a[:, :, 0] *= 4294967295.0
+    sel_all = np.arange(len(at))
     corner_at = corner.take(at)
     n = 2 * r + 1
     taps = np.empty((n * n, len(at)))
@@ -573,9 +577,9 @@ def _on_faces(flat, wid, corner, r, planes, inside, vis, raw, empty) -> None:
     near = np.where(background.any(axis=0), np.inf, -np.inf)       # past the edge and their planes
     covered = np.zeros(len(at), bool)
     eps = 1e-6
-    two = np.flatnonzero((base[sel, 0] != base[sel, 1]).any(axis=1) | (sx[sel, 0] != sx[sel, 1]).any(axis=1))
+    two = np.flatnonzero((base[:, 0] != base[:, 1]).any(axis=1) | (sx[:, 0] != sx[:, 1]).any(axis=1))
     for slot, rows in ((0, None), (1, two)):
-        pick = sel if rows is None else sel.take(rows)
+        pick = sel_all if rows is None else rows
         if len(pick) == 0:
             continue
         b, gx, gy = base[pick, slot], sx[pick, slot], sy[pick, slot]          # (C, 3): rise, l1, l2
