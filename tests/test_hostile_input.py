@@ -314,3 +314,69 @@ def test_discarded_renderers_free_their_gl_objects():
     gc.collect()
     grown = _rss_mb() - before
     assert grown < 40, f"50 discarded Renderers grew RSS by {grown:.0f} MB (200 would: {4 * grown:.0f} MB)"
+
+
+# -- round 3: bounded before work, writes that never replace what is not the user's --------------
+
+def _run(*args, timeout=60):
+    """The toonshade command in a process of its own (a hang is a failure, not a stuck test run)."""
+    return subprocess.run([sys.executable, "-c", "from toonshade.cli import main; main()", *map(str, args)],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_a_fifo_as_model_or_ramp_is_refused_not_waited_on(tmp_path):
+    fifo = tmp_path / "model.obj"
+    os.mkfifo(fifo)
+    for args in (["info", fifo], ["render", fifo, "-o", tmp_path / "x.png"],
+                 ["render", "--example", "spot", "-o", tmp_path / "y.png", "--set", "tone.mode=ramp",
+                  "--set", f"tone.ramp={fifo}"]):
+        out = _run(*args)
+        assert out.returncode == 2, out.stderr
+        line = out.stderr.strip()
+        assert "\n" not in line and str(fifo) in line and "not a file: not read" in line
+
+
+def test_outputs_never_replace_a_fifo_a_link_a_device_or_the_model(tmp_path):
+    from toonshade import examples
+    model = tmp_path / "spot.obj"
+    model.write_bytes(examples.path("spot").read_bytes())
+    (tmp_path / "spot.mtl").write_text("newmtl a\n")
+    before = model.read_bytes()
+    fifo = tmp_path / "out.png"
+    os.mkfifo(fifo)
+    target = tmp_path / "kept.png"
+    target.write_bytes(b"mine")
+    link = tmp_path / "link.png"
+    link.symlink_to(target)
+    cases = [(["-o", fifo], "not a file: not replaced"), (["-o", link], "symbolic link: not replaced"),
+             (["-o", "/dev/null"], "not a file: not replaced"),
+             (["--format", "png", "-o", model], "the model being drawn"),
+             (["-o", tmp_path / "ok.png", "--save-camera", model], "the model being drawn")]
+    for extra, says in cases:
+        out = _run("render", model, *extra)
+        assert out.returncode == 2 and says in out.stderr and "\n" not in out.stderr.strip(), (extra, out.stderr)
+    assert model.read_bytes() == before and target.read_bytes() == b"mine" and link.is_symlink()
+    assert fifo.is_fifo() and not (tmp_path / "ok.png").exists()          # refused before any work
+    with pytest.raises(toonshade.ToonshadeError, match="symbolic link: not replaced"):
+        toonshade.save_png(np.zeros((2, 2, 4), np.uint8), link)
+
+
+def test_texture_bombs_are_refused_from_their_header(tmp_path):
+    from PIL import Image
+    from toonshade.mesh.limits import MAX_TEXTURE_PIXELS
+    side = int(MAX_TEXTURE_PIXELS ** 0.5) + 1
+    Image.new("1", (side, side)).save(tmp_path / "big.png", optimize=True)     # a few kB, 270 MB decoded
+    (tmp_path / "m.mtl").write_text("newmtl a\nmap_Kd big.png\n")
+    (tmp_path / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                    "usemtl a\nf 1/1 2/2 3/3\n")
+    tracemalloc.start()
+    with pytest.raises(toonshade.ModelError, match=rf"m.mtl: line 2: texture 'big.png' cannot be read: "
+                                                   rf"{side}x{side} pixels, more than the limit"):
+        toonshade.load(tmp_path / "m.obj")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 64 * 2 ** 20                                           # never decoded
+    small = tmp_path / "small.png"
+    Image.new("RGB", (side // 2, side // 2)).save(small)
+    (tmp_path / "m.mtl").write_text("newmtl a\nmap_Kd small.png\n")
+    assert toonshade.load(tmp_path / "m.obj").materials[0].texture.shape[:2] == (side // 2, side // 2)

@@ -197,9 +197,12 @@ def read_cameras(path) -> list[tuple[str, Camera, dict]]:
     return out
 
 
-def write_camera(record: dict, path) -> Path:
-    """Write a record as JSON, atomically (temp + rename)."""
+def write_camera(record: dict, path, inputs=()) -> Path:
+    """Write a record as JSON, atomically (temp + rename); never onto one of
+    ``inputs`` (the model) or what is not a plain file."""
     path = Path(path)
+    from .errors import check_replaceable
+    check_replaceable(path, CameraFileError, inputs)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:

@@ -13,6 +13,7 @@ class ToonshadeError(Exception):
 def read_text(path, error: type[Exception]) -> str:
     """The text of a UTF-8 file the user named, or ``error`` with one line
     naming it: "<path>: not UTF-8 text" or "<path>: cannot read: <reason>"."""
+    check_readable(path, error)
     try:
         return path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
@@ -21,4 +22,43 @@ def read_text(path, error: type[Exception]) -> str:
         raise error(f"{path}: cannot read: {exc.strerror or exc}") from None
 
 
-__all__ = ["ToonshadeError", "read_text"]
+def check_replaceable(path, error: type[Exception], inputs=(), directory_ok: bool = False) -> None:
+    """Refuse to write ``path`` (by renaming a finished file onto it) where
+    that would replace what is not a plain file of the user's: a FIFO, a
+    device, a socket, a directory or a symbolic link (the link itself would
+    go), or one of ``inputs`` (the model being drawn). ``error`` with one line
+    naming it; a path that does not exist yet is fine, and a directory where
+    ``directory_ok`` (a writer of frame folders says what it takes)."""
+    import os
+    import stat
+    try:
+        st = os.lstat(path)
+    except OSError:
+        return
+    kind = ("a symbolic link" if stat.S_ISLNK(st.st_mode)
+            else None if stat.S_ISREG(st.st_mode) or (directory_ok and stat.S_ISDIR(st.st_mode))
+            else "a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO, device or socket, not a file")
+    if kind is not None:
+        raise error(f"{path}: is {kind}: not replaced (write to a plain file)")
+    for other in inputs:
+        try:
+            if other is not None and os.path.samefile(path, other):
+                raise error(f"{path}: is the model being drawn: not replaced (give another output)")
+        except OSError:
+            pass
+
+
+def check_readable(path, error: type[Exception]) -> None:
+    """Refuse to read ``path`` when it is not a plain file (a FIFO would be
+    waited on, a device read for ever): ``error`` with one line naming it."""
+    import os
+    import stat
+    try:
+        st = os.stat(path)
+    except OSError:
+        return                       # the read itself says what is wrong
+    if not stat.S_ISREG(st.st_mode) and not stat.S_ISDIR(st.st_mode):
+        raise error(f"{path}: is a FIFO, device or socket, not a file: not read")
+
+
+__all__ = ["ToonshadeError", "check_readable", "check_replaceable", "read_text"]

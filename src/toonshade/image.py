@@ -43,6 +43,8 @@ def _write_atomic(path: Path, write) -> None:
     """``write(temporary path)`` beside ``path``, then renamed onto it; the
     folder is created; a failure removes the temporary file and is an
     :class:`ImageError` naming ``path``."""
+    from .errors import check_replaceable
+    check_replaceable(path, ImageError)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -112,8 +112,13 @@ def command(model, output, fmt, save_camera=None, **options):
     fmt = output_format(output, fmt)
     check_svg_options(fmt, options)
     kwargs = render_kwargs(options)
-    mesh = load_model(model, options, kwargs)
     out = output if output is not None else Path(model_stem(model, options) + "." + fmt)
+    from ..errors import check_replaceable
+    from ..render import RenderError
+    for target in (out, save_camera):                  # before any work: never onto the model or a non-file
+        if target is not None:
+            check_replaceable(target, RenderError, (model,) if model is not None else ())
+    mesh = load_model(model, options, kwargs)
     width, height = kwargs.pop("size")
     with Renderer(width, height) as renderer:
         if fmt == "svg":

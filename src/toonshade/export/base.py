@@ -32,7 +32,10 @@ def check_fps(fps: float) -> float:
 
 
 def check_parent(target: Path) -> Path:
-    """The directory the target goes in, which must exist and be writable."""
+    """The directory the target goes in, which must exist and be writable;
+    the target itself, where it exists, a plain file (``errors.check_replaceable``)."""
+    from ..errors import check_replaceable
+    check_replaceable(target, ExportError, directory_ok=True)
     parent = target.parent if str(target.parent) else Path(".")
     if not parent.exists():
         raise ExportError(f"cannot write {target}: directory {parent} does not exist")

@@ -117,6 +117,8 @@ def image_to_rgba(image) -> np.ndarray | None:
     if isinstance(image, np.ndarray):
         arr = image
     else:
+        from .limits import check_texture
+        check_texture(image.size)                   # from the header, before the pixels are decoded
         arr = np.asarray(image.convert("RGBA"))
     if arr.ndim == 2:
         arr = np.stack([arr] * 3 + [np.full_like(arr, 255)], axis=-1)

@@ -34,6 +34,21 @@ MAX_JSON_DEPTH = 256
 #: The most bytes a 3MF archive may decompress to.
 MAX_ARCHIVE_BYTES = 2 * 2 ** 30
 
+#: The most pixels a texture may have (8192 x 8192: 256 MB as RGBA), checked
+#: from the image's header before it is decoded.
+MAX_TEXTURE_PIXELS = 8192 * 8192
+
+
+class TextureTooLarge(ValueError):
+    """A texture over :data:`MAX_TEXTURE_PIXELS` (the readers name the file and the place)."""
+
+
+def check_texture(size: tuple[int, int]) -> None:
+    """Refuse a texture of ``size`` (width, height) over :data:`MAX_TEXTURE_PIXELS`."""
+    w, h = (int(v) for v in size)
+    if w * h > MAX_TEXTURE_PIXELS:
+        raise TextureTooLarge(f"{w}x{h} pixels, more than the limit of {MAX_TEXTURE_PIXELS:,}")
+
 _max_triangles: contextvars.ContextVar[int] = contextvars.ContextVar("max_triangles", default=MAX_TRIANGLES)
 
 

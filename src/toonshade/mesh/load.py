@@ -40,6 +40,8 @@ def _read_source(source: Source) -> tuple[Any, str, Path | None]:
         return bytes(source), "<bytes>", None
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
+        from ..errors import check_readable
+        check_readable(path, lambda text: ModelError(str(path), None, text.split(": ", 1)[1]))
         try:
             return path.read_bytes(), path.name, path
         except FileNotFoundError:

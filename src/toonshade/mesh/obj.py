@@ -347,5 +347,5 @@ def _read_texture(name: str, lineno: int, folder: Path | None, file: str) -> np.
     try:
         with Image.open(target) as image:
             return image_to_rgba(image)
-    except (UnidentifiedImageError, OSError) as exc:
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
         raise ModelError(name, f"line {lineno}", f"texture {file!r} cannot be read: {exc}") from None

@@ -33,7 +33,7 @@ def _decode(name: str, place: str, label: str, data: bytes) -> np.ndarray:
     try:
         with Image.open(io.BytesIO(data)) as image:
             return image_to_rgba(image)
-    except (UnidentifiedImageError, OSError, ValueError) as exc:
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
         raise ModelError(name, place, f"texture {label} cannot be read: {exc}") from None
 
 
