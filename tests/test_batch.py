@@ -322,3 +322,27 @@ def test_batch_says_what_it_did_names_skipped_files_and_gives_workers_warnings_o
     assert "toonshade: batch: 2 images: 0 rendered, 2 kept from an earlier run, 0 failed" in again.output.splitlines()
     strict = cli(*args, "--strict")
     assert strict.exit_code == 1 and "short.obj: line 6: face with 2 corners" in strict.output
+
+
+def test_batch_stems_stay_inside_outdir_names_never_collide_and_svg_alone_works(tmp_path):
+    from toonshade import examples
+    models = tmp_path / "models"
+    models.mkdir()
+    shutil.copy(examples.path("teapot"), models / "...obj")                 # its stem is '..'
+    out = tmp_path / "out"
+    res = cli(models / "...obj", "-o", out, "--styles", "ink", "--views", "1", "--size", "48x48", "--workers", "0",
+              "--formats", "svg")                                          # (a folder would skip it: a dot name)
+    assert res.exit_code == 0, res.output
+    rows = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    assert rows[0]["stem"] == "model" and rows[0]["error"] is None
+    svg = out / rows[0]["files"]["svg"]
+    assert svg.is_file() and out in svg.resolve().parents and not (tmp_path / "ink").exists()
+    shutil.copy(examples.path("spot"), models / "spot.obj")
+    clash = tmp_path / "rows.csv"
+    clash.write_text(f"model,name\n{models / 'spot.obj'},same\n{models / '...obj'},same\n")
+    res = cli(clash, "-o", tmp_path / "out2", "--styles", "ink", "--views", "1", "--size", "48x48")
+    assert res.exit_code == 2 and "name 'same' is already" in res.output and not (tmp_path / "out2").exists()
+    own = tmp_path / "own.csv"
+    own.write_text(f"model,name\n{models / 'spot.obj'},manifest.jsonl\n")
+    res = cli(own, "-o", tmp_path / "out3", "--styles", "ink", "--views", "1", "--size", "48x48")
+    assert res.exit_code == 2 and "the manifest's own file name" in res.output

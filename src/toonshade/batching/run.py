@@ -111,8 +111,23 @@ def _resolve_styles(names, settings):
 
 def _stems(entries: list[Entry]) -> list[str]:
     """Output folder names: the model's stem (or its row's ``name``); stems
-    that two different models share get the start of their path's hash."""
-    stems = [e.overrides.get("name") or e.path.stem for e in entries]
+    that two different models share get the start of their path's hash. A
+    stem is never a dot name ('...obj' would make '..': out of OUTDIR) nor the
+    manifest's; a ``name`` two different models are given is refused."""
+    def folder(stem: str) -> str:
+        stem = stem.lstrip(".") or "model"
+        return f"{stem}-model" if stem in (MANIFEST, MANIFEST + ".partial") else stem
+    named: dict[str, tuple[str, str]] = {}
+    for e in entries:
+        name = e.overrides.get("name")
+        if name:
+            where, model = named.setdefault(name, (e.where, str(e.path.resolve())))
+            if model != str(e.path.resolve()):
+                raise SourceError(f"{e.where}: name {name!r} is already {where}'s, another model's "
+                                  "(their images would overwrite each other)")
+            if name in (MANIFEST, MANIFEST + ".partial"):
+                raise SourceError(f"{e.where}: name {name!r} is the manifest's own file name")
+    stems = [e.overrides.get("name") or folder(e.path.stem) for e in entries]
     paths: dict[str, set] = {}
     for stem, e in zip(stems, entries):
         paths.setdefault(stem, set()).add(str(e.path.resolve()))

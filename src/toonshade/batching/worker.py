@@ -184,6 +184,7 @@ class Worker:
                 strokes = r.strokes(mesh, frame.style, camera=cam, size=job.size,
                                     hidden=opts.get("hidden", "off") != "off")
                 text, _ = svg_text(strokes, job.size, **opts)
+                (root / files["svg"]).parent.mkdir(parents=True, exist_ok=True)     # (no PNG may have made it)
                 futures.append(self._encoder.submit(_timed, write_text_atomic, text, root / files["svg"]))
             if job.aovs:
                 from ..image import save_array_png
