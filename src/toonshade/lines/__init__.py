@@ -14,8 +14,10 @@ module              concern
 ``features``        contours of the smooth surface (Hertzmann & Zorin 2000),
                     face contours on sharp edges, the static edges: segments
 ``visibility``      segments sampled and tested against the depth buffer
-                    (a bias scaled to the pixel footprint and the angle, a
-                    nearest-depth neighbourhood), cut where visibility changes
+                    (an edge: its faces' own depth at the pixels they cover;
+                    the smooth contour: a nearest-depth neighbourhood and a
+                    seen polygonal contour beside it), cut where visibility
+                    changes
 ``chain``           pieces joined on the mesh, then across screen gaps;
                     short ones dropped (all chains ordered at once)
 ``strokes``         :class:`Stroke` / :class:`Strokes`: points in output
