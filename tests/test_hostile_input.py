@@ -380,3 +380,23 @@ def test_texture_bombs_are_refused_from_their_header(tmp_path):
     Image.new("RGB", (side // 2, side // 2)).save(small)
     (tmp_path / "m.mtl").write_text("newmtl a\nmap_Kd small.png\n")
     assert toonshade.load(tmp_path / "m.obj").materials[0].texture.shape[:2] == (side // 2, side // 2)
+
+
+@pytest.mark.parametrize("args,says", [
+    (["turntable", "--example", "spot", "-o", "{tmp}/t.gif", "--seconds", "1e308"], "inf frames, more than the limit"),
+    (["turntable", "--example", "spot", "-o", "{tmp}/t.gif", "--frames", "100000000"], "more than the limit of"),
+    (["render", "--example", "spot", "-o", "{tmp}/v.png", "--view", "0,0,1e308"], "the distance must be above 0"),
+    (["render", "--example", "spot", "-o", "{tmp}/v.png", "--view", "0,nan"], "every number must be finite"),
+])
+def test_huge_and_non_finite_numbers_are_one_line_exit_2(tmp_path, args, says):
+    result = CliRunner().invoke(main, [a.format(tmp=tmp_path) for a in args])
+    assert result.exit_code == 2, result.output
+    assert says in result.output and len(result.output.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())                                 # nothing drawn, nothing written
+
+
+def test_a_non_finite_material_colour_is_refused_with_its_line(tmp_path):
+    (tmp_path / "n.mtl").write_text("newmtl a\nKd nan 0 0\n")
+    (tmp_path / "n.obj").write_text("mtllib n.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")
+    with pytest.raises(toonshade.ModelError, match=r"^n.mtl: line 2: 'Kd' needs finite numbers$"):
+        toonshade.load(tmp_path / "n.obj")

@@ -48,11 +48,23 @@ def angle_key(axis: str) -> str:
 DEFAULT_SPEED = 1.0
 
 
+#: the most frames an animation may have (an hour at 30 fps): more is refused before any is drawn
+MAX_FRAMES = 108_000
+
+
 def frame_count(fps: float = 30, seconds: float | None = None, speed: float | None = None,
                 turns: float | None = None, count: int | None = None) -> int:
     """How many frames an animation has: ``count``, or ``seconds * fps``, or
     (``turns`` alone) the frames that ``turns`` turns take at ``speed`` rad/s
-    (:data:`DEFAULT_SPEED` unless given). With none of them: one turn."""
+    (:data:`DEFAULT_SPEED` unless given). With none of them: one turn. At
+    most :data:`MAX_FRAMES`."""
+    n = _frame_count(fps, seconds, speed, turns, count)
+    if n > MAX_FRAMES:
+        raise AnimationError(f"{n:.3g} frames, more than the limit of {MAX_FRAMES:,}")
+    return int(n)
+
+
+def _frame_count(fps, seconds, speed, turns, count) -> float:
     fps = _finite("fps", fps)
     if fps <= 0:
         raise AnimationError(f"fps must be positive, not {fps:g}")
@@ -67,7 +79,10 @@ def frame_count(fps: float = 30, seconds: float | None = None, speed: float | No
         return int(count)
     if seconds is not None:
         seconds = _finite("seconds", seconds)
-        n = round(seconds * fps)
+        n = seconds * fps
+        if n > MAX_FRAMES:                              # (before rounding: it may be infinite)
+            return n
+        n = round(n)
         if n < 1:
             raise AnimationError(f"{seconds:g} s at {fps:g} fps is less than one frame")
         return n
@@ -76,7 +91,8 @@ def frame_count(fps: float = 30, seconds: float | None = None, speed: float | No
         raise AnimationError("turns must not be 0")
     if speed == 0:
         raise AnimationError("speed must not be 0 when the length comes from the number of turns")
-    return max(1, round(fps * 2 * math.pi * abs(turns) / abs(speed)))
+    n = fps * 2 * math.pi * abs(turns) / abs(speed)
+    return n if n > MAX_FRAMES else max(1, round(n))
 
 
 def angles(fps: float = 30, seconds: float | None = None, speed: float | None = None,

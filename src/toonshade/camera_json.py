@@ -269,6 +269,12 @@ def parse_view(text: str) -> ViewCamera:
         values = [float(p) for p in parts]
     except ValueError:
         raise ValueError(f"view {text!r} is not AZIMUTH,ELEVATION[,DISTANCE] (numbers)") from None
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"view {text!r}: every number must be finite")
+    from .camera import MAX_EXTENT
+    if len(values) == 3 and not 0 < values[2] <= MAX_EXTENT:
+        raise ValueError(f"view {text!r}: the distance must be above 0 and at most {MAX_EXTENT:.0e} "
+                         "(32-bit GL)")
     return ViewCamera(*values)
 
 

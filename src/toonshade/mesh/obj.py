@@ -7,6 +7,7 @@ records by line number, and gives per-face material ids for ``usemtl``.
 from __future__ import annotations
 
 import io
+import math
 import re
 import warnings
 from dataclasses import dataclass
@@ -318,6 +319,8 @@ def read_mtl(data: bytes, name: str, folder: Path | None) -> dict[str, Material]
             values = _floats(name, lineno, key, parts[1:4])
             if len(values) != 3:
                 raise ModelError(name, f"line {lineno}", "'Kd' needs 3 values")
+            if not all(math.isfinite(v) for v in values):
+                raise ModelError(name, f"line {lineno}", "'Kd' needs finite numbers")
             material.color = tuple(float(np.clip(v, 0.0, 1.0)) for v in values)
         elif key == "map_Kd":
             file = parts[-1]                                    # options (-s, -o ...) come first
