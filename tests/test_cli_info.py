@@ -126,3 +126,15 @@ def test_normals_and_up_options_reach_the_loader():
     assert z[1] == pytest.approx(y[2]) and z[2] == pytest.approx(y[1])
     res = CliRunner().invoke(main, ["info", str(teapot), "--up", "w"])
     assert res.exit_code == 2 and "--up" in res.output
+
+
+def test_info_json_is_valid_json_whatever_a_reader_left_in_a_colour():
+    import json
+    import math
+    import toonshade
+    from toonshade.cli.info import describe
+    from toonshade.mesh.mesh import Material
+    mesh = toonshade.load(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", format="obj")
+    mesh.materials = [Material(name="odd", color=(math.nan, 0.5, 1.0))]
+    facts = json.loads(json.dumps(describe(mesh, "x"), allow_nan=False))
+    assert facts["materials"][0]["color"] == [None, 0.5, 1.0]

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 import warnings
 from pathlib import Path
 
@@ -20,7 +21,7 @@ def describe(mesh, file: str) -> dict:
     for i, m in enumerate(mesh.materials):
         materials.append({
             "name": m.name,
-            "color": [round(float(c), 4) for c in m.color],
+            "color": [round(float(c), 4) if math.isfinite(c) else None for c in m.color],   # JSON has no NaN
             "texture": None if m.texture is None else [int(m.texture.shape[1]), int(m.texture.shape[0])],
             "triangles": int(counts[i]) if i < len(counts) else 0,
         })
