@@ -13,7 +13,9 @@ class ToonshadeError(Exception):
 def read_text(path, error: type[Exception]) -> str:
     """The text of a UTF-8 file the user named, or ``error`` with one line
     naming it: "<path>: not UTF-8 text" or "<path>: cannot read: <reason>"."""
-    check_readable(path, error)
+    reason = not_a_file(path)
+    if reason:
+        raise error(f"{path}: {reason}")
     try:
         return path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
@@ -48,17 +50,18 @@ def check_replaceable(path, error: type[Exception], inputs=(), directory_ok: boo
             pass
 
 
-def check_readable(path, error: type[Exception]) -> None:
-    """Refuse to read ``path`` when it is not a plain file (a FIFO would be
-    waited on, a device read for ever): ``error`` with one line naming it."""
+def not_a_file(path) -> str | None:
+    """Why ``path`` must not be read, or None: a FIFO would be waited on, a
+    device read for ever (a path that cannot be stat'ed: the read says why)."""
     import os
     import stat
     try:
-        st = os.stat(path)
+        mode = os.stat(path).st_mode
     except OSError:
-        return                       # the read itself says what is wrong
-    if not stat.S_ISREG(st.st_mode) and not stat.S_ISDIR(st.st_mode):
-        raise error(f"{path}: is a FIFO, device or socket, not a file: not read")
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    return "is a FIFO, device or socket, not a file: not read"
 
 
-__all__ = ["ToonshadeError", "check_readable", "check_replaceable", "read_text"]
+__all__ = ["ToonshadeError", "check_replaceable", "not_a_file", "read_text"]

@@ -14,6 +14,9 @@ from .sources import Entry, SourceError, expand
 from .worker import Frame, Job, longest_first
 
 MANIFEST = "manifest.jsonl"
+PARTIAL = MANIFEST + ".partial"
+#: the names OUTDIR's own files take: no model's folder is called so
+RESERVED = (MANIFEST, PARTIAL)
 FORMATS = ("png", "svg")
 DEFAULT_SIZE = (512, 512)
 DEFAULT_VIEWS = 4
@@ -116,7 +119,7 @@ def _stems(entries: list[Entry]) -> list[str]:
     manifest's; a ``name`` two different models are given is refused."""
     def folder(stem: str) -> str:
         stem = stem.lstrip(".") or "model"
-        return f"{stem}-model" if stem in (MANIFEST, MANIFEST + ".partial") else stem
+        return f"{stem}-model" if stem in RESERVED else stem
     named: dict[str, tuple[str, str]] = {}
     for e in entries:
         name = e.overrides.get("name")
@@ -125,7 +128,7 @@ def _stems(entries: list[Entry]) -> list[str]:
             if model != str(e.path.resolve()):
                 raise SourceError(f"{e.where}: name {name!r} is already {where}'s, another model's "
                                   "(their images would overwrite each other)")
-            if name in (MANIFEST, MANIFEST + ".partial"):
+            if name in RESERVED:
                 raise SourceError(f"{e.where}: name {name!r} is the manifest's own file name")
     stems = [e.overrides.get("name") or folder(e.path.stem) for e in entries]
     paths: dict[str, set] = {}
@@ -143,7 +146,7 @@ def _read_rows(outdir: Path) -> dict:
     """(model, stem, style, view) -> row of an earlier run's manifest (and of its
     partial manifest, when it was cut off)."""
     rows = {}
-    for name in (MANIFEST, MANIFEST + ".partial"):
+    for name in RESERVED:
         path = outdir / name
         if not path.is_file():
             continue
@@ -317,7 +320,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     done: dict[int, list[dict]] = {}
     lines: dict[int, str] = {}                       # id(row) -> its line (the journal's, the manifest's)
     by_index = {j.index: j for j in jobs}
-    partial = outdir / (MANIFEST + ".partial")
+    partial = outdir / PARTIAL
     from .executor import make_executor
     ex = executor if executor is not None else make_executor(workers, ray, gpus_per_worker)
     try:

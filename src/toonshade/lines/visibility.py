@@ -268,17 +268,13 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     return out
 
 
-def _face_maps(segs: Segments, proj: Projector, topology) -> tuple | None:
-    """(segments that have faces (S,) bool, (S, 2, 3, 3)): for each of a
-    segment's two faces, the window depth and two barycentric coordinates
-    as affine maps of the output pixel (x right, y down): rows (depth, l1,
-    l2), columns (d/dx, d/dy, value at (0, 0)). A face that has no area on
-    the screen, or a corner behind the camera, is inside nowhere (l1 = -1).
-    None where no segment has faces (or no ``topology`` is given)."""
+def _face_maps(segs: Segments, proj: Projector, topology) -> np.ndarray:
+    """(S, 2, 3, 3): for each of a segment's two faces (``topology``'s), the
+    window depth and two barycentric coordinates as affine maps of the
+    output pixel (x right, y down): rows (depth, l1, l2), columns (d/dx,
+    d/dy, value at (0, 0)). A missing face, one that has no area on the
+    screen, or one with a corner behind the camera is inside nowhere (l1 = -1)."""
     faces = segs.faces
-    planar = (faces >= 0).any(axis=1)
-    if topology is None or not planar.any():
-        return None
     pts = topology.positions.take(topology.corners.take(faces.clip(0), axis=0), axis=0)   # (S, 2, 3, 3)
     c = proj.clip(pts.reshape(-1, 3))
     q, _ = proj.pixels(c)
@@ -299,34 +295,33 @@ def _face_maps(segs: Segments, proj: Projector, topology) -> tuple | None:
     dz1, dz2 = z[..., 1] - z[..., 0], z[..., 2] - z[..., 0]
     m[..., 0, :2] = dz1[..., None] * m[..., 1, :2] + dz2[..., None] * m[..., 2, :2]
     m[~valid, 1, 2] = -1.0
-    return planar, m
+    return m
 
 
-def _seen_by_polygons(smp: Samples, vis: np.ndarray, radius: float, size: tuple[int, int]) -> None:
+def _seen_by_polygons(smp: Samples, pts: np.ndarray, vis: np.ndarray, radius: float,
+                      size: tuple[int, int]) -> None:
     """The smooth contour lies on polygons folded behind the front ones, so
     the depth buffer cannot tell whether it is seen: a smooth-contour sample
     is seen (besides its own test) only within ``radius`` of a polygonal
-    contour sample that is (tested exactly, on its faces' planes). In place."""
+    contour sample that is (tested exactly, on its faces). ``pts``: the
+    samples' pixels. In place."""
     role = smp.role
     smooth = np.flatnonzero(role == SMOOTH)
     if len(smooth) == 0:
         return
     face = np.flatnonzero(role >= FACE)
     face = face.compress(vis.take(face))
-    pts = np.stack([smp.qx, smp.qy], axis=1)
     vis[smooth] &= PixelSet(pts.take(face, axis=0), size, radius).near(pts.take(smooth, axis=0), radius)
 
 
-def _disagree(smp: Samples, vis: np.ndarray, open_: np.ndarray, radius: float, cover: float,
+def _disagree(smp: Samples, pts: np.ndarray, vis: np.ndarray, open_: np.ndarray, radius: float, cover: float,
               size: tuple[int, int]) -> np.ndarray:
     """The samples not drawn, by the rule that makes the contour agree with
     the rasterised polygons (see the module). ``open_``: the sample's
-    neighbourhood reaches the background."""
+    neighbourhood reaches the background; ``pts``: the samples' pixels."""
     role = smp.role
     smooth, face = np.flatnonzero(role == SMOOTH), np.flatnonzero(role >= FACE)
     exact = np.flatnonzero(role == EXACT)
-    pts = np.empty((len(role), 2))
-    pts[:, 0], pts[:, 1] = smp.qx, smp.qy
     drop = np.ones(len(role), bool)
     outline = vis.take(face) & open_.take(face)                    # the polygons' silhouette: always drawn
     drop[face.compress(outline)] = False
@@ -401,8 +396,9 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     vis, open_ = _test(samples, depth, proj, scale, origin)
     drop = None
     if samples.role is not None:
-        _seen_by_polygons(samples, vis, agree, proj.size)
-        drop = _disagree(samples, vis, open_, agree, step, proj.size)
+        pts = np.stack([samples.qx, samples.qy], axis=1)
+        _seen_by_polygons(samples, pts, vis, agree, proj.size)
+        drop = _disagree(samples, pts, vis, open_, agree, step, proj.size)
     # fast path: segments of one visibility throughout
     change = _changes(vis, drop)
     inner = change & ~new_segment
@@ -556,7 +552,7 @@ def _on_faces(smp: Samples, proj: Projector, scale: float, unorm: bool, flat, wi
     # the faces' maps, for the segments of these samples only: each face's
     # depth rise and barycentrics at tap (dx, dy) = base + dx step_x + dy step_y
     segs, inverse = np.unique(smp.sid.take(at), return_inverse=True)
-    _, m = _face_maps(smp.segs.take(segs), proj, topology)
+    m = _face_maps(smp.segs.take(segs), proj, topology)
     ms = m.take(inverse.reshape(-1), axis=0)                        # (C, 2, 3, 3)
     gx, gy = ms[..., 0], ms[..., 1]
     qx, qy = smp.qx.take(at)[:, None, None], smp.qy.take(at)[:, None, None]
@@ -578,14 +574,14 @@ def _on_faces(smp: Samples, proj: Projector, scale: float, unorm: bool, flat, wi
     covered = np.zeros(len(at), bool)
     eps = 1e-6
     two = np.flatnonzero((base[:, 0] != base[:, 1]).any(axis=1) | (sx[:, 0] != sx[:, 1]).any(axis=1))
+    dx = np.tile(np.arange(n, dtype=np.float64), n)[:, None]       # each tap's offset from the corner
+    dy = np.repeat(np.arange(n, dtype=np.float64), n)[:, None]
     for slot, rows in ((0, None), (1, two)):
         pick = sel_all if rows is None else rows
         if len(pick) == 0:
             continue
         b, gx, gy = base[pick, slot], sx[pick, slot], sy[pick, slot]          # (C, 3): rise, l1, l2
         t = taps if rows is None else taps[:, rows]
-        dx = np.tile(np.arange(n, dtype=np.float64), n)[:, None]
-        dy = np.repeat(np.arange(n, dtype=np.float64), n)[:, None]
         rise = b[:, 0] + dx * gx[:, 0] + dy * gy[:, 0]             # (taps, C)
         l1 = b[:, 1] + dx * gx[:, 1] + dy * gy[:, 1]
         l2 = b[:, 2] + dx * gx[:, 2] + dy * gy[:, 2]

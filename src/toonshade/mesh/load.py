@@ -40,8 +40,10 @@ def _read_source(source: Source) -> tuple[Any, str, Path | None]:
         return bytes(source), "<bytes>", None
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
-        from ..errors import check_readable
-        check_readable(path, lambda text: ModelError(str(path), None, text.split(": ", 1)[1]))
+        from ..errors import not_a_file
+        reason = not_a_file(path)
+        if reason:
+            raise ModelError(str(path), None, reason)
         try:
             return path.read_bytes(), path.name, path
         except FileNotFoundError:
@@ -201,10 +203,11 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         mesh = with_smooth_normals(mesh, 180.0 if crease_angle is None else crease_angle)
     elif normals == "flat":
         mesh = with_smooth_normals(mesh, 0.0)
-    from .orient import HALF_ROUND, Front, UpAxis, default_front, default_up, rotated, with_up
-    axis, why = default_up(mesh.positions, mesh.indices, format)
+    from .orient import HALF_ROUND, Front, UpAxis, default_front, default_up, face_areas, rotated, with_up
+    area = face_areas(mesh.positions, mesh.indices)           # (turning keeps it: one for both rules)
+    axis, why = default_up(mesh.positions, area, format)
     mesh = with_up(mesh, up if up is not None else axis)
-    front = default_front(mesh.positions, mesh.indices) if up is None else Front(False, "up asked for: as stored")
+    front = default_front(mesh.positions, mesh.indices, area) if up is None else Front(False, "up asked for: as stored")
     if front.turned:
         mesh = rotated(mesh, HALF_ROUND)
     mesh.up, mesh.front = UpAxis(up or axis, "asked for" if up is not None else why, axis), front

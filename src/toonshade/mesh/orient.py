@@ -73,15 +73,24 @@ def _hull_area(points: np.ndarray) -> float:
     return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
-def resting_shares(positions, indices) -> dict[str, float]:
+def face_areas(positions, indices) -> np.ndarray:
+    """(F,) float64 area of every triangle (once per load: :func:`default_up`
+    and :func:`default_front` both weigh by it; a rotation keeps it)."""
+    from .normals import triangle_cross
+    if len(positions) == 0 or len(indices) == 0:
+        return np.zeros(len(indices))
+    return 0.5 * np.linalg.norm(triangle_cross(positions, indices), axis=1)
+
+
+def resting_shares(positions, area: np.ndarray) -> dict[str, float]:
     """For Y up and Z up: the area of the base the model would stand on
     (the convex polygon round its vertices within :data:`REST_SLICE` of its
     lowest: a cow's four hooves, a scan's cut, a part's machined foot, a
-    tray's bottom) as a share of its surface area. 0 where it has none, and
-    for a flat model (no thickness along an axis)."""
+    tray's bottom) as a share of its surface area (``area``: its triangles',
+    :func:`face_areas`). 0 where it has none, and for a flat model (no
+    thickness along an axis)."""
     p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    tri = p[np.asarray(indices).reshape(-1, 3)] if len(p) else np.zeros((0, 3, 3))
-    surface = float(0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum())
+    surface = float(area.sum())
     if not surface > 0 or not np.isfinite(surface):
         return {"y": 0.0, "z": 0.0}
     ext = p.max(axis=0) - p.min(axis=0)
@@ -97,7 +106,7 @@ def resting_shares(positions, indices) -> dict[str, float]:
     return out
 
 
-def default_up(positions, indices, format: str) -> tuple[str, str]:
+def default_up(positions, area: np.ndarray, format: str) -> tuple[str, str]:
     """The up axis of a model loaded with ``up=None``, and why: what its
     format's specification states (:data:`FORMAT_UP`); else the axis whose
     flat base it rests on (:func:`resting_shares`: the larger share, if at
@@ -106,7 +115,7 @@ def default_up(positions, indices, format: str) -> tuple[str, str]:
     if format in FORMAT_UP:
         axis = FORMAT_UP[format]
         return axis, f"{format} states {axis.upper()} up"
-    shares = resting_shares(positions, indices)
+    shares = resting_shares(positions, area)
     (a, sa), (b, sb) = sorted(shares.items(), key=lambda kv: -kv[1])
     if sa >= REST_SHARE and sa >= REST_RATIO * sb:
         return a, f"it rests on a base facing -{a.upper()} ({sa:.0%} of its surface's area, -{b.upper()} {sb:.0%})"
@@ -183,14 +192,12 @@ def _nearest(queries: np.ndarray, points: np.ndarray, self_too: bool = True, chu
     return out
 
 
-def default_front(positions, indices) -> Front:
-    """:class:`Front` for a model already turned Y up (see the constants)."""
+def default_front(positions, indices, area: np.ndarray) -> Front:
+    """:class:`Front` for a model already turned Y up (see the constants;
+    ``area``: its triangles', :func:`face_areas`)."""
     p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     tri = p[np.asarray(indices).reshape(-1, 3)] if len(p) else np.zeros((0, 3, 3))
-    if len(tri) == 0 or not np.isfinite(tri).all():
-        return Front(False, "no surface to tell its front by")
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    if not area.sum() > 0:
+    if len(tri) == 0 or not np.isfinite(tri).all() or not area.sum() > 0:
         return Front(False, "no surface to tell its front by")
     rng = np.random.default_rng(0)                      # the same samples every time
     f = rng.choice(len(tri), MIRROR_SAMPLES, p=area / area.sum())

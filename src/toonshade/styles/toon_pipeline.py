@@ -106,8 +106,10 @@ def noise_image(seed: int) -> np.ndarray:
 def ramp_row(path: str) -> np.ndarray:
     """The top row of a gradient-map image as (W, 3) float32 0..1."""
     from PIL import Image, UnidentifiedImageError
-    from ..errors import check_readable
-    check_readable(path, lambda text: StyleError(f"tone.ramp = {text}"))
+    from ..errors import not_a_file
+    reason = not_a_file(path)
+    if reason:
+        raise StyleError(f"tone.ramp = {path}: {reason}")
     try:
         with Image.open(path) as im:
             rgb = np.asarray(im.convert("RGB"), dtype=np.float32) / 255.0
