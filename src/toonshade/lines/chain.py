@@ -476,18 +476,33 @@ def trim_spurs(lines: Polylines, length: float = 12.0, angle: float = 162.0, ove
     contour meets the outline a stub often doubles back; a plotter would
     retrace it.)"""
     cos_max = math.cos(math.radians(angle))
+    n = len(lines.q)
+    if n < 3:
+        return lines
+    # the points as linked lists: a round re-tests only the neighbours of
+    # what it dropped (a point's turn depends on its two neighbours alone)
+    inner = _inner(lines)
+    prev, nxt = np.arange(-1, n - 1), np.arange(1, n + 1)
+    alive = np.ones(n, bool)
+    cand = np.flatnonzero(inner)
+    is_tip = np.zeros(n, bool)
     for _ in range(rounds):
-        if len(lines.q) < 3:
-            return lines
-        tip = _spur_tips(lines.q, np.flatnonzero(_inner(lines)), cos_max, length, overlap)
+        if len(cand) == 0:
+            break
+        tip = _spur_tips(lines.q, cand, prev.take(cand), nxt.take(cand), cos_max, length, overlap)
         if len(tip) == 0:
-            return lines
+            break
         # never two neighbours in one round: the line between them would go too
-        tip = tip.compress(np.append(True, np.diff(tip) > 1))
-        drop = np.zeros(len(lines.q), bool)
-        drop[tip] = True
-        lines = lines.without(drop)
-    return lines
+        is_tip[tip] = True
+        before = is_tip.take(prev.take(tip))
+        is_tip[tip] = False
+        left, tip = tip.compress(before), tip.compress(~before)
+        p, x = prev.take(tip), nxt.take(tip)
+        nxt[p], prev[x] = x, p
+        alive[tip] = False
+        cand = np.unique(np.concatenate([p, x, left]))
+        cand = cand.compress(inner.take(cand))
+    return lines if alive.all() else lines.without(~alive)
 
 
 def _inner(lines: Polylines) -> np.ndarray:
@@ -498,11 +513,11 @@ def _inner(lines: Polylines) -> np.ndarray:
     return inner
 
 
-def _spur_tips(q: np.ndarray, k: np.ndarray, cos_max: float, length: float, overlap: float) -> np.ndarray:
-    """The inner points ``k`` (sorted) that are U-turn tips (:func:`trim_spurs`)."""
-    if len(k) == 0:
-        return k
-    qa, qk, qb = q.take(k - 1, axis=0), q.take(k, axis=0), q.take(k + 1, axis=0)
+def _spur_tips(q: np.ndarray, k: np.ndarray, before: np.ndarray, after: np.ndarray, cos_max: float,
+               length: float, overlap: float) -> np.ndarray:
+    """The inner points ``k`` (sorted), whose neighbours are ``before`` and
+    ``after``, that are U-turn tips (:func:`trim_spurs`)."""
+    qa, qk, qb = q.take(before, axis=0), q.take(k, axis=0), q.take(after, axis=0)
     din, dout = qk - qa, qb - qk
     a = np.sqrt(din[:, 0] * din[:, 0] + din[:, 1] * din[:, 1])
     b = np.sqrt(dout[:, 0] * dout[:, 0] + dout[:, 1] * dout[:, 1])
