@@ -26,16 +26,20 @@ def _as_rgba(img: np.ndarray) -> np.ndarray:
     return img
 
 
-def save_png(img: np.ndarray, path: str | os.PathLike) -> Path:
-    """Write an RGBA (or RGB / grey) uint8 image as PNG, alpha kept; creates
-    the folder. Written to a temporary file first and renamed, so a failed
-    write leaves no half-written PNG behind. Returns the path."""
-    from PIL import Image
-    img = _as_rgba(img)
-    mode = {1: "L", 3: "RGB", 4: "RGBA"}[img.shape[2]]
+def save_png(img: np.ndarray, path: str | os.PathLike, level: int | None = None, filter: str = "auto") -> Path:
+    """Write an image as PNG (:func:`png_bytes`: RGBA, RGB, grey with or
+    without alpha, uint8, or 16-bit grey; zlib ``level`` 0-9, default
+    :data:`PNG_LEVEL`; row ``filter``), alpha kept; creates the folder.
+    Written to a temporary file first and renamed, so a failed write leaves
+    no half-written PNG behind. Returns the path. Every front-end writes its
+    PNGs through this one writer (the API, the CLI, frame folders, the
+    batch, notebooks, the studio's exports)."""
+    img = np.asarray(img)
+    if img.dtype not in (np.uint8, np.uint16):
+        raise TypeError(f"images are uint8 arrays, not {img.dtype}")
     path = Path(path)
-    pixels = np.ascontiguousarray(img if img.shape[2] != 1 else img[:, :, 0])
-    _write_atomic(path, lambda tmp: Image.fromarray(pixels, mode).save(tmp, "PNG"))
+    data = png_bytes(img, level, filter)
+    _write_atomic(path, lambda tmp: tmp.write_bytes(data))
     return path
 
 
@@ -61,12 +65,18 @@ def _write_atomic(path: Path, write) -> None:
 #: PNG row filters :func:`png_bytes` writes (every row the same one).
 PNG_FILTERS = {"none": 0, "sub": 1, "up": 2}
 
+#: The zlib level every PNG is written at unless a caller asks for another:
+#: level 1 is the fast one (through ISA-L, :func:`deflate`); the pixels are
+#: the same at every level, only the size and the time change.
+PNG_LEVEL = 1
+
 _COLOR_TYPES = {1: 0, 2: 4, 3: 2, 4: 6}       # channels -> PNG colour type (grey, grey+alpha, RGB, RGBA)
+_AUTO_STRIPS = 8                             # "auto" tries each filter on this many strips of rows
 
 
-# ISA-L's zlib-compatible deflate (the ``isal`` package): at level 1 about 4x
-# zlib's speed on toon frames (512x512 RGBA: 2.5 ms against 9.3 ms on the 2-core
-# benchmark VM), files a little smaller; None where it has no wheel (zlib does it)
+# ISA-L's zlib-compatible deflate (the ``isal`` package): at level 1 several
+# times zlib's speed on toon frames (bench/png.py), files about as small; None
+# where it has no wheel (zlib does it)
 try:
     from isal import isal_zlib as _ISAL
 except ImportError:
@@ -86,15 +96,52 @@ def _chunk(kind: bytes, data) -> bytes:
     return struct.pack(">I", len(data)) + kind + bytes(data) + struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)))
 
 
-def png_bytes(array: np.ndarray, level: int = 1, filter: str = "none") -> bytes:
+def _filtered(rows: np.ndarray, code: int, bpp: int) -> np.ndarray:
+    """PNG scanlines of ``rows`` (h, bytes): each row's filter byte ``code``, then the row filtered."""
+    raw = np.empty((rows.shape[0], rows.shape[1] + 1), np.uint8)
+    raw[:, 0] = code
+    if code == 0:
+        raw[:, 1:] = rows
+    elif code == 1:
+        raw[:, 1:1 + bpp] = rows[:, :bpp]
+        np.subtract(rows[:, bpp:], rows[:, :-bpp], out=raw[:, 1 + bpp:])      # modulo 256, as PNG's filters
+    else:
+        raw[0, 1:] = rows[0]
+        np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])
+    return raw
+
+
+def _auto_filter(rows: np.ndarray, bpp: int, level: int) -> int:
+    """The filter ("none" or "up") whose deflate of a sample of ``rows`` (a
+    few strips spread over the image, about an eighth of it) is shorter:
+    flat toon colour compresses best unfiltered, gradients (diffuse shading,
+    Gooch tones) as differences from the row above; neither wins on every
+    style. Ties go to "none"."""
+    h = rows.shape[0]
+    band = max(1, h // (8 * _AUTO_STRIPS))
+    if h <= 2 * band * _AUTO_STRIPS:
+        sample = rows
+    else:
+        starts = np.linspace(0, h - band, _AUTO_STRIPS).astype(np.int64)
+        sample = rows[(starts[:, None] + np.arange(band)).reshape(-1)]
+    sizes = [len(deflate(_filtered(sample, PNG_FILTERS[f], bpp), level)) for f in ("none", "up")]
+    return PNG_FILTERS["up"] if sizes[1] < sizes[0] else PNG_FILTERS["none"]
+
+
+def png_bytes(array: np.ndarray, level: int | None = None, filter: str = "auto") -> bytes:
     """A PNG of ``array``: uint8 (h, w) grey, (h, w, 2) grey+alpha, (h, w, 3)
-    RGB, (h, w, 4) RGBA, or uint16 (h, w) 16-bit grey; zlib ``level`` 0-9,
-    one row ``filter`` for every row ("none": flat colour, toon frames
-    compress best so; "up": gradients, e.g. depth and normals). Pillow
-    chooses a filter per row by trying all five, which costs more than
-    deflate at level 1 (512x512 cel frame: 6.6 ms, zlib here 2.8 ms; files
-    smaller; level 1 goes through ISA-L where installed, :func:`deflate`).
-    The same array, level and filter give the same bytes."""
+    RGB, (h, w, 4) RGBA, or uint16 (h, w) 16-bit grey; zlib ``level`` 0-9
+    (None: :data:`PNG_LEVEL`), one row ``filter`` for every row: "none"
+    (flat colour), "sub", "up" (gradients, e.g. depth and normals), or
+    "auto" (the shorter of "none" and "up" on a sample of the rows).
+    Pillow instead tries all five filters on every row, which costs more
+    than the deflate itself at level 1 (bench/png.py). The same array,
+    level and filter give the same bytes."""
+    level = PNG_LEVEL if level is None else level
+    if not isinstance(level, (int, np.integer)) or isinstance(level, bool) or not 0 <= level <= 9:
+        raise ValueError(f"png_bytes: level {level!r}: an integer 0 to 9")
+    if filter != "auto" and filter not in PNG_FILTERS:
+        raise ValueError(f"png_bytes: filter {filter!r}: one of auto, {', '.join(PNG_FILTERS)}")
     a = np.asarray(array)
     if a.ndim == 2:
         a = a[:, :, None]
@@ -108,27 +155,10 @@ def png_bytes(array: np.ndarray, level: int = 1, filter: str = "none") -> bytes:
     depth = 16 if a.dtype == np.uint16 else 8
     rows = np.ascontiguousarray(a, dtype=">u2" if depth == 16 else np.uint8).view(np.uint8).reshape(h, -1)
     bpp = c * depth // 8                                      # bytes per pixel: what "sub" looks back by
-    code = PNG_FILTERS[filter]
-    raw = np.empty((h, rows.shape[1] + 1), np.uint8)
-    raw[:, 0] = code
-    if code == 0:
-        raw[:, 1:] = rows
-    elif code == 1:
-        raw[:, 1:1 + bpp] = rows[:, :bpp]
-        np.subtract(rows[:, bpp:], rows[:, :-bpp], out=raw[:, 1 + bpp:])      # modulo 256, as PNG's filters
-    else:
-        raw[0, 1:] = rows[0]
-        np.subtract(rows[1:], rows[:-1], out=raw[1:, 1:])
+    code = _auto_filter(rows, bpp, level) if filter == "auto" else PNG_FILTERS[filter]
     header = struct.pack(">IIBBBBB", w, h, depth, _COLOR_TYPES[c], 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header) + _chunk(b"IDAT", deflate(raw, level))
+    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header) + _chunk(b"IDAT", deflate(_filtered(rows, code, bpp), level))
             + _chunk(b"IEND", b""))
-
-
-def save_array_png(array: np.ndarray, path, level: int = 6, filter: str = "none") -> None:
-    """uint16 grey, uint8 grey, RGB or RGBA as PNG (:func:`png_bytes`: zlib
-    ``level`` 0-9, row ``filter``), atomically (:func:`_write_atomic`)."""
-    data = png_bytes(array, level, filter)
-    _write_atomic(Path(path), lambda tmp: tmp.write_bytes(data))
 
 
 def load_png(path: str | os.PathLike) -> np.ndarray:

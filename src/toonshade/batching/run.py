@@ -176,7 +176,7 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
           cameras=None, size=DEFAULT_SIZE, formats=("png",), aov=(), workers: int | None = None,
           resume: bool = False, ray: str | None = None, gpus_per_worker: float = 0.0, settings=(),
           normals=None, crease_angle=None, up=None, max_triangles=None, strict=False, progress=None, executor=None,
-          stats: list | None = None, png_level: int = 1) -> list[dict]:
+          stats: list | None = None, png_level: int | None = None) -> list[dict]:
     """Render a collection; returns the manifest rows (also written to
     ``OUTDIR/manifest.jsonl``), one per image in order (model, style, view),
     a failed one with its ``error``. Images go to
@@ -192,7 +192,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     cluster address. ``progress``: a tqdm bar (None: when stderr is a
     terminal). ``strict``: refuse models with faults that can be left out
     (``toonshade.load(strict=)``). ``stats``: a list that gets each job's worker stats.
-    ``png_level``: zlib level of the PNGs (1: fast; 9: smallest; the pixels are the same)."""
+    ``png_level``: zlib level of the PNGs (None: :data:`toonshade.image.PNG_LEVEL`, the fast one; 9: smallest;
+    the pixels are the same)."""
     from ..camera_json import camera_record, read_cameras
     from ..mesh.limits import MAX_TRIANGLES
     from ..render import parse_size
@@ -216,6 +217,8 @@ def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, eleva
     if bad:
         raise BatchError(f"--aov {bad[0]!r}: use any of {', '.join(AOVS)}")
     size = parse_size(size)
+    if png_level is None:
+        from ..image import PNG_LEVEL as png_level
     if not isinstance(png_level, int) or not 0 <= png_level <= 9:
         raise BatchError(f"--png-level {png_level!r}: 0 to 9")
     if not isinstance(views, int) or views < 1:

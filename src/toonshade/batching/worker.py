@@ -44,7 +44,7 @@ class Job:
     formats: tuple
     aovs: tuple
     frames: list = field(default_factory=list)
-    png_level: int = 1                # zlib level of the PNGs (image.png_bytes): 1 is fast, 6 ~2x slower
+    png_level: int | None = None      # zlib level of the PNGs (None: image.PNG_LEVEL)
     model_bytes: int = 0              # the model file's size: what cost() guesses the per-model work from
 
     def cost(self) -> float:
@@ -176,8 +176,8 @@ class Worker:
             files = dict(frame.files)
             if "png" in job.formats:
                 img = r.render(mesh, style=frame.style, camera=cam, size=job.size)
-                from ..image import save_array_png
-                futures.append(self._encoder.submit(_timed, save_array_png, img, root / files["png"], job.png_level))
+                from ..image import save_png
+                futures.append(self._encoder.submit(_timed, save_png, img, root / files["png"], job.png_level))
             if "svg" in job.formats:
                 from ..export.svg import style_svg_options, svg_text, write_text_atomic
                 opts = style_svg_options(frame.style)
@@ -187,7 +187,7 @@ class Worker:
                 (root / files["svg"]).parent.mkdir(parents=True, exist_ok=True)     # (no PNG may have made it)
                 futures.append(self._encoder.submit(_timed, write_text_atomic, text, root / files["svg"]))
             if job.aovs:
-                from ..image import save_array_png
+                from ..image import save_png
                 from .aov import AOV_FILTERS, AovPass, depth_scale, encode_aov
                 if self._aov is None:
                     self._aov = AovPass(r)
@@ -197,7 +197,7 @@ class Worker:
                     row["depth_scale"] = scale
                 for name in job.aovs:
                     futures.append(self._encoder.submit(_timed, lambda n=name, p=root / files[name]:
-                                                        save_array_png(encode_aov(n, data, scale), p, job.png_level,
+                                                        save_png(encode_aov(n, data, scale), p, job.png_level,
                                                                        AOV_FILTERS[n])))
             row["files"] = files
         except Exception as exc:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import click
 
-from .options import LOAD_OPTIONS, _size
+from .options import LOAD_OPTIONS, _size, png_level_option
 
 
 def _list(ctx, param, value):
@@ -42,8 +42,7 @@ def _ray(ctx, param, value):
               help="Also write <view>.depth.png (16-bit, depth along the view axis: value / depth_scale "
                    "metres, 0 = nothing; depth_scale in the manifest, 1000 unless far > 65 m), "
                    "<view>.normal.png (camera-space normals, OpenGL axes, (n+1)/2*255) and <view>.mask.png.")
-@click.option("--png-level", "png_level", type=click.IntRange(0, 9), default=1, show_default=True, metavar="0-9",
-              help="zlib level of the PNGs: 1 encodes ~2.4x faster than 6 for files ~14% larger (same pixels).")
+@png_level_option
 @click.option("--workers", "-j", type=click.IntRange(0), default=None, metavar="N",
               help="Worker processes (Ray actors with --ray). [default: the cores]")
 @click.option("--resume", is_flag=True, help="Skip images whose files exist and whose model hash and "

@@ -75,7 +75,4 @@ def command(out_dir, cell, style_names, ssaa):
                 save_png(img, out_dir / f"{name}_{m}.png")
                 cells[name].append(img)
     sheet = contact_sheet(cells, {n: s.description for n, s in styles.items()}, cell)
-    out = out_dir / "gallery.png"
-    out_dir.mkdir(parents=True, exist_ok=True)
-    sheet.save(out)
-    click.echo(str(out))
+    click.echo(str(save_png(np.asarray(sheet), out_dir / "gallery.png")))

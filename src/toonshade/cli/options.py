@@ -60,6 +60,14 @@ def _color(ctx, param, value):
         raise click.BadParameter(str(exc)) from None
 
 
+def png_level_option(command):
+    """``--png-level 0-9``: the zlib level of the PNGs a command writes (``png_level``; None: the default)."""
+    from ..image import PNG_LEVEL
+    return click.option("--png-level", "png_level", type=click.IntRange(0, 9), default=None, metavar="0-9",
+                        help=f"zlib level of the PNGs: {PNG_LEVEL} (the default) is the fast one, 9 the "
+                             "smallest and slowest; the pixels are the same.")(command)
+
+
 # -- options of loading a model (every command that loads one takes them: @load_options) --
 
 def max_triangles_option(default: int = MAX_TRIANGLES):

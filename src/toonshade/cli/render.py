@@ -5,7 +5,7 @@ from pathlib import Path
 
 import click
 
-from .options import load_model, model_stem, render_kwargs, render_options
+from .options import load_model, model_stem, png_level_option, render_kwargs, render_options
 
 FORMATS = ("png", "svg")
 
@@ -102,15 +102,18 @@ def svg_drawing(renderer, mesh, kwargs: dict, options: dict, size: tuple[int, in
 @click.option("--save-camera", "save_camera", type=click.Path(dir_okay=False, path_type=Path), default=None,
               metavar="FILE", help="Also write the camera of the image as JSON (eye, target, fov, matrices, "
                                    "K, OpenGL and OpenCV; `--camera FILE` draws it again).")
+@png_level_option
 @svg_options
 @render_options
-def command(model, output, fmt, save_camera=None, **options):
+def command(model, output, fmt, save_camera=None, png_level=None, **options):
     """Render MODEL (any format `toonshade info` reads) to a PNG, or its line
     drawing to an SVG; prints its path."""
     from ..image import save_png
     from ..render import Renderer
     fmt = output_format(output, fmt)
     check_svg_options(fmt, options)
+    if png_level is not None and fmt != "png":
+        raise click.UsageError("--png-level is for PNG output")
     kwargs = render_kwargs(options)
     out = output if output is not None else Path(model_stem(model, options) + "." + fmt)
     from ..errors import check_replaceable
@@ -140,7 +143,7 @@ def command(model, output, fmt, save_camera=None, **options):
             click.echo(f"{path}: {report.travel_line()}", err=True)
         click.echo(str(path))
         return
-    click.echo(str(save_png(img, out)))
+    click.echo(str(save_png(img, out, png_level)))
 
 
 def _optimized(style, options) -> bool:

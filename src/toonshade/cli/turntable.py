@@ -10,7 +10,7 @@ from pathlib import Path
 import click
 
 from ..animation import DEFAULT_SPEED, frame_count
-from .options import load_model, render_kwargs, render_options
+from .options import load_model, png_level_option, render_kwargs, render_options
 
 DEFAULT_FPS = 30.0
 from .render import check_svg_options, svg_options
@@ -50,12 +50,13 @@ def progress_bar(total: int, label: str, quiet: bool, stream=None):
 @click.option("--format", "fmt", type=click.Choice(["png", "svg"], case_sensitive=False), default=None,
               help="With a directory: png (numbered PNG frames, the default) or svg (each frame's line "
                    "drawing, frame_00000.svg ..., as `toonshade render -o X.svg` writes it).")
+@png_level_option
 @svg_options
 @render_options
-def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, **options):
+def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, png_level=None, **options):
     """Render MODEL turning about its own axis, frame by frame, into OUT."""
     from ..animation import frame_count
-    from ..export import make_writer
+    from ..export import make_writer, writer_class
 
     # every argument is checked before anything is loaded, rendered or written
     n = frame_count(fps=fps, seconds=seconds, speed=speed, turns=turns, count=count)
@@ -63,13 +64,16 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, 
     check_svg_options(fmt, options)
     if given and fmt == "png" and output.suffix and not output.is_dir():
         raise click.UsageError("--format png writes PNG frames into a directory (a name without a suffix)")
+    if png_level is not None and (fmt == "svg" or not writer_class(output).writes_png):
+        raise click.UsageError("--png-level is for PNG frames and .apng")
     kwargs = render_kwargs(options)
     width, height = kwargs.pop("size")
     if fmt == "svg":
         _svg_frames(model, output, n, (seconds, count), fps, speed, turns, axis, quiet, kwargs, options,
                     (width, height))
         return
-    writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto")
+    png = {"png_level": png_level} if png_level is not None else {}
+    writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto", **png)
     _write_frames(writer, n, output, quiet, model, options, kwargs, (width, height),
                   lambda renderer, mesh: renderer.frames(mesh, count=n, fps=fps, speed=speed, turns=turns,
                                                          axis=axis, **kwargs))

@@ -43,7 +43,7 @@ def make_writer(path, fps: float = 30, transparent: bool = False, *, background:
     ``background=True`` encodes in a thread fed by a queue of ``queue_size``
     frames; ``"auto"`` does so only where encoding would otherwise run in this
     thread (GIF, APNG, PNG frames; ffmpeg already encodes in its own process).
-    ``options`` go to the format's writer (``loop``, ``quality``, ``compress_level``...)."""
+    ``options`` go to the format's writer (``loop``, ``quality``, ``png_level``...)."""
     writer = writer_class(path)(Path(path), fps, transparent, **options)
     if background == "auto":
         background = writer.in_process

@@ -1,15 +1,13 @@
 """Looping animated PNG, written one frame at a time (Pillow's APNG writer
-keeps every frame until the end). Pillow compresses each frame as a PNG;
+keeps every frame until the end). Each frame is a PNG of the one writer
+(:func:`toonshade.image.png_bytes`);
 its IDAT data becomes the frame's IDAT (frame 0) or fdAT chunks, and the
 frame count in acTL is patched in when the file is closed."""
 from __future__ import annotations
 
-import io
 import struct
 import zlib
 from fractions import Fraction
-
-from PIL import Image
 
 from .base import StreamWriter
 
@@ -40,19 +38,18 @@ def frame_delay(fps: float) -> tuple[int, int]:
 
 class ApngWriter(StreamWriter):
     suffix = ".apng"
+    writes_png = True
 
-    def __init__(self, target, fps, transparent=False, loop: int = 0, compress_level: int = 6):
+    def __init__(self, target, fps, transparent=False, loop: int = 0, png_level: int | None = None):
         super().__init__(target, fps, transparent)
         self.loop = int(loop)
-        self.compress_level = int(compress_level)
+        self.png_level = png_level
         self._actl_at = 0
         self._sequence = 0
 
     def _png(self, frame) -> bytes:
-        buffer = io.BytesIO()
-        Image.fromarray(frame, "RGBA" if self.transparent else "RGB").save(
-            buffer, "PNG", compress_level=self.compress_level)
-        return buffer.getvalue()
+        from ..image import png_bytes
+        return png_bytes(frame, self.png_level)
 
     def _start(self, frame):
         self._open()

@@ -136,6 +136,7 @@ class Writer:
 
     suffix = ""
     in_process = True       # encodes in this process (False: another process, e.g. ffmpeg, does)
+    writes_png = False      # its frames are PNGs (it takes ``png_level``, image.png_bytes's zlib level)
 
     def __init__(self, target: Path, fps: float, transparent: bool = False):
         self.target = Path(target)

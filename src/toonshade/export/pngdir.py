@@ -7,8 +7,6 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from PIL import Image
-
 from .base import ExportError, Writer, publish_mode
 
 
@@ -18,10 +16,11 @@ def frame_name(index: int) -> str:
 
 class PngDirWriter(Writer):
     suffix = ""
+    writes_png = True
 
-    def __init__(self, target, fps, transparent=False, compress_level: int = 6):
+    def __init__(self, target, fps, transparent=False, png_level: int | None = None):
         super().__init__(target, fps, transparent)
-        self.compress_level = int(compress_level)
+        self.png_level = png_level
         if self.target.exists():
             if not self.target.is_dir():
                 raise ExportError(f"cannot write frames to {self.target}: it is a file")
@@ -36,8 +35,8 @@ class PngDirWriter(Writer):
         publish_mode(self._temp, directory=True)
 
     def _encode(self, frame):
-        Image.fromarray(frame, "RGBA" if self.transparent else "RGB").save(
-            self._temp / frame_name(self.count), "PNG", compress_level=self.compress_level)
+        from ..image import png_bytes
+        (self._temp / frame_name(self.count)).write_bytes(png_bytes(frame, self.png_level))
 
     def _finish(self):
         if self.target.is_dir():

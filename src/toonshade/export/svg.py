@@ -41,7 +41,6 @@ naming the target.
 from __future__ import annotations
 
 import base64
-import io
 import json
 import math
 import os
@@ -379,17 +378,14 @@ def _lines_of(strokes) -> list[Line]:
 
 
 def _png_data_url(image) -> str:
-    from PIL import Image
     if isinstance(image, (bytes, bytearray)):
         data = bytes(image)
     else:
         arr = np.ascontiguousarray(np.asarray(image, np.uint8))
-        mode = {3: "RGB", 4: "RGBA"}.get(arr.shape[2] if arr.ndim == 3 else 0)
-        if mode is None:
+        if arr.ndim != 3 or arr.shape[2] not in (3, 4):
             raise ExportError(f"underlay: expected an (H, W, 3|4) uint8 image, got shape {arr.shape}")
-        buf = io.BytesIO()
-        Image.fromarray(arr, mode).save(buf, "PNG")
-        data = buf.getvalue()
+        from ..image import png_bytes
+        data = png_bytes(arr)
     return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
 
 
@@ -567,6 +563,8 @@ class SvgDirWriter(PngDirWriter):
     """A turntable as a folder of numbered SVG files (``frame_00000.svg``, ...):
     the PNG-frame writer's hidden temporary folder, renamed when complete (a
     failure leaves nothing behind), with SVG text for frames."""
+
+    writes_png = False
 
     def __init__(self, target):
         target = Path(target)

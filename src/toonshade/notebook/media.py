@@ -19,19 +19,15 @@ from pathlib import Path
 import numpy as np
 
 from ..image import _as_rgba, save_png
+from ..image import png_bytes as image_png_bytes
 
 ANIMATION_FORMATS = ("mp4", "webp")
 
 
 def png_bytes(array: np.ndarray) -> bytes:
-    """An RGBA / RGB / grey uint8 array as PNG file bytes (alpha kept)."""
-    from PIL import Image as PILImage
-    array = _as_rgba(array)
-    if array.shape[2] == 1:
-        array = array[:, :, 0]
-    buf = io.BytesIO()
-    PILImage.fromarray(np.ascontiguousarray(array)).save(buf, "PNG", compress_level=6)
-    return buf.getvalue()
+    """An RGBA / RGB / grey uint8 array as PNG file bytes (alpha kept), by the
+    one PNG writer (:func:`toonshade.image.png_bytes`)."""
+    return image_png_bytes(_as_rgba(array))
 
 
 def data_url(mimetype: str, data: bytes) -> str:

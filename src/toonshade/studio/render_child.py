@@ -28,12 +28,12 @@ MESH_CACHE = 4
 
 def encode(img, fmt: str, quality: int = 85) -> bytes:
     """(H, W, 4) uint8 RGBA -> JPEG (opaque) or PNG bytes."""
+    if fmt != "jpeg":
+        from ..image import png_bytes
+        return png_bytes(img)
     from PIL import Image
     buf = io.BytesIO()
-    if fmt == "jpeg":
-        Image.fromarray(img[..., :3]).save(buf, "JPEG", quality=quality)
-    else:
-        Image.fromarray(img).save(buf, "PNG", compress_level=1)
+    Image.fromarray(img[..., :3]).save(buf, "JPEG", quality=quality)
     return buf.getvalue()
 
 
