@@ -49,7 +49,7 @@ def main() -> None:
                "ours 6": lambda img: png_bytes(img, 6), "ours 9": lambda img: png_bytes(img, 9)}
     print(f"{a.size}x{a.size} RGBA, deflate at level 1 through {'ISA-L' if _ISAL is not None else 'zlib'}; "
           f"ms / kB per writer, best of {a.repeat}")
-    print(f"{"style":<16}" + "".join(f"{w:>16}" for w in writers) + f"{'speed-up':>10}")
+    print(f"{'style':<16}" + "".join(f"{w:>16}" for w in writers) + f"{'speed-up':>10}")
     ratios = []
     with toonshade.Renderer(a.size, a.size) as r:
         for style in STYLES:
