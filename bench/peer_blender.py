@@ -9,8 +9,9 @@ contour, visible only, 2 px (bench/blender_freestyle.py, inside `bpy`). Printed 
 model and view: recall (Freestyle's line pixels with toonshade ink within 2 px),
 precision (toonshade's line pixels with Freestyle ink within 2 px), specks (dark
 components under 20 px in toonshade's image), and warm seconds per image for both
-(toonshade: render + PNG write, the Renderer and mesh kept; Blender: one bpy process
-kept, its render + PNG write), then the medians.
+(toonshade: render + PNG write of each of `plotter`, `ink` and `cel`, taking turns,
+the Renderer and mesh kept; Blender: one bpy process kept, its render + PNG write)
+and their ratios against the goal of 10x, then the medians.
 
 Blender: PyPI `bpy==5.2.3`, which needs Python 3.13. The bench makes `.bench/bpy`
 (a venv of the first Python 3.13 it finds: $BPY_PYTHON, `python3.13` on PATH, or
@@ -42,6 +43,8 @@ MODELS = {"monkey": "thesis/monkey.json", "bunny": "classic/bunny.ply", "duck": 
           "teapot": "classic/teapot.stl"}
 VIEWS = {"front": (0.0, 0.0), "side-above": (2.2, 0.45)}
 BPY = "bpy==5.2.3"
+STILLS = ("plotter", "ink", "cel")      # the warm stills timed against Freestyle
+GOAL = 10.0                             # a warm still at >= 10x Freestyle, per model
 
 
 def blender_python() -> tuple[str | None, str]:
@@ -105,14 +108,21 @@ def main() -> None:
                             f"{i}_fovy": 2 * np.arctan(1 / proj[1, 1]), f"{i}_near": a23 / (a22 - 1),
                             f"{i}_far": a23 / (a22 + 1), f"{i}_crease": 180.0 - crease,
                             f"{i}_shift": np.array([proj[0, 2] / 2, proj[1, 2] / 2])})
-                times = []
+                warm = {}
+                for st in STILLS:                                  # taking turns, best of the repeats
+                    st_obj = style if st == "plotter" else resolve_style(st)
+                    r.render(mesh, st_obj, yaw=yaw, pitch=pitch)
+                    warm[st] = (st_obj, [])
                 for _ in range(a.repeat):
-                    t = time.perf_counter()
-                    img = r.render(mesh, style, yaw=yaw, pitch=pitch)
-                    toonshade.save_png(img, tmp / f"ours{i}.png")
-                    times.append(time.perf_counter() - t)
-                ours.append(img)
-                ours_s.append(min(times))
+                    for st, (st_obj, times) in warm.items():
+                        t = time.perf_counter()
+                        img = r.render(mesh, st_obj, yaw=yaw, pitch=pitch)
+                        toonshade.save_png(img, tmp / f"ours{i}_{st}.png")
+                        times.append(time.perf_counter() - t)
+                        if st == "plotter":
+                            ours_img = img
+                ours.append(ours_img)
+                ours_s.append({st: min(times) for st, (_, times) in warm.items()})
                 labels.append((name, view))
     job["count"], job["size"] = len(labels), a.size
     np.savez(tmp / "job.npz", **job)
@@ -128,8 +138,8 @@ def main() -> None:
         if line.startswith("{"):
             rec = json.loads(line)
             theirs_s[rec["job"]] = rec["seconds"]
-    print(f"{'model':<9} {'view':<11} {'recall':>7} {'precision':>9} {'specks':>6} {'toonshade s':>11} "
-          f"{'Freestyle s':>11} {'ratio':>6}")
+    print(f"{'model':<9} {'view':<11} {'recall':>7} {'precision':>9} {'specks':>6} {'Freestyle s':>11} "
+          + " ".join(f"{st + ' s':>10} {'ratio':>6}" for st in STILLS))
     rows = []
     for i, (name, view) in enumerate(labels):
         fs = np.asarray(Image.open(tmp / f"{i}.png"))
@@ -137,10 +147,10 @@ def main() -> None:
         mine = luminance(ours[i]) < 0.5
         rec, prec = completeness(theirs, mine), completeness(mine, theirs)
         specks = litter(ours[i])
-        ratio = theirs_s[i] / ours_s[i]
-        rows.append((rec, prec, specks, ours_s[i], theirs_s[i], ratio))
-        print(f"{name:<9} {view:<11} {rec:7.3f} {prec:9.3f} {specks:6d} {ours_s[i]:11.3f} {theirs_s[i]:11.3f} "
-              f"{ratio:5.1f}x", flush=True)
+        ratios = [theirs_s[i] / ours_s[i][st] for st in STILLS]
+        rows.append((rec, prec, specks, theirs_s[i], *[ours_s[i][st] for st in STILLS], *ratios))
+        print(f"{name:<9} {view:<11} {rec:7.3f} {prec:9.3f} {specks:6d} {theirs_s[i]:11.3f} "
+              + " ".join(f"{ours_s[i][st]:10.3f} {q:5.1f}x" for st, q in zip(STILLS, ratios)), flush=True)
         if a.out:
             a.out.mkdir(parents=True, exist_ok=True)
             rgb = np.full(mine.shape + (3,), 255, np.uint8)
@@ -149,9 +159,15 @@ def main() -> None:
             rgb[mine & theirs] = (120, 0, 120)
             Image.fromarray(rgb).save(a.out / f"{name}-{view}.png")
     med = [statistics.median(c) for c in zip(*rows)]
-    print(f"{'median':<21} {med[0]:7.3f} {med[1]:9.3f} {med[2]:6.0f} {med[3]:11.3f} {med[4]:11.3f} {med[5]:5.1f}x")
+    k = len(STILLS)
+    print(f"{'median':<21} {med[0]:7.3f} {med[1]:9.3f} {med[2]:6.0f} {med[3]:11.3f} "
+          + " ".join(f"{med[4 + j]:10.3f} {med[4 + k + j]:5.1f}x" for j in range(k)))
     print(f"worst recall {min(r[0] for r in rows):.3f}, worst precision {min(r[1] for r in rows):.3f}; "
           f"Blender's process for all {len(rows)} images {cold:.1f} s")
+    for j, st in enumerate(STILLS):
+        worst = min(r[4 + k + j] for r in rows)
+        print(f"warm {st} still (render + PNG write) against Freestyle: worst {worst:.1f}x, median "
+              f"{med[4 + k + j]:.1f}x (goal >= {GOAL:g}x per model: {'met' if worst >= GOAL else 'NOT met'})")
 
 
 if __name__ == "__main__":

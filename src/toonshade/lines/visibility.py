@@ -562,7 +562,6 @@ def _on_faces(smp: Samples, proj: Projector, scale: float, unorm: bool, flat, wi
     if unorm:
         for a in (base, sx, sy):
             a[:, :, 0] *= 4294967295.0
-    sel_all = np.arange(len(at))
     corner_at = corner.take(at)
     n = 2 * r + 1
     taps = np.empty((n * n, len(at)))
@@ -573,14 +572,17 @@ def _on_faces(smp: Samples, proj: Projector, scale: float, unorm: bool, flat, wi
     near = np.where(background.any(axis=0), np.inf, -np.inf)       # past the edge and their planes
     covered = np.zeros(len(at), bool)
     eps = 1e-6
-    two = np.flatnonzero((base[:, 0] != base[:, 1]).any(axis=1) | (sx[:, 0] != sx[:, 1]).any(axis=1))
+    # the samples whose edge has two faces (an edge of one face holds it twice)
+    two = np.flatnonzero((m[:, 0] != m[:, 1]).reshape(len(m), -1).any(axis=1).take(inverse.reshape(-1)))
     dx = np.tile(np.arange(n, dtype=np.float64), n)[:, None]       # each tap's offset from the corner
     dy = np.repeat(np.arange(n, dtype=np.float64), n)[:, None]
     for slot, rows in ((0, None), (1, two)):
-        pick = sel_all if rows is None else rows
-        if len(pick) == 0:
+        if rows is None:
+            b, gx, gy = base[:, slot], sx[:, slot], sy[:, slot]              # (C, 3): rise, l1, l2
+        elif len(rows) == 0:
             continue
-        b, gx, gy = base[pick, slot], sx[pick, slot], sy[pick, slot]          # (C, 3): rise, l1, l2
+        else:
+            b, gx, gy = base[rows, slot], sx[rows, slot], sy[rows, slot]
         t = taps if rows is None else taps[:, rows]
         rise = b[:, 0] + dx * gx[:, 0] + dy * gy[:, 0]             # (taps, C)
         l1 = b[:, 1] + dx * gx[:, 1] + dy * gy[:, 1]
