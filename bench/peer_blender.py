@@ -72,6 +72,7 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--out", type=Path)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-cold", dest="no_cold", action="store_true", help="skip the cold commands")
     a = ap.parse_args()
     py, why = blender_python()
     if py is None:
@@ -164,10 +165,61 @@ def main() -> None:
           + " ".join(f"{med[4 + j]:10.3f} {med[4 + k + j]:5.1f}x" for j in range(k)))
     print(f"worst recall {min(r[0] for r in rows):.3f}, worst precision {min(r[1] for r in rows):.3f}; "
           f"Blender's process for all {len(rows)} images {cold:.1f} s")
+    if not a.no_cold:
+        cold_commands(py, job, labels, tmp, a.size)
     for j, st in enumerate(STILLS):
         worst = min(r[4 + k + j] for r in rows)
         print(f"warm {st} still (render + PNG write) against Freestyle: worst {worst:.1f}x, median "
               f"{med[4 + k + j]:.1f}x (goal >= {GOAL:g}x per model: {'met' if worst >= GOAL else 'NOT met'})")
+
+
+def import_profile(cmd: list[str], top: int = 8) -> list[tuple[str, float]]:
+    """The modules that take longest to import in ``cmd`` (``-X importtime``,
+    cumulative seconds), top-level packages only, longest first."""
+    proc = subprocess.run([sys.executable, "-X", "importtime", *cmd], capture_output=True, text=True)
+    out = {}
+    for line in proc.stderr.splitlines():
+        if line.startswith("import time:") and "|" in line:
+            _, cum, name = (p.strip() for p in line[len("import time:"):].split("|"))
+            if cum.isdigit() and not name.startswith(" ") and "." not in name:
+                out[name] = max(out.get(name, 0.0), int(cum) / 1e6)
+    return sorted(out.items(), key=lambda kv: -kv[1])[:top]
+
+
+def cold_commands(py: str, job: dict, labels: list, tmp: Path, size: int, repeat: int = 3) -> None:
+    """A cold `toonshade render MODEL --style ink` (a new process: imports,
+    GL context, load, render, PNG) against a cold Blender process drawing
+    the same model's Freestyle lines (bpy imported, the scene built, one
+    render, PNG), per model in the front view, best of ``repeat``; then the
+    import profile of the command."""
+    exe = str(Path(sys.executable).with_name("toonshade"))
+    print(f"\ncold commands (front view, {size}x{size}, best of {repeat}): `toonshade render MODEL --style ink` "
+          f"against a new Blender process")
+    print(f"{'model':<9} {'toonshade s':>11} {'Blender s':>10} {'ratio':>6}")
+    ratios = []
+    for i, (name, view) in enumerate(labels):
+        if view != "front":
+            continue
+        one = {key.split("_", 1)[1]: value for key, value in job.items() if key.startswith(f"{i}_")}
+        np.savez(tmp / f"cold{i}.npz", **{f"0_{key}": value for key, value in one.items()}, count=1, size=size)
+        ours, theirs = [], []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            subprocess.run([exe, "render", str(SHARED / MODELS[name]), "--style", "ink", "--size", f"{size}x{size}",
+                            "-o", str(tmp / f"cold{i}.png")], check=True, capture_output=True)
+            ours.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            subprocess.run([py, str(ROOT / "bench" / "blender_freestyle.py"), str(tmp / f"cold{i}.npz"),
+                            str(tmp / f"cold{i}")], check=True, capture_output=True)
+            theirs.append(time.perf_counter() - t)
+        ratio = min(theirs) / min(ours)
+        ratios.append(ratio)
+        print(f"{name:<9} {min(ours):11.2f} {min(theirs):10.2f} {ratio:5.1f}x", flush=True)
+    if ratios:
+        print(f"cold command against a cold Blender process: worst {min(ratios):.1f}x, median "
+              f"{statistics.median(ratios):.1f}x (goal >= 3x: {'met' if min(ratios) >= 3 else 'NOT met'})")
+    prof = import_profile(["-c", "import toonshade.cli.render, toonshade.render, toonshade.mesh.load"])
+    print("import profile of the command (cumulative s): " + ", ".join(f"{n} {sec:.3f}" for n, sec in prof))
 
 
 if __name__ == "__main__":

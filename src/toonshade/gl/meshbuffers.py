@@ -27,6 +27,7 @@ import numpy as np
 
 from ..mesh.build import flat_arrays
 from ..mesh.mesh import Material, Mesh
+from .raw import mipmapped_texture
 from .resources import on_release
 
 ATTRIBUTES = {"position": "3f", "normal": "3f", "uv": "2f", "color": "3f", "material_id": "1i"}
@@ -135,8 +136,7 @@ class MeshBuffers:
                 image = np.repeat(image[:, :, None], 4, axis=2)
             if image.shape[2] == 3:
                 image = np.concatenate([image, np.full(image.shape[:2] + (1,), 255, np.uint8)], axis=2)
-            tex = self.ctx.texture((image.shape[1], image.shape[0]), 4, image.tobytes())
-            tex.build_mipmaps()
+            tex = mipmapped_texture(self.ctx, image)
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = True
             self._textures[material_index] = tex

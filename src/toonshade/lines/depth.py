@@ -8,7 +8,6 @@ triangles with back faces culled, as the toon pipeline draws them.
 """
 from __future__ import annotations
 
-import ctypes
 import weakref
 
 import moderngl
@@ -16,6 +15,7 @@ import numpy as np
 
 from ..gl import state as gl_state
 from ..gl.program import ShaderLibrary, write_matrix
+from ..gl.raw import gl_function
 from .ribbons import GLSL
 
 
@@ -34,24 +34,12 @@ def read_depth(fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | 
     return np.frombuffer(data, np.uint32 if dtype == "u4" else np.float32).reshape(h, w), (x, y)
 
 
-_FLUSH: "weakref.WeakKeyDictionary[moderngl.Context, object]" = weakref.WeakKeyDictionary()
-
-
 def flush(ctx: moderngl.Context) -> None:
     """``glFlush``: start the rasteriser on what was drawn so far and return
     at once, so that Python works while it draws (moderngl has no call for
     it; binding another framebuffer does not do it: Mesa applies a binding
     at the next draw). A no-op where the function cannot be had."""
-    fn = _FLUSH.get(ctx, False)
-    if fn is False:
-        fn = None
-        try:
-            addr = ctx.mglo._context.load("glFlush")         # glcontext's loader, as moderngl's own
-            if addr:
-                fn = ctypes.CFUNCTYPE(None)(addr)
-        except Exception:                                      # another backend: no flush, nothing else changes
-            fn = None
-        _FLUSH[ctx] = fn
+    fn = gl_function(ctx, "glFlush")
     if fn is not None:
         fn()
 

@@ -180,12 +180,20 @@ MIRROR_SAMPLES = 2000
 
 def _nearest(queries: np.ndarray, points: np.ndarray, self_too: bool = True, chunk: int = 500) -> np.ndarray:
     """Distance from each query to the nearest of ``points`` (all pairs, in
-    chunks; ``self_too`` False: the queries are the points, each not its own nearest)."""
+    chunks; ``self_too`` False: the queries are the points, each not its own
+    nearest). In float32 about the points' centre (a sample's distance is a
+    small share of the model's size, far above float32's rounding there)."""
+    centre = points.mean(axis=0)
+    queries = (queries - centre).astype(np.float32)
+    points = (points - centre).astype(np.float32)
     out = np.empty(len(queries))
     sq = (points * points).sum(axis=1)
+    across = -2.0 * points.T
     for lo in range(0, len(queries), chunk):
         q = queries[lo:lo + chunk]
-        d = (q * q).sum(axis=1)[:, None] + sq[None, :] - 2.0 * q @ points.T
+        d = q @ across
+        d += sq[None, :]
+        d += (q * q).sum(axis=1)[:, None]
         if not self_too:
             d[np.arange(len(q)), np.arange(lo, lo + len(q))] = np.inf
         out[lo:lo + chunk] = np.sqrt(np.maximum(d.min(axis=1), 0.0))
