@@ -243,7 +243,7 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
             return 0.5 * (b - a * (depth_at + (per_depth * coef if np.ndim(coef) == 0 else
                                                 (per_depth * coef).take(sid)))) + 0.5
     threshold = window(coef)
-    planar = (segs.faces >= 0).any(axis=1) if topology is not None else None
+    planar = ((segs.faces[:, 0] >= 0) | (segs.faces[:, 1] >= 0)) if topology is not None else None
     if planar is not None and planar.any():
         # an edge is seen where one of its faces is: a tap inside the face
         # (on screen) whose depth reaches the face's own there, less the
