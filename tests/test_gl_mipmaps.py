@@ -32,13 +32,16 @@ def _levels(ctx, tex, size):
 
 def test_mipmapped_texture_chain_and_bindings(renderer):
     """Every level down to 1x1 is there and is the box-filtered half of the one above, as
-    moderngl's build_mipmaps makes it (within rounding); the texture the caller had on unit 0
-    stays there."""
+    moderngl's build_mipmaps makes it (within rounding), though an earlier GL error was pending;
+    the texture the caller had on unit 0 stays there."""
     ctx = renderer.ctx
     rng = np.random.default_rng(2)
     img = rng.integers(0, 256, (48, 80, 4), dtype=np.uint8)
     keep = ctx.texture((1, 1), 4, bytes([1, 2, 3, 4]))
     keep.use(0)
+    enable = gl_function(ctx, "glEnable", ctypes.c_uint)
+    if enable is not None:
+        enable(0xFFFF)                          # an error left by earlier work (GL_INVALID_ENUM): not ours
     tex = mipmapped_texture(ctx, img)
     assert ctx.error == "GL_NO_ERROR"
     levels = _levels(ctx, tex, (80, 48))

@@ -83,18 +83,6 @@ def _dolly(cam: Camera, zoom) -> Camera:
     return _replace(cam, position=tuple(target + offset / zoom), near=near, far=far)
 
 
-def _thesis_depth_range(cam: Camera) -> Camera:
-    """User shaders under the fit camera: near and far of the thesis's camera (1, 10000) for the
-    scene scaled to the thesis camera's distance, so the window depth their passes see is the
-    one the thesis camera gives a model of its size (what ``thesis``'s REMAP_DEPTH computes;
-    the fitted planes' tight range turned their 8-bit depth edges into black bands). Near
-    comes no closer than ``cam``'s own (a zoomed-in camera cuts nothing)."""
-    from .styles.thesis import THESIS_DISTANCE
-    distance = float(np.linalg.norm(np.subtract(cam.position, cam.target)))
-    scale = distance / THESIS_DISTANCE
-    return _replace(cam, near=min(1.0 * scale, cam.near), far=max(10000.0 * scale, cam.far))
-
-
 class Renderer:
     """Renders meshes headlessly into RGBA numpy arrays.
 
@@ -195,7 +183,6 @@ class Renderer:
             style_obj = ProtocolStyle(vertex=vertex_shader, fragment=fragment_shader)
         else:
             style_obj = _style(style)
-        user = style_obj.name == "protocol"     # the thesis protocol: its camera depth range under 'fit'
 
         changes = {}
         if light is not None:
@@ -211,7 +198,7 @@ class Renderer:
         with current(self.ctx):
             buffers = self.meshes.get(mesh)
             scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa,
-                                roll, zoom, user)
+                                roll, zoom)
             target = self._target_for(target_size)
             target.use()
             self._reset_state()
@@ -231,16 +218,18 @@ class Renderer:
         if self._closed:
             raise RenderError("this Renderer is closed")
         out_size = self._check_size(size if size is not None else self._size, int(ssaa))
-        if user_shaders:
+        fitting = None
+        if user_shaders:                             # the thesis's scene, as any shaders in the protocol see it
+            from .protocol import ProtocolStyle
             from .styles import resolve_style as _resolve
-            style_obj = _resolve("thesis")
+            style_obj, fitting = _resolve("thesis"), ProtocolStyle
         else:
             style_obj = _style(style)
         target_size = (out_size[0] * int(ssaa), out_size[1] * int(ssaa))
         with current(self.ctx):
             buffers = self.meshes.get(mesh)
             scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, False, target_size, int(ssaa),
-                                roll, zoom, user_shaders)
+                                roll, zoom, fitting)
         framing = scene.framing if scene.framing in ("fit", "thesis") else None
         return _replace(scene.camera, framing=framing), scene.model, scene.framing
 
@@ -256,7 +245,6 @@ class Renderer:
         "mesh"`` finds them, whatever the style's method; a style without
         ``lines`` (thesis, diffuse) gets the default line parameters."""
         from . import lines as engine
-        from .styles.toon import Lines
         if self._closed:
             raise RenderError("this Renderer is closed")
         if not isinstance(mesh, Mesh):
@@ -265,9 +253,7 @@ class Renderer:
             raise RenderError(f"ssaa must be one of {SSAA}, not {ssaa!r}")
         out_size = self._check_size(size if size is not None else self._size, ssaa)
         style_obj = _style(style)
-        lp = getattr(style_obj, "lines", None)
-        lp = lp if isinstance(lp, Lines) else Lines()
-        params = lp.line_params(out_size, getattr(style_obj, "seed", 0))
+        params = style_obj.line_params(out_size)
         if hidden and params.hidden == "off":
             params = _replace(params, hidden="dashed")
         elif not hidden:
@@ -292,7 +278,7 @@ class Renderer:
         return frames(self, mesh, **kwargs)
 
     def _scene(self, mesh, buffers, style: Style, camera, yaw, pitch, transparent, size, ssaa,
-               roll=0.0, zoom=1.0, user=False) -> Scene:
+               roll=0.0, zoom=1.0, fitting: type[Style] | None = None) -> Scene:
         aspect = size[0] / size[1]
         if camera is None:
             camera = style.default_camera
@@ -320,8 +306,8 @@ class Renderer:
         if cam is None:                  # a named camera frames the model as this frame shows it
             cam = camera(mesh, aspect, model) if callable(camera) else CAMERAS[name](mesh, aspect, model)
         cam = _dolly(cam, zoom)
-        if user and name in ("fit", "sphere"):
-            cam = _thesis_depth_range(cam)
+        if name in ("fit", "sphere"):
+            cam = (fitting or type(style)).fitted_camera(cam)
         if name == "sphere":
             name = "fit"                 # styles see one kind of fitted framing (the thesis's depth remap)
         if name != "fit":

@@ -196,7 +196,7 @@ def test_params_walk_nested_groups_and_check_values():
     from toonshade.styles import resolve_style
     cel = resolve_style("cel")
     groups = groups_of(cel)
-    assert [g.name for g in groups] == ["", "lines", "tone", "hatching", "paper"]
+    assert [g.name for g in groups] == ["", "lines", "tone", "hatching", "paper", "svg"]
     kinds = {p.name: p.kind for p in params_of(cel)}
     assert kinds["lines.width"] == "float" and kinds["lines.silhouettes"] == "bool"
     assert kinds["tone.mode"] == kinds["hatching.space"] == "choice"

@@ -84,7 +84,7 @@ def svg_drawing(renderer, mesh, kwargs: dict, options: dict, size: tuple[int, in
                                size=size, hidden=opts.get("hidden", "off") != "off", **angles)
     underlay = None
     if options.get("svg_underlay"):
-        tone = replace(style, lines=replace(style.lines, width=0.0)) if hasattr(style, "lines") else style
+        tone = style.without_lines()
         render = {k: v for k, v in kwargs.items() if k not in ("style", "yaw", "pitch", "roll")}
         underlay = renderer.render(mesh, style=tone, size=size, **render, **angles)
     return svg_text(strokes, size, paper=options.get("paper"), margin=options.get("margin", 10.0),
@@ -147,6 +147,5 @@ def command(model, output, fmt, save_camera=None, png_level=None, **options):
 
 
 def _optimized(style, options) -> bool:
-    from ..export.svg import is_plotter
     flag = options.get("svg_optimize")
-    return bool(flag) if flag is not None else is_plotter(style)
+    return bool(flag) if flag is not None else bool(style.svg_options().get("optimize"))

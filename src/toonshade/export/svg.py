@@ -532,26 +532,9 @@ def save_svg(strokes, path, size: tuple[int, int] | None = None, **options) -> P
 
 
 def style_svg_options(style) -> dict:
-    """:func:`svg_text` options that a style implies: its line colours,
-    opacity and hidden mode, and for the ``plotter`` preset (or a style file
-    named ``plotter``) centre lines, merging and ordering."""
-    lines = getattr(style, "lines", None)
-    opts: dict = {}
-    if lines is not None:
-        opts["colors"] = lines.kind_colors() if hasattr(lines, "kind_colors") else tuple(lines.color)
-        opts["opacity"] = float(getattr(lines, "opacity", 1.0))
-        opts["hidden"] = getattr(lines, "hidden", "off")
-    if is_plotter(style):
-        opts["centerlines"] = True
-        opts["optimize"] = True
-    return opts
-
-
-def is_plotter(style) -> bool:
-    """Whether a style asks for plotter output (the ``plotter`` preset and files that keep its name)."""
-    return getattr(style, "name", "") == "plotter"
-
-
+    """:func:`svg_text` options that a style implies (``Style.svg_options``:
+    its line colours, opacity and hidden mode, centre lines and ordering)."""
+    return dict(style.svg_options())
 
 
 # -- a folder of SVG frames (turntables) ----------------------------------------
@@ -581,6 +564,6 @@ class SvgDirWriter(PngDirWriter):
         (self._temp / svg_frame_name(self.count)).write_text(text, encoding="utf-8")
 
 
-__all__ = ["GROUPS", "HIDDEN_MODES", "PAPERS", "Line", "SvgReport", "centerline_d", "is_plotter", "merge_lines",
+__all__ = ["GROUPS", "HIDDEN_MODES", "PAPERS", "Line", "SvgReport", "centerline_d", "merge_lines",
            "outline_d", "page_layout", "parse_paper", "save_svg", "sort_lines", "style_svg_options", "svg_text",
            "travel", "write_text_atomic", "SvgDirWriter", "svg_frame_name"]

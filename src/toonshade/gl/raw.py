@@ -65,6 +65,7 @@ def mipmapped_texture(ctx: moderngl.Context, image) -> moderngl.Texture:
         tex.build_mipmaps()
         return tex
     tex.use(ctx.default_texture_unit)        # the unit moderngl itself binds to when it writes: no caller's
+    ctx.error                                # (reads and clears an error left by earlier work: only ours counts)
     level = image
     k = 0
     while level.shape[0] > 1 or level.shape[1] > 1:

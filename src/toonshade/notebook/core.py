@@ -37,10 +37,12 @@ def shared_renderer():
         return _renderer
 
 
-def as_mesh(model, **load_options) -> Mesh:
+def as_mesh(model, style=None, **load_options) -> Mesh:
     """A Mesh as it is; a path (str / PathLike) is loaded with
     :func:`toonshade.load`; a name of :func:`toonshade.examples.names` loads
-    that example; bytes are a model file's contents."""
+    that example; bytes are a model file's contents. Loaded with the normals
+    ``style`` draws with unless ``normals`` is given (the rule of the CLI and
+    the studio, :func:`toonshade.mesh.load.normals_for`)."""
     if isinstance(model, Mesh):
         if load_options:
             raise NotebookError(f"{', '.join(load_options)}: loading options apply to a path or an example "
@@ -48,6 +50,8 @@ def as_mesh(model, **load_options) -> Mesh:
         return model
     from .. import examples
     from ..mesh import load
+    from ..mesh.load import normals_for
+    load_options = {**load_options, "normals": normals_for(load_options.get("normals"), style)}
     if isinstance(model, (bytes, bytearray, memoryview)):
         return load(bytes(model), **load_options)
     if isinstance(model, (str, os.PathLike)):
@@ -145,8 +149,8 @@ def show(model, style="cel", *, set=None, turns: float | None = None, frames: in
     ``background``...) or, for a path or a name, to :func:`toonshade.load`
     (``normals``, ``crease_angle``, ``up``, ``max_triangles``, ``format``)."""
     load_options = {k: options.pop(k) for k in LOAD_OPTIONS if k in options}
-    mesh = as_mesh(model, **load_options)
     style_obj = make_style(style, set)
+    mesh = as_mesh(model, style_obj, **load_options)
     animated = turns is not None or frames is not None or seconds is not None
     r = renderer if renderer is not None else shared_renderer()
     if not animated:

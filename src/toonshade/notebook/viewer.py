@@ -188,6 +188,6 @@ def Viewer(model, style="cel", size=VIEWER_SIZE, *, set=None, renderer=None, **o
         return show(model, style, set=set, size=size, renderer=renderer, camera="fit", **options)
     from .core import LOAD_OPTIONS
     load_options = {k: options.pop(k) for k in LOAD_OPTIONS if k in options}
-    mesh = as_mesh(model, **load_options)
+    mesh = as_mesh(model, make_style(style, set), **load_options)
     from ..render import parse_size
     return _viewer_class()(mesh, style, parse_size(size), set, renderer or shared_renderer(), options)

@@ -9,7 +9,7 @@ Its defaults are the thesis application's scene: its camera, its clear colour
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 from ..gl.meshbuffers import MeshCache
@@ -61,6 +61,21 @@ class ProtocolStyle(Style):
     fragment: str = ""
     color: Color | None = param(THESIS_COLOR, "base colour the shaders may read", RGB(optional=True))
     background: Color = param(THESIS_BACKGROUND, "clear colour of all three passes", RGB())
+
+    @classmethod
+    def fitted_camera(cls, cam):
+        """Under a fitted camera, near and far of the thesis's camera (1,
+        10000) for the scene scaled to the thesis camera's distance, so the
+        window depth the passes see is the one the thesis camera gives a
+        model of its size (what ``thesis``'s REMAP_DEPTH computes; the fitted
+        planes' tight range turned their 8-bit depth edges into black
+        bands). Near comes no closer than ``cam``'s own (a zoomed-in camera
+        cuts nothing)."""
+        import numpy as np
+        from ..styles.thesis import THESIS_DISTANCE
+        distance = float(np.linalg.norm(np.subtract(cam.position, cam.target)))
+        scale = distance / THESIS_DISTANCE
+        return replace(cam, near=min(1.0 * scale, cam.near), far=max(10000.0 * scale, cam.far))
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -63,7 +63,7 @@ framebuffer (llvmpipe then rasterises while Python works) and call
 scene.projection, output_size, params)`` (``scene.source`` is the
 :class:`~toonshade.mesh.mesh.Mesh`; ``output_size`` the target size over
 ``scene.ssaa``; ``params`` a :class:`~toonshade.lines.LineParams`, e.g.
-``style.lines.line_params(output_size, style.seed)``), read the depth of
+``style.line_params(output_size)``), read the depth of
 the geometry pass in the model's box, ``depth, origin =
 lines.read_depth(fbo, viewport=box)``, finish with ``strokes =
 frame.finish(depth, scale=scene.ssaa, origin=origin)`` and draw them with
@@ -315,6 +315,30 @@ class Style:
     def parameters(self) -> dict[str, Any]:
         """Field name -> value."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    # -- what a style answers for itself (no caller tests a style's name) --
+
+    def line_params(self, output_size: tuple[int, int]):
+        """The line engine's parameters for an image of ``output_size``
+        (``Renderer.strokes``, SVG): a style without lines of its own gets
+        the default lines'."""
+        from .toon import Lines
+        return Lines().line_params(output_size, 0)
+
+    def svg_options(self) -> dict[str, Any]:
+        """:func:`toonshade.export.svg.svg_text` options this style implies
+        (colours, opacity, hidden lines, centre lines, pen-travel order)."""
+        return {}
+
+    def without_lines(self) -> "Style":
+        """This style with its lines off (an SVG's tone underlay)."""
+        return self
+
+    @classmethod
+    def fitted_camera(cls, camera):
+        """The camera a fitted framing (``fit``, ``sphere``) gives this kind
+        of style: as fitted (user shaders want the thesis's depth range)."""
+        return camera
 
 
 def field_doc(default: Any, doc: str, **kwargs: Any):

@@ -229,6 +229,21 @@ class Paper:
         check_fields(self, "paper.")
 
 
+@dataclass
+class Svg:
+    """How this style's lines are written as SVG (``render -o X.svg``,
+    ``batch --formats svg``, SVG turntables; the command's ``--svg-*``
+    options override it)."""
+
+    centerlines: bool = param(False, "each stroke as one path along its centre at one pen width (pen plotters), "
+                                     "not as its filled outline", Flag())
+    optimize: bool = param(False, "merge strokes that meet end to end and order each group to shorten pen "
+                                  "travel (the travel is printed)", Flag())
+
+    def __post_init__(self) -> None:
+        check_fields(self, "svg.")
+
+
 def _table(value: Any, cls: type, key: str):
     if isinstance(value, cls):
         return value
@@ -256,6 +271,7 @@ class Toon(Style):
     tone: Tone = field(default_factory=Tone, metadata={"doc": "light and shade"})
     hatching: Hatching = field(default_factory=Hatching, metadata={"doc": "hatching in the darker tones"})
     paper: Paper = field(default_factory=Paper, metadata={"doc": "paper grain"})
+    svg: Svg = field(default_factory=Svg, metadata={"doc": "the lines as SVG"})
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -263,9 +279,23 @@ class Toon(Style):
         self.tone = _table(self.tone, Tone, "tone")
         self.hatching = _table(self.hatching, Hatching, "hatching")
         self.paper = _table(self.paper, Paper, "paper")
+        self.svg = _table(self.svg, Svg, "svg")
 
     def pipeline_key(self) -> Hashable:
         return Toon            # one pipeline; it picks its compiled variants per frame
 
+    def line_params(self, output_size: tuple[int, int]):
+        return self.lines.line_params(output_size, self.seed)
 
-__all__ = ["HATCH_SPACES", "HIDDEN_LINES", "LINE_METHODS", "Hatching", "Lines", "MAX_BANDS", "Paper", "REFERENCE_SIZE", "TONE_MODES", "Tone", "Toon"]
+    def svg_options(self) -> dict[str, Any]:
+        lines = self.lines
+        return {"colors": lines.kind_colors(), "opacity": float(lines.opacity), "hidden": lines.hidden,
+                "centerlines": self.svg.centerlines, "optimize": self.svg.optimize}
+
+    def without_lines(self) -> "Toon":
+        from dataclasses import replace
+        return replace(self, lines=replace(self.lines, width=0.0))
+
+
+__all__ = ["HATCH_SPACES", "HIDDEN_LINES", "LINE_METHODS", "Hatching", "Lines", "MAX_BANDS", "Paper", "REFERENCE_SIZE",
+           "Svg", "TONE_MODES", "Tone", "Toon"]
