@@ -58,7 +58,7 @@ def seen(mesh, frame, pts: np.ndarray, margin_px: float, tile: int = 16) -> np.n
     Rays are cast in screen tiles of ``tile`` pixels against the triangles
     whose screen box meets the tile (triangles with a corner behind the
     camera meet every tile)."""
-    topo = lines.topology(mesh)
+    topo = lines.topology(mesh, frame.params.crease_angle)
     pr = frame.projector
     eye = camera_in_model(frame.model_view)
     tri = topo.positions[topo.corners]

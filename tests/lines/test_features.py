@@ -16,7 +16,7 @@ def test_sphere_contour_is_the_tangent_circle():
     model, view, _ = front_view(5.0)
     eye = camera_in_model(view @ model)
     assert np.allclose(eye, (0, 0, 5))
-    every = find_segments(topology(m), eye, {CONTOUR})
+    every = find_segments(topology(m, 50.0), eye, {CONTOUR})
     assert len(every) > 100 and (every.kind == CONTOUR).all()
     segs = every.take(np.flatnonzero(every.role == SMOOTH))
     pts = np.concatenate([segs.p0, segs.p1])
@@ -32,7 +32,7 @@ def test_sphere_contour_is_the_tangent_circle():
 
 def test_sphere_face_contour_is_the_polygons_front_back_boundary():
     m = sphere(rings=48, segments=96)
-    topo = topology(m)
+    topo = topology(m, 50.0)
     eye = np.array([0.0, 0.0, 5.0])
     segs = face_contours(topo, eye)
     assert len(segs) > 100 and (segs.role == FACE).all()
@@ -52,7 +52,7 @@ def test_sphere_face_contour_is_the_polygons_front_back_boundary():
 def test_cube_corner_view_contour_edges():
     m = cube()
     model, view, _ = corner_view()
-    segs = find_segments(topology(m), camera_in_model(view @ model), {CONTOUR, CREASE})
+    segs = find_segments(topology(m, 50.0), camera_in_model(view @ model), {CONTOUR, CREASE})
     contour = segs.kind == CONTOUR
     crease = segs.kind == CREASE
     # the six silhouette edges are contours (front and back face), drawn once: not also as creases
@@ -70,15 +70,15 @@ def test_kinds_can_be_switched_off():
     m = cube()
     model, view, _ = corner_view()
     eye = camera_in_model(view @ model)
-    assert (find_segments(topology(m), eye, {CREASE}).kind == CREASE).sum() == 12
-    assert len(find_segments(topology(m), eye, set())) == 0
+    assert (find_segments(topology(m, 50.0), eye, {CREASE}).kind == CREASE).sum() == 12
+    assert len(find_segments(topology(m, 50.0), eye, set())) == 0
 
 
 def test_open_grid_boundary_segments():
     m = grid(4)
     model, view, _ = front_view(5.0)
-    segs = find_segments(topology(m), camera_in_model(view @ model), {CONTOUR, BOUNDARY})
+    segs = find_segments(topology(m, 50.0), camera_in_model(view @ model), {CONTOUR, BOUNDARY})
     assert (segs.kind == BOUNDARY).sum() == 16
     assert not segs.behind.any()                    # seen from the front
-    back = find_segments(topology(m), np.array([0.0, 0.0, -5.0]), {BOUNDARY})
+    back = find_segments(topology(m, 50.0), np.array([0.0, 0.0, -5.0]), {BOUNDARY})
     assert back.behind.all()                        # seen from behind its one face is culled

@@ -99,6 +99,6 @@ def test_a_crack_on_the_outline_is_drawn(renderer):
     mesh = meshes.with_auto_normals(Mesh(positions=np.concatenate([pos, extra]).astype(np.float32),
                                          indices=idx.astype(np.uint32), normals_from_file=False))
     from toonshade.lines import topology
-    assert len(topology(mesh).cracks) > 0
+    assert len(topology(mesh, 50.0).cracks) > 0
     c = _closure(renderer, mesh, 0.0, 0.0)
     assert c["drawn"] >= 0.995 and c["gap"] <= 3, c

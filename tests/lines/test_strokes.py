@@ -43,7 +43,8 @@ def test_taper_goes_to_zero_at_free_ends_only(preview):
     q = np.c_[np.linspace(0, 100, 51), np.zeros(51)]
     pl = Polylines(q, np.c_[q, np.zeros(51)], np.array([0, 51]), np.zeros(1, np.int8), np.ones(1, bool),
                    np.zeros(1, np.int64), np.zeros(1, bool))
-    out = build(pl, StrokeStyle(width=3.0, taper=12.0), (128, 128), lambda p: p[:, :2].copy(), 1.0)[0]
+    out = build(pl, StrokeStyle(width=3.0, kind_widths=(1.0, 1.0, 1.0, 1.0), taper=12.0, pressure=0.0, wobble=0.0,
+                               wobble_scale=40.0, seed=0), (128, 128), lambda p: p[:, :2].copy(), 1.0)[0]
     assert out.width[0] == pytest.approx(0.0) and out.width[-1] == pytest.approx(0.0)
     assert out.width[len(out.width) // 2] == pytest.approx(3.0)
     assert np.all(np.diff(out.width[:6]) > 0)

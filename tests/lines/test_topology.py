@@ -99,15 +99,15 @@ def _seam_boundaries(topo) -> int:
 
 def test_cracks_and_t_junctions_are_not_boundaries():
     # the same seam on both sides, unwelded and 1e-5 apart: a crack, no boundary on it
-    t = topology(_halves(4, 4, 1e-5))
+    t = topology(_halves(4, 4, 1e-5), 50.0)
     assert _seam_boundaries(t) == 0
     assert t.kind_counts()["boundary"] == 4 * 4 + 2 * 4 - 0        # the outer rim stays: 24 edges
     # a T-junction: 4 edges on one side of the seam, 2 long ones on the other
-    t = topology(_halves(4, 2, 0.0))
+    t = topology(_halves(4, 2, 0.0), 50.0)
     assert _seam_boundaries(t) == 0
     assert t.kind_counts()["boundary"] == 4 + 4 + 2 + 2 + 4 + 2    # left 4+4+4, right 2+2+2, seams gone
     # a real slit, wider than the tolerance (1 % of the size): both sides are boundaries
-    t = topology(_halves(4, 4, 0.03))
+    t = topology(_halves(4, 4, 0.03), 50.0)
     assert _seam_boundaries(t) == 4                                 # the left side's (the right one moved off)
     assert t.kind_counts()["boundary"] == 32
 
@@ -116,7 +116,7 @@ def test_crack_tolerance_is_tied_to_the_model_size():
     from toonshade.lines.topology import CRACK_TOLERANCE
     m = _halves(4, 4, 1e-5)
     m.positions *= 1000.0                                           # the same crack on a 1000x model: still a crack
-    t = topology(m)
+    t = topology(m, 50.0)
     assert t.kind_counts()["boundary"] == 24
     assert 1e-5 < CRACK_TOLERANCE * np.sqrt(8) < 0.03
 
@@ -128,12 +128,12 @@ def test_a_seam_that_folds_stays_a_line():
     x = m.positions[right, 0].copy()
     m.positions[right, 0] = 1e-5
     m.positions[right, 2] = x - 1e-5
-    t = topology(m)
+    t = topology(m, 50.0)
     e = t.static_edges[t.static_kind == BOUNDARY]
     ends = t.positions[t.edge_vertices[e]]
     on_seam = (np.abs(ends[:, :, 0]) < 0.01).all(axis=1) & (np.abs(ends[:, :, 2]) < 0.01).all(axis=1)
     assert on_seam.sum() == 8                                       # both sides of the fold stay boundaries
     assert len(t.cracks) == 0
     # flat, the same seam is a crack, and one side of it stands for it on the outline
-    t = topology(_halves(4, 4, 1e-5))
+    t = topology(_halves(4, 4, 1e-5), 50.0)
     assert _seam_boundaries(t) == 0 and len(t.cracks) == 4

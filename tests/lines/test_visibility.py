@@ -32,7 +32,7 @@ def test_cube_from_a_corner_nine_visible_three_hidden(preview, ssaa):
     hid_edges = set(pieces.element[~pieces.visible])
     assert len(vis_edges) == 9
     assert len(hid_edges) == 3 and not vis_edges & hid_edges        # no stub of a hidden edge shows
-    t = lines.topology(m)
+    t = lines.topology(m, 50.0)
     far = t.positions[t.edge_vertices[list(hid_edges)]]
     assert np.isclose(far, -0.5).all(axis=2).any(axis=1).all()      # the three at the far corner
 

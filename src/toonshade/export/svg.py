@@ -57,7 +57,7 @@ from .pngdir import PngDirWriter
 
 #: stroke kind -> group id, in drawing order after ``underlay`` and ``hidden``
 GROUPS = (("contour", "contours"), ("crease", "creases"), ("border", "borders"), ("boundary", "boundaries"))
-HIDDEN_MODES = ("off", "dashed", "faint")
+from ..lines.ribbons import HIDDEN_MODES  # noqa: E402  (the ribbons' modes, the SVG draws them alike)
 #: named papers (portrait, millimetres)
 PAPERS = {"a4": (210.0, 297.0), "a3": (297.0, 420.0), "letter": (215.9, 279.4)}
 #: widths that differ by less than this (px) along a stroke count as constant

@@ -55,31 +55,36 @@ from .topology import BORDER, BOUNDARY, CONTOUR, CREASE, KINDS, Topology, forget
 
 __all__ = ["LineParams", "LineFrame", "Stroke", "Strokes", "Topology", "DepthPass", "RibbonRenderer",
            "KINDS", "HIDDEN_MODES", "compute_strokes", "draw_strokes", "prepare", "topology", "forget",
-           "read_depth", "flush", "ribbon_renderer"]
+           "read_depth", "flush", "ribbon_renderer", "default_params"]
 
 
 @dataclass
 class LineParams:
-    """What lines to find and how to shape them. Lengths in output pixels."""
+    """What lines to find and how to shape them, lengths in output pixels.
+    The style's parameters (:class:`toonshade.styles.toon.Lines`, declared
+    there once with their defaults and docs, under the same names) come
+    without defaults here: ``Lines.line_params`` makes these, and
+    :func:`default_params` gives a caller without a style the defaults of
+    the style's lines. The visibility test's own constants follow."""
 
-    width: float = 2.0                  # full width of a line
-    contours: bool = True               # occluding contours (smooth and face contours)
-    creases: bool = True                # edges sharper than crease_angle
-    boundaries: bool = True             # edges with one face
-    borders: bool = True                # edges between materials
-    contour_width: float = 1.0          # width factors per kind
-    crease_width: float = 1.0
-    boundary_width: float = 1.0
-    border_width: float = 1.0
-    crease_angle: float = 50.0          # degrees between face normals; also where the contour's normals split
-    hidden: str = "off"                 # off | dashed | faint: whether hidden strokes are returned (and drawn so)
-    chain_gap: float = 3.0              # join line ends closer than this
-    min_length: float = 8.0             # drop strokes shorter than this
-    taper: float = 0.0                  # width falls to 0 over this length at free ends
-    pressure: float = 0.0               # 0..1: width varies along the line (model-anchored noise)
-    wobble: float = 0.0                 # displacement of the line, pixels (model-anchored noise)
-    wobble_scale: float = 40.0          # distance between wobbles, pixels at the model's distance
-    seed: int = 0
+    width: float                        # full width of a line (the style's, for this image size)
+    silhouettes: bool                   # occluding contours (smooth and face contours)
+    creases: bool                       # edges sharper than crease_angle
+    boundaries: bool                    # edges with one face
+    materials: bool                     # edges between materials (borders)
+    contour_width: float                # width factors per kind
+    crease_width: float
+    boundary_width: float
+    border_width: float
+    crease_angle: float                 # degrees between face normals; also where the contour's normals split
+    hidden: str                         # off | dashed | faint: whether hidden strokes are returned (and drawn so)
+    chain_gap: float                    # join line ends closer than this
+    min_length: float                   # drop strokes shorter than this
+    taper: float                        # width falls to 0 over this length at free ends
+    pressure: float                     # 0..1: width varies along the line (model-anchored noise)
+    wobble: float                       # displacement of the line, pixels (model-anchored noise)
+    wobble_scale: float                 # distance between wobbles, pixels at the model's distance
+    seed: int                           # the style's noise seed
     step: float = 1.5                   # visibility samples at least this often
     reach: float = 1.0                  # visibility neighbourhood radius
     bias: float = 1.0                   # depth bias in pixel footprints (plus reach x tan of the angle)
@@ -94,7 +99,7 @@ class LineParams:
                 raise ValueError(f"{f.name} = {v!r}: expected a finite number")
 
     def kinds(self) -> set[int]:
-        on = (self.contours, self.creases, self.boundaries, self.borders)
+        on = (self.silhouettes, self.creases, self.boundaries, self.materials)
         return {k for k, flag in zip((CONTOUR, CREASE, BOUNDARY, BORDER), on) if flag}
 
     def stroke_style(self) -> StrokeStyle:
@@ -103,8 +108,15 @@ class LineParams:
                            self.wobble_scale, int(self.seed))
 
 
-def _params(params: LineParams | None, overrides: dict) -> LineParams:
-    params = params if params is not None else LineParams()
+def default_params(size: tuple[int, int] = (512, 512)) -> LineParams:
+    """The parameters of the style's default lines (``toonshade.styles.toon.Lines()``)
+    for an image of ``size``: what the engine draws when a caller names none."""
+    from ..styles.toon import Lines
+    return Lines().line_params(size, 0)
+
+
+def _params(params: LineParams | None, overrides: dict, size) -> LineParams:
+    params = params if params is not None else default_params(size)
     if overrides:
         from dataclasses import replace
         params = replace(params, **overrides)
@@ -172,7 +184,7 @@ class LineFrame:
 def prepare(mesh, model, view, projection, size, params: LineParams | None = None, **overrides) -> LineFrame:
     """Find the frame's feature segments (no depth needed yet); then call
     :meth:`LineFrame.finish` with the depth."""
-    return LineFrame(mesh, model, view, projection, size, _params(params, overrides))
+    return LineFrame(mesh, model, view, projection, size, _params(params, overrides, size))
 
 
 _DEPTH: dict = {}

@@ -187,15 +187,17 @@ def stroke_seeds(kind: np.ndarray, element: np.ndarray) -> np.ndarray:
 # -- building ------------------------------------------------------------------
 @dataclass
 class StrokeStyle:
-    """How strokes are shaped (output pixels). See the module."""
+    """How strokes are shaped (output pixels). See the module. Made from the
+    :class:`~toonshade.lines.LineParams` (``LineParams.stroke_style``): the
+    style's parameters, no defaults of its own."""
 
-    width: float = 2.0
-    kind_widths: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)   # factor per KINDS entry
-    taper: float = 0.0
-    pressure: float = 0.0
-    wobble: float = 0.0
-    wobble_scale: float = 40.0
-    seed: int = 0
+    width: float
+    kind_widths: tuple[float, float, float, float]      # factor per KINDS entry
+    taper: float
+    pressure: float
+    wobble: float
+    wobble_scale: float
+    seed: int
     spacing: float = 2.0        # resample to at most this many pixels between points (taper, pressure, wobble)
 
 

@@ -335,7 +335,7 @@ def _fingerprint(mesh) -> tuple:
     return tuple((id(a), None if a is None else a.shape) for a in arrays)
 
 
-def topology(mesh, crease_angle: float = 50.0) -> Topology:
+def topology(mesh, crease_angle: float) -> Topology:
     """The :class:`Topology` of ``mesh`` at ``crease_angle`` degrees, computed
     on first use and cached while the mesh lives (the welding and edge table
     are shared between crease angles)."""

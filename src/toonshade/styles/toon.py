@@ -18,20 +18,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, Hashable
 
+from ..lines.ribbons import HIDDEN_MODES as HIDDEN_LINES  # what the ribbons can draw
 from .base import Color, Pipeline, Style, StyleError
 from .fields import Choice, Colors, Flag, Int, Numbers, Range, ServerPath, check_fields, param
 from .fields import Color as RGB
-from .toon_pipeline import ToonPipeline
+from .toon_pipeline import MAX_BANDS, TONE_CODES, ToonPipeline
 
-TONE_MODES = ("bands", "ramp", "gooch", "flat", "none")
+TONE_MODES = tuple(TONE_CODES)
 HATCH_SPACES = ("screen", "object")
-MAX_BANDS = 8
 #: image size (short side, output pixels) at which ``lines.scale_with_image`` widths are as given
 REFERENCE_SIZE = 512
 UNIT = Range(0.0, 1.0)                     # strengths, opacities, mixes: 0..1
 WIDTH_FACTOR = Range(0.0, 16.0, slider=(0.0, 4.0), step=0.05)
 LINE_METHODS = ("mesh", "image")
-HIDDEN_LINES = ("off", "dashed", "faint")
 
 
 @dataclass
@@ -107,14 +106,13 @@ class Lines:
     def line_params(self, output_size: tuple[int, int], seed: int = 0):
         """The line engine's parameters (:class:`toonshade.lines.LineParams`)
         for an image of ``output_size`` (output pixels)."""
+        from dataclasses import MISSING
         from ..lines import LineParams
-        return LineParams(width=self.width_px(output_size), contours=self.silhouettes, creases=self.creases,
-                          boundaries=self.boundaries, borders=self.materials, contour_width=self.contour_width,
-                          crease_width=self.crease_width, boundary_width=self.boundary_width,
-                          border_width=self.border_width, crease_angle=self.crease_angle, hidden=self.hidden,
-                          chain_gap=self.chain_gap, min_length=self.min_length, taper=self.taper,
-                          pressure=self.pressure, wobble=self.wobble, wobble_scale=self.wobble_scale,
-                          seed=int(seed))
+        # every parameter the engine takes from the style, by its name here
+        # (the engine's own constants, with defaults, stay as they are)
+        taken = {f.name: getattr(self, f.name) for f in fields(LineParams)
+                 if f.default is MISSING and f.name not in ("width", "seed")}
+        return LineParams(width=self.width_px(output_size), seed=int(seed), **taken)
 
     def kind_colors(self) -> dict:
         """Stroke kind -> (r, g, b), for :func:`toonshade.lines.draw_strokes`."""
@@ -131,7 +129,7 @@ class Tone:
 
     mode: str = param("bands", "bands | ramp (gradient map image) | gooch (cool to warm) | flat "
                                "(base colour) | none (paper colour: line drawings)", Choice(*TONE_MODES))
-    bands: int = param(3, "number of bands, 2-8", Int(2, MAX_BANDS))
+    bands: int = param(3, f"number of bands, 2-{MAX_BANDS}", Int(2, MAX_BANDS))
     thresholds: tuple[float, ...] = param((), "bands - 1 increasing values of N.L (-1..1) where a band "
                                               "ends; empty: evenly from shadow_edge to light_edge",
                                           Numbers(lo=-1.0, hi=1.0, increasing=True))

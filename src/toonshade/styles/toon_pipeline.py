@@ -73,7 +73,9 @@ from ..gl.program import set_uniform, set_uniform_if_declared
 from ..gl.resources import LRU, on_release
 from .base import GPU, MATERIAL, Pipeline, Scene, StyleError, Target, bind_base_color, material_values
 
-TONE_CODES = {"bands": 0, "ramp": 1, "gooch": 2, "flat": 3, "none": 4}
+TONE_CODES = {"bands": 0, "ramp": 1, "gooch": 2, "flat": 3, "none": 4}   # tone.mode -> TONE_MODE
+#: the most tone bands the programs hold (arrays of MAX_BANDS colours, MAX_BANDS - 1 thresholds)
+MAX_BANDS = 8
 NOISE_SIZE = 256          # keep in step with toon_noise.glsl
 NOISE_FEATURE = 16.0
 NOISE_UNIT = 2            # the texture unit of uNoise
@@ -164,8 +166,8 @@ class LineFrame:
 P = ShaderParam
 #: the geometry pass's parameters (toon_tone.glsl, toon_gbuffer.frag.glsl)
 TONE = ParamTable("toon_tone.params.glsl", [
-    P("uThresholds", "float", lambda f: _band_thresholds(f.style.tone), length=7, doc="increasing N.L"),
-    P("uBandColors", "vec3", lambda f: _band_colors(f.style.tone), length=8, doc="factor x shade colour"),
+    P("uThresholds", "float", lambda f: _band_thresholds(f.style.tone), length=MAX_BANDS - 1, doc="increasing N.L"),
+    P("uBandColors", "vec3", lambda f: _band_colors(f.style.tone), length=MAX_BANDS, doc="factor x shade colour"),
     P("uFeather", "float", lambda f: f.style.tone.feather * f.ssaa, doc="target pixels"),
     P("uWarm", "vec3", lambda f: f.style.tone.warm, doc="k_warm = warm + beta * base"),
     P("uCool", "vec3", lambda f: f.style.tone.cool, doc="k_cool = cool + alpha * base"),

@@ -13,7 +13,6 @@
 // black patch reads as a smudge of paint, not as light. Everything is
 // branch-free with constant loop counts (#defines): on a software rasteriser
 // a data-dependent branch costs more than the arithmetic it skips.
-#define MAX_BANDS 8
 // The parameters (uThresholds, uBandColors, uFeather, ..., lightDirection)
 // are the table toon_pipeline.TONE: uniforms, or compile-time constants in
 // the constants build (one program per parameter set): llvmpipe spends far
