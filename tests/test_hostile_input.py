@@ -22,7 +22,7 @@ from click.testing import CliRunner
 
 import toonshade
 from toonshade.cli import main
-from toonshade.mesh.limits import MAX_JSON_DEPTH, MAX_NUMBER_CHARS, MAX_TRIANGLES
+from toonshade.mesh.limits import MAX_DEPTH, MAX_NUMBER_CHARS, MAX_TRIANGLES
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -124,10 +124,10 @@ def test_a_20mb_number_is_refused_without_gigabytes(bases, fmt, make):
     assert peak < 400 * 2 ** 20, f"peaked at {peak / 2 ** 20:.0f} MB"
 
 
-@pytest.mark.parametrize("depth", [MAX_JSON_DEPTH + 1, 1100, 100_000])
+@pytest.mark.parametrize("depth", [MAX_DEPTH + 1, 1100, 100_000])
 def test_deep_json_nesting_is_a_model_error_naming_the_place(bases, depth):
     doc = bases["threejs3"]["m.json"].replace(b'"colors": [16711680]', b'"colors": ' + b"[" * depth + b"1" + b"]" * depth)
-    with pytest.raises(toonshade.ModelError, match=rf"^<bytes>: line 1, column \d+: JSON nested deeper than {MAX_JSON_DEPTH} levels"):
+    with pytest.raises(toonshade.ModelError, match=rf"^<bytes>: line 1, column \d+: JSON nested deeper than {MAX_DEPTH} levels"):
         toonshade.load(doc, "threejs")
     gltf = bases["gltf"]["m.gltf"].replace(b'"asset":', b'"x": ' + b"[" * depth + b"]" * depth + b', "asset":')
     with pytest.raises(toonshade.ModelError, match=r"glTF JSON line 1, column \d+: JSON nested deeper"):

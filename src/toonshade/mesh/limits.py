@@ -27,12 +27,20 @@ MAX_TRIANGLES = 20_000_000
 #: The longest number token a text model may hold (a double needs 24 characters).
 MAX_NUMBER_CHARS = 100
 
-#: The deepest JSON nesting accepted (three.js and glTF documents nest a few levels;
-#: Python's own parser and repr() give out near 1000).
-MAX_JSON_DEPTH = 256
+#: The deepest JSON or XML nesting accepted (three.js, glTF and 3MF documents nest a
+#: few levels; Python's own parser and repr() give out near 1000).
+MAX_DEPTH = 256
 
-#: The most bytes a 3MF archive may decompress to.
+#: The most bytes a 3MF archive may decompress to (its members are inflated as streams).
 MAX_ARCHIVE_BYTES = 2 * 2 ** 30
+
+#: The most object instances a scene may place (3MF build items and components,
+#: counted through the object graph before any is placed).
+MAX_PLACEMENTS = 100_000
+
+#: The most materials a model may use: the material colours are one row of a
+#: texture, and OpenGL 3.3 guarantees textures 1024 wide.
+MAX_MATERIALS = 1024
 
 #: The most pixels a texture may have (8192 x 8192: 256 MB as RGBA), checked
 #: from the image's header before it is decoded.
@@ -100,7 +108,7 @@ _STRING = re.compile(rb'"[^"]*"')
 _EVENTS = re.compile(rb'[\[\]{}"\\]')
 
 
-def check_json_depth(data: bytes, name: str, where: str | None = None, limit: int = MAX_JSON_DEPTH) -> None:
+def check_json_depth(data: bytes, name: str, where: str | None = None, limit: int = MAX_DEPTH) -> None:
     """Refuse JSON nested deeper than ``limit`` before any parser recurses into it.
 
     Fast on model files (a few C passes: escapes dropped, every byte but

@@ -181,11 +181,13 @@ MIRROR_SAMPLES = 2000
 def _nearest(queries: np.ndarray, points: np.ndarray, self_too: bool = True, chunk: int = 500) -> np.ndarray:
     """Distance from each query to the nearest of ``points`` (all pairs, in
     chunks; ``self_too`` False: the queries are the points, each not its own
-    nearest). In float32 about the points' centre (a sample's distance is a
-    small share of the model's size, far above float32's rounding there)."""
+    nearest). In float32 about the points' centre and in units of their
+    extent (a sample's distance is a small share of the model's size, far
+    above float32's rounding there; squares of any float32 model stay finite)."""
     centre = points.mean(axis=0)
-    queries = (queries - centre).astype(np.float32)
-    points = (points - centre).astype(np.float32)
+    scale = float(np.abs(points - centre).max(initial=0.0)) or 1.0
+    queries = ((queries - centre) / scale).astype(np.float32)
+    points = ((points - centre) / scale).astype(np.float32)
     out = np.empty(len(queries))
     sq = (points * points).sum(axis=1)
     across = -2.0 * points.T
@@ -197,7 +199,7 @@ def _nearest(queries: np.ndarray, points: np.ndarray, self_too: bool = True, chu
         if not self_too:
             d[np.arange(len(q)), np.arange(lo, lo + len(q))] = np.inf
         out[lo:lo + chunk] = np.sqrt(np.maximum(d.min(axis=1), 0.0))
-    return out
+    return out * scale
 
 
 def default_front(positions, indices, area: np.ndarray) -> Front:

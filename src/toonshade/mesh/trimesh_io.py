@@ -1,8 +1,9 @@
 """Every model format but three.js JSON: OBJ, PLY, STL, OFF, glTF/GLB, 3MF.
 
-OBJ, OFF and PLY have their own readers (``obj.py``, ``off.py``, ``ply.py``:
-trimesh reorders their faces), dispatched from here, and so has binary STL
-(:func:`_read_stl`: one numpy view, no trimesh import); ASCII STL, glTF/GLB and 3MF are
+OBJ, OFF, PLY and 3MF have their own readers (``obj.py``, ``off.py``, ``ply.py``:
+trimesh reorders their faces; ``threemf.py``: trimesh's is quadratic in the
+placements and holds the whole XML), dispatched from here, and so has binary STL
+(:func:`_read_stl`: one numpy view, no trimesh import); ASCII STL and glTF/GLB are
 parsed by trimesh with ``process=False``, after their counts and structure are
 checked against the limits (:mod:`toonshade.mesh.limits`); every exception
 trimesh raises on a bad file comes out as a :class:`ModelError` naming the
@@ -24,7 +25,7 @@ from .build import check_finite, check_indices, color_to_unit, corner_mesh_array
 from . import sidefiles
 from .errors import ModelError
 from .jsonparse import FLOAT32_MAX, short
-from .limits import MAX_ARCHIVE_BYTES, check_json_depth, check_long_number, check_triangles
+from .limits import check_json_depth, check_long_number, check_triangles
 from .mesh import Material, Mesh
 
 
@@ -48,7 +49,10 @@ def read_trimesh(data: bytes, format: str, name: str, path: Path | None) -> Mesh
         mesh = read_ply(bytes(data), name)
     elif format == "stl":
         mesh = _read_stl(bytes(data), name)
-    elif format in ("gltf", "glb", "3mf"):
+    elif format == "3mf":
+        from .threemf import read_3mf
+        mesh = read_3mf(bytes(data), name)
+    elif format in ("gltf", "glb"):
         mesh = _read_scene(bytes(data), format, name, path)
     else:
         raise ModelError(name, None, f"format {format!r} is not read by trimesh_io")
@@ -128,7 +132,7 @@ def _read_stl(data: bytes, name: str) -> Mesh:
     return Mesh(**corner_mesh_arrays(positions, faces, defer_normals=True), source_format="stl")
 
 
-# -- glTF / GLB / 3MF -------------------------------------------------------
+# -- glTF / GLB -------------------------------------------------------
 
 def _check_glb(data: bytes, name: str) -> None:
     if len(data) < 20:
@@ -228,38 +232,17 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
     from trimesh.resolvers import FilePathResolver
     if format == "glb":
         _check_glb(data, name)
-    elif format == "gltf":
-        _check_json(data, name, "glTF JSON")
-    elif data[:2] != b"PK":
-        raise ModelError(name, None, "not a 3MF file (3MF is a ZIP archive; this file is not one)")
     else:
-        _check_archive(data, name)
+        _check_json(data, name, "glTF JSON")
     resolver = FilePathResolver(path) if path is not None else None
     if sidefiles.active() is not None:                         # load(side_files=...): never the disk
         resolver = sidefiles.trimesh_resolver(sidefiles.lookup)
-    kwargs = {"merge_primitives": False} if format in ("gltf", "glb") else {}
     try:
         with _quiet_trimesh():
             return trimesh.load(io.BytesIO(data), file_type=format, resolver=resolver,
-                                process=False, force="scene", **kwargs)
+                                process=False, force="scene", merge_primitives=False)
     except Exception as exc:   # trimesh raises anything from KeyError to zipfile.BadZipFile
-        raise ModelError(name, format.upper() if format != "3mf" else "3MF archive",
-                         f"cannot be read ({type(exc).__name__}: {exc})") from None
-
-
-def _check_archive(data: bytes, name: str) -> None:
-    """A 3MF's ZIP directory must be readable and must not inflate past MAX_ARCHIVE_BYTES."""
-    import zipfile
-    try:
-        with zipfile.ZipFile(io.BytesIO(data)) as archive:
-            members = archive.infolist()
-    except (zipfile.BadZipFile, zipfile.LargeZipFile, ValueError, OSError, EOFError) as exc:
-        raise ModelError(name, "3MF archive", f"not a readable ZIP archive ({exc})") from None
-    total = sum(m.file_size for m in members)
-    if total > MAX_ARCHIVE_BYTES:
-        big = max(members, key=lambda m: m.file_size)
-        raise ModelError(name, f"3MF archive member {short(big.filename)}",
-                         f"the archive would inflate to {total:,} bytes (limit {MAX_ARCHIVE_BYTES:,})")
+        raise ModelError(name, format.upper(), f"cannot be read ({type(exc).__name__}: {exc})") from None
 
 
 def _material_of(visual) -> Material | None:
