@@ -16,6 +16,8 @@ import warnings
 import click
 
 from ..errors import ToonshadeError
+from ..gl.errors import ShaderError
+from .options import SHADER_FILES
 
 #: exit status of an unexpected exception (EX_SOFTWARE of sysexits.h)
 INTERNAL_ERROR = 70
@@ -40,6 +42,15 @@ class _Group(click.Group):
     """Turns toonshade's own errors, click's usage errors and file-system errors
     into one clear line and exit code 2, anything else into one line and exit
     70 (``--debug`` anywhere on the command line: the traceback)."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except ShaderError as exc:                 # the driver knows no file names: the command's shader files
+            path = ctx.meta.get(SHADER_FILES, {}).get(exc.stage)
+            if exc.source is not None or path is None:
+                raise
+            raise ShaderError(exc.stage, exc.line, exc.column, exc.message, str(path), exc.log) from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:

@@ -156,6 +156,10 @@ def render_options(command):
     return load_options(command)
 
 
+#: click's shared ``ctx.meta`` key of the command's shader files (stage -> path), for errors to name
+SHADER_FILES = "toonshade.shader_files"
+
+
 def _read_shader(path: Path) -> str:
     from ..gl.errors import ShaderError
     try:
@@ -211,6 +215,7 @@ def render_kwargs(options: dict) -> dict:
     }
     kwargs.update(kwargs_turn)
     if vs_path is not None:
+        click.get_current_context().meta[SHADER_FILES] = {"vertex": vs_path, "fragment": fs_path}
         kwargs["vertex_shader"] = _read_shader(vs_path)
         kwargs["fragment_shader"] = _read_shader(fs_path)
     else:

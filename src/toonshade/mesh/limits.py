@@ -47,6 +47,12 @@ MAX_MATERIALS = 1024
 MAX_TEXTURE_PIXELS = 8192 * 8192
 
 
+#: The most tokens a user's shader may become after the preprocessor (the thesis's
+#: shaders are a few hundred; nested macros can multiply a few hundred bytes into
+#: millions, which a driver's compiler takes gigabytes and minutes over).
+MAX_SHADER_TOKENS = 100_000
+
+
 class TextureTooLarge(ValueError):
     """A texture over :data:`MAX_TEXTURE_PIXELS` (the readers name the file and the place)."""
 

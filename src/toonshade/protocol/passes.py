@@ -45,6 +45,7 @@ import numpy as np
 
 from ..camera import orthographic, translation
 from ..gl.dialect import translate
+from ..gl.preprocess import check_user_source
 from ..gl import state as gl_state
 from ..gl.program import compile_program, write_matrix
 from ..gl.resources import release_program
@@ -122,6 +123,8 @@ def compile_user_program(ctx: moderngl.Context, vertex_shader: str, fragment_sha
     with lines in the user's text."""
     if not isinstance(vertex_shader, str) or not isinstance(fragment_shader, str):
         raise TypeError("vertex_shader and fragment_shader are GLSL source text (str)")
+    check_user_source(vertex_shader, "vertex", vertex_name)
+    check_user_source(fragment_shader, "fragment", fragment_name)
     vs, v_off = translate(vertex_shader, "vertex", VERTEX_PREFIX)
     fs, f_off = translate(fragment_shader, "fragment", FRAGMENT_PREFIX)
     return compile_program(ctx, vs, fs, vertex_offset=v_off, fragment_offset=f_off,
@@ -134,6 +137,8 @@ def compile_mesh_pass_program(ctx: moderngl.Context, vertex_shader: str,
                               fragment_shader: str) -> moderngl.Program | None:
     """The build of a user program for passes 1 and 2 (see the module
     docstring), or None when it does not compile."""
+    check_user_source(vertex_shader, "vertex")
+    check_user_source(fragment_shader, "fragment")
     vs, _ = translate(vertex_shader, "vertex", VERTEX_PREFIX)
     fs, _ = translate(fragment_shader, "fragment", FRAGMENT_PREFIX + ZERO_SAMPLING)
     try:
