@@ -252,3 +252,37 @@ def test_a_mesh_without_normals_draws_faceted(renderer):
     assert np.abs(a.astype(int) - b.astype(int)).max() <= 1
     smooth = renderer.render(s, style="diffuse", size=(64, 64), camera="fit")
     assert np.abs(a.astype(int) - smooth.astype(int)).max() > 10            # faceted, not the smooth sphere
+
+
+OUT_OF_MEMORY = """
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, 3 * 2**30))
+import toonshade
+from toonshade.render import RenderError
+mesh = toonshade.examples.load("spot")
+with toonshade.Renderer(64, 64) as r:
+    side = min(r.max_size, 16384)
+    try:
+        r.render(mesh, "cel", size=(side, side))
+        print("drawn")
+    except RenderError as exc:
+        print("refused:", exc)
+    print("small:", r.render(mesh, "cel").shape)
+"""
+
+
+def test_a_frame_beyond_memory_is_a_clear_error_and_the_renderer_goes_on():
+    """Under a 3 GB address-space limit a 16384² cel frame does not fit on llvmpipe: a RenderError
+    naming the size (not an internal error), after which the same Renderer draws a small frame."""
+    import subprocess
+    import sys
+    run = subprocess.run([sys.executable, "-c", OUT_OF_MEMORY], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    lines = run.stdout.splitlines()
+    assert lines[-1] == "small: (64, 64, 4)", run.stdout
+    with Renderer(8, 8) as r:
+        device = r.device
+    if "llvmpipe" in device:
+        assert lines[0].startswith("refused: a 16384x16384 frame does not fit in"), lines[0]
+    else:
+        assert lines[0] == "drawn" or lines[0].startswith("refused: a 16384x16384 frame does not fit in"), lines[0]

@@ -10,6 +10,12 @@ class ToonshadeError(Exception):
     """Base class of every error toonshade raises on purpose."""
 
 
+def one_line(text: object, limit: int = 400) -> str:
+    """A message on one line, at most ``limit`` characters."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[:limit - 3] + "..."
+
+
 def read_text(path, error: type[Exception]) -> str:
     """The text of a UTF-8 file the user named, or ``error`` with one line
     naming it: "<path>: not UTF-8 text" or "<path>: cannot read: <reason>"."""

@@ -11,6 +11,7 @@ threads at once.
 from __future__ import annotations
 
 import weakref
+from contextlib import contextmanager
 from dataclasses import replace as _replace
 from importlib import resources
 from typing import Any
@@ -24,7 +25,7 @@ from .gl.context import create_context, current, describe, max_size
 from .gl.meshbuffers import MeshCache
 from .gl.program import ShaderLibrary
 from .image import downsample
-from .errors import ToonshadeError
+from .errors import ToonshadeError, one_line
 from .mesh.mesh import Mesh
 from .styles import GPU, Scene, Style, StyleError, Target, parse_color, parse_vector, resolve_style
 
@@ -195,17 +196,18 @@ class Renderer:
             style_obj = _replace(style_obj, **changes)
         target_size = (out_size[0] * ssaa, out_size[1] * ssaa)
 
-        with current(self.ctx):
-            buffers = self.meshes.get(mesh)
-            scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa,
-                                roll, zoom)
-            target = self._target_for(target_size)
-            target.use()
-            self._reset_state()
-            self._pipeline(style_obj).draw(scene, target, style_obj)
-            data = target.fbo.read(components=4, alignment=1)
-        img = np.frombuffer(data, dtype=np.uint8).reshape(target_size[1], target_size[0], 4)[::-1]
-        img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
+        with _out_of_memory(target_size):
+            with current(self.ctx):
+                buffers = self.meshes.get(mesh)
+                scene = self._scene(mesh, buffers, style_obj, camera, yaw, pitch, transparent, target_size, ssaa,
+                                    roll, zoom)
+                target = self._target_for(target_size)
+                target.use()
+                self._reset_state()
+                self._pipeline(style_obj).draw(scene, target, style_obj)
+                data = target.fbo.read(components=4, alignment=1)
+            img = np.frombuffer(data, dtype=np.uint8).reshape(target_size[1], target_size[0], 4)[::-1]
+            img = downsample(img, ssaa) if ssaa > 1 else np.ascontiguousarray(img)
         return img
 
     def scene_camera(self, mesh: Mesh, style: str | Style = DEFAULT_STYLE, *, yaw: float = 0.0, pitch: float = 0.0,
@@ -373,6 +375,25 @@ class Renderer:
 
     def __repr__(self) -> str:
         return f"Renderer({self.width}x{self.height}, {'closed' if self._closed else self.device})"
+
+
+#: what drivers say when an image's buffers do not fit (llvmpipe: the attachment it could not allocate)
+_NO_MEMORY = ("out of memory", "not complete", "cannot allocate")
+
+
+@contextmanager
+def _out_of_memory(size):
+    """A frame too large for the memory here: a RenderError saying so, not an internal error."""
+    try:
+        yield
+    except MemoryError:
+        raise RenderError(f"a {size[0]}x{size[1]} frame does not fit in memory here: "
+                          f"use a smaller --size or --ssaa") from None
+    except moderngl.Error as exc:
+        if not any(words in str(exc).lower() for words in _NO_MEMORY):
+            raise
+        raise RenderError(f"a {size[0]}x{size[1]} frame does not fit in this GL driver's memory "
+                          f"({one_line(str(exc), 120)}): use a smaller --size or --ssaa") from None
 
 
 def _warn_about_framing(mesh, cam: Camera, model, aspect: float, name: str) -> None:

@@ -15,7 +15,7 @@ import warnings
 
 import click
 
-from ..errors import ToonshadeError
+from ..errors import ToonshadeError, one_line
 from ..gl.errors import ShaderError
 from .options import SHADER_FILES
 
@@ -24,12 +24,6 @@ INTERNAL_ERROR = 70
 #: errors of the file system that are the user's to fix, not ours
 _USER_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EACCES, errno.EPERM, errno.EROFS, errno.EFBIG,
                 errno.ENOENT, errno.ENOTDIR, errno.EISDIR, errno.ENAMETOOLONG, errno.EEXIST}
-
-
-def one_line(text: object, limit: int = 400) -> str:
-    """A message on one line, at most ``limit`` characters."""
-    line = " ".join(str(text).split())
-    return line if len(line) <= limit else line[:limit - 3] + "..."
 
 
 def _os_error_line(exc: OSError) -> str:
