@@ -214,3 +214,24 @@ def test_sample_turntable_for_people_to_look_at(artifacts):
     assert result.exit_code == 0, result.stderr
     with Image.open(out) as gif:
         assert gif.n_frames == 24 and gif.info["loop"] == 0
+
+
+@pytest.mark.parametrize("target", ["spin.gif", "frames/"])
+def test_sigterm_leaves_no_unfinished_file(tmp_path, target):
+    """A turntable ended by SIGTERM (a scheduler's stop, `timeout`) removes its hidden
+    unfinished file or folder, and exits 128 + 15."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    exe = [sys.executable, "-c", "from toonshade.cli import main; main()"]
+    proc = subprocess.Popen(exe + ["turntable", "--example", "spot", "--size", "200x200", "--frames", "100000",
+                                   "-o", str(tmp_path / target)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while not any(p.name.startswith(".") for p in tmp_path.iterdir()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.5)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+    assert list(tmp_path.iterdir()) == []

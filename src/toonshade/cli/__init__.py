@@ -9,7 +9,9 @@ place; 70 an internal error (a bug: one line, or the traceback with
 from __future__ import annotations
 
 import errno
+import signal
 import sys
+import threading
 import traceback
 import warnings
 
@@ -51,6 +53,8 @@ class _Group(click.Group):
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         args = list(sys.argv[1:] if args is None else args)
         warnings.showwarning = _show_warning
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, _terminated)
         debug = "--debug" in args[:args.index("--")] if "--" in args else "--debug" in args
         if debug:
             args.remove("--debug")
@@ -85,6 +89,11 @@ class _Group(click.Group):
             click.echo(_internal_line(exc), err=True)
             sys.exit(INTERNAL_ERROR)
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _terminated(signum, frame) -> None:
+    """SIGTERM ends the command as an exception would: writers remove their unfinished files."""
+    raise SystemExit(128 + signum)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
