@@ -346,3 +346,26 @@ def test_batch_stems_stay_inside_outdir_names_never_collide_and_svg_alone_works(
     own.write_text(f"model,name\n{models / 'spot.obj'},manifest.jsonl\n")
     res = cli(own, "-o", tmp_path / "out3", "--styles", "ink", "--views", "1", "--size", "48x48")
     assert res.exit_code == 2 and "the manifest's own file name" in res.output
+
+
+def test_resume_draws_a_changed_model_again(tmp_path):
+    """The resume key holds the model's bytes (its hash): a model edited in place, same name,
+    same options, is drawn again and its row gets the new hash; an untouched one is kept."""
+    import hashlib
+    folder = tmp_path / "models"
+    folder.mkdir()
+    src = toonshade.examples.path("teapot")
+    shutil.copy(src, folder / "a.obj")
+    shutil.copy(src, folder / "b.obj")
+    out = tmp_path / "out"
+    args = [folder, "-o", out, "--styles", "cel", "--views", "1", "--size", SIZE]
+    assert cli(*args).exit_code == 0
+    stamp = {p.parent.parent.name: p.stat().st_mtime_ns for p in out.rglob("*.png")}
+    text = (folder / "a.obj").read_text().replace("v ", "v  ", 1)       # same geometry, other bytes
+    (folder / "a.obj").write_text(text)
+    res = cli(*args, "--resume")
+    assert res.exit_code == 0, res.output
+    now = {p.parent.parent.name: p.stat().st_mtime_ns for p in out.rglob("*.png")}
+    assert now["b"] == stamp["b"] and now["a"] != stamp["a"], (stamp, now)
+    rows = {Path(r["model"]).name: r for r in map(json.loads, (out / "manifest.jsonl").read_text().splitlines())}
+    assert rows["a.obj"]["model_sha256"] == hashlib.sha256(text.encode()).hexdigest()

@@ -105,11 +105,12 @@ def test_every_model_is_centred_and_fills_the_frame(tmp_path, sheets, preset):
 
 
 def test_the_fit_camera_fills_what_it_says(tmp_path):
-    """The share is the one FIT_FILL states (lines add a pixel or two)."""
+    """The share is the one README states, 85 %, and FIT_FILL holds (lines add a pixel or two)."""
+    assert FIT_FILL == 0.85
     result, img = render(tmp_path, ("example", "teapot"), "--style", "diffuse")
     assert result.exit_code == 0, result.output
     x0, x1, y0, y1 = box_of(img)
-    assert max((x1 - x0) / SIZE[0], (y1 - y0) / SIZE[1]) == pytest.approx(FIT_FILL, abs=0.01)
+    assert max((x1 - x0) / SIZE[0], (y1 - y0) / SIZE[1]) == pytest.approx(0.85, abs=0.01)
 
 
 @pytest.mark.skipif(not FIXTURES, reason="../shared/models is absent on this machine")

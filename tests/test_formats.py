@@ -903,3 +903,21 @@ def test_the_fixtures_are_seen_from_a_side_that_shows_them(name):
     mid = 0.5 * (lo[2] + hi[2])
     assert (top[:, 2] > mid).mean() > 0.5 or name != "classic/spot.obj"
     assert mesh.front.turned == (name == "classic/spot.obj")
+
+
+@pytest.mark.parametrize("turn, split", [(35.0, False), (45.0, True)])
+def test_auto_normals_split_at_40_degrees(tmp_path, turn, split):
+    """normals="auto" on a file without normals smooths across an edge whose faces turn by
+    35° and keeps one of 45° sharp: the crease angle README states, 40°."""
+    half = np.radians(turn) / 2
+    s, c = np.sin(half), np.cos(half)
+    # a roof: two strips meeting along the z axis, their normals `turn` degrees apart
+    v = np.array([[0, 0, 0], [0, 0, 1], [-c, -s, 0], [-c, -s, 1], [c, -s, 0], [c, -s, 1]], dtype=float)
+    faces = np.array([[0, 2, 1], [1, 2, 3], [0, 1, 4], [1, 5, 4]])
+    path = tmp_path / "roof.off"
+    path.write_text("OFF\n6 4 0\n" + "".join(f"{x} {y} {z}\n" for x, y, z in v)
+                    + "".join(f"3 {a} {b} {d}\n" for a, b, d in faces))
+    mesh = toonshade.load(path, up="y", normals="auto")
+    ridge = np.abs(mesh.positions[:, :2]).max(axis=1) < 1e-9
+    normals = np.unique(np.round(mesh.normals[ridge], 6), axis=0)
+    assert len(normals) == (2 if split else 1), normals

@@ -400,3 +400,29 @@ def test_a_non_finite_material_colour_is_refused_with_its_line(tmp_path):
     (tmp_path / "n.obj").write_text("mtllib n.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")
     with pytest.raises(toonshade.ModelError, match=r"^n.mtl: line 2: 'Kd' needs finite numbers$"):
         toonshade.load(tmp_path / "n.obj")
+
+
+def test_side_files_stay_inside_their_folder(tmp_path):
+    """FolderFiles (the studio's side files) serves regular files inside its folder: a symbolic
+    link out of it, '..', an absolute name or a folder is nothing; a link inside it is followed."""
+    from toonshade.mesh.sidefiles import FolderFiles
+    secret = tmp_path / "secret.mtl"
+    secret.write_text("newmtl leaked\nKd 1 0 0\n")
+    folder = tmp_path / "model"
+    (folder / "sub").mkdir(parents=True)
+    (folder / "own.mtl").write_text("newmtl own\n")
+    (folder / "out.mtl").symlink_to(secret)
+    (folder / "sub" / "up.mtl").symlink_to("../../secret.mtl")
+    (folder / "in.mtl").symlink_to("own.mtl")
+    files = FolderFiles(folder)
+    assert files("own.mtl") == b"newmtl own\n" and files("in.mtl") == b"newmtl own\n"
+    assert FolderFiles(tmp_path)("secret.mtl") is not None          # (what the links point at is readable)
+    for name in ("out.mtl", "sub/up.mtl", "../secret.mtl", str(secret), "sub", "sub/../../secret.mtl"):
+        assert files(name) is None, name
+    assert FolderFiles(folder, max_bytes=5)("own.mtl") is None
+    obj = b"mtllib out.mtl\nusemtl leaked\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+    with pytest.warns(UserWarning, match="out.mtl"):
+        mesh = toonshade.load(obj, format="obj", side_files=FolderFiles(folder))
+    assert [m.color for m in mesh.materials] != [(1.0, 0.0, 0.0)]
+    served = toonshade.load(obj.replace(b"out.mtl", b"secret.mtl"), format="obj", side_files=FolderFiles(tmp_path))
+    assert [m.color for m in served.materials] == [(1.0, 0.0, 0.0)]     # what a leak would have drawn
