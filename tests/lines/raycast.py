@@ -97,7 +97,7 @@ def hidden_drawn(preview, mesh, model, view, proj, size, margin_px: float = 0.5,
     frame = lines.prepare(mesh, model, view, proj, size, **params)
     depth = preview.depth.render(mesh, frame.projector.mvp, size)
     p, pr = frame.params, frame.projector
-    pieces = visibility.classify(frame.segments, pr, depth, step=p.step, reach=p.reach, bias=p.bias,
+    pieces = visibility.classify(frame.segments, pr, depth, step=p.step, reach=p.reach,
                                  jump=p.jump, samples=frame.samples, visible_only=True)
     if len(pieces) == 0:
         return 0.0, np.zeros((0, 2))

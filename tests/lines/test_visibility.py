@@ -66,7 +66,7 @@ def test_contour_never_hidden_by_its_own_faces(preview):
     pieces, _ = _pieces(preview, m, *front_view(), kinds=(CONTOUR,))
     assert len(pieces) > 100 and pieces.visible.all()
     # the naive test (no neighbourhood, no bias) hides much of it: the rule matters
-    naive, _ = _pieces(preview, m, *front_view(), kinds=(CONTOUR,), reach=0.0, bias=0.0, max_tan=0.0,
+    naive, _ = _pieces(preview, m, *front_view(), kinds=(CONTOUR,), reach=0.0, max_tan=0.0,
                        min_run=0.0, jump=0.0)
     assert (~naive.visible).sum() > 0.2 * len(naive)
 

@@ -87,7 +87,6 @@ class LineParams:
     seed: int                           # the style's noise seed
     step: float = 1.5                   # visibility samples at least this often
     reach: float = 1.0                  # visibility neighbourhood radius
-    bias: float = 1.0                   # depth bias in pixel footprints (plus reach x tan of the angle)
     jump: float = 3.0                   # a contour shows where what it hides lies this many footprints deeper
 
     def __post_init__(self) -> None:
@@ -139,7 +138,7 @@ class LineFrame:
         self.segments = _features.find_segments(self.topology, self.eye, params.kinds())
         #: the segments' visibility samples and the depth each must see (no depth needed yet)
         self.samples = _visibility.sample(self.segments, self.projector, step=params.step, reach=params.reach,
-                                          bias=params.bias, jump=params.jump, topology=self.topology)
+                                          jump=params.jump, topology=self.topology)
         self.stroke_style = params.stroke_style()
         # model units per pixel: the noise cell of pressure and wobble (else unused)
         shaped = self.stroke_style.pressure > 0 or self.stroke_style.wobble > 0
@@ -173,7 +172,7 @@ class LineFrame:
         if scale is None:
             scale = depth.shape[1] / self.size[0] if depth is not None and origin == (0, 0) else 1.0
         pieces = _visibility.classify(self.segments, self.projector, depth, scale=float(scale), origin=origin,
-                                      step=p.step, reach=p.reach, bias=p.bias, jump=p.jump, samples=self.samples,
+                                      step=p.step, reach=p.reach, jump=p.jump, samples=self.samples,
                                       visible_only=p.hidden == "off")
         polylines = _chain.chain(pieces, p.chain_gap, p.min_length)
         proj = self.projector

@@ -29,10 +29,10 @@ by what the sample lies on:
   visible when some depth within ``reach`` of it lies at or beyond its own
   depth less a bias (the nearest-depth rule of lines.md), and only within
   ``agree`` pixels of a polygonal-contour sample that is seen. The bias is
-  ``bias`` pixel footprints at the sample's depth, plus ``reach`` footprints
-  times the tangent of the angle at which the surface is seen, the tangent
-  capped at ``max_tan``; a contour also needs what it hides ``jump``
-  footprints deeper.
+  ``reach`` footprints times the tangent of the angle at which the surface
+  is seen, the tangent capped at ``max_tan`` (a constant part, a footprint
+  more, changed no stroke on any model once the faces' own depth decided the
+  static edges); a contour also needs what it hides ``jump`` footprints deeper.
 
 All of that but the depth itself is known before the depth pass ends
 (:func:`sample`, run by :func:`toonshade.lines.prepare`): the samples'
@@ -181,7 +181,7 @@ class Samples:
                                            #  show (A,), whether a contour (A,), the topology): see _on_faces
 
 
-def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
+def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float = 1.0,
            max_tan: float = 4.0, jump: float = 3.0, max_samples: int = 512, depth_test: bool = True,
            topology=None) -> Samples:
     """Sample ``segs`` for :func:`classify` (see the module): the samples'
@@ -221,7 +221,7 @@ def sample(segs: Segments, proj: Projector, *, step: float = 1.5, reach: float =
     # segment), turned into a window depth (monotonic in eye depth), capped
     # at 1 (the empty background is seen past everything); behind: never
     # seen (2).
-    coef = -(bias + reach * np.minimum(segs.tan, max_tan))
+    coef = -(reach * np.minimum(segs.tan, max_tan))
     if jump > 0:
         coef = np.where(segs.tan < EDGE_ON, coef, np.maximum(coef, jump))
     per_depth = float(proj.footprint(np.ones(1))[0])               # footprint per unit of eye depth (or fixed)
@@ -364,7 +364,7 @@ def _changes(vis: np.ndarray, drop: np.ndarray | None) -> np.ndarray:
 
 
 def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale: float = 1.0,
-             origin: tuple[int, int] = (0, 0), step: float = 1.5, reach: float = 1.0, bias: float = 1.0,
+             origin: tuple[int, int] = (0, 0), step: float = 1.5, reach: float = 1.0,
              max_tan: float = 4.0, min_run: float = 2.5, jump: float = 3.0, max_samples: int = 512,
              samples: Samples | None = None, visible_only: bool = False, agree: float = AGREE,
              topology=None) -> Pieces:
@@ -379,7 +379,7 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
     sample needs no projection of its own; a cut's screen fraction is turned
     back into the segment's own fraction only where visibility changes."""
     if samples is None or (depth is not None and samples.sid is None):
-        samples = sample(segs, proj, step=step, reach=reach, bias=bias, max_tan=max_tan, jump=jump,
+        samples = sample(segs, proj, step=step, reach=reach, max_tan=max_tan, jump=jump,
                          max_samples=max_samples, depth_test=depth is not None, topology=topology)
     segs, c, q0, q1 = samples.segs, samples.clip, samples.q0, samples.q1
     s = len(segs)
