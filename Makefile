@@ -19,6 +19,7 @@ demo: $(STAMPS)/system-runtime $(STAMPS)/venv-core
 	@echo "make demo: done. Run toonshade as $(VENV)/bin/toonshade, or after 'source $(VENV)/bin/activate' as toonshade"
 
 test: $(STAMPS)/system-test $(STAMPS)/venv $(STAMPS)/npm
+	@$(VENV)/bin/ruff check --quiet src tests bench examples
 	@$(VPY) -m pytest -q
 
 $(STAMPS)/system-runtime: scripts/system-deps.sh

@@ -33,7 +33,6 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")     # forked children must not inherit BLAS threads
 
 import argparse
-import base64
 import io
 import json
 import random

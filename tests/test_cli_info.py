@@ -62,8 +62,8 @@ def test_info_bad_model_exits_2_with_one_line(tmp_path):
     result = run(tmp_path / "t.stl")
     assert result.exit_code == 2
     assert result.stderr.strip().splitlines() == [
-        f"toonshade: t.stl: triangle 18 (byte 984): truncated binary STL: the header says 894 triangles "
-        f"(44,784 bytes), the file has 1,000 bytes"]
+        "toonshade: t.stl: triangle 18 (byte 984): truncated binary STL: the header says 894 triangles "
+        "(44,784 bytes), the file has 1,000 bytes"]
     assert result.stdout == ""
 
 

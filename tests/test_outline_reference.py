@@ -4,7 +4,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import toonshade
 from toonshade.camera import look_at, perspective
 from toonshade.mesh import Mesh
 

@@ -23,7 +23,7 @@ from click.testing import CliRunner
 
 import toonshade
 from toonshade.cli import main
-from toonshade.export.svg import (Line, centerline_d, merge_lines, outline_d, page_layout, parse_paper, save_svg,
+from toonshade.export.svg import (Line, centerline_d, merge_lines, page_layout, parse_paper, save_svg,
                                   sort_lines, style_svg_options, svg_text, travel)
 from toonshade.export.base import ExportError
 from toonshade.image import save_png
@@ -31,7 +31,7 @@ from toonshade.lines.strokes import Strokes
 from toonshade.styles import apply_overrides, resolve_style
 
 from conftest import ARTIFACTS, chromium_or_skip, shared_path
-from svg_check import NS, centerline_points, check_svg, check_structure, groups, parse, paths
+from svg_check import NS, centerline_points, check_svg, groups, paths
 from lines.meshes import cube
 
 MODELS = {"monkey": ("thesis", "monkey.json"), "bunny": ("classic", "bunny.ply"),
@@ -445,7 +445,7 @@ def test_turntable_writes_one_svg_per_frame(tmp_path, renderer):
     mesh = toonshade.examples.load("spot")
     style = resolve_style("ink")
     for k, name in enumerate(names):
-        root = check_svg(out / name)
+        check_svg(out / name)
         # frame k is the drawing of the strokes at the turntable's angle (one turn over 3 frames, sphere camera)
         strokes = renderer.strokes(mesh, style=style, size=(160, 120), yaw=2 * math.pi * k / 3, camera="sphere")
         text, rep = svg_text(strokes, **style_svg_options(style))

@@ -126,9 +126,9 @@ def test_placed_triangles_count_against_max_triangles():
 
 
 def test_component_cycle_refused():
-    model = (f'<resources><object id="1" type="model"><components><component objectid="2"/></components></object>'
-             f'<object id="2" type="model"><components><component objectid="1"/></components></object></resources>'
-             f'<build><item objectid="1"/></build>')
+    model = ('<resources><object id="1" type="model"><components><component objectid="2"/></components></object>'
+             '<object id="2" type="model"><components><component objectid="1"/></components></object></resources>'
+             '<build><item objectid="1"/></build>')
     with pytest.raises(ModelError, match=r"line 1, column \d+: object '1' contains itself \(a cycle of components\)"):
         load(archive(model))
 

@@ -11,8 +11,8 @@ __version__ = "0.1.0"
 _LAZY = {"save_svg": ("export.svg", "save_svg"), "batch": ("batching", "batch"), "Viewer": ("notebook", "Viewer"),
          "show": ("notebook", "show"), "examples": ("examples", None)}
 
-__all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError", "ToonshadeError",
-           "load", "save_png", "__version__", *_LAZY]
+__all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError",  # noqa: PLE0604
+           "ToonshadeError", "load", "save_png", "__version__", *_LAZY]              # (_LAZY's keys are names)
 
 
 def __getattr__(name: str):

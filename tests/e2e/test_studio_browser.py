@@ -125,7 +125,7 @@ def test_the_top_bar_picks_the_thesis_protocol_shaders_and_long_lines_wrap(page)
 
 def test_shader_error_shows_line_and_keeps_last_image_then_fix_updates(page, screenshots):
     good = decode(frame_src(page))
-    editor = fragment_editor(page)
+    fragment_editor(page)
     line = page.locator(".ts-fragment .cm-line", has_text="baseColor = vec3").first
     line.click()
     page.keyboard.press("End")

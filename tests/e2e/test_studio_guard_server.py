@@ -58,7 +58,7 @@ def test_a_websocket_from_another_origin_is_refused_by_the_real_server(server):
     assert upgrade(server.port, "http://evil.example").startswith("HTTP/1.1 403")
     assert upgrade(server.port, f"http://localhost:{server.port}", host="attacker.example").startswith("HTTP/1.1 403")
     assert upgrade(server.port, f"http://127.0.0.1:{server.port}").startswith("HTTP/1.1 101")
-    head = raw(server.port, f"GET / HTTP/1.1\r\nHost: attacker.example\r\nConnection: close\r\n\r\n")
+    head = raw(server.port, "GET / HTTP/1.1\r\nHost: attacker.example\r\nConnection: close\r\n\r\n")
     assert head.startswith("HTTP/1.1 400")
     head = raw(server.port, f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{server.port}\r\nConnection: close\r\n\r\n")
     assert head.startswith("HTTP/1.1 200") and "x-frame-options: deny" in head.lower()

@@ -2,7 +2,6 @@
 tests/_artifacts/lines/ to look at; litter and black ink measured."""
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from toonshade.image import save_png

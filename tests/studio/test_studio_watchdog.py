@@ -165,7 +165,8 @@ async def test_an_upload_from_a_page_no_browser_connects_to_is_freed(tmp_path):
         ghost = next(s for s in studio.sessions if s.model.name == "big.obj")
         assert ghost.stats.frames == 0, "a page nobody looks at is not rendered"
         mesh = weakref.ref(ghost.model.mesh)
-        await until(lambda: ghost.closed and client.is_deleted, timeout=10, what="the page to be closed")
+        await until(lambda: ghost.closed and client.is_deleted, timeout=10,  # noqa: F821  (deleted below)
+                    what="the page to be closed")
         assert studio.sessions == {tab}
         del ghost, client, upload
         for _ in range(20):

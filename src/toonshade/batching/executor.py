@@ -5,7 +5,6 @@ the same jobs; ``results(jobs)`` yields ``(index, rows, stats)`` as jobs finish.
 from __future__ import annotations
 
 import multiprocessing
-import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 

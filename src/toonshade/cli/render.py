@@ -68,7 +68,6 @@ def svg_drawing(renderer, mesh, kwargs: dict, options: dict, size: tuple[int, in
                 roll=None):
     """(text, report) of the SVG of one frame: the strokes of ``Renderer.strokes``
     with the style's colours, opacity and hidden mode, the command's SVG options."""
-    from dataclasses import replace
     from ..export.svg import style_svg_options, svg_text
     style = kwargs["style"]
     opts = style_svg_options(style)

@@ -8,7 +8,6 @@ STL, OFF), the geometry decides between Y and Z (:func:`default_up`).
 """
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np

@@ -110,7 +110,7 @@ class StudioPage:
 
     # -- layout
     async def build(self) -> None:
-        studio, client = self.studio, self.client
+        studio = self.studio
         ui.add_css(CSS)
         ui.add_body_html(JS)
         bid = browser_id()

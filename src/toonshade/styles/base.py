@@ -107,7 +107,6 @@ if TYPE_CHECKING:                         # pragma: no cover
     from ..camera import Camera
     from ..gl.meshbuffers import MeshBuffers
     from ..mesh.mesh import Mesh
-    from ..gl.program import ShaderLibrary
 
 Color = tuple[float, float, float]
 
