@@ -93,3 +93,54 @@ async def test_beyond_loopback_every_request_needs_the_token_and_the_workspace_i
     from toonshade.studio.config import workspace_root
     assert workspace_root(other) != workspace_root(config)
     assert workspace_root(StudioConfig(workspace=tmp_path / "ws")) == tmp_path / "ws"
+
+
+async def _status(guard, query: bytes, client: str) -> int:
+    sent = []
+
+    async def receive():
+        return {"type": "http.request", "body": b"", "more_body": False}
+
+    async def send(message):
+        sent.append(message)
+    scope = {"type": "http", "method": "GET", "path": "/", "query_string": query, "client": (client, 40000),
+             "headers": [(b"host", b"127.0.0.1:8765")]}
+    await guard(scope, receive, send)
+    return next(m["status"] for m in sent if m["type"] == "http.response.start")
+
+
+async def test_token_guesses_are_throttled_per_address(monkeypatch):
+    """MAX_GUESSES wrong tokens from one address within the window: that address is refused (429)
+    without a compare, even with the right token, until the window has passed; others go on."""
+    from toonshade.studio import guard as guard_module
+    from toonshade.studio.guard import GUESS_WINDOW_S, MAX_GUESSES, RequestGuard
+
+    async def app(scope, receive, send):
+        await send({"type": "http.response.start", "status": 200, "headers": []})
+        await send({"type": "http.response.body", "body": b""})
+    now = [1000.0]
+    monkeypatch.setattr(guard_module.time, "monotonic", lambda: now[0])
+    token = "k3y-0123456789-abcdef"
+    guard = RequestGuard(app, host="0.0.0.0", port=8765, token=token)
+    for k in range(MAX_GUESSES):
+        assert await _status(guard, b"token=guess%d" % k, "10.0.0.7") == 403
+    assert await _status(guard, b"token=" + token.encode(), "10.0.0.7") == 429
+    assert await _status(guard, b"", "10.0.0.7") == 429
+    assert await _status(guard, b"token=" + token.encode(), "10.0.0.8") == 302       # another address
+    now[0] += GUESS_WINDOW_S + 1
+    assert await _status(guard, b"token=" + token.encode(), "10.0.0.7") == 302
+    # visits without a token are no guesses
+    for _ in range(3 * MAX_GUESSES):
+        assert await _status(guard, b"", "10.0.0.9") == 403
+    assert await _status(guard, b"token=" + token.encode(), "10.0.0.9") == 302
+
+
+def test_a_short_token_is_refused():
+    from click.testing import CliRunner
+    from toonshade.cli import main
+    from toonshade.studio.guard import MIN_TOKEN_CHARS, RequestGuard
+    with pytest.raises(ValueError, match=f"give at least {MIN_TOKEN_CHARS}"):
+        RequestGuard(None, host="0.0.0.0", port=1, token="x" * (MIN_TOKEN_CHARS - 1))
+    RequestGuard(None, host="0.0.0.0", port=1, token="x" * MIN_TOKEN_CHARS)
+    r = CliRunner().invoke(main, ["studio", "--token", "a", "--no-browser"])
+    assert r.exit_code == 2 and "a token of 1 characters is guessed" in r.output

@@ -28,6 +28,16 @@ def require_studio_extra() -> None:
                                     f"{INSTALL_HINT}") from None
 
 
+def _token(ctx, param, value):
+    if value is None:
+        return None
+    from ..studio.guard import check_token
+    try:
+        return check_token(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
 def _size(ctx, param, value):
     try:
         return parse_size(value)
@@ -39,8 +49,8 @@ def _size(ctx, param, value):
 @click.argument("model", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--host", default=DEFAULT_HOST, show_default=True,
               help="Address to listen on. Anything but a loopback address lets others run shaders here.")
-@click.option("--token", default=None, metavar="TOKEN",
-              help="Require this token of every browser (?token=TOKEN once, then a cookie). "
+@click.option("--token", default=None, metavar="TOKEN", callback=_token,
+              help="Require this token (16 characters or more) of every browser (?token=TOKEN once, then a cookie). "
                    "Generated and printed when --host is not a loopback address.")
 @click.option("--port", default=DEFAULT_PORT, show_default=True, type=click.IntRange(1, 65535))
 @click.option("--no-browser", is_flag=True, help="Do not open a browser.")

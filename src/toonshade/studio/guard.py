@@ -26,6 +26,7 @@ import hashlib
 import hmac
 import ipaddress
 import secrets
+import time
 from http.cookies import SimpleCookie
 from urllib.parse import parse_qsl, urlencode, urlsplit
 
@@ -39,8 +40,26 @@ SECURITY_HEADERS = [
 ]
 
 
+#: the shortest --token accepted (a short token is guessed; a generated one has 32 characters)
+MIN_TOKEN_CHARS = 16
+#: wrong tokens one client address may present within GUESS_WINDOW_S before it is refused
+#: without a compare until the window has passed (guessing, not a mistyped URL)
+MAX_GUESSES = 10
+GUESS_WINDOW_S = 60.0
+#: client addresses whose wrong guesses are remembered (the oldest forgotten first)
+GUESSERS_KEPT = 4096
+
+
 def new_token() -> str:
     return secrets.token_urlsafe(24)
+
+
+def check_token(token: str) -> str:
+    """A user's --token, refused (ValueError) when shorter than MIN_TOKEN_CHARS."""
+    if len(token) < MIN_TOKEN_CHARS:
+        raise ValueError(f"a token of {len(token)} characters is guessed: give at least {MIN_TOKEN_CHARS}, "
+                         f"or leave --token out for a generated one")
+    return token
 
 
 def split_host(value: str) -> tuple[str, str | None]:
@@ -93,8 +112,9 @@ class RequestGuard:
     def __init__(self, app, *, host: str, port: int, token: str | None = None, extra_hosts: tuple[str, ...] = ()):
         self.app = app
         self.hosts = HostPolicy(host, extra_hosts)
-        self.token = token
+        self.token = check_token(token) if token is not None else None
         self.cookie_name = f"toonshade-token-{port}"
+        self.guesses: dict[str, list[float]] = {}        # client address -> times of its wrong tokens
 
     async def __call__(self, scope, receive, send):
         kind = scope["type"]
@@ -113,6 +133,10 @@ class RequestGuard:
         set_cookie = None
         if self.token is not None:
             query = dict(parse_qsl(scope.get("query_string", b"").decode("latin-1"), keep_blank_values=True))
+            client = str((scope.get("client") or ("?",))[0])
+            if self._guessing(client):
+                return await self._refuse(kind, send, receive, 429, f"too many wrong tokens from this address: "
+                                                                     f"wait {GUESS_WINDOW_S:.0f} s")
             if self._has_cookie(headers):
                 pass
             elif hmac.compare_digest(query.get("token", "").encode("utf-8", "replace"), self.token.encode("utf-8")):
@@ -123,6 +147,8 @@ class RequestGuard:
                     location = (scope.get("root_path", "") + scope.get("path", "/")) + (f"?{rest}" if rest else "")
                     return await self._redirect(send, location, set_cookie)
             else:
+                if "token" in query or b"cookie" in headers:
+                    self._guessed(client)
                 return await self._refuse(kind, send, receive, 403, "this studio needs its token: open the URL "
                                                                      "it printed when it started (…/?token=…)")
         if kind == "websocket":
@@ -137,6 +163,26 @@ class RequestGuard:
             await send(message)
 
         return await self.app(scope, receive, with_headers)
+
+    def _recent(self, client: str) -> list[float]:
+        now = time.monotonic()
+        times = [t for t in self.guesses.get(client, ()) if now - t < GUESS_WINDOW_S]
+        if times:
+            self.guesses[client] = times
+        else:
+            self.guesses.pop(client, None)
+        return times
+
+    def _guessing(self, client: str) -> bool:
+        return len(self._recent(client)) >= MAX_GUESSES
+
+    def _guessed(self, client: str) -> None:
+        times = self._recent(client)
+        times.append(time.monotonic())
+        self.guesses.pop(client, None)
+        self.guesses[client] = times[-MAX_GUESSES:]          # the newest last: the oldest go first
+        while len(self.guesses) > GUESSERS_KEPT:
+            self.guesses.pop(next(iter(self.guesses)))
 
     def _same_origin(self, origin: str, host: str, scope) -> bool:
         try:
