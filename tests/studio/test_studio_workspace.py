@@ -151,3 +151,24 @@ def test_a_save_killed_at_any_step_leaves_shaders_and_workspace_json_agreeing(tm
         if finished:
             break
     assert k > 8, "every step of a save was interrupted once"
+
+
+def test_uploads_no_save_names_are_removed_once_old(tmp_path):
+    """A stored upload that no save names goes when the directory is next opened after
+    UNSAVED_MODEL_S; one a save names stays, and so does a recent one (a tab may show it)."""
+    import os
+    import time
+    from dataclasses import replace
+    from toonshade.studio.workspace import UNSAVED_MODEL_S
+    store = WorkspaceStore(tmp_path)
+    saved = store.store_model(b"solid saved\nendsolid\n", "saved.stl")
+    old = store.store_model(b"solid old\nendsolid\n", "old.stl")
+    fresh = store.store_model(b"solid fresh\nendsolid\n", "fresh.stl")
+    store.save(replace(ws("a"), model_name="saved.stl", model_text=None, model_hash=saved), "browser-a")
+    past = time.time() - UNSAVED_MODEL_S - 60
+    for digest, name in ((saved, "saved.stl"), (old, "old.stl")):
+        os.utime(store.model_path(digest, name), (past, past))
+    WorkspaceStore(tmp_path)
+    assert store.model_path(saved, "saved.stl").exists() and store.model_path(fresh, "fresh.stl").exists()
+    assert not store.model_path(old, "old.stl").exists()
+    assert store.read_model(saved, "saved.stl") == b"solid saved\nendsolid\n"

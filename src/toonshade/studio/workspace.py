@@ -18,7 +18,9 @@ directory is next opened.
 
 Models too large to keep as text (or binary formats) are stored once by content
 hash under ``models/``; the workspace names them by hash only, so neither the
-client nor a saved file ever names a server path.
+client nor a saved file ever names a server path. An upload no save names is
+removed when the directory is next opened, once UNSAVED_MODEL_S has passed
+(a tab of another studio process on the directory may still be showing it).
 """
 from __future__ import annotations
 
@@ -42,6 +44,8 @@ FORMAT_VERSION = 1
 _HASH = re.compile(r"^[0-9a-f]{64}$")
 _SESSION = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 _EXT = re.compile(r"^\.[a-z0-9]{1,8}$")
+#: how long an uploaded model no save names is kept (for the tabs showing it)
+UNSAVED_MODEL_S = 24 * 3600.0
 
 
 class WorkspaceError(ToonshadeError):
@@ -188,6 +192,33 @@ class WorkspaceStore:
                         with contextlib.suppress(OSError):
                             entry.unlink()
             self._drop_old_saves()
+            self._drop_unsaved_models()
+
+    def _named_models(self) -> set[str]:
+        """The model hashes the saves name (every browser's and the directory's latest)."""
+        named = set()
+        for path in [*self.root.joinpath("sessions").glob("*.json"), self.root / "workspace.json"]:
+            try:
+                digest = json.loads(path.read_text("utf-8")).get("model_hash")
+            except (OSError, UnicodeDecodeError, ValueError, AttributeError):
+                continue
+            if isinstance(digest, str):
+                named.add(digest)
+        return named
+
+    def _drop_unsaved_models(self, now: float | None = None) -> None:
+        now = time.time() if now is None else now
+        named = None
+        for entry in (self.root / "models").iterdir():
+            digest = entry.name.split(".", 1)[0]
+            if not _HASH.match(digest) or entry.is_dir():
+                continue
+            with contextlib.suppress(OSError):
+                if now - entry.stat(follow_symlinks=False).st_mtime < UNSAVED_MODEL_S:
+                    continue
+                named = self._named_models() if named is None else named
+                if digest not in named:
+                    entry.unlink()
 
     def _drop_old_saves(self) -> None:
         saves = self.root / "saves"
