@@ -30,14 +30,24 @@ OPTION_NAMES = ("example", "style", "settings", "size", "yaw", "pitch", "camera"
                 "normals", "crease_angle", "up", "strict")
 
 
-def _size(ctx, param, value):
-    if value is None:
-        return None
-    from ..render import RenderError, parse_size
-    try:
-        return parse_size(value)
-    except RenderError as exc:
-        raise click.BadParameter(str(exc)) from None
+def converting(convert, errors: tuple[type[Exception], ...] = (ValueError,)):
+    """A click callback: ``convert(value)``, its ``errors`` as click's BadParameter (None passes)."""
+    def callback(ctx, param, value):
+        if value is None:
+            return None
+        try:
+            return convert(value)
+        except errors as exc:
+            raise click.BadParameter(str(exc)) from None
+    return callback
+
+
+def _parse_size(value):
+    from ..render import parse_size
+    return parse_size(value)
+
+
+_size = converting(_parse_size)               # (RenderError is a ValueError)
 
 
 def _vector(ctx, param, value):

@@ -8,7 +8,7 @@ import click
 from ..errors import ToonshadeError
 from ..studio.config import DEFAULT_HOST, DEFAULT_MAX_TRIANGLES, DEFAULT_PORT, StudioConfig
 from ..studio.upload_limit import parse_size
-from .options import max_triangles_option
+from .options import converting, max_triangles_option
 
 #: how to get what the studio needs beyond the library (pyproject's `studio` extra)
 INSTALL_HINT = "pip install 'toonshade[studio]'"
@@ -28,28 +28,16 @@ def require_studio_extra() -> None:
                                     f"{INSTALL_HINT}") from None
 
 
-def _token(ctx, param, value):
-    if value is None:
-        return None
+def _check_token(value: str) -> str:
     from ..studio.guard import check_token
-    try:
-        return check_token(value)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
-
-
-def _size(ctx, param, value):
-    try:
-        return parse_size(value)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
+    return check_token(value)
 
 
 @click.command("studio")
 @click.argument("model", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--host", default=DEFAULT_HOST, show_default=True,
               help="Address to listen on. Anything but a loopback address lets others run shaders here.")
-@click.option("--token", default=None, metavar="TOKEN", callback=_token,
+@click.option("--token", default=None, metavar="TOKEN", callback=converting(_check_token),
               help="Require this token (16 characters or more) of every browser (?token=TOKEN once, then a cookie). "
                    "Generated and printed when --host is not a loopback address.")
 @click.option("--port", default=DEFAULT_PORT, show_default=True, type=click.IntRange(1, 65535))
@@ -59,7 +47,7 @@ def _size(ctx, param, value):
               help="Directory where Save writes the workspace (created if missing).")
 @click.option("--watch", nargs=2, type=click.Path(exists=True, dir_okay=False, path_type=Path),
               metavar="VERT FRAG", help="Reload these shader files when they change on disk.")
-@click.option("--max-upload", default="200MB", show_default=True, callback=_size,
+@click.option("--max-upload", default="200MB", show_default=True, callback=converting(parse_size),
               help="Largest model upload accepted (e.g. 50MB, 1GB).")
 @click.option("--frame-format", type=click.Choice(["jpeg", "png"]), default="jpeg", hidden=True)
 @click.option("--transport", type=click.Choice(["data", "route"]), default="data", hidden=True)
