@@ -93,7 +93,7 @@ def test_shader_error_is_one_line_exit_2(tmp_path):
     res = run(model, "--vertex-shader", tmp_path / "v.glsl", "--fragment-shader", tmp_path / "f.glsl",
               "-o", tmp_path / "x.png")
     assert res.exit_code == 2
-    assert res.output.strip() == f"toonshade: fragment shader, line {n + 1}: 'vNormall' undeclared"
+    assert res.output.strip() == f"toonshade: {tmp_path / 'f.glsl'}: fragment shader, line {n + 1}: 'vNormall' undeclared"
     assert not (tmp_path / "x.png").exists()
 
 

@@ -426,3 +426,36 @@ def test_side_files_stay_inside_their_folder(tmp_path):
     assert [m.color for m in mesh.materials] != [(1.0, 0.0, 0.0)]
     served = toonshade.load(obj.replace(b"out.mtl", b"secret.mtl"), format="obj", side_files=FolderFiles(tmp_path))
     assert [m.color for m in served.materials] == [(1.0, 0.0, 0.0)]     # what a leak would have drawn
+
+
+def test_the_one_atomic_writer(tmp_path):
+    """errors.write_atomic, which every file toonshade writes goes through: the old file or the
+    new one, never a part; nothing left behind on any failure; links refused; the plain mode."""
+    from toonshade.errors import ToonshadeError, current_umask, write_atomic
+    from toonshade.studio.workspace import atomic_write
+
+    class Refused(ToonshadeError):
+        pass
+    out = tmp_path / "sub" / "a.bin"
+    write_atomic(out, lambda f: f.write(b"one"), Refused)
+    assert out.read_bytes() == b"one" and (out.stat().st_mode & 0o777) == 0o666 & ~current_umask()
+
+    def half(f):
+        f.write(b"tw")
+        raise RuntimeError("killed half-way")
+    with pytest.raises(RuntimeError):
+        write_atomic(out, half, Refused)
+    assert out.read_bytes() == b"one" and os.listdir(out.parent) == ["a.bin"]
+
+    def full(f):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    with pytest.raises(Refused, match=rf"^cannot write {out}: No space left on device$"):
+        write_atomic(out, full, Refused)
+    assert out.read_bytes() == b"one" and os.listdir(out.parent) == ["a.bin"]
+    link = tmp_path / "link.bin"
+    link.symlink_to(out)
+    with pytest.raises(Refused, match="is a symbolic link: not replaced"):
+        write_atomic(link, lambda f: f.write(b"x"), Refused)
+    secret = tmp_path / "secret"
+    atomic_write(secret, b"s")                            # the studio's: private, flushed
+    assert (secret.stat().st_mode & 0o777) == 0o600

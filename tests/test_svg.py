@@ -418,8 +418,8 @@ def test_render_svg_errors_are_one_line_exit_2(tmp_path, monkeypatch):
     code, _, err = cli("render", "--example", "spot", "-o", tmp_path / "nowhere" / "x.svg", "--size", "32x32")
     assert (code, err) == (2, f"toonshade: cannot write {tmp_path / 'nowhere' / 'x.svg'}: directory "
                               f"{tmp_path / 'nowhere'} does not exist\n")
-    from toonshade.export import svg as svg_module
-    real_fdopen = svg_module.os.fdopen
+    import os
+    real_fdopen = os.fdopen
 
     def full(fd, *a, **k):                          # every write: ENOSPC, like a full disk
         f = real_fdopen(fd, *a, **k)
@@ -427,7 +427,7 @@ def test_render_svg_errors_are_one_line_exit_2(tmp_path, monkeypatch):
             raise OSError(errno.ENOSPC, "No space left on device")
         f.write = write
         return f
-    monkeypatch.setattr(svg_module.os, "fdopen", full)
+    monkeypatch.setattr(os, "fdopen", full)          # (errors.write_atomic's file)
     out = tmp_path / "full.svg"
     code, _, err = cli("render", "--example", "spot", "-o", out, "--size", "32x32")
     assert (code, err) == (2, f"toonshade: cannot write {out}: No space left on device\n")

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -200,18 +199,9 @@ def read_cameras(path) -> list[tuple[str, Camera, dict]]:
 def write_camera(record: dict, path, inputs=()) -> Path:
     """Write a record as JSON, atomically (temp + rename); never onto one of
     ``inputs`` (the model) or what is not a plain file."""
-    path = Path(path)
-    from .errors import check_replaceable
-    check_replaceable(path, CameraFileError, inputs)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise CameraFileError(f"{path}: cannot write: {exc.strerror or exc}") from None
-    return path
+    from .errors import write_atomic
+    data = (json.dumps(record, indent=1) + "\n").encode("utf-8")
+    return write_atomic(path, lambda f: f.write(data), CameraFileError, inputs=inputs)
 
 
 def direction(azimuth: float, elevation: float) -> np.ndarray:

@@ -70,4 +70,68 @@ def not_a_file(path) -> str | None:
     return "is a FIFO, device or socket, not a file: not read"
 
 
-__all__ = ["ToonshadeError", "check_replaceable", "not_a_file", "read_text"]
+def current_umask() -> int:
+    """The process umask (read without changing it where /proc allows)."""
+    import os
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def publish_mode(path, directory: bool = False) -> None:
+    """Give a temporary file (created 0600 / 0700) the mode a plain open() would have."""
+    import os
+    os.chmod(path, (0o777 if directory else 0o666) & ~current_umask())
+
+
+def write_atomic(path, write, error: type[Exception], *, inputs=(), fsync: bool = False, mode: int | None = None,
+                 prefix: str | None = None, suffix: str = ".tmp"):
+    """The one way toonshade writes a file: ``write(f)`` into a temporary file
+    (binary) beside ``path``, then one rename onto it, so a reader sees the
+    old file or the new one. Never onto what :func:`check_replaceable`
+    refuses; the folder made where missing; the file gets the mode a plain
+    open() gives (or ``mode``); ``fsync`` flushes it to the disk first. Any
+    failure removes the temporary file; an OSError is ``error`` with one
+    line, "cannot write PATH: reason". Returns the path."""
+    import os
+    import tempfile
+    from pathlib import Path
+    path = Path(path)
+    check_replaceable(path, error, inputs)
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(dir=path.parent, prefix=prefix or f".{path.name}.{os.getpid()}.", suffix=suffix)
+        tmp = name
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            if fsync:
+                f.flush()
+                os.fsync(f.fileno())
+        if mode is None:
+            publish_mode(tmp)
+        else:
+            os.chmod(tmp, mode)
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        reason = exc.strerror or " ".join(str(exc).split()) or type(exc).__name__
+        raise error(f"cannot write {path}: {reason}") from None
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+    return path
+
+
+__all__ = ["ToonshadeError", "check_replaceable", "current_umask", "not_a_file", "one_line", "publish_mode",
+           "read_text", "write_atomic"]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ToonshadeError
+from .errors import ToonshadeError, write_atomic
 
 
 class ImageError(ToonshadeError, OSError):
@@ -39,27 +39,7 @@ def save_png(img: np.ndarray, path: str | os.PathLike, level: int | None = None,
         raise TypeError(f"images are uint8 arrays, not {img.dtype}")
     path = Path(path)
     data = png_bytes(img, level, filter)
-    _write_atomic(path, lambda tmp: tmp.write_bytes(data))
-    return path
-
-
-def _write_atomic(path: Path, write) -> None:
-    """``write(temporary path)`` beside ``path``, then renamed onto it; the
-    folder is created; a failure removes the temporary file and is an
-    :class:`ImageError` naming ``path``."""
-    from .errors import check_replaceable
-    check_replaceable(path, ImageError)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write(tmp)
-        os.replace(tmp, path)
-    except OSError as exc:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
-        raise ImageError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    return write_atomic(path, lambda f: f.write(data), ImageError)
 
 
 #: PNG row filters :func:`png_bytes` writes (every row the same one).

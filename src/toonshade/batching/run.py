@@ -9,7 +9,7 @@ import os
 import sys
 from pathlib import Path
 
-from ..errors import ToonshadeError
+from ..errors import ToonshadeError, write_atomic
 from .sources import Entry, SourceError, expand
 from .worker import Frame, Job, longest_first
 
@@ -161,15 +161,10 @@ def _read_rows(outdir: Path) -> dict:
 
 
 def _write_atomic(path: Path, lines) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            for line in lines:
-                f.write(line + "\n")
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise ToonshadeError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    def write(f):
+        for line in lines:
+            f.write(line.encode("utf-8") + b"\n")
+    write_atomic(path, write, ToonshadeError)
 
 
 def batch(sources, outdir, *, styles=("cel",), views: int = DEFAULT_VIEWS, elevation: float = DEFAULT_ELEVATION,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ToonshadeError
+from ..errors import ToonshadeError, current_umask, publish_mode  # noqa: F401  (the writers' modes)
 
 
 class ExportError(ToonshadeError, ValueError):
@@ -109,23 +109,8 @@ def sweep_stale_parts(folder: Path, now: float | None = None) -> list[Path]:
     return removed
 
 
-def current_umask() -> int:
-    """The process umask (read without changing it where /proc allows)."""
-    try:
-        with open("/proc/self/status") as status:
-            for line in status:
-                if line.startswith("Umask:"):
-                    return int(line.split()[1], 8)
-    except OSError:
-        pass
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
 
 
-def publish_mode(path: Path, directory: bool = False) -> None:
-    """Give a temporary file (created 0600 / 0700) the mode a plain open() would have."""
-    os.chmod(path, (0o777 if directory else 0o666) & ~current_umask())
 
 
 class Writer:

@@ -43,16 +43,15 @@ from __future__ import annotations
 import base64
 import json
 import math
-import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from .base import ExportError, check_parent, part_prefix, publish_mode, sweep_stale_parts
+from ..errors import write_atomic
+from .base import ExportError, check_parent, part_prefix, sweep_stale_parts
 from .pngdir import PngDirWriter
 
 #: stroke kind -> group id, in drawing order after ``underlay`` and ``hidden``
@@ -500,25 +499,9 @@ def write_text_atomic(text: str, path) -> Path:
     """Write ``text`` (UTF-8) to a temporary file beside ``path`` and rename it
     into place; an OSError (full disk, no permission) is an ExportError naming ``path``."""
     path = Path(path)
-    parent = check_parent(path)
-    sweep_stale_parts(parent)
-    tmp = None
-    try:
-        fd, name = tempfile.mkstemp(dir=parent, prefix=part_prefix(path), suffix=".part.svg")
-        tmp = Path(name)
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        publish_mode(tmp)
-        os.replace(tmp, path)
-    except OSError as exc:
-        if tmp is not None:
-            try:
-                tmp.unlink(missing_ok=True)
-            except OSError:
-                pass
-        what = exc.strerror or " ".join(str(exc).split()) or type(exc).__name__
-        raise ExportError(f"cannot write {path}: {what}") from None
-    return path
+    sweep_stale_parts(check_parent(path))
+    data = text.encode("utf-8")
+    return write_atomic(path, lambda f: f.write(data), ExportError, prefix=part_prefix(path), suffix=".part.svg")
 
 
 def save_svg(strokes, path, size: tuple[int, int] | None = None, **options) -> Path:

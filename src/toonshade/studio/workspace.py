@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
 
-from ..errors import ToonshadeError
+from ..errors import ToonshadeError, write_atomic
 from .model_options import ModelOptionError, ModelOptions
 
 FORMAT_VERSION = 1
@@ -133,19 +133,9 @@ def _fsync_dir(path: Path) -> None:
 
 
 def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that readers see the old or the new file, never a part."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    """Write ``data`` to ``path`` so that readers see the old or the new file, never a part:
+    flushed to the disk, private to this user (a workspace holds the cookie secret)."""
+    write_atomic(path, lambda f: f.write(data), WorkspaceError, fsync=True, mode=0o600)
 
 
 class WorkspaceStore:
