@@ -263,3 +263,44 @@ async def test_two_tabs_edit_independently_and_save_whole_workspaces(studio_app)
     saved = json.loads((studio.store.root / "workspace.json").read_text())
     assert ("0.1, 0.1, 0.1" in saved["fragment"]) != ("0.2, 0.2, 0.2" in saved["fragment"])
     assert (studio.store.root / "fragment.glsl").read_text() == saved["fragment"]
+
+
+async def test_a_slow_saved_model_never_holds_up_a_new_tab(studio_app, monkeypatch):
+    """A saved workspace whose model takes long to read: a new tab opens at once on the default
+    model with the saved shaders, says it is reading, then shows the saved model, not unsaved;
+    the next tab gets it from the read cache at once."""
+    import time as _time
+    studio, new_user = studio_app
+    first = new_user()
+    await first.open("/")
+    s = session_of(studio)
+    obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    ws = s.workspace()
+    ws.model_name, ws.model_text, ws.model_hash = "slow.obj", obj, None
+    ws.fragment = ws.fragment + "\n// saved marker\n"
+    studio.store.save(ws, "someone-else")
+    studio.store.save(ws, s.browser_id)
+    real = studio.read_model
+    reads = []
+
+    def slow(data, name, *a, **k):
+        if name == "slow.obj":
+            reads.append(name)
+            _time.sleep(4.0)                       # past NiceGUI's 3 s for a page
+        return real(data, name, *a, **k)
+    monkeypatch.setattr(studio, "read_model", slow)
+    other = new_user()
+    t0 = _time.monotonic()
+    await other.open("/")
+    assert _time.monotonic() - t0 < 3.0
+    tab = next(t for t in studio.sessions if t is not s)
+    assert "// saved marker" in tab.fragment and tab.model.name != "slow.obj"
+    await other.should_see("reading the saved model slow.obj")
+    await until(lambda: tab.model.name == "slow.obj", what="the saved model")
+    assert tab.model.mesh.triangle_count == 4 and not tab.unsaved and tab.model_text == obj
+    assert reads == ["slow.obj"]
+    monkeypatch.setattr(studio, "read_model", real)       # a third tab: from the cache, read at once
+    third = new_user()
+    await third.open("/")
+    newest = [t for t in studio.sessions if t not in (s, tab)]
+    assert newest and newest[0].model.name == "slow.obj"

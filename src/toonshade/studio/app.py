@@ -10,6 +10,9 @@ import asyncio
 import hashlib
 import logging
 import re
+import threading
+from collections import OrderedDict
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +64,12 @@ def style_object(name: str) -> Any:
         return None
 
 
+#: models read from a browser's bytes (saved workspaces, mostly) kept for the next tab that
+#: opens the same: at most this many, of at most READ_CACHE_TRIANGLES triangles together
+READ_CACHE_MODELS = 4
+READ_CACHE_TRIANGLES = 4_000_000
+
+
 class Studio:
     def __init__(self, config: StudioConfig):
         self.config = config
@@ -75,6 +84,8 @@ class Studio:
         if config.watch:
             self._watched = self._read_watched()
         self._server_models: dict[str, LoadedModel] = {}     # content hash -> model the server opened itself
+        self._read: OrderedDict[tuple, LoadedModel] = OrderedDict()   # (hash, name, options) -> model read
+        self._read_lock = threading.Lock()
         self.default_model = self._default_model()
 
     def style_object(self, name: str) -> Any:
@@ -128,15 +139,39 @@ class Studio:
         ``load_options``: the tab's normals / crease angle / up (ModelOptions.load_kwargs, checked)."""
         return load_model(data, name, side_files, self.config.max_triangles, load_options)
 
+    def _read_saved(self, data: bytes, name: str, side_files, load_options: dict) -> LoadedModel:
+        """:meth:`read_model` of a saved workspace's model, kept for the next tab that opens it
+        (bounded: READ_CACHE_MODELS, READ_CACHE_TRIANGLES; uploads are not kept)."""
+        key = (hashlib.sha256(data).hexdigest(), name, repr(sorted((load_options or {}).items())),
+               id(side_files) if side_files is not None else None)
+        with self._read_lock:
+            known = self._read.get(key)
+            if known is not None:
+                self._read.move_to_end(key)
+                return known
+        model = self.read_model(data, name, side_files, load_options)
+        with self._read_lock:
+            self._read[key] = model
+            while len(self._read) > READ_CACHE_MODELS or (
+                    len(self._read) > 1 and sum(m.mesh.triangle_count for m in self._read.values()) > READ_CACHE_TRIANGLES):
+                self._read.popitem(last=False)
+        return model
+
     def example_names(self) -> list[str]:
         from .. import examples
         return examples.names()
 
-    def initial_workspace(self, browser_id: str | None) -> tuple[Workspace, LoadedModel, str | None, str | None]:
-        """(workspace, its model, stored model hash, problem) for a new tab.
+    def initial_workspace(self, browser_id: str | None, wait: bool = True
+                          ) -> tuple[Workspace, LoadedModel, str | None, str | None, Workspace | None]:
+        """(workspace, its model, stored model hash, problem, pending) for a new tab.
 
         A saved workspace that no longer reads (a model gone, a file edited by
         hand) is reported and the defaults are used; the tab still renders.
+        ``wait`` False: a saved model that is not at hand (the server's own, or
+        one read lately) is not read here: the tab opens with the saved
+        shaders, style and options on the default model, and ``pending`` is
+        the saved workspace whose model the tab reads after it is shown (a
+        slow model never holds up a new visitor's page).
         """
         problem = None
         try:
@@ -144,12 +179,33 @@ class Studio:
         except WorkspaceError as exc:
             saved, problem = None, str(exc)
         if saved is not None:
+            if not wait and self.model_at_hand(saved) is None:
+                default = self.default_workspace()
+                shown = replace(saved, model_name=default.model_name, model_text=default.model_text,
+                                model_hash=default.model_hash)
+                return (self._watch_override(shown), self.default_model[0], self.default_model[1], None,
+                        self._watch_override(saved))
             try:
                 model, digest = self.model_of(saved)
-                return self._watch_override(saved), model, digest, None
+                return self._watch_override(saved), model, digest, None, None
             except (ModelError, WorkspaceError) as exc:
                 problem = f"the saved workspace's model does not read: {exc}"
-        return self._watch_override(self.default_workspace()), self.default_model[0], self.default_model[1], problem
+        return (self._watch_override(self.default_workspace()), self.default_model[0], self.default_model[1],
+                problem, None)
+
+    def model_at_hand(self, ws: Workspace) -> LoadedModel | None:
+        """The workspace's model where it needs no reading (opened by the server, or read lately)."""
+        options = self.load_options_of(ws)
+        digest = hashlib.sha256(ws.model_text.encode("utf-8")).hexdigest() if ws.model_text is not None \
+            else ws.model_hash
+        known = self._server_models.get(digest)
+        if known is not None and known.name == ws.model_name and known.load == options:
+            return known
+        with self._read_lock:
+            for (h, name, _, _), model in self._read.items():
+                if h == digest and name == ws.model_name and model.load == options:
+                    return model
+        return None
 
     def default_workspace(self) -> Workspace:
         model, digest = self.default_model
@@ -170,13 +226,13 @@ class Studio:
             known = self._server_models.get(hashlib.sha256(data).hexdigest())
             if known is not None and known.name == ws.model_name and known.load == options:
                 return known, None
-            return self.read_model(data, ws.model_name, self._captured_for(ws.model_name), options), None
+            return self._read_saved(data, ws.model_name, self._captured_for(ws.model_name), options), None
         known = self._server_models.get(ws.model_hash)
         if known is not None and known.name == ws.model_name and known.load == options:
             return known, ws.model_hash
         data = self.store.read_model(ws.model_hash, ws.model_name)
         captured = known.side_files if known is not None and known.name == ws.model_name else None
-        return self.read_model(data, ws.model_name, captured, options), ws.model_hash
+        return self._read_saved(data, ws.model_name, captured, options), ws.model_hash
 
     # -- --watch
     def _read_watched(self) -> tuple[str, str]:

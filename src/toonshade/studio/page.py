@@ -25,6 +25,8 @@ from .workspace import Workspace, WorkspaceError
 log = logging.getLogger("toonshade.studio")
 
 LOCAL_KEY = "toonshade.workspace"
+#: how long a new tab waits for its saved model before it opens on the default one and reads on
+QUICK_READ_S = 1.0
 LOCAL_LIMIT = 4 * 1024 * 1024          # browsers keep about 5 MB per origin
 _BROWSER_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 SHADERS_LABEL = "Thesis protocol shaders"
@@ -114,7 +116,19 @@ class StudioPage:
         ui.add_css(CSS)
         ui.add_body_html(JS)
         bid = browser_id()
-        ws, model, digest, self.problem = await asyncio.to_thread(studio.initial_workspace, bid)   # may parse a big model
+        # the saved workspace's own model: read now if it takes under QUICK_READ_S, else the page
+        # opens on the default model and the read goes on (a slow model holds up no new visitor)
+        ws, model, digest, self.problem, pending = await asyncio.to_thread(studio.initial_workspace, bid, False)
+        self.pending = None
+        if pending is not None:
+            read = asyncio.ensure_future(asyncio.to_thread(studio.model_of, pending))
+            await asyncio.wait({read}, timeout=QUICK_READ_S)
+            if not read.done():
+                self.pending = (pending, read)
+            elif read.exception() is not None:
+                self.problem = f"the saved workspace's model does not read: {read.exception()}"
+            else:
+                ws, (model, digest) = pending, read.result()
         self.saved_at = ws.saved_at
         self.s = s = Session(studio, bid, ws, model, digest)
         self._header()
@@ -304,6 +318,8 @@ class StudioPage:
         client.run_javascript(f"tsObserve('{getattr(self.preview, 'html_id', f'c{self.preview.id}')}')")
         if self.problem:
             ui.notify(self.problem, type="warning", multi_line=True, timeout=10000)
+        if self.pending is not None:
+            await self.open_saved_model(*self.pending)
         try:
             stored = await client.run_javascript(f"localStorage.getItem({json.dumps(LOCAL_KEY)})", timeout=5)
         except TimeoutError:
@@ -527,6 +543,31 @@ class StudioPage:
             "the workspace directory (too large for browser storage)"
         ui.notify(f"Success — workspace saved to {where}", type="positive", position="top")
         log.info("workspace saved to %s", studio.store.root)
+
+    async def open_saved_model(self, ws: Workspace, read: asyncio.Future) -> None:
+        """The saved workspace's model, whose ``read`` goes on after the page is shown (the tab
+        draws the default model meanwhile); a model the user opened meanwhile stays."""
+        s = self.s
+        before, unsaved = s.model_choices, s.unsaved
+        s.reading = ws.model_name
+        self.show_status()
+        try:
+            model, digest = await read
+        except (ModelError, WorkspaceError) as exc:
+            ui.notify(f"the saved workspace's model does not read: {exc}", type="warning", multi_line=True,
+                      timeout=10000)
+            return
+        finally:
+            s.reading = None
+            if not s.closed:
+                self.show_status()
+        if s.closed or s.model_choices != before:
+            return
+        s.use_model(model, digest)
+        s.model_text = ws.model_text
+        self.refresh_model_tab()
+        if not unsaved:
+            s.mark_saved()
 
     async def apply_workspace(self, ws: Workspace) -> None:
         """Browser storage holds a newer save than the server (e.g. a new --workspace directory)."""

@@ -51,6 +51,7 @@ class Session:
         self.model_hash = workspace.model_hash if workspace.model_text is None else model_bytes_hash
         self.style_name = workspace.style
         self.model_options: ModelOptions = workspace.model_options
+        self.reading: str | None = None        # the saved model's name while it is read after the page opened
         self.restore_params(workspace.params)
         self.saved = self._snapshot()
         self.good: tuple[str, str] | None = None
@@ -458,6 +459,8 @@ class Session:
             out.append(f"{where}: {e.get('message') or e.get('text')} (showing the last good program)")
         if self.model_error:
             out.append(f"model: {self.model_error} (showing the last good model)")
+        if self.reading:
+            out.append(f"reading the saved model {self.reading}… (showing {self.model.name} meanwhile)")
         if self.notice:
             out.append(self.notice)
         if self.framing:
