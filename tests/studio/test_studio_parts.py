@@ -109,6 +109,7 @@ async def test_watchdog_stops_a_shader_that_never_finishes_and_keeps_serving():
         assert not stopped.ok and stopped.error["kind"] == "watchdog", stopped.error
         assert "did not finish a frame within 2 s" in stopped.error["text"]
         assert worker.pid != pid and worker.restarts == 1
+        assert len(worker.hangs["t"]) == 1                     # the tab's strike
         req.shaders, req.fallback = (vs, fs), None
         again = await worker.render(req)
         assert again.ok and again.image
@@ -240,3 +241,62 @@ def test_server_opened_models_keep_their_side_files(tmp_path):
     uploaded = load_model(data, path.name)
     assert uploaded.side_files is None
     assert not any(m.texture is not None for m in uploaded.mesh.materials)
+
+
+@pytest.mark.asyncio
+async def test_a_turntable_is_stopped_at_its_budget_and_the_export_process_goes_on():
+    """Every frame within the per-frame watchdog, the whole turn past its budget: stopped there
+    (the export process restarted), and the next export draws."""
+    import time
+    from toonshade.protocol import default_shaders
+    from toonshade.studio.models import load_model
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+    vs, fs = default_shaders()
+    model = load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj")
+    worker = RenderWorker(watchdog_s=30.0).start()
+    try:
+        def turn(frames, budget):
+            return FrameRequest(session="tab:export", mesh_key=model.key, mesh=model.mesh, width=64, height=64,
+                                shaders=(vs, fs), op="turntable", timeout=30.0, budget=budget,
+                                export={"suffix": ".gif", "frames": frames, "fps": 15})
+        t0 = time.monotonic()
+        result = await worker.render(turn(100_000, 2.0))
+        assert time.monotonic() - t0 < 20
+        assert not result.ok and "its budget of 2 s" in result.error["text"]
+        again = await worker.render(turn(3, 60.0))
+        assert again.ok and again.image[:6] == b"GIF89a"
+    finally:
+        worker.close()
+
+
+@pytest.mark.asyncio
+async def test_a_tab_whose_programs_keep_hanging_draws_its_last_good_one_for_a_while():
+    """After HANG_STRIKES watchdog stops within HANG_WINDOW_S, a tab's new programs are not tried
+    (its last good one is drawn, the error says when) until the window has passed; other tabs'
+    new programs are tried at once."""
+    import time
+    from toonshade.protocol import default_shaders
+    from toonshade.studio.models import load_model
+    from toonshade.studio.worker import HANG_STRIKES, HANG_WINDOW_S, FrameRequest, RenderWorker
+    vs, fs = default_shaders()
+    variant = fs.replace("0.0, 0.6, 0.5", "0.9, 0.6, 0.5")
+    assert variant != fs
+    model = load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj")
+    worker = RenderWorker(watchdog_s=20.0).start()
+    try:
+        def new_program(tab):
+            return FrameRequest(session=tab, mesh_key=model.key, mesh=model.mesh, width=32, height=32,
+                                shaders=(vs, variant), fallback=(vs, fs))
+        now = time.monotonic()
+        worker.hangs["t"] = [now - 5.0] * HANG_STRIKES
+        held = await worker.render(new_program("t"))
+        assert not held.ok and held.used == "fallback" and held.image, held
+        assert f"stopped the renderer {HANG_STRIKES} times" in held.error["text"]
+        assert (await worker.render(new_program("u"))).used != "fallback"         # another tab
+        worker.hangs["t"] = [now - HANG_WINDOW_S - 1.0] * HANG_STRIKES           # the window has passed
+        tried = await worker.render(new_program("t"))
+        assert tried.ok and tried.used != "fallback", tried
+        worker.hangs["t"] = [now - 5.0] * (HANG_STRIKES - 1)                     # one strike short
+        assert (await worker.render(new_program("t"))).ok
+    finally:
+        worker.close()

@@ -9,6 +9,10 @@ from ..errors import ToonshadeError
 
 TURNTABLE_SIDE = 480                       # turntables at most this many pixels on their long side
 TURNTABLE_FPS = {".gif": 15, ".mp4": 30}
+#: the most seconds one frame of a turntable may take, and the whole turntable: a slow shader
+#: cannot hold the export process (which every tab's exports share) for hours
+TURNTABLE_FRAME_S = 60.0
+TURNTABLE_BUDGET_S = 600.0
 MIME = {".png": "image/png", ".gif": "image/gif", ".mp4": "video/mp4"}
 
 
@@ -56,7 +60,7 @@ async def turntable(studio, session, suffix: str, progress: Callable[[int, int],
     fps = TURNTABLE_FPS[suffix]
     frames = frame_count(fps=fps, turns=1)          # one turn at 1 rad/s, as `toonshade turntable` counts it
     req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",
-                                timeout=300.0, export={"suffix": suffix, "frames": frames, "fps": fps})
+                                timeout=TURNTABLE_FRAME_S, budget=TURNTABLE_BUDGET_S, export={"suffix": suffix, "frames": frames, "fps": fps})
     if progress is not None:
         loop = asyncio.get_running_loop()
         req.on_progress = lambda done, total: loop.call_soon_threadsafe(progress, done, total)

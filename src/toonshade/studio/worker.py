@@ -30,6 +30,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 log = logging.getLogger("toonshade.studio")
+#: a tab whose programs the watchdog stopped this many times within HANG_WINDOW_S seconds draws
+#: its last good program until the window has passed (each variant of a hanging shader is a new
+#: program, which the watchdog's per-program verdicts would try every time)
+HANG_STRIKES = 3
+HANG_WINDOW_S = 120.0
 
 
 @dataclass
@@ -51,6 +56,8 @@ class FrameRequest:
     op: str = "render"                           # or "turntable": a whole turn, written by toonshade.export
     export: dict[str, Any] | None = None         # turntable: {"suffix": ".gif", "frames": n, "fps": f} (one turn)
     timeout: float | None = None                 # watchdog limit for this request (None: the worker's)
+    budget: float | None = None                  # the most seconds the whole request may take (a turntable's
+                                                 # frames together; the watchdog guards each frame too)
     on_start: Any = None                         # called (from the worker thread) when drawing begins
     on_progress: Any = None                      # turntable: called (worker thread) with (frames done, frames)
 
@@ -101,6 +108,8 @@ class RenderWorker:
         self.restarts = 0
         #: the watchdog's verdicts, each for one (tab, program, model, width, height): see verdict_key
         self.hung: set[tuple[str, str, str, int, int]] = set()
+        #: tab -> when its programs hung the process (a tab cycling hanging variants is throttled)
+        self.hangs: dict[str, list[float]] = {}
 
     # -- life cycle
     def start(self) -> "RenderWorker":
@@ -166,6 +175,7 @@ class RenderWorker:
         sent again if another tab draws them)."""
         with self._cond:
             self.hung = {k for k in self.hung if k[0] != session}
+            self.hangs.pop(session, None)
             self._forget |= set(mesh_keys)
             self._cond.notify()
 
@@ -225,6 +235,12 @@ class RenderWorker:
             if req.fallback is None:
                 return FrameResult(ok=False, error=_hung_error())
             req.shaders, req.fallback = req.fallback, None
+        wait = self.throttled(req)
+        if wait:                                # a new program of a tab whose programs keep hanging
+            req.shaders, req.fallback = req.fallback, None
+            stopped_before = {"kind": "hung", "text": f"this tab's programs stopped the renderer {HANG_STRIKES} "
+                                                      f"times within {HANG_WINDOW_S:g} s: a new program is tried "
+                                                      f"in {wait:.0f} s; showing the last good program"}
         if self._proc is None or self._proc.poll() is not None:
             self._kill()
             self._spawn()
@@ -240,13 +256,16 @@ class RenderWorker:
                 if reply is None:
                     if req.shaders is not None and req.op == "render":
                         self.hung.add(req.verdict_key())
+                        self.hangs.setdefault(req.session.split(":", 1)[0], []).append(time.monotonic())
                     self._kill()
                     self._spawn()
                     self.restarts += 1
-                    return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={
-                        "kind": "watchdog",
-                        "text": f"the shader did not finish a frame within {limit:g} s and was stopped "
-                                f"(render process restarted); showing the last good program"})
+                    spent = time.perf_counter() - t0
+                    text = (f"stopped after {spent:.0f} s, its budget of {req.budget:g} s (render process restarted)"
+                            if req.budget is not None and spent >= req.budget else
+                            f"the shader did not finish a frame within {limit:g} s and was stopped "
+                            f"(render process restarted); showing the last good program")
+                    return FrameResult(ok=False, total_ms=spent * 1e3, error={"kind": "watchdog", "text": text})
             except (EOFError, OSError, BrokenPipeError):
                 if req.shaders is not None and req.fallback is not None and req.op == "render":
                     self.hung.add(req.verdict_key())   # a new program that kills the process: not again
@@ -260,7 +279,8 @@ class RenderWorker:
                 self._meshes.discard(req.mesh_key)
                 continue
             if stopped_before:
-                reply["ok"], reply["error"], reply["used"] = False, _hung_error(), "fallback"
+                error = stopped_before if isinstance(stopped_before, dict) else _hung_error()
+                reply["ok"], reply["error"], reply["used"] = False, error, "fallback"
             return FrameResult(ok=bool(reply.get("ok")), image=reply.get("image"), error=reply.get("error"),
                                used=reply.get("used", ""), width=reply.get("width", 0),
                                height=reply.get("height", 0), render_ms=reply.get("render_ms", 0.0),
@@ -269,14 +289,29 @@ class RenderWorker:
                                warnings=[str(w) for w in reply.get("warnings") or ()][:4])
         return FrameResult(ok=False, error={"kind": "render", "text": "the render process could not keep the model"})
 
+    def throttled(self, req: FrameRequest) -> float:
+        """Seconds until ``req``'s tab may try a new program again (0: now): a tab whose programs
+        stopped the process HANG_STRIKES times within HANG_WINDOW_S draws its last good one until
+        the oldest of those leaves the window (the other tabs keep their frame rate)."""
+        if req.op != "render" or req.shaders is None or req.fallback is None:
+            return 0.0
+        tab = req.session.split(":", 1)[0]
+        now = time.monotonic()
+        times = [t for t in self.hangs.get(tab, ()) if now - t < HANG_WINDOW_S]
+        self.hangs[tab] = times
+        return HANG_WINDOW_S - (now - times[-HANG_STRIKES]) if len(times) >= HANG_STRIKES else 0.0
+
     def _answer(self, req: FrameRequest, limit: float) -> dict | None:
         """The process's answer to ``req``, or None when it gave none within ``limit`` s.
 
         A turntable sends ``{"progress": k, "total": n}`` after each frame; those
-        go to ``req.on_progress`` and restart the watchdog (it guards each frame).
+        go to ``req.on_progress`` and restart the watchdog (it guards each frame);
+        ``req.budget`` bounds them all together.
         """
+        deadline = None if req.budget is None else time.monotonic() + req.budget
         while True:
-            if not self._conn.poll(limit):
+            wait = limit if deadline is None else min(limit, max(0.0, deadline - time.monotonic()))
+            if not self._conn.poll(wait):
                 return None
             reply = self._conn.recv()
             if "progress" not in reply:
