@@ -300,3 +300,39 @@ async def test_a_tab_whose_programs_keep_hanging_draws_its_last_good_one_for_a_w
         assert (await worker.render(new_program("t"))).ok
     finally:
         worker.close()
+
+
+@pytest.mark.asyncio
+async def test_an_upload_whose_client_leaves_is_one_log_line(caplog):
+    """A browser that goes away mid-upload (starlette's ClientDisconnect in NiceGUI's form
+    parsing): one info line, no traceback, nothing sent; other errors still propagate."""
+    import logging
+    from starlette.requests import ClientDisconnect
+    from toonshade.studio.upload_limit import UploadLimit
+
+    async def app(scope, receive, send):
+        while (await receive())["type"] != "http.disconnect":
+            pass
+        raise ClientDisconnect()
+    messages = iter([{"type": "http.request", "body": b"x" * 100, "more_body": True}, {"type": "http.disconnect"}])
+
+    async def receive():
+        return next(messages)
+    sent = []
+
+    async def send(message):
+        sent.append(message)
+    scope = {"type": "http", "method": "POST", "path": "/_nicegui/client/abc/upload/7", "headers": []}
+    with caplog.at_level(logging.INFO, logger="toonshade.studio"):
+        await UploadLimit(app, 10**6)(scope, receive, send)
+    assert sent == []
+    lines = [r for r in caplog.records if r.name == "toonshade.studio"]
+    assert len(lines) == 1 and "ended when its client left (ClientDisconnect, 100 bytes" in lines[0].getMessage()
+    assert lines[0].exc_info is None
+
+    async def broken(scope, receive, send):
+        await receive()
+        raise RuntimeError("a bug")
+    messages = iter([{"type": "http.request", "body": b"x", "more_body": False}])
+    with pytest.raises(RuntimeError):
+        await UploadLimit(broken, 10**6)(scope, receive, send)

@@ -8,6 +8,9 @@ before it is spooled to disk.
 from __future__ import annotations
 
 import json
+import logging
+
+log = logging.getLogger("toonshade.studio")
 
 
 def parse_size(text: str) -> int:
@@ -58,12 +61,14 @@ class UploadLimit:
         if length is not None and length.isdigit() and int(length) > self.max_bytes:
             return await self._reject(send)
         seen = 0
-        too_big = False
+        too_big = gone = False
 
         async def limited_receive():
-            nonlocal seen, too_big
+            nonlocal seen, too_big, gone
             message = await receive()
-            if message["type"] == "http.request":
+            if message["type"] == "http.disconnect":
+                gone = True
+            elif message["type"] == "http.request":
                 seen += len(message.get("body", b""))
                 if seen > self.max_bytes:
                     too_big = True
@@ -83,9 +88,12 @@ class UploadLimit:
         except _TooBig:
             if not started:
                 await self._reject(send)
-        except Exception:
+        except Exception as exc:
             if too_big and not started:
                 await self._reject(send)
+            elif gone:                     # the browser went away mid-upload: one line, not a traceback
+                log.info("an upload to %s ended when its client left (%s, %d bytes received)",
+                         scope.get("path", "?"), type(exc).__name__, seen)
             else:
                 raise
 
