@@ -42,8 +42,8 @@ $(STAMPS)/venv-core: pyproject.toml | $(VPY)
 
 # the tests: the package, the studio, notebook and ray extras and the test tools
 $(STAMPS)/venv: pyproject.toml | $(VPY)
-	@echo "make test: installing toonshade with the studio, notebook, ray and test extras into $(VENV) ..."
-	@$(VPY) -m pip install -q -e '.[test,studio,notebook,ray]' $(PIPLOG)
+	@echo "make test: installing toonshade with the studio, notebook, ray, cad and test extras into $(VENV) ..."
+	@$(VPY) -m pip install -q -e '.[test,studio,notebook,ray,cad]' $(PIPLOG)
 	@mkdir -p $(STAMPS) && touch $@ $(STAMPS)/venv-core
 
 $(STAMPS)/npm: tests/js/package.json

@@ -162,7 +162,7 @@ def test_entities_refused():
     """A billion-laughs DOCTYPE: refused at the DOCTYPE, nothing expanded."""
     prolog = ('<?xml version="1.0"?><!DOCTYPE model [<!ENTITY a "aaaaaaaaaa">' +
               "".join(f'<!ENTITY {c} "{("&" + p + ";") * 10}">' for p, c in zip("abcdefgh", "bcdefghi")) + ']>')
-    with pytest.raises(ModelError, match=r"line 1, column \d+: a DOCTYPE \(3MF needs none"):
+    with pytest.raises(ModelError, match=r"line 1, column \d+: a DOCTYPE \(model files need none"):
         load(archive(f'<resources><object id="1" name="&i;">{TRIANGLE}</object></resources>', prolog=prolog))
 
 

@@ -2,8 +2,8 @@
 
 Dispatch, limits and what follows reading: the three.js readers live in
 ``threejs3.py``/``threejs4.py``, the other formats are dispatched from
-``trimesh_io.py`` (OBJ, OFF, PLY by our own readers; STL, glTF/GLB, 3MF by
-trimesh); then the normals (``normals.py``) and the up axis (``orient.py``).
+``trimesh_io.py`` (OBJ, OFF, PLY, binary STL, 3MF by our own readers, STEP and
+IGES through OpenCASCADE; ASCII STL, glTF/GLB, COLLADA by trimesh); then the normals (``normals.py``) and the up axis (``orient.py``).
 """
 from __future__ import annotations
 
@@ -28,6 +28,9 @@ FORMATS: dict[str, tuple[str, ...]] = {
     "gltf": (".gltf",),
     "glb": (".glb",),
     "3mf": (".3mf",),
+    "dae": (".dae",),
+    "step": (".step", ".stp"),
+    "iges": (".iges", ".igs"),
 }
 _BY_EXT = {ext: name for name, exts in FORMATS.items() for ext in exts}
 
@@ -81,6 +84,11 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
         return "stl"
     if head[:2] == b"PK":
         return "3mf"
+    if head.startswith(b"ISO-10303-21"):
+        return "step"
+    if head[:5] == b"<?xml" or head[:8] == b"<COLLADA":
+        if b"<COLLADA" in data[:4096]:
+            return "dae"
     if b"\x00" not in data[:8192] and any(      # text; OBJ files may open with long comments
             line.lstrip().startswith((b"v ", b"vn ", b"vt ", b"f ", b"o ", b"g ", b"mtllib", b"usemtl"))
             for line in data[:8192].splitlines()):
@@ -90,7 +98,8 @@ def detect_format(data: Any, path: Path | None, name: str) -> str:
         (count,) = struct.unpack_from("<I", data, 80)
         if 84 + 50 * count == len(data):
             return "stl"
-    raise ModelError(name, None, "unknown model format (expected three.js JSON, OBJ, PLY, STL, OFF, glTF/GLB or 3MF)")
+    raise ModelError(name, None, "unknown model format (expected three.js JSON, OBJ, PLY, STL, OFF, glTF/GLB, 3MF, "
+                                 "COLLADA, STEP or IGES)")
 
 
 #: how ``load`` gets the normals it shades with (see :func:`load`)
@@ -205,7 +214,7 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         mesh = with_smooth_normals(mesh, 0.0)
     from .orient import HALF_ROUND, Front, UpAxis, default_front, default_up, face_areas, rotated, with_up
     area = face_areas(mesh.positions, mesh.indices)           # (turning keeps it: one for both rules)
-    axis, why = default_up(mesh.positions, area, format)
+    axis, why = default_up(mesh.positions, area, format, mesh.extras.get("up_axis"))
     mesh = with_up(mesh, up if up is not None else axis)
     front = default_front(mesh.positions, mesh.indices, area) if up is None else Front(False, "up asked for: as stored")
     if front.turned:

@@ -38,7 +38,7 @@ class UpAxis(NamedTuple):
 FORMAT_UP = {"gltf": "y", "glb": "y", "threejs": "y", "3mf": "z"}
 #: formats that state none: the habit of their writers, where the geometry does not tell
 #: (STL is the format of CAD and 3D printing, which are Z up; OBJ, PLY and OFF: Y, most programs' default)
-HABIT_UP = {"stl": "z"}
+HABIT_UP = {"stl": "z", "step": "z", "iges": "z"}
 #: the resting rule (:func:`resting_shares`): a base counts where its area is
 #: this share of the model's surface, and this many times the other candidate's
 REST_SHARE = 0.02
@@ -105,12 +105,15 @@ def resting_shares(positions, area: np.ndarray) -> dict[str, float]:
     return out
 
 
-def default_up(positions, area: np.ndarray, format: str) -> tuple[str, str]:
-    """The up axis of a model loaded with ``up=None``, and why: what its
-    format's specification states (:data:`FORMAT_UP`); else the axis whose
+def default_up(positions, area: np.ndarray, format: str, stated: str | None = None) -> tuple[str, str]:
+    """The up axis of a model loaded with ``up=None``, and why: what the file
+    states (``stated``: COLLADA's up_axis) or its format's specification
+    (:data:`FORMAT_UP`); else the axis whose
     flat base it rests on (:func:`resting_shares`: the larger share, if at
     least :data:`REST_SHARE` and :data:`REST_RATIO` times the other); else
     its format's habit (:data:`HABIT_UP`, else Y)."""
+    if stated is not None:
+        return stated, f"the {format} file states {stated.upper()} up"
     if format in FORMAT_UP:
         axis = FORMAT_UP[format]
         return axis, f"{format} states {axis.upper()} up"

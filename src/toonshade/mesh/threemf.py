@@ -24,14 +24,14 @@ import zipfile
 import zlib
 from array import array
 from pathlib import PurePosixPath
-from xml.parsers import expat
 
 import numpy as np
 
 from .build import check_finite, corner_mesh_arrays
 from .errors import ModelError
 from .jsonparse import FLOAT32_MAX, short
-from .limits import (MAX_ARCHIVE_BYTES, MAX_DEPTH, MAX_MATERIALS, MAX_NUMBER_CHARS, MAX_PLACEMENTS,
+from . import xmlguard
+from .limits import (MAX_ARCHIVE_BYTES, MAX_MATERIALS, MAX_NUMBER_CHARS, MAX_PLACEMENTS,
                      check_triangles, max_triangles)
 from .mesh import Material, Mesh
 
@@ -39,10 +39,6 @@ MODEL_RELATIONSHIP = "http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmod
 DEFAULT_MODEL_PART = "3d/3dmodel.model"
 CHUNK = 1 << 20
 _COLOR = re.compile(r"#([0-9A-Fa-f]{6})([0-9A-Fa-f]{2})?\Z")
-
-
-def _local(name: str) -> str:
-    return name.rpartition(":")[2]
 
 
 def _part_name(target: str) -> str:
@@ -69,50 +65,24 @@ class _Archive:
         self.inflated = 0
 
     def parse(self, part: str, start, end=None) -> None:
-        """Stream member ``part`` through expat with these element handlers
-        (``start(local_name, attrs, place)``; ``end(local_name)``)."""
+        """Stream member ``part`` through :func:`xmlguard.stream` with these element handlers,
+        inflating it in chunks under the archive's budget."""
         member = self.members[part]
         where = short(member.filename)
-        parser = expat.ParserCreate()
-        depth = [0]
 
-        def place() -> str:
-            return f"{where} line {parser.CurrentLineNumber}, column {parser.CurrentColumnNumber + 1}"
-
-        def on_start(tag, attrs):
-            depth[0] += 1
-            if depth[0] > MAX_DEPTH:
-                raise ModelError(self.name, place(), f"XML nested deeper than {MAX_DEPTH} levels")
-            start(_local(tag), attrs, place)
-
-        def on_end(tag):
-            depth[0] -= 1
-            if end is not None:
-                end(_local(tag))
-
-        def doctype(*_):
-            raise ModelError(self.name, place(), "a DOCTYPE (3MF needs none; entities are not read)")
-
-        parser.StartElementHandler = on_start
-        parser.EndElementHandler = on_end
-        parser.StartDoctypeDeclHandler = doctype
-        parser.EntityDeclHandler = doctype
-        parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
-        try:
-            with self.zip.open(member) as stream:
-                while chunk := stream.read(CHUNK):
+        def chunks():
+            with self.zip.open(member) as source:
+                while chunk := source.read(CHUNK):
                     self.inflated += len(chunk)
                     if self.inflated > MAX_ARCHIVE_BYTES:
                         raise ModelError(self.name, where, f"the archive inflates past {MAX_ARCHIVE_BYTES:,} bytes")
-                    parser.Parse(chunk, False)
-                parser.Parse(b"", True)
-        except expat.ExpatError as exc:
-            raise ModelError(self.name, f"{where} line {exc.lineno}, column {exc.offset + 1}",
-                             f"not well-formed XML ({expat.ErrorString(exc.code)})") from None
+                    yield chunk
+        try:
+            xmlguard.stream(chunks(), self.name, where, start, end)
+        except ModelError:
+            raise
         except (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, OSError, EOFError, ValueError,
                 NotImplementedError) as exc:
-            if isinstance(exc, ModelError):
-                raise
             raise ModelError(self.name, where, f"cannot be inflated ({type(exc).__name__}: {exc})") from None
 
     def root_part(self) -> str:
@@ -144,7 +114,7 @@ class _Object:
 
 def _path(attrs: dict, part: str) -> str:
     """The part an object reference points into: the production extension's ``path``, or its own."""
-    path = next((v for k, v in attrs.items() if _local(k) == "path"), None)
+    path = next((v for k, v in attrs.items() if xmlguard.local(k) == "path"), None)
     return _part_name(path) if path else part
 
 

@@ -1,13 +1,15 @@
-"""Every model format but three.js JSON: OBJ, PLY, STL, OFF, glTF/GLB, 3MF.
+"""Every model format but three.js JSON: OBJ, PLY, STL, OFF, glTF/GLB, 3MF, COLLADA, STEP, IGES.
 
-OBJ, OFF, PLY and 3MF have their own readers (``obj.py``, ``off.py``, ``ply.py``:
-trimesh reorders their faces; ``threemf.py``: trimesh's is quadratic in the
-placements and holds the whole XML), dispatched from here, and so has binary STL
-(:func:`_read_stl`: one numpy view, no trimesh import); ASCII STL and glTF/GLB are
-parsed by trimesh with ``process=False``, after their counts and structure are
-checked against the limits (:mod:`toonshade.mesh.limits`); every exception
-trimesh raises on a bad file comes out as a :class:`ModelError` naming the
-file and the most precise place known.
+OBJ, OFF, PLY and 3MF have readers of their own (``obj.py``, ``off.py``,
+``ply.py``: trimesh reorders their faces; ``threemf.py``: trimesh's is
+quadratic in the placements and holds the whole XML), STEP and IGES are
+tessellated by OpenCASCADE (``brep.py``), all dispatched from here, and
+binary STL is read here (:func:`_read_stl`: one numpy view, no trimesh
+import); ASCII STL, glTF/GLB and COLLADA (its XML through ``xmlguard``
+first) are parsed by trimesh with ``process=False``, after their counts and
+structure are checked against the limits (:mod:`toonshade.mesh.limits`);
+every exception trimesh raises on a bad file comes out as a
+:class:`ModelError` naming the file and the most precise place known.
 """
 from __future__ import annotations
 
@@ -52,7 +54,10 @@ def read_trimesh(data: bytes, format: str, name: str, path: Path | None) -> Mesh
     elif format == "3mf":
         from .threemf import read_3mf
         mesh = read_3mf(bytes(data), name)
-    elif format in ("gltf", "glb"):
+    elif format in ("step", "iges"):
+        from .brep import read_brep
+        mesh = read_brep(bytes(data), format, name)
+    elif format in ("gltf", "glb", "dae"):
         mesh = _read_scene(bytes(data), format, name, path)
     else:
         raise ModelError(name, None, f"format {format!r} is not read by trimesh_io")
@@ -227,11 +232,42 @@ def _check_gltf_nodes(doc: dict, name: str, where: str) -> None:
         check_triangles(total, name, f"{where} scenes[{k}]", "the glTF scene")
 
 
+#: COLLADA's <up_axis> -> toonshade's up key
+COLLADA_UP = {"Y_UP": "y", "Z_UP": "z", "X_UP": "x"}
+
+
+def _check_collada(data: bytes, name: str) -> str | None:
+    """COLLADA's XML through the guard (no DOCTYPE, nesting bounded) before pycollada builds a
+    tree of it; pycollada present (the ``cad`` extra); returns the up axis the file states."""
+    try:
+        import collada  # noqa: F401  (trimesh's COLLADA reader)
+    except ImportError:
+        raise ModelError(name, None, "reading COLLADA needs pycollada: pip install 'toonshade[cad]'") from None
+    from . import xmlguard
+    state = {"in_up": False, "up": ""}
+
+    def start(tag, attrs, place):
+        state["in_up"] = tag == "up_axis"
+
+    def end(tag):
+        state["in_up"] = False
+
+    def text(chars):
+        if state["in_up"] and len(state["up"]) < 16:
+            state["up"] += chars
+    xmlguard.stream((data[i:i + (1 << 20)] for i in range(0, len(data), 1 << 20)), name, "COLLADA",
+                    start, end, text)
+    return COLLADA_UP.get(state["up"].strip().upper())
+
+
 def _load_scene(data: bytes, format: str, name: str, path: Path | None):
     import trimesh
     from trimesh.resolvers import FilePathResolver
+    stated = None
     if format == "glb":
         _check_glb(data, name)
+    elif format == "dae":
+        stated = _check_collada(data, name)
     else:
         _check_json(data, name, "glTF JSON")
     resolver = FilePathResolver(path) if path is not None else None
@@ -239,8 +275,10 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
         resolver = sidefiles.trimesh_resolver(sidefiles.lookup)
     try:
         with _quiet_trimesh():
-            return trimesh.load(io.BytesIO(data), file_type=format, resolver=resolver,
-                                process=False, force="scene", merge_primitives=False)
+            scene = trimesh.load(io.BytesIO(data), file_type=format, resolver=resolver,
+                                process=False, force="scene", **({} if format == "dae" else {"merge_primitives": False}))
+            scene.metadata["toonshade_up"] = stated            # what the file says (COLLADA), or None
+            return scene
     except Exception as exc:   # trimesh raises anything from KeyError to zipfile.BadZipFile
         raise ModelError(name, format.upper(), f"cannot be read ({type(exc).__name__}: {exc})") from None
 
@@ -328,7 +366,10 @@ def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
         parts.append((corner_mesh_arrays(positions, faces, normals, uvs, colors), mid))
     if not parts:
         raise ModelError(name, None, "no triangle meshes in the scene (empty model)")
-    return _concatenate(parts, materials, format)
+    mesh = _concatenate(parts, materials, format)
+    if scene.metadata.get("toonshade_up"):
+        mesh.extras["up_axis"] = scene.metadata["toonshade_up"]
+    return mesh
 
 
 def _concatenate(parts, materials, format) -> Mesh:
