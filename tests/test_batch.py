@@ -305,14 +305,14 @@ def test_batch_says_what_it_did_names_skipped_files_and_gives_workers_warnings_o
     models.mkdir()
     shutil.copy(examples.path("spot"), models / "spot.obj")
     (models / "short.obj").write_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2\nf 1 3 4\n")
-    (models / "duck.dae").write_text("<COLLADA/>")
+    (models / "duck.fbx").write_text("Kaydara FBX Binary")
     (models / "texture.png").write_bytes(b"")
     args = [models, "-o", tmp_path / "out", "--styles", "cel", "--views", "1", "--size", "48x48", "--workers", "1"]
     res = cli(*args)
     assert res.exit_code == 0, res.output
     lines = res.output.splitlines()
-    assert f"toonshade: warning: {models}: skipped 1 file of formats toonshade does not read (.dae; " \
-           f"the first: {models / 'duck.dae'})" in lines                  # (not the texture: no 3D format)
+    assert f"toonshade: warning: {models}: skipped 1 file of formats toonshade does not read (.fbx; " \
+           f"the first: {models / 'duck.fbx'})" in lines                  # (not the texture: no 3D format)
     short = [line for line in lines if "short.obj" in line]
     assert short == ["toonshade: warning: short.obj: dropped 1 faces with fewer than 3 corners (it: line 6: "
                      "face with 2 corners (needs at least 3); --strict refuses the file)"]

@@ -15,8 +15,8 @@ from ..mesh.load import FORMATS
 
 MODEL_EXTENSIONS = tuple(sorted({ext for exts in FORMATS.values() for ext in exts}))
 #: other formats of 3D models: files of these in a folder are named as skipped (textures, URDFs... are not)
-OTHER_MODEL_EXTENSIONS = (".3ds", ".abc", ".blend", ".dae", ".dxf", ".fbx", ".ifc", ".iges", ".igs", ".step",
-                          ".stp", ".usd", ".usda", ".usdc", ".usdz", ".wrl", ".x3d")
+OTHER_MODEL_EXTENSIONS = tuple(ext for ext in (".3ds", ".abc", ".blend", ".dxf", ".fbx", ".ifc", ".usd", ".usda",
+                                               ".usdc", ".usdz", ".wrl", ".x3d") if ext not in MODEL_EXTENSIONS)
 MANIFEST_EXTENSIONS = (".jsonl", ".csv")
 
 #: per-row override columns of a manifest -> what they set
