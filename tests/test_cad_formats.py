@@ -93,3 +93,13 @@ def test_collada_without_the_extra_says_how_to_get_it(monkeypatch):
 def test_formats_detected_by_content():
     assert detect_format(step_box(), None, "x") == "step"
     assert detect_format(collada(), None, "x") == "dae"
+
+
+@pytest.mark.parametrize("fmt", ["step", "iges", "stl"])
+def test_cad_formats_without_a_base_take_z(fmt):
+    """A part with no flat base to rest on (a sphere) stands as CAD draws it: Z up."""
+    import trimesh
+    from toonshade.mesh.orient import default_up, face_areas
+    ball = trimesh.creation.icosphere(3)
+    axis, why = default_up(ball.vertices, face_areas(ball.vertices, ball.faces), fmt)
+    assert axis == "z" and f"{fmt} files are usually Z up" in why

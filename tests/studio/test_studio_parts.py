@@ -271,13 +271,14 @@ async def test_a_turntable_is_stopped_at_its_budget_and_the_export_process_goes_
 
 @pytest.mark.asyncio
 async def test_a_tab_whose_programs_keep_hanging_draws_its_last_good_one_for_a_while():
-    """After HANG_STRIKES watchdog stops within HANG_WINDOW_S, a tab's new programs are not tried
+    """After 3 watchdog stops within 120 s (README's figures), a tab's new programs are not tried
     (its last good one is drawn, the error says when) until the window has passed; other tabs'
     new programs are tried at once."""
     import time
     from toonshade.protocol import default_shaders
     from toonshade.studio.models import load_model
-    from toonshade.studio.worker import HANG_STRIKES, HANG_WINDOW_S, FrameRequest, RenderWorker
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+    HANG_STRIKES, HANG_WINDOW_S = 3, 120.0
     vs, fs = default_shaders()
     variant = fs.replace("0.0, 0.6, 0.5", "0.9, 0.6, 0.5")
     assert variant != fs
