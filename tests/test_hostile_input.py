@@ -459,3 +459,24 @@ def test_the_one_atomic_writer(tmp_path):
     secret = tmp_path / "secret"
     atomic_write(secret, b"s")                            # the studio's: private, flushed
     assert (secret.stat().st_mode & 0o777) == 0o600
+
+
+def test_gltf_node_instances_are_counted_through_the_graph(bases, monkeypatch):
+    """A few hundred bytes of nodes, each listing the next level ten times and none of them a
+    mesh, place 10^6 nodes: refused from the graph before trimesh builds any, and at the
+    stated limit exactly."""
+    from toonshade.mesh import trimesh_io
+    doc = json.loads(bases["gltf"]["m.gltf"])
+    doc["nodes"] = [{"mesh": 0}] + [{"children": [k] * 10} for k in range(6)]
+    doc["scenes"] = [{"nodes": [6]}]
+    with pytest.raises(toonshade.ModelError, match=r"nodes\[5\]: the node places 111,111 nodes, more than the "
+                                                   r"limit of 100,000"):
+        toonshade.load(json.dumps(doc).encode(), "gltf")
+    one = toonshade.load(bases["gltf"]["m.gltf"], "gltf").triangle_count
+    doc["nodes"] = [{"mesh": 0, "translation": [k, 0, 0]} for k in range(50)] + [{"children": list(range(50))}]
+    doc["scenes"] = [{"nodes": [50]}]
+    monkeypatch.setattr(trimesh_io, "MAX_PLACEMENTS", 51)                 # the root and its 50 children
+    assert toonshade.load(json.dumps(doc).encode(), "gltf").triangle_count == 50 * one
+    monkeypatch.setattr(trimesh_io, "MAX_PLACEMENTS", 50)
+    with pytest.raises(toonshade.ModelError, match="places 51 nodes, more than the limit of 50"):
+        toonshade.load(json.dumps(doc).encode(), "gltf")

@@ -27,7 +27,7 @@ from .build import check_finite, check_indices, color_to_unit, corner_mesh_array
 from . import sidefiles
 from .errors import ModelError
 from .jsonparse import FLOAT32_MAX, short
-from .limits import check_json_depth, check_long_number, check_triangles
+from .limits import MAX_PLACEMENTS, check_json_depth, check_long_number, check_triangles
 from .mesh import Material, Mesh
 
 
@@ -180,8 +180,9 @@ def _gltf_index(value, size: int) -> int | None:
 
 def _check_gltf_nodes(doc: dict, name: str, where: str) -> None:
     """The node graph, from the counts the document declares: no node may be its
-    own ancestor, and the mesh instances it places may not pass the triangle
-    limit (a node shared by many parents is placed once per path to it)."""
+    own ancestor, and the node instances it places (a node shared by many
+    parents is placed once per path to it) may not pass MAX_PLACEMENTS nor
+    their triangles the triangle limit."""
     nodes, meshes, accessors = (doc.get(k) if isinstance(doc.get(k), list) else []
                                 for k in ("nodes", "meshes", "accessors"))
 
@@ -205,6 +206,7 @@ def _check_gltf_nodes(doc: dict, name: str, where: str) -> None:
         return [k for k in kids if _gltf_index(k, len(nodes)) is not None]
 
     placed: dict[int, int] = {}              # node -> triangles it and its subtree place
+    count: dict[int, int] = {}               # node -> node instances it and its subtree place
     state: dict[int, int] = {}               # 1: on the current path, 2: done
     for root in range(len(nodes)):
         if root in state:
@@ -219,7 +221,11 @@ def _check_gltf_nodes(doc: dict, name: str, where: str) -> None:
                 state[node] = 2
                 mesh = nodes[node].get("mesh") if isinstance(nodes[node], dict) else None
                 placed[node] = mesh_triangles(mesh) + sum(placed[k] for k in children(node))
+                count[node] = 1 + sum(count[k] for k in children(node))
                 check_triangles(placed[node], name, f"{where} nodes[{node}]", "the glTF scene")
+                if count[node] > MAX_PLACEMENTS:
+                    raise ModelError(name, f"{where} nodes[{node}]", f"the node places {count[node]:,} nodes, "
+                                                                     f"more than the limit of {MAX_PLACEMENTS:,}")
             elif state.get(kid) == 1:
                 raise ModelError(name, f"{where} nodes[{kid}]", "node is its own ancestor (a cycle in 'children')")
             elif kid not in state:
@@ -230,6 +236,10 @@ def _check_gltf_nodes(doc: dict, name: str, where: str) -> None:
         roots = scene.get("nodes") if isinstance(scene, dict) and isinstance(scene.get("nodes"), list) else []
         total = sum(placed.get(r, 0) for r in roots if _gltf_index(r, len(nodes)) is not None)
         check_triangles(total, name, f"{where} scenes[{k}]", "the glTF scene")
+        instances = sum(count.get(r, 0) for r in roots if _gltf_index(r, len(nodes)) is not None)
+        if instances > MAX_PLACEMENTS:
+            raise ModelError(name, f"{where} scenes[{k}]", f"the scene places {instances:,} nodes, more than "
+                                                           f"the limit of {MAX_PLACEMENTS:,}")
 
 
 #: COLLADA's <up_axis> -> toonshade's up key
