@@ -18,7 +18,11 @@ tokens replaced by huge or odd ones (20 MB of digits, 20-digit integers,
 1e400, 3.9e24, nan...), declared counts made huge, PLY list count types
 changed, JSON nested thousands deep, Object/glTF instancing amplified,
 indices out of range, embedded textures corrupted, 3MF XML mutated inside
-its ZIP.
+its ZIP; 3MF components placing a triangle 10^12 times, a member inflating
+to 64 MB, a billion-laughs DOCTYPE; glTF nodes placing 10^6 nodes.
+
+Every case also records its wall time and peak RSS (the child's
+``ru_maxrss``): over PEAK_MB or TIMEOUT_S is a failure too.
 
 Each case runs in a child forked from one process that has imported the
 CLI (an import costs ~0.5 s, a fork ~1 ms): the child sets RLIMIT_AS and an
@@ -51,6 +55,8 @@ import numpy as np
 
 ADDRESS_SPACE = 3 * 2 ** 30
 TIMEOUT_S = 30
+#: the most resident memory one case may take (issue 23's goal: under 1.5 GB)
+PEAK_MB = 1500
 HUGE_DIGITS = 20_000_000
 
 # -- base models --------------------------------------------------------------------
@@ -351,6 +357,9 @@ def _special_cases(files: dict[str, dict[str, bytes]]) -> list[tuple[str, str, d
     doc["nodes"] = [{"mesh": 0}] * 10_000
     doc["scenes"] = [{"nodes": list(range(10_000))}]
     add("gltf", "many-nodes", None, json.dumps(doc).encode())
+    doc["nodes"] = [{"mesh": 0}] + [{"children": [k] * 10} for k in range(6)]
+    doc["scenes"] = [{"nodes": [6]}]
+    add("gltf", "node-fan-1M", None, json.dumps(doc).encode())
     glb = files["glb"]["m.glb"]
     png_at = glb.find(b"\x89PNG")
     for k, junk in enumerate((b"\x00" * 40, b"\xff" * 40, b"IHDR\x7f\xff\xff\xff\x7f\xff\xff\xff")):
@@ -378,6 +387,19 @@ def _special_cases(files: dict[str, dict[str, bytes]]) -> list[tuple[str, str, d
     add("3mf", "nan-coordinate", None, rezip(re.sub(rb'x="[^"]*"', b'x="nan"', xml, count=1)))
     add("3mf", "deep-xml", None, rezip(xml.replace(b"<resources>", b"<resources>" + b"<a>" * 5000 + b"</a>" * 5000)))
     add("3mf", "not-xml", None, rezip(b"<model" + xml[:50]))
+    objects = ['<object id="0" type="model"><mesh><vertices><vertex x="0" y="0" z="0"/><vertex x="1" y="0" z="0"/>'
+               '<vertex x="0" y="1" z="0"/></vertices><triangles><triangle v1="0" v2="1" v3="2"/></triangles></mesh>'
+               '</object>']
+    for k in range(1, 13):
+        kids = "".join(f'<component objectid="{k - 1}" transform="1 0 0 0 1 0 0 0 1 {i} 0 0"/>' for i in range(10))
+        objects.append(f'<object id="{k}" type="model"><components>{kids}</components></object>')
+    bomb = re.sub(rb"<resources>.*</build>", ("<resources>" + "".join(objects) + '</resources><build>'
+                                              '<item objectid="12"/></build>').encode(), xml, flags=re.S)
+    add("3mf", "placement-bomb", None, rezip(bomb))
+    add("3mf", "inflated-64MB", None, rezip(xml.replace(b"</model>", b" " * (64 << 20) + b"</model>")))
+    laughs = b'<!DOCTYPE model [<!ENTITY a "aaaaaaaaaa">' + b"".join(
+        f'<!ENTITY {c} "{("&" + p + ";") * 10}">'.encode() for p, c in zip("abcdefgh", "bcdefghi")) + b"]>"
+    add("3mf", "billion-laughs", None, rezip(xml.replace(b"?>", b"?>" + laughs, 1)))
     rng = random.Random("3mf-xml")
     for k in range(20):
         _, mutated = _bytes_mutation(xml, rng) if k % 2 else _number_mutation(xml, rng)
@@ -479,7 +501,7 @@ def run(paths: list[tuple[str, str, Path]], jobs: int = 2) -> list[dict]:
             if pid == 0:
                 _child(path, path.parent / "_stdout", path.parent / "_stderr")
             running[pid] = (i, time.perf_counter())
-        pid, status = os.wait()
+        pid, status, usage = os.wait4(-1, 0)
         if pid not in running:
             continue
         i, start = running.pop(pid)
@@ -487,7 +509,7 @@ def run(paths: list[tuple[str, str, Path]], jobs: int = 2) -> list[dict]:
         err = (path.parent / "_stderr").read_text(errors="replace")
         lines = err.splitlines()
         entry = {"base": base, "mutation": label, "file": str(path), "seconds": round(time.perf_counter() - start, 3),
-                 "stderr": err[-2000:]}
+                 "peak_mb": round(usage.ru_maxrss / 1024, 1), "stderr": err[-2000:]}
         if os.WIFSIGNALED(status):
             sig = os.WTERMSIG(status)
             entry["outcome"] = "hang" if sig == signal.SIGALRM else f"crash ({signal.Signals(sig).name})"
@@ -496,6 +518,8 @@ def run(paths: list[tuple[str, str, Path]], jobs: int = 2) -> list[dict]:
             entry["exit"] = code
             if "Traceback" in err:
                 entry["outcome"] = f"traceback (exit {code})"
+            elif entry["peak_mb"] > PEAK_MB:
+                entry["outcome"] = f"peak RSS {entry['peak_mb']:.0f} MB (over {PEAK_MB})"
             elif code == 0:
                 entry["outcome"] = "ok"
             elif code == 2 and len(lines) == 1:
@@ -513,6 +537,7 @@ def summary(results: list[dict]) -> dict:
     return {"cases": len(results), "exit_0": sum(r["outcome"] == "ok" for r in results),
             "exit_2": sum(r["outcome"] == "refused" for r in results), "failures": len(failures),
             "formats": bases, "slowest_s": max((r["seconds"] for r in results), default=0),
+            "peak_mb": max((r.get("peak_mb", 0) for r in results), default=0),
             "failed": failures[:20]}
 
 
@@ -541,7 +566,7 @@ def main(argv=None) -> int:
     print(f"hostile corpus: {facts['cases']} cases over {len(facts['formats'])} bases "
           f"({', '.join(facts['formats'])}): exit 0 {facts['exit_0']}, exit 2 (one line) {facts['exit_2']}, "
           f"failures {facts['failures']}; {facts['seconds']} s with {args.jobs} jobs, slowest case "
-          f"{facts['slowest_s']} s")
+          f"{facts['slowest_s']} s, largest peak RSS {facts['peak_mb']:.0f} MB (limit {PEAK_MB})")
     for f in facts["failed"]:
         print(f"  FAIL {f['base']} {f['mutation']}: {f['outcome']}: {f['stderr'].strip()[-600:]}")
     slow = sorted(results, key=lambda r: -r["seconds"])[:5]

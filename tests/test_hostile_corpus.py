@@ -23,6 +23,7 @@ def test_hostile_corpus_every_case_exits_0_or_2_with_one_line(tmp_path):
     assert facts["failures"] == 0, run.stdout
     assert run.returncode == 0, run.stderr
     assert facts["cases"] >= 1000 and facts["exit_0"] > 0 and facts["exit_2"] > 0
+    assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
     assert len(facts["formats"]) == 13
 
 
