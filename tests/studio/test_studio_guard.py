@@ -135,7 +135,7 @@ async def test_token_guesses_are_throttled_per_address(monkeypatch):
     assert await _status(guard, b"token=" + token.encode(), "10.0.0.9") == 302
 
 
-def test_a_short_token_is_refused():
+async def test_a_short_token_is_refused():
     from click.testing import CliRunner
     from toonshade.cli import main
     from toonshade.studio.guard import MIN_TOKEN_CHARS, RequestGuard

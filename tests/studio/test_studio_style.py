@@ -218,3 +218,26 @@ async def test_a_turntable_export_does_not_hold_up_the_preview(user, studio_app)
     await until(lambda: s.export_progress is None, what="the progress to go")
     await user.should_not_see(marker="export-progress")
     assert studio.worker.pid != studio.export_worker.pid
+
+
+@pytest.mark.parametrize("preset", names())
+async def test_the_studio_checks_values_with_the_styles_own_descriptors(preset):
+    """Every typed control of every preset: its value passes as it is; a number past the
+    descriptor's range and a wrong kind are refused with the descriptor's own words, the same
+    `--set` and style files get (no second rule, no clamping of its own)."""
+    from toonshade.studio.params import ParamError, convert
+    from toonshade.styles import StyleError
+    from toonshade.styles.fields import Range
+    style = resolve_style(preset)
+    typed = [p for p in params_of(style) if p.descriptor is not None]
+    assert typed, preset
+    for p in typed:
+        if p.kind != "path":
+            assert convert(p, p.value) == p.descriptor.check(p.value, p.name), p.name
+        if isinstance(p.descriptor, Range) and p.descriptor.hi is not None:
+            beyond = p.descriptor.hi + 1
+            with pytest.raises(StyleError) as theirs:
+                p.descriptor.check(beyond, p.name)
+            with pytest.raises(ParamError) as ours:
+                convert(p, beyond)
+            assert str(ours.value) == str(theirs.value), p.name

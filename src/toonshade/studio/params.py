@@ -63,6 +63,9 @@ class Param:
     item: str = "number"           # list items: number | color
     lo: float = -math.inf          # the valid range of a number (the slider spans min..max)
     hi: float = math.inf
+    #: the field's descriptor (styles.fields), which checks what the browser sends as it checks a
+    #: style file or --set; None for untyped fields of plug-in styles (checked here by kind)
+    descriptor: Any = None
 
     @property
     def key(self) -> str:          # the last part of the name
@@ -161,7 +164,8 @@ def _typed_param(f: dataclasses.Field, kind: typed.Param, value: Any, prefix: st
     """The control a descriptor states."""
     meta = f.metadata
     label = meta.get("label") or f.name.replace("_", " ").capitalize()
-    p = Param(prefix + f.name, label, kind.control, value, help=meta.get("help") or meta.get("doc", ""), group=group)
+    p = Param(prefix + f.name, label, kind.control, value, help=meta.get("help") or meta.get("doc", ""), group=group,
+              descriptor=kind)
     if isinstance(kind, typed.Range):
         p.min, p.max = (float(x) for x in kind.slider_range)
         p.min, p.max = min(p.min, float(value)), max(p.max, float(value))   # a style file may go beyond the slider
@@ -379,7 +383,19 @@ def _text_list(p: Param, v: Any) -> tuple:
 
 
 def convert(p: Param, v: Any) -> Any:
-    """``v`` as a value of the parameter's kind; ParamError (naming the key) when it is not one."""
+    """``v`` as a value of the parameter's kind; ParamError (naming the key) when it is not one.
+    A typed field is checked by its descriptor, as a style file or ``--set`` is (the studio's
+    own rules: server paths are not set from a browser, list text is split here)."""
+    if p.descriptor is not None and p.kind != "path":
+        from ..styles.base import StyleError
+        try:
+            if p.kind == "list" and isinstance(v, str):
+                v = _text_list(p, v)
+            value = p.descriptor.check(v, p.name)
+        except (StyleError, TypeError, ValueError) as exc:
+            raise ParamError(str(exc) if isinstance(exc, (StyleError, ParamError)) else
+                             f"{p.name} = {v!r}: not a {p.kind} value") from None
+        return tuple(value) if isinstance(value, list) else value
     try:
         if p.optional and v is None:
             return None
