@@ -106,3 +106,29 @@ def test_an_optimised_away_uniform_is_not_a_misspelling(monkeypatch):
         set_uniform(prog, "tint", (1.0, 1.0, 1.0, 1.0))
         with pytest.raises(UnknownUniformError):
             set_uniform(prog, "tnit", (1.0, 1.0, 1.0, 1.0))
+
+
+def test_per_context_objects_go_with_their_context():
+    """The line engine's helpers outside a Renderer (depth pass, ribbons) are kept per context
+    object, made once, and freed with it (no id(ctx) key holding a released context)."""
+    import gc
+    import weakref
+
+    from toonshade.gl.context import create_context, current
+    from toonshade.gl.resources import per_context
+    from toonshade.lines import DepthPass
+    from toonshade.lines.ribbons import RibbonRenderer, ribbon_renderer
+    ctx = create_context()
+    with current(ctx):
+        made = []
+        first = per_context(ctx, "probe", lambda c: made.append(c) or object())
+        assert per_context(ctx, "probe", lambda c: made.append(c) or object()) is first and len(made) == 1
+        ribbons = ribbon_renderer(ctx)
+        assert ribbon_renderer(ctx) is ribbons and isinstance(ribbons, RibbonRenderer)
+        depth = per_context(ctx, DepthPass, DepthPass)
+    kept = weakref.ref(depth)
+    ctx.release()
+    del ctx, first, ribbons, depth
+    for _ in range(3):
+        gc.collect()
+    assert kept() is None

@@ -76,6 +76,20 @@ class LRU(Generic[K, V]):
             self._release(value)
 
 
+def per_context(ctx: "moderngl.Context", key: Hashable, make: Callable[["moderngl.Context"], V]) -> V:
+    """The one object of kind ``key`` for ``ctx`` (``make(ctx)`` on first use): helpers
+    that draw with a context outside a Renderer (the line engine's depth pass, its ribbons)
+    keep their GL objects in the context's own ``extra``, so they live exactly as long as
+    the context object (a cache keyed by the context would keep it alive: its values hold it)."""
+    extra = ctx.extra if isinstance(ctx.extra, dict) else {}
+    ctx.extra = extra
+    kept = extra.setdefault("toonshade.per_context", {})
+    value = kept.get(key)
+    if value is None:
+        value = kept[key] = make(ctx)
+    return value
+
+
 def on_release(program: "moderngl.Program", callback: Callable[["moderngl.Program"], None]) -> None:
     """Have ``callback(program)`` run just before :func:`release_program` frees
     ``program``: what was built on it (a vertex array) is freed with it."""

@@ -186,9 +186,6 @@ def prepare(mesh, model, view, projection, size, params: LineParams | None = Non
     return LineFrame(mesh, model, view, projection, size, _params(params, overrides, size))
 
 
-_DEPTH: dict = {}
-
-
 def compute_strokes(mesh, model, view, projection, size, depth: np.ndarray | None = None, *,
                     params: LineParams | None = None, scale: float | None = None,
                     origin: tuple[int, int] = (0, 0), ctx=None, **overrides) -> Strokes:
@@ -208,10 +205,8 @@ def compute_strokes(mesh, model, view, projection, size, depth: np.ndarray | Non
     if depth is None and ctx is not None:
         s = 1.0 if scale is None else float(scale)
         target = (int(round(frame.size[0] * s)), int(round(frame.size[1] * s)))
-        dp = _DEPTH.get(id(ctx))
-        if dp is None or dp[0] is not ctx:
-            dp = _DEPTH[id(ctx)] = (ctx, DepthPass(ctx))
-        depth = dp[1].render(mesh, frame.projector.mvp, target)
+        from ..gl.resources import per_context
+        depth = per_context(ctx, DepthPass, DepthPass).render(mesh, frame.projector.mvp, target)
         scale = s
     return frame.finish(depth, scale, origin)
 

@@ -36,7 +36,6 @@ runs both sides of a branch).
 """
 from __future__ import annotations
 
-import weakref
 from pathlib import Path
 
 import moderngl
@@ -397,12 +396,7 @@ def _clear_depth(fbo: moderngl.Framebuffer, box) -> None:
         fbo.color_mask = mask
 
 
-_RENDERERS: "weakref.WeakKeyDictionary[moderngl.Context, RibbonRenderer]" = weakref.WeakKeyDictionary()
-
-
 def ribbon_renderer(ctx: moderngl.Context) -> RibbonRenderer:
-    """The :class:`RibbonRenderer` of ``ctx`` (made on first use)."""
-    r = _RENDERERS.get(ctx)
-    if r is None:
-        r = _RENDERERS[ctx] = RibbonRenderer(ctx)
-    return r
+    """The :class:`RibbonRenderer` of ``ctx`` (made on first use, gone with the context)."""
+    from ..gl.resources import per_context
+    return per_context(ctx, RibbonRenderer, RibbonRenderer)
