@@ -121,8 +121,8 @@ def test_per_context_objects_go_with_their_context():
     ctx = create_context()
     with current(ctx):
         made = []
-        first = per_context(ctx, "probe", lambda c: made.append(c) or object())
-        assert per_context(ctx, "probe", lambda c: made.append(c) or object()) is first and len(made) == 1
+        first = per_context(ctx, "probe", lambda c: made.append(1) or object())
+        assert per_context(ctx, "probe", lambda c: made.append(1) or object()) is first and len(made) == 1
         ribbons = ribbon_renderer(ctx)
         assert ribbon_renderer(ctx) is ribbons and isinstance(ribbons, RibbonRenderer)
         depth = per_context(ctx, DepthPass, DepthPass)
