@@ -56,7 +56,8 @@ def test_slider_and_valid_ranges_are_both_stated():
     width = next(p for p in params_of(cel) if p.name == "lines.width")
     assert (width.min, width.max, width.lo, width.hi) == (0.0, 12.0, 0.0, 64.0)
     assert with_value(cel, "lines.width", 40).lines.width == 40.0, "valid beyond the slider"
-    assert with_value(cel, "lines.width", 100).lines.width == 64.0
+    with pytest.raises(ParamError, match=r"lines\.width = 100: must be in 0\.0\.\.64\.0"):   # as --set and files
+        with_value(cel, "lines.width", 100)
     assert apply_overrides(cel, ["lines.width=40"]).lines.width == 40.0
     with pytest.raises(StyleError, match=r"lines\.width = '65': must be in 0\.0\.\.64\.0"):
         apply_overrides(cel, ["lines.width=65"])
