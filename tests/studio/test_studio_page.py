@@ -304,3 +304,22 @@ async def test_a_slow_saved_model_never_holds_up_a_new_tab(studio_app, monkeypat
     await third.open("/")
     newest = [t for t in studio.sessions if t not in (s, tab)]
     assert newest and newest[0].model.name == "slow.obj"
+
+
+async def test_the_example_picker_shows_the_example_on_screen(user, studio_app):
+    """The top bar's Example model picker names the shipped example the tab shows, follows a
+    pick, and clears for an upload (it used to stay empty with the example on screen)."""
+    from nicegui.elements.upload_files import SmallFileUpload
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    picker = user.find(marker="example-picker").elements.pop()
+    assert picker.value == studio.config.default_example and s.model.name == "spot.obj"
+    picker.set_value("teapot")
+    await until(lambda: s.model.name == "teapot.obj", what="the picked example")
+    assert picker.value == "teapot"
+    upload = user.find(ui.upload).elements.pop()
+    obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    await upload.handle_uploads([SmallFileUpload(name="tetra.obj", content_type="text/plain", _data=obj)])
+    await until(lambda: s.model.name == "tetra.obj", what="the upload")
+    assert picker.value is None

@@ -151,7 +151,8 @@ class StudioPage:
             self.style_picker = ui.select(self.style_options(), label="Style", value=self._drawn_style(),
                                           on_change=lambda e: self.pick_style(e.value)) \
                 .props("dense dark outlined options-dense").classes("w-52 ts-top-style").mark("top-style")
-            self.picker = ui.select({n: n for n in self.studio.example_names()}, label="Example model", value=None,
+            self.picker = ui.select({n: n for n in self.studio.example_names()}, label="Example model",
+                                    value=self.shown_example(),
                                     on_change=lambda e: self.pick_example(e.value)) \
                 .props("dense dark outlined options-dense").classes("w-40").mark("example-picker")
             ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated dense no-caps").classes("px-2") \
@@ -426,8 +427,20 @@ class StudioPage:
         self._model_updating = True
         try:
             self.show_model()
+            shown = self.shown_example()
+            if self.picker.value != shown:
+                self.picker.set_value(shown)           # (pick_example ignores the example already shown)
         finally:
             self._model_updating = False
+
+    def shown_example(self) -> str | None:
+        """The shipped example the tab shows (its file, unedited), for the top bar's picker; else None."""
+        from .. import examples
+        model = self.s.model
+        for name in self.studio.example_names():
+            if examples.path(name).name == model.name and self.s.model_text == model.text:
+                return name
+        return None
 
     def rebuild_style_tab(self) -> None:
         style_tab.build(self.style_box, self.s, self.show_mode)
@@ -489,7 +502,7 @@ class StudioPage:
 
     # -- models
     async def pick_example(self, name: str | None) -> None:
-        if not name:
+        if not name or name == self.shown_example():
             return
         try:
             model, digest = await asyncio.to_thread(self.studio.example, name, self.s.load_kwargs())
@@ -498,7 +511,6 @@ class StudioPage:
             return
         self.s.use_model(model, digest)
         self.refresh_model_tab()
-        self.picker.set_value(None)
 
     async def on_upload(self, e: events.UploadEventArguments) -> None:
         studio, s = self.studio, self.s
