@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ToonshadeError, current_umask, publish_mode  # noqa: F401  (the writers' modes)
+from ..errors import ToonshadeError, publish_mode
 
 
 class ExportError(ToonshadeError, ValueError):
@@ -107,10 +107,6 @@ def sweep_stale_parts(folder: Path, now: float | None = None) -> list[Path]:
         except OSError:
             continue
     return removed
-
-
-
-
 
 
 class Writer:

@@ -7,7 +7,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .base import ExportError, Writer, publish_mode
+from ..errors import publish_mode
+from .base import ExportError, Writer
 
 
 def frame_name(index: int) -> str:

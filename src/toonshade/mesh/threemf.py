@@ -27,7 +27,7 @@ from pathlib import PurePosixPath
 
 import numpy as np
 
-from .build import check_finite, corner_mesh_arrays
+from .build import check_finite, check_indices, corner_mesh_arrays
 from .errors import ModelError
 from .jsonparse import FLOAT32_MAX, short
 from . import xmlguard
@@ -312,8 +312,6 @@ class _Reader:
         total_n = total_t = 0
         for key, _, place in self.items:
             if key not in count:
-                if state.get(key) == 1:
-                    raise ModelError(self.name, place, "cycle of components")
                 measure(key, place)
             n, t = count[key]
             total_n, total_t = total_n + n, total_t + t
@@ -341,11 +339,7 @@ class _Reader:
             obj = self.objects[key]
             v = np.frombuffer(obj.vertices, dtype=np.float64).reshape(-1, 3)
             f = np.frombuffer(obj.triangles, dtype=np.int64).reshape(-1, 3)
-            bad = (f < 0) | (f >= len(v))
-            if bad.any():
-                row = int(np.flatnonzero(bad.any(axis=1))[0])
-                raise ModelError(self.name, f"{obj.place} triangle {row}",
-                                 f"vertex index {int(f[row][bad[row]][0])} out of range ({len(v)} vertices)")
+            check_indices(self.name, f, len(v), lambda r, o=obj: f"{o.place} triangle {r}")
             check_finite(self.name, v, "vertex", lambda r, o=obj: f"{o.place} vertex {r}")
             ids = np.frombuffer(obj.props, dtype=np.int32)
             m = np.stack(matrices)                                  # (P, 4, 4)

@@ -287,8 +287,7 @@ def _load_scene(data: bytes, format: str, name: str, path: Path | None):
         with _quiet_trimesh():
             scene = trimesh.load(io.BytesIO(data), file_type=format, resolver=resolver,
                                 process=False, force="scene", **({} if format == "dae" else {"merge_primitives": False}))
-            scene.metadata["toonshade_up"] = stated            # what the file says (COLLADA), or None
-            return scene
+            return scene, stated                                # (the up axis COLLADA states, or None)
     except Exception as exc:   # trimesh raises anything from KeyError to zipfile.BadZipFile
         raise ModelError(name, format.upper(), f"cannot be read ({type(exc).__name__}: {exc})") from None
 
@@ -323,7 +322,7 @@ def _material_of(visual) -> Material | None:
 def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
     import trimesh
     from PIL import Image
-    scene = _load_scene(data, format, name, path)
+    scene, stated = _load_scene(data, format, name, path)
     parts = []
     materials: list[Material] = []
     seen: dict[int, int] = {}
@@ -377,8 +376,8 @@ def _read_scene(data: bytes, format: str, name: str, path: Path | None) -> Mesh:
     if not parts:
         raise ModelError(name, None, "no triangle meshes in the scene (empty model)")
     mesh = _concatenate(parts, materials, format)
-    if scene.metadata.get("toonshade_up"):
-        mesh.extras["up_axis"] = scene.metadata["toonshade_up"]
+    if stated:
+        mesh.extras["up_axis"] = stated
     return mesh
 
 

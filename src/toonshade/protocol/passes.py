@@ -136,9 +136,8 @@ def compile_user_program(ctx: moderngl.Context, vertex_shader: str, fragment_sha
 def compile_mesh_pass_program(ctx: moderngl.Context, vertex_shader: str,
                               fragment_shader: str) -> moderngl.Program | None:
     """The build of a user program for passes 1 and 2 (see the module
-    docstring), or None when it does not compile."""
-    check_user_source(vertex_shader, "vertex")
-    check_user_source(fragment_shader, "fragment")
+    docstring), or None when it does not compile (the shaders of a program
+    :func:`compile_user_program` made, already measured there)."""
     vs, _ = translate(vertex_shader, "vertex", VERTEX_PREFIX)
     fs, _ = translate(fragment_shader, "fragment", FRAGMENT_PREFIX + ZERO_SAMPLING)
     try:

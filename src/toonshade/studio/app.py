@@ -64,6 +64,16 @@ def style_object(name: str) -> Any:
         return None
 
 
+def _content_hash(ws: Workspace) -> str:
+    """The sha256 of a workspace's model bytes (its text, or the stored model's hash)."""
+    return hashlib.sha256(ws.model_text.encode("utf-8")).hexdigest() if ws.model_text is not None else ws.model_hash
+
+
+def _stored_hash(ws: Workspace) -> str | None:
+    """The hash the workspace stores its model by (None: the model is its text)."""
+    return None if ws.model_text is not None else ws.model_hash
+
+
 #: models read from a browser's bytes (saved workspaces, mostly) kept for the next tab that
 #: opens the same: at most this many, of at most READ_CACHE_TRIANGLES triangles together
 READ_CACHE_MODELS = 4
@@ -139,16 +149,15 @@ class Studio:
         ``load_options``: the tab's normals / crease angle / up (ModelOptions.load_kwargs, checked)."""
         return load_model(data, name, side_files, self.config.max_triangles, load_options)
 
-    def _read_saved(self, data: bytes, name: str, side_files, load_options: dict) -> LoadedModel:
-        """:meth:`read_model` of a saved workspace's model, kept for the next tab that opens it
-        (bounded: READ_CACHE_MODELS, READ_CACHE_TRIANGLES; uploads are not kept)."""
-        key = (hashlib.sha256(data).hexdigest(), name, repr(sorted((load_options or {}).items())),
-               id(side_files) if side_files is not None else None)
-        with self._read_lock:
-            known = self._read.get(key)
-            if known is not None:
-                self._read.move_to_end(key)
-                return known
+    @staticmethod
+    def _read_key(digest: str, name: str, load_options: dict) -> tuple:
+        return digest, name, repr(sorted(load_options.items()))
+
+    def _read_saved(self, data: bytes, digest: str, name: str, side_files, load_options: dict) -> LoadedModel:
+        """:meth:`read_model` of a saved workspace's model (``digest``: its bytes' sha256), kept for
+        the next tab that opens it (bounded: READ_CACHE_MODELS, READ_CACHE_TRIANGLES; uploads are
+        not kept; :meth:`model_at_hand` finds it)."""
+        key = self._read_key(digest, name, load_options)
         model = self.read_model(data, name, side_files, load_options)
         with self._read_lock:
             self._read[key] = model
@@ -179,7 +188,10 @@ class Studio:
         except WorkspaceError as exc:
             saved, problem = None, str(exc)
         if saved is not None:
-            if not wait and self.model_at_hand(saved) is None:
+            at_hand = self.model_at_hand(saved)
+            if at_hand is not None:
+                return self._watch_override(saved), at_hand, _stored_hash(saved), None, None
+            if not wait:
                 default = self.default_workspace()
                 shown = replace(saved, model_name=default.model_name, model_text=default.model_text,
                                 model_hash=default.model_hash)
@@ -196,16 +208,16 @@ class Studio:
     def model_at_hand(self, ws: Workspace) -> LoadedModel | None:
         """The workspace's model where it needs no reading (opened by the server, or read lately)."""
         options = self.load_options_of(ws)
-        digest = hashlib.sha256(ws.model_text.encode("utf-8")).hexdigest() if ws.model_text is not None \
-            else ws.model_hash
+        digest = _content_hash(ws)
         known = self._server_models.get(digest)
         if known is not None and known.name == ws.model_name and known.load == options:
             return known
+        key = self._read_key(digest, ws.model_name, options)
         with self._read_lock:
-            for (h, name, _, _), model in self._read.items():
-                if h == digest and name == ws.model_name and model.load == options:
-                    return model
-        return None
+            known = self._read.get(key)
+            if known is not None:
+                self._read.move_to_end(key)
+            return known
 
     def default_workspace(self) -> Workspace:
         model, digest = self.default_model
@@ -220,19 +232,18 @@ class Studio:
         return ws.model_options.load_kwargs(self.style_object(ws.style))
 
     def model_of(self, ws: Workspace) -> tuple[LoadedModel, str | None]:
+        """(the workspace's model, its stored hash or None for a text model): at hand, else read."""
+        known = self.model_at_hand(ws)
+        if known is not None:
+            return known, _stored_hash(ws)
         options = self.load_options_of(ws)
         if ws.model_text is not None:
-            data = ws.model_text.encode("utf-8")
-            known = self._server_models.get(hashlib.sha256(data).hexdigest())
-            if known is not None and known.name == ws.model_name and known.load == options:
-                return known, None
-            return self._read_saved(data, ws.model_name, self._captured_for(ws.model_name), options), None
-        known = self._server_models.get(ws.model_hash)
-        if known is not None and known.name == ws.model_name and known.load == options:
-            return known, ws.model_hash
-        data = self.store.read_model(ws.model_hash, ws.model_name)
-        captured = known.side_files if known is not None and known.name == ws.model_name else None
-        return self._read_saved(data, ws.model_name, captured, options), ws.model_hash
+            data, captured = ws.model_text.encode("utf-8"), self._captured_for(ws.model_name)
+        else:
+            data = self.store.read_model(ws.model_hash, ws.model_name)
+            server = self._server_models.get(ws.model_hash)       # the server's own, read with other options
+            captured = server.side_files if server is not None and server.name == ws.model_name else None
+        return self._read_saved(data, _content_hash(ws), ws.model_name, captured, options), _stored_hash(ws)
 
     # -- --watch
     def _read_watched(self) -> tuple[str, str]:

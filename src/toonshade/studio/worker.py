@@ -230,17 +230,17 @@ class RenderWorker:
         t0 = time.perf_counter()
         if req.on_start is not None:
             req.on_start()
-        stopped_before = req.verdict_key() in self.hung
-        if stopped_before:                      # e.g. a request queued before the watchdog fired
+        held = None                             # why the last good program is drawn instead of the asked one
+        if req.verdict_key() in self.hung:      # e.g. a request queued before the watchdog fired
             if req.fallback is None:
                 return FrameResult(ok=False, error=_hung_error())
+            held = _hung_error()
+        elif wait := self.throttled(req):       # a new program of a tab whose programs keep hanging
+            held = {"kind": "hung", "text": f"this tab's programs stopped the renderer {HANG_STRIKES} times within "
+                                            f"{HANG_WINDOW_S:g} s: a new program is tried in {wait:.0f} s; showing "
+                                            f"the last good program"}
+        if held is not None:
             req.shaders, req.fallback = req.fallback, None
-        wait = self.throttled(req)
-        if wait:                                # a new program of a tab whose programs keep hanging
-            req.shaders, req.fallback = req.fallback, None
-            stopped_before = {"kind": "hung", "text": f"this tab's programs stopped the renderer {HANG_STRIKES} "
-                                                      f"times within {HANG_WINDOW_S:g} s: a new program is tried "
-                                                      f"in {wait:.0f} s; showing the last good program"}
         if self._proc is None or self._proc.poll() is not None:
             self._kill()
             self._spawn()
@@ -278,9 +278,8 @@ class RenderWorker:
             if reply.get("need_mesh"):            # the process lost it (cache eviction)
                 self._meshes.discard(req.mesh_key)
                 continue
-            if stopped_before:
-                error = stopped_before if isinstance(stopped_before, dict) else _hung_error()
-                reply["ok"], reply["error"], reply["used"] = False, error, "fallback"
+            if held is not None:
+                reply["ok"], reply["error"], reply["used"] = False, held, "fallback"
             return FrameResult(ok=bool(reply.get("ok")), image=reply.get("image"), error=reply.get("error"),
                                used=reply.get("used", ""), width=reply.get("width", 0),
                                height=reply.get("height", 0), render_ms=reply.get("render_ms", 0.0),
