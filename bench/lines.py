@@ -86,7 +86,7 @@ def styles_cost(mesh, label: str, size, frames: int) -> dict:
         for k in range(frames + 3):
             for name, st in styles.items():
                 t0 = time.perf_counter()
-                r.render(mesh, style=st, yaw=k / 30.0)
+                r.render(mesh, style=st, yaw=k * 2.0)
                 if k >= 3:
                     times[name].append(time.perf_counter() - t0)
     ms = {k: 1000.0 * statistics.median(v) for k, v in times.items()}
@@ -109,7 +109,7 @@ def cost(pv, mesh, label: str, size, frames: int) -> None:
             tex = ctx.texture(size, 4)
             fbo = ctx.framebuffer(color_attachments=[tex])
         for k in range(frames + 3):
-            yaw = k / 30.0
+            yaw = k * 2.0
             t0 = time.perf_counter()
             r.render(mesh, style="diffuse", yaw=yaw)
             td = time.perf_counter() - t0

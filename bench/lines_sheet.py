@@ -35,7 +35,7 @@ def main() -> None:
                 continue
             mesh = make()
             row = [r.render(mesh, style, yaw=yaw, pitch=pitch)[..., :3]
-                   for style in ("ink", plotter) for yaw, pitch in ((0.0, 0.0), (2.2, 0.45))]
+                   for style in ("ink", plotter) for yaw, pitch in ((0.0, 0.0), (126.05, 25.78))]
             tiles.append(np.concatenate(row, axis=1))
             names.append(name)
     cols = 2

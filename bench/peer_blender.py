@@ -41,7 +41,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 MODELS = {"monkey": "thesis/monkey.json", "bunny": "classic/bunny.ply", "duck": "classic/Duck.glb",
           "spot": "classic/spot.obj", "fandisk": "classic/fandisk.obj", "suzanne": "classic/suzanne.ply",
           "teapot": "classic/teapot.stl"}
-VIEWS = {"front": (0.0, 0.0), "side-above": (2.2, 0.45)}
+VIEWS = {"front": (0.0, 0.0), "side-above": (126.05, 25.78)}          # (yaw, pitch), degrees
 BPY = "bpy==5.2.3"
 STILLS = ("plotter", "ink", "cel")      # the warm stills timed against Freestyle
 GOAL = 10.0                             # a warm still at >= 10x Freestyle, per model

@@ -53,7 +53,7 @@ def main() -> None:
     ratios = []
     with toonshade.Renderer(a.size, a.size) as r:
         for style in STYLES:
-            img = r.render(mesh, style=style, yaw=0.6, pitch=0.2)
+            img = r.render(mesh, style=style, yaw=34, pitch=11)
             times = {w: [] for w in writers}
             sizes = {}
             for _ in range(a.repeat):

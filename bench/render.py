@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -24,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_MODEL = ROOT.parent / "shared" / "models" / "thesis" / "monkey.json"
 W, H = 800, 700
-YAW_STEP = 1.0 / 30.0          # the thesis's Animate: 1 rad/s at 30 frames/s
+YAW_STEP = math.degrees(1.0) / 30.0   # degrees a frame: the thesis's Animate, 1 rad/s at 30 frames/s
 
 
 def bench_toonshade(model: Path, frames: int, rounds: int) -> dict:
@@ -75,13 +76,13 @@ def pyrender_worker(model: str, frames: int, rounds: int) -> None:
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=cam_pose)
     r = pyrender.OffscreenRenderer(W, H)
     for k in range(3):
-        scene.set_pose(node, rotation_y(k * YAW_STEP))
+        scene.set_pose(node, rotation_y(math.radians(k * YAW_STEP)))
         r.render(scene)
     out = []
     for _ in range(rounds):
         t0 = time.perf_counter()
         for k in range(frames):
-            scene.set_pose(node, rotation_y(k * YAW_STEP))
+            scene.set_pose(node, rotation_y(math.radians(k * YAW_STEP)))
             color, depth = r.render(scene)
         out.append((time.perf_counter() - t0) / frames * 1000.0)
         assert color.shape[:2] == (H, W)

@@ -146,7 +146,7 @@ def render_only(fmt: str, frames: int = 60) -> tuple[float, float]:
             times = []
             t0 = time.perf_counter()
             for k in range(frames):
-                req.yaw = k * 0.05
+                req.yaw = k * 3.0
                 r = await worker.render(req)
                 times.append(r.render_ms + r.encode_ms)
             return frames / (time.perf_counter() - t0), statistics.median(times)

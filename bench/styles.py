@@ -12,6 +12,7 @@ median round counts. Prints ms/frame and each style's ratio to
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import statistics
 import sys
@@ -21,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_MODEL = ROOT.parent / "shared" / "models" / "thesis" / "monkey.json"
 W, H = 800, 700
-YAW_STEP = 1.0 / 30.0
+YAW_STEP = math.degrees(1.0) / 30.0      # degrees a frame: the thesis's Animate at 30 frames/s
 STYLES = ("cel", "ink", "sketch", "gooch", "thesis", "diffuse")
 GOALS = {"cel": 1.5}
 DEFAULT_GOAL = 2.5

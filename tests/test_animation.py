@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import toonshade
-from toonshade.animation import AnimationError, angles, frame_count, frames
+from toonshade.animation import DEFAULT_SPEED, AnimationError, angles, frame_count, frames
 
 
 class FakeRenderer:
@@ -28,12 +28,13 @@ class FakeRenderer:
 MESH = object()
 
 
-def test_thesis_speed_one_radian_per_second():
+def test_speed_in_degrees_per_second_and_the_thesis_default():
     fake = FakeRenderer()
-    out = list(frames(fake, MESH, seconds=2, fps=30, speed=1))
+    out = list(frames(fake, MESH, seconds=2, fps=30, speed=45))
     assert len(out) == 60
-    assert fake.calls[30]["yaw"] == 1.0                      # frame 30 at 30 fps: 1 rad
-    assert [c["yaw"] for c in fake.calls[:3]] == [0.0, 1 / 30, 2 / 30]
+    assert fake.calls[30]["yaw"] == 45.0                     # frame 30 at 30 fps: 45 degrees
+    assert [c["yaw"] for c in fake.calls[:3]] == [0.0, 1.5, 3.0]
+    assert DEFAULT_SPEED == pytest.approx(math.degrees(1.0))  # the thesis's Animate: 1 rad/s
 
 
 def test_without_a_speed_every_length_loops_one_turn():
@@ -41,30 +42,31 @@ def test_without_a_speed_every_length_loops_one_turn():
         fake = FakeRenderer()
         n = len(list(frames(fake, MESH, **kwargs)))
         turns = kwargs.get("turns", 1)
-        assert fake.calls[1]["yaw"] == pytest.approx(2 * math.pi * turns / n), kwargs
+        assert fake.calls[1]["yaw"] == pytest.approx(360.0 * turns / n), kwargs
         assert fake.calls[0]["camera"] == "sphere"           # the turntable's framing: the scale stays put
 
 
 def test_speed_scales_the_angle_not_the_count():
     fake = FakeRenderer()
-    list(frames(fake, MESH, count=11, fps=10, speed=-2.5))
+    list(frames(fake, MESH, count=11, fps=10, speed=-25))
     assert len(fake.calls) == 11
-    assert fake.calls[10]["yaw"] == pytest.approx(-2.5)
+    assert fake.calls[10]["yaw"] == pytest.approx(-25.0)
 
 
 def test_turns_are_spread_so_the_loop_is_seamless():
     fake = FakeRenderer()
     list(frames(fake, MESH, count=48, turns=1))
     yaws = [c["yaw"] for c in fake.calls]
-    assert yaws == [2 * math.pi * k / 48 for k in range(48)]
-    assert yaws[-1] < 2 * math.pi                             # frame N (not drawn) would be frame 0
-    assert 2 * math.pi - yaws[-1] == pytest.approx(yaws[1])
+    assert yaws == [360.0 * k / 48 for k in range(48)]
+    assert yaws[-1] < 360.0                                   # frame N (not drawn) would be frame 0
+    assert 360.0 - yaws[-1] == pytest.approx(yaws[1])
 
 
 def test_turns_alone_take_as_long_as_they_take_at_speed():
-    # one turn at 1 rad/s, 30 fps: 2π s, 188 frames; two turns at 2 rad/s: the same
+    # one turn at the thesis's 1 rad/s, 30 fps: 2π s, 188 frames; two turns at twice that: the same
     assert frame_count(fps=30, turns=1) == round(60 * math.pi) == 188
-    assert frame_count(fps=30, turns=2, speed=2) == 188
+    assert frame_count(fps=30, turns=2, speed=2 * DEFAULT_SPEED) == 188
+    assert frame_count(fps=30, turns=1, speed=90) == 120       # a turn at 90 degrees a second: 4 s
     assert frame_count(fps=30) == 188                          # default: one seamless turn
     assert frame_count(fps=30, seconds=1.5) == 45
     assert frame_count(fps=30, count=7, turns=3) == 7
@@ -72,7 +74,7 @@ def test_turns_alone_take_as_long_as_they_take_at_speed():
 
 def test_several_turns_and_backwards():
     got = angles(count=8, turns=2, speed=-1)
-    np.testing.assert_allclose(got, -4 * np.pi * np.arange(8) / 8)
+    np.testing.assert_allclose(got, -720.0 * np.arange(8) / 8)
 
 
 @pytest.mark.parametrize("axis, key", [("y", "yaw"), ("x", "pitch"), ("Z", "roll")])
@@ -80,7 +82,7 @@ def test_axis_picks_the_angle_and_start_offset_is_kept(axis, key):
     fake = FakeRenderer()
     list(frames(fake, MESH, count=4, turns=1, axis=axis, style="thesis",
                 **{key: 0.25}, light=(1, 2, 3)))
-    assert [c[key] for c in fake.calls] == [0.25 + math.pi / 2 * k for k in range(4)]
+    assert [c[key] for c in fake.calls] == [0.25 + 90.0 * k for k in range(4)]
     assert all(c["style"] == "thesis" and c["light"] == (1, 2, 3) for c in fake.calls)
 
 
@@ -134,21 +136,21 @@ def test_renderer_frames_turns_equal_stills(engine):
     out = list(renderer.frames(mesh, count=n, turns=1))
     assert len(out) == n
     for k in (0, 1, 5, n - 1):
-        still = renderer.render(mesh, yaw=2 * math.pi * k / n, camera="sphere")
+        still = renderer.render(mesh, yaw=360.0 * k / n, camera="sphere")
         # the same frame; a program with its parameters compiled in may round a
         # folded constant 1/255 differently on a pixel or two (llvmpipe)
         diff = np.abs(out[k].astype(int) - still)
         assert diff.max() <= 1 and (diff > 0).mean() < 0.001
     assert not np.array_equal(out[0], out[-1])
     # frame N would be frame 0 again: the model has turned exactly once
-    full_turn = renderer.render(mesh, yaw=2 * math.pi, camera="sphere")
+    full_turn = renderer.render(mesh, yaw=360.0, camera="sphere")
     assert np.mean(np.any(full_turn != out[0], axis=2)) < 0.002
 
 
 def test_renderer_frames_thesis_animate_speed(engine):
     renderer, mesh = engine
-    out = list(renderer.frames(mesh, fps=30, count=31, speed=1))
-    np.testing.assert_array_equal(out[30], renderer.render(mesh, yaw=1.0, camera="sphere"))
+    out = list(renderer.frames(mesh, fps=30, count=31, speed=DEFAULT_SPEED))
+    np.testing.assert_array_equal(out[30], renderer.render(mesh, yaw=DEFAULT_SPEED, camera="sphere"))
     assert not np.array_equal(out[0], out[30])
 
 
@@ -156,7 +158,7 @@ def test_renderer_frames_other_axes_turn_the_model(engine):
     renderer, mesh = engine
     for axis, key in (("x", "pitch"), ("z", "roll")):
         out = list(renderer.frames(mesh, count=4, turns=1, axis=axis))
-        np.testing.assert_array_equal(out[1], renderer.render(mesh, camera="sphere", **{key: math.pi / 2}))
+        np.testing.assert_array_equal(out[1], renderer.render(mesh, camera="sphere", **{key: 90.0}))
         assert not np.array_equal(out[0], out[1])
 
 

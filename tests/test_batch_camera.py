@@ -38,9 +38,10 @@ def test_saved_camera_reproduces_the_image(tmp_path, extra):
 def test_record_projects_like_gl_and_opencv():
     mesh = toonshade.examples.load("spot")
     with toonshade.Renderer(96, 64) as r:
-        cam, model, _ = r.scene_camera(mesh, "cel", yaw=0.7, pitch=0.2)
-        img = r.render(mesh, "cel", yaw=0.7, pitch=0.2)
-    rec = camera_record(cam, 96, 64, model, yaw=0.7, pitch=0.2)
+        cam, model, _ = r.scene_camera(mesh, "cel", yaw=40, pitch=12)
+        img = r.render(mesh, "cel", yaw=40, pitch=12)
+    rec = camera_record(cam, 96, 64, model, yaw=40, pitch=12)
+    assert rec["turn"] == {"yaw": 40.0, "pitch": 12.0, "roll": 0.0}               # degrees, as render() takes them
     p = np.c_[mesh.positions[::97], np.ones(len(mesh.positions[::97]))]
     clip = p @ (np.array(rec["opengl"]["projection"]) @ np.array(rec["opengl"]["view"]) @ np.array(rec["model"])).T
     ndc = clip[:, :3] / clip[:, 3:]

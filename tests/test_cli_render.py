@@ -141,3 +141,26 @@ def test_no_opengl_is_one_actionable_line(tmp_path, monkeypatch):
     lines = res.output.strip().splitlines()
     assert len(lines) == 1 and "no OpenGL" in lines[0] and "apt-get install" in lines[0]
     assert not (tmp_path / "o.png").exists()
+
+
+def test_one_unit_for_angles_degrees_in_cli_api_and_camera_file(tmp_path):
+    """--yaw/--pitch, Renderer.render(yaw=, pitch=) and a camera file's turn
+    are all degrees: the three give the same picture."""
+    import json
+
+    import toonshade
+    model = shared_path("models", "classic", "teapot.stl")
+    out, cam = tmp_path / "t.png", tmp_path / "t.json"
+    res = run(model, "-o", out, "--size", "96x80", "--style", "diffuse", "--yaw", "40", "--pitch", "25",
+              "--save-camera", cam)
+    assert res.exit_code == 0, res.output
+    turn = json.loads(cam.read_text())["turn"]
+    assert (turn["yaw"], turn["pitch"]) == (40.0, 25.0)
+    with toonshade.Renderer(96, 80) as r:
+        api = r.render(toonshade.load(model), style="diffuse", yaw=40, pitch=25)
+        other = r.render(toonshade.load(model), style="diffuse", yaw=40.0 * 3.141592653589793 / 180, pitch=25)
+    assert np.array_equal(load_png(out), api)
+    assert not np.array_equal(api, other)                 # a value in radians would turn it by under a degree
+    again = tmp_path / "again.png"
+    assert run(model, "-o", again, "--style", "diffuse", "--camera", cam).exit_code == 0
+    assert np.array_equal(load_png(again), api)

@@ -4,7 +4,6 @@ arguments exit 2 with one line and leave nothing behind."""
 from __future__ import annotations
 
 import io
-import math
 
 import imageio.v3 as iio
 import imageio_ffmpeg
@@ -78,9 +77,9 @@ def test_turns_one_frames_are_the_stills_at_2pi_k_over_n(tmp_path, stills):
     frames = png_frames(out)
     assert len(frames) == n
     for k in range(n):
-        np.testing.assert_array_equal(frames[k][..., :3], stills(2 * math.pi * k / n)[..., :3])
+        np.testing.assert_array_equal(frames[k][..., :3], stills(360.0 * k / n)[..., :3])
     assert not np.array_equal(frames[0], frames[-1])
-    after_last = stills(2 * math.pi * n / n)[..., :3]          # frame N: a whole turn = frame 0
+    after_last = stills(360.0 * n / n)[..., :3]          # frame N: a whole turn = frame 0
     assert np.mean(np.any(after_last != frames[0][..., :3], axis=2)) < 0.002
     assert not np.array_equal(frames[-1][..., :3], after_last)
 
@@ -93,17 +92,17 @@ def test_gif_frames_keep_the_toon_colours_exactly(tmp_path, stills, ssaa):
     with Image.open(out) as gif:
         for k in range(6):
             gif.seek(k)
-            want = stills(2 * math.pi * k / 6, ssaa=int(ssaa), style="thesis")[..., :3]
+            want = stills(360.0 * k / 6, ssaa=int(ssaa), style="thesis")[..., :3]
             np.testing.assert_array_equal(np.asarray(gif.convert("RGB")), want)
 
 
-def test_thesis_animate_speed_frame_30_is_one_radian(tmp_path, stills):
+def test_speed_is_degrees_per_second(tmp_path, stills):
     out = tmp_path / "frames"
-    assert turntable(tmp_path, "-o", str(out), "--frames", "31", "--fps", "30", "--speed", "1",
+    assert turntable(tmp_path, "-o", str(out), "--frames", "31", "--fps", "30", "--speed", "40",
                      "-q").exit_code == 0
     frames = png_frames(out)
-    np.testing.assert_array_equal(frames[30][..., :3], stills(1.0)[..., :3])
-    np.testing.assert_array_equal(frames[15][..., :3], stills(0.5)[..., :3])
+    np.testing.assert_array_equal(frames[30][..., :3], stills(40.0)[..., :3])
+    np.testing.assert_array_equal(frames[15][..., :3], stills(20.0)[..., :3])
 
 
 def test_start_yaw_and_other_axis(tmp_path, stills):
@@ -111,7 +110,7 @@ def test_start_yaw_and_other_axis(tmp_path, stills):
     args = ["-o", str(out), "--frames", "4", "--turns", "1", "--axis", "x", "--yaw", "90", "-q"]
     assert turntable(tmp_path, *args).exit_code == 0
     frames = png_frames(out)
-    np.testing.assert_array_equal(frames[1][..., :3], stills(math.pi / 2, pitch=math.pi / 2)[..., :3])
+    np.testing.assert_array_equal(frames[1][..., :3], stills(90.0, pitch=90.0)[..., :3])
 
 
 @pytest.mark.parametrize("name", ["clear.apng", "clear.webm", "clear"])

@@ -57,4 +57,5 @@ def test_a_mistyped_key_suggests_the_nearest(typo, want):
 def test_turntable_help_shows_its_default_length():
     from toonshade.animation import frame_count
     text = " ".join(CliRunner().invoke(main, ["turntable", "--help"]).output.split())
-    assert f"[default: one turn at 1 rad/s: {frame_count(fps=30)} at 30 fps]" in text
+    assert f"[default: one turn at 57.3 degrees/s: {frame_count(fps=30)} at 30 fps]" in text
+    assert "--speed DEG/S" in text                            # one unit for angles: degrees

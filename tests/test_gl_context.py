@@ -60,9 +60,9 @@ def test_two_renderers_side_by_side():
     mesh = Mesh(positions=tm.vertices, indices=tm.faces)
     a, b = Renderer(24, 24), Renderer(24, 24)
     try:
-        x = a.render(mesh, style="diffuse", yaw=0.3)
-        y = b.render(mesh, style="diffuse", yaw=0.3)
-        z = a.render(mesh, style="diffuse", yaw=0.3)
+        x = a.render(mesh, style="diffuse", yaw=17)
+        y = b.render(mesh, style="diffuse", yaw=17)
+        z = a.render(mesh, style="diffuse", yaw=17)
         assert np.array_equal(x, y) and np.array_equal(x, z)
         with current(a.ctx):
             with current(a.ctx):                    # re-entrant

@@ -28,9 +28,9 @@ def _data_url(html: str, mimetype: str) -> bytes:
 
 
 def test_show_png_round_trips_to_the_same_pixels(spot, tmp_path):
-    img = toonshade.show(spot, style="cel", yaw=0.5, size=(200, 160))
+    img = toonshade.show(spot, style="cel", yaw=30, size=(200, 160))
     assert isinstance(img, Image) and img.shape == (160, 200, 4)
-    direct = toonshade.notebook.shared_renderer().render(spot, style="cel", yaw=0.5, size=(200, 160))
+    direct = toonshade.notebook.shared_renderer().render(spot, style="cel", yaw=30, size=(200, 160))
     assert np.array_equal(np.asarray(img), direct)
     png = img._repr_png_()
     assert png.startswith(b"\x89PNG\r\n\x1a\n")
@@ -124,11 +124,11 @@ def test_viewer_frame_after_orbit_and_style_change(spot):
     first = np.array(viewer.get_frame())
     assert first.shape == (120, 160, 4)
 
-    _drag(viewer, 20, 20, 70, 40)                # 50 px right, 20 down: the studio's 0.01 rad/px
-    assert viewer.view.yaw == pytest.approx(0.5) and viewer.view.pitch == pytest.approx(0.2)
+    _drag(viewer, 20, 20, 70, 40)                # 50 px right, 20 down: the studio's 0.5 degrees/px
+    assert viewer.view.yaw == pytest.approx(25.0) and viewer.view.pitch == pytest.approx(10.0)
     orbited = np.array(viewer.get_frame())
     assert orbited.shape == (120, 160, 4) and np.abs(orbited.astype(int) - first).mean() > 1
-    expected = toonshade.notebook.shared_renderer().render(spot, style="cel", camera="fit", yaw=0.5, pitch=0.2,
+    expected = toonshade.notebook.shared_renderer().render(spot, style="cel", camera="fit", yaw=25.0, pitch=10.0,
                                                           size=(160, 120))
     assert np.array_equal(orbited, expected)
 
@@ -178,11 +178,11 @@ def test_viewer_streams_frames_through_jupyter_rfb(spot):
 
     asyncio.run(run())
     frames = [(m, b) for m, b in sent if m.get("type") == "framebufferdata"]
-    assert len(frames) == 2 and viewer.view.yaw == pytest.approx(0.8)
+    assert len(frames) == 2 and viewer.view.yaw == pytest.approx(40.0)
     msg, buffers = frames[-1]
     shown = np.asarray(PILImage.open(io.BytesIO(bytes(buffers[0]))).convert("RGB"))
     assert shown.shape == (112, 144, 3)
-    expected = toonshade.notebook.shared_renderer().render(spot, style="cel", camera="fit", yaw=0.8,
+    expected = toonshade.notebook.shared_renderer().render(spot, style="cel", camera="fit", yaw=40.0,
                                                           size=(144, 112))[..., :3]
     assert np.abs(shown.astype(int) - expected).mean() < 4        # JPEG while interacting
     viewer.close()

@@ -101,8 +101,8 @@ def test_own_protocol_shaders_equal_the_builtin_thesis_style(renderer):
     a = renderer.render(mesh, style="thesis", size=size)
     b = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, size=size)
     assert difference(a, b, tolerance=8) <= 0.001
-    c = renderer.render(mesh, style="thesis", size=size, yaw=0.7)
-    d = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, size=size, yaw=0.7)
+    c = renderer.render(mesh, style="thesis", size=size, yaw=40)
+    d = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, size=size, yaw=40)
     assert difference(c, d, tolerance=8) <= 0.001 and difference(a, c) > 0.05
 
 

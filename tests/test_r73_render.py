@@ -182,7 +182,7 @@ def test_toonshade_matches_r73(r73, renderer, model, shaders, yaw, artifacts):
     reference = r73.render(text, vs, fs, W, H, yaw=yaw).image
     mesh = toonshade.load(path, normals="file")          # r73's JSONLoader: flat normals where none
     if yaw:
-        image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, yaw=yaw)
+        image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs, yaw=np.degrees(yaw))   # toonshade: degrees
     else:
         image = renderer.render(mesh, vertex_shader=vs, fragment_shader=fs)
     assert image.shape == (H, W, 4) and image.dtype == np.uint8

@@ -1,5 +1,4 @@
 """Renderer API: output format, options, resources reused, errors."""
-import math
 import os
 
 import numpy as np
@@ -37,11 +36,11 @@ def test_row_zero_is_the_top():
 def test_yaw_turns_the_model_about_its_axis(renderer):
     box = Mesh(positions=trimesh.creation.box((1, 2, 0.5)).vertices, indices=trimesh.creation.box().faces)
     a = renderer.render(box, style="diffuse", size=(64, 64))
-    b = renderer.render(box, style="diffuse", size=(64, 64), yaw=0.8)
-    c = renderer.render(box, style="diffuse", size=(64, 64), yaw=2 * math.pi)
+    b = renderer.render(box, style="diffuse", size=(64, 64), yaw=45)
+    c = renderer.render(box, style="diffuse", size=(64, 64), yaw=360)              # degrees: a whole turn
     assert np.abs(a.astype(int) - b).max() > 50
     assert np.abs(a.astype(int) - c).max() <= 2
-    d = renderer.render(box, style="diffuse", size=(64, 64), roll=math.pi / 2)
+    d = renderer.render(box, style="diffuse", size=(64, 64), roll=90)
     assert (d[..., :3] != a[..., :3]).any(axis=2).mean() > 0.05          # about z: the tall box lies down
     with pytest.raises(RenderError, match="finite"):
         renderer.render(box, yaw=float("nan"))
@@ -120,7 +119,7 @@ def test_mesh_uploaded_once_and_freed_with_the_mesh(renderer):
     before = len(renderer.meshes)
     m = sphere()
     for k in range(5):
-        renderer.render(m, style="diffuse", yaw=k)
+        renderer.render(m, style="diffuse", yaw=30 * k)
     assert len(renderer.meshes) == before + 1
     from toonshade.gl.context import current
     with current(renderer.ctx):
@@ -164,10 +163,10 @@ def test_rss_flat_over_1000_renders():
     cases = [dict(style="thesis"), dict(style="diffuse"), dict(vertex_shader=vs, fragment_shader=fs)]
     with Renderer(256, 256) as r:
         for k in range(60):                        # warm-up: programs, targets, driver caches
-            r.render(mesh, yaw=k * 0.01, **cases[k % 3])
+            r.render(mesh, yaw=k * 0.5, **cases[k % 3])
         start = _rss_mb()
         for k in range(1000):
-            r.render(mesh, yaw=k * 0.01, **cases[k % 3])
+            r.render(mesh, yaw=k * 0.5, **cases[k % 3])
         growth = _rss_mb() - start
     assert growth < 20, f"RSS grew {growth:.1f} MB over 1,000 renders"
 
@@ -215,7 +214,7 @@ def test_a_new_mesh_every_frame_does_not_pile_up_buffers(renderer):
     tm = trimesh.creation.icosphere(2)
     for k in range(60):            # each mesh dies when the name is rebound; the next render frees it
         m = Mesh(positions=tm.vertices, indices=tm.faces, normals=tm.vertex_normals)
-        renderer.render(m, style="diffuse", size=(16, 16), yaw=k)
+        renderer.render(m, style="diffuse", size=(16, 16), yaw=30 * k)
     assert len(renderer.meshes) <= 3
 
 
@@ -229,11 +228,11 @@ def test_drawing_with_a_style_leaves_it_as_it_was(renderer, name):
     style = resolve_style(name)
     before = copy.deepcopy(style)
     mesh = examples.load("spot")
-    renderer.render(mesh, style=style, yaw=0.3, size=(64, 48), light=(1, 2, 3), color="#808080",
+    renderer.render(mesh, style=style, yaw=17, size=(64, 48), light=(1, 2, 3), color="#808080",
                     background="#102030", ssaa=2)
-    renderer.render(mesh, style=style, yaw=0.6, size=(64, 48))
-    renderer.strokes(mesh, style=style, yaw=0.3, size=(64, 48), hidden=True)
-    renderer.scene_camera(mesh, style=style, yaw=0.3, size=(64, 48))
+    renderer.render(mesh, style=style, yaw=34, size=(64, 48))
+    renderer.strokes(mesh, style=style, yaw=17, size=(64, 48), hidden=True)
+    renderer.scene_camera(mesh, style=style, yaw=17, size=(64, 48))
     assert style == before
 
 

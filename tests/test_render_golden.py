@@ -4,6 +4,7 @@ Regenerate the goldens after an intended change of the look with
 ``TOONSHADE_UPDATE_GOLDEN=1 .venv/bin/pytest tests/test_render_golden.py``
 (then LOOK at tests/golden/*.png before committing them).
 """
+import math
 import os
 from pathlib import Path
 
@@ -22,11 +23,11 @@ MAX_DIFFERENT = 0.005    # share of pixels allowed beyond the tolerance (driver 
 
 CASES = {
     "monkey_thesis": (("thesis", "monkey.json"), dict(style="thesis")),
-    "monkey_diffuse_yaw": (("thesis", "monkey.json"), dict(style="diffuse", yaw=0.6, pitch=-0.2)),
+    "monkey_diffuse_yaw": (("thesis", "monkey.json"), dict(style="diffuse", yaw=math.degrees(0.6), pitch=math.degrees(-0.2))),
     "bunny_thesis_fit": (("classic", "bunny.ply"), dict(style="thesis", camera="fit", depth_bits=16)),
-    "spot_diffuse_ssaa2": (("classic", "spot.obj"), dict(style="diffuse", yaw=2.2 - 3.141592653589793, ssaa=2)),
+    "spot_diffuse_ssaa2": (("classic", "spot.obj"), dict(style="diffuse", yaw=math.degrees(2.2 - math.pi), ssaa=2)),
     "fandisk_thesis_transparent": (("classic", "fandisk.obj"), dict(style="thesis", camera="fit",
-                                                                     transparent=True, yaw=0.4)),
+                                                                     transparent=True, yaw=math.degrees(0.4))),
 }
 
 

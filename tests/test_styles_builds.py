@@ -69,9 +69,9 @@ def meshes():
 def both_builds(r, mesh, style, monkeypatch, **kw) -> tuple[np.ndarray, np.ndarray]:
     with monkeypatch.context() as m:
         m.setattr(ToonPipeline, "constants", "uniforms")
-        uniforms = r.render(mesh, style=style, yaw=0.6, pitch=0.3, **kw)
+        uniforms = r.render(mesh, style=style, yaw=34, pitch=17, **kw)
         m.setattr(ToonPipeline, "constants", "constants")
-        constants = r.render(mesh, style=style, yaw=0.6, pitch=0.3, **kw)
+        constants = r.render(mesh, style=style, yaw=34, pitch=17, **kw)
     return uniforms, constants
 
 
@@ -105,11 +105,11 @@ def test_auto_draws_a_repeated_set_with_the_constants_build(meshes):
     # the G-buffer lines: two programs per build (geometry, line pass); mesh strokes' ribbons are not built so
     style = apply_overrides(resolve_style("cel"), ["tone.rim=0.4321", "tone.specular=0.5", "lines.method=image"])
     with Renderer(64, 64) as r:
-        first = r.render(meshes["sphere"], style=style, yaw=0.6, pitch=0.3)
+        first = r.render(meshes["sphere"], style=style, yaw=34, pitch=17)
         uniform_programs = r.gpu.program_count
-        second = r.render(meshes["sphere"], style=style, yaw=0.6, pitch=0.3)
+        second = r.render(meshes["sphere"], style=style, yaw=34, pitch=17)
         assert r.gpu.program_count == uniform_programs + 2, "the repeated set compiled its two constants programs"
-        third = r.render(meshes["sphere"], style=style, yaw=1.0, pitch=0.3)
+        third = r.render(meshes["sphere"], style=style, yaw=57, pitch=17)
         assert r.gpu.program_count == uniform_programs + 2, "and keeps drawing with them as the model turns"
     assert_same(first, second, "auto")
     assert np.any(third != second)

@@ -12,7 +12,6 @@ filtering), not a different look: at most 1% of pixels off by more than
 """
 from __future__ import annotations
 
-import math
 import os
 from pathlib import Path
 
@@ -39,7 +38,7 @@ def renderer():
 @pytest.mark.parametrize("preset", PRESETS)
 def test_golden(renderer, preset, model, artifacts):
     yaw, pitch = MODELS[model]
-    img = renderer.render(examples.load(model), style=preset, yaw=math.radians(yaw), pitch=math.radians(pitch))
+    img = renderer.render(examples.load(model), style=preset, yaw=yaw, pitch=pitch)
     path = GOLDEN / f"{preset}_{model}.png"
     if os.environ.get("TOONSHADE_UPDATE_GOLDEN"):
         save_png(img, path)

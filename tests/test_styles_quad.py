@@ -29,6 +29,6 @@ def test_quad_fetch_draws_what_nine_fetches_draw(monkeypatch, preset, size):
                     c = {k: v for k, v in c.items() if k != "QUAD_FETCH"}
                 return g, c, h
             monkeypatch.setattr(ToonPipeline, "defines", staticmethod(patched))
-            images.append([r.render(mesh, style=style, yaw=0.6, pitch=0.3) for mesh in (cube_mesh(), sphere_mesh())])
+            images.append([r.render(mesh, style=style, yaw=34, pitch=17) for mesh in (cube_mesh(), sphere_mesh())])
     for a, b in zip(*images):
         assert np.array_equal(a, b)

@@ -198,14 +198,14 @@ def test_the_noise_texture_is_made_for_styles_that_sample_it_only(sphere):
 
 def test_wobble_is_deterministic(r, sphere):
     style = resolve_style("sketch")
-    a = r.render(sphere, style=style, yaw=0.3)
-    b = r.render(sphere, style=style, yaw=0.3)
+    a = r.render(sphere, style=style, yaw=17)
+    b = r.render(sphere, style=style, yaw=17)
     assert np.array_equal(a, b)
     with Renderer(256, 256) as other:                   # another context, same picture
-        assert np.array_equal(a, other.render(sphere, style=style, yaw=0.3))
-    c = r.render(sphere, style=apply_overrides(style, ["seed=7"]), yaw=0.3)
+        assert np.array_equal(a, other.render(sphere, style=style, yaw=17))
+    c = r.render(sphere, style=apply_overrides(style, ["seed=7"]), yaw=17)
     assert not np.array_equal(a, c)
-    straight = r.render(sphere, style=apply_overrides(style, ["lines.wobble=0"]), yaw=0.3)
+    straight = r.render(sphere, style=apply_overrides(style, ["lines.wobble=0"]), yaw=17)
     assert np.abs(a.astype(int) - straight).sum() > 0
 
 
@@ -233,7 +233,7 @@ def test_base_colour_from_the_model(r):
     cube = cube_mesh()
     cube.colors = np.tile(np.array([1.0, 0.5, 0.0], np.float32), (len(cube.positions), 1))
     cube.materials = [Material("m", (0.5, 1.0, 1.0))]
-    img = r.render(cube, style=apply_overrides(resolve_style("cel"), flat), yaw=0.5, pitch=0.4)
+    img = r.render(cube, style=apply_overrides(resolve_style("cel"), flat), yaw=29, pitch=23)
     found = colours(img, img[..., :3].max(axis=2) > 0)         # material x vertex colour = (0.5, 0.5, 0)
     assert found and all(max(abs(a - b) for a, b in zip(c, (128, 128, 0))) <= 1 for c in found), found
 
@@ -244,7 +244,7 @@ def test_object_space_hatching_turns_with_the_model(r, sphere):
     def pair(space):
         style = apply_overrides(resolve_style("sketch"), [f"hatching.space={space}", "paper.grain=0", "lines.width=0",
                                                           "hatching.jitter=0"])
-        a, b = (r.render(sphere, style=style, yaw=y).astype(int) for y in (0.0, 0.35))
+        a, b = (r.render(sphere, style=style, yaw=y).astype(int) for y in (0.0, 20.0))
         return np.abs(a - b)[..., :3].sum(axis=2) > 60
     screen, obj = pair("screen"), pair("object")
     assert obj.sum() > 20 * max(screen.sum(), 10), (screen.sum(), obj.sum())

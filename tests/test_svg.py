@@ -283,7 +283,7 @@ def _cube_view(renderer, hidden):
     with whether each is seen (one of its faces turned to the camera)."""
     mesh = cube(1.0)
     style = apply_overrides(resolve_style("plotter"), [f"lines.hidden={hidden}"])
-    yaw, pitch = math.radians(45.0), math.atan(1 / math.sqrt(2))
+    yaw, pitch = 45.0, math.degrees(math.atan(1 / math.sqrt(2)))
     strokes = renderer.strokes(mesh, style=style, size=SIZE, yaw=yaw, pitch=pitch, hidden=hidden != "off")
     model, view, proj = strokes.matrices
     corners = np.array([(x, y, z) for x in (-.5, .5) for y in (-.5, .5) for z in (-.5, .5)])
@@ -447,7 +447,7 @@ def test_turntable_writes_one_svg_per_frame(tmp_path, renderer):
     for k, name in enumerate(names):
         check_svg(out / name)
         # frame k is the drawing of the strokes at the turntable's angle (one turn over 3 frames, sphere camera)
-        strokes = renderer.strokes(mesh, style=style, size=(160, 120), yaw=2 * math.pi * k / 3, camera="sphere")
+        strokes = renderer.strokes(mesh, style=style, size=(160, 120), yaw=120 * k, camera="sphere")
         text, rep = svg_text(strokes, **style_svg_options(style))
         assert (out / name).read_text() == text
     assert len({(out / n).read_text() for n in names}) == 3

@@ -1,13 +1,15 @@
 """The thesis's "Animate" mode as a generator of frames: the model turns
-about its own axis at ``speed`` rad/s (1 rad/s in the thesis) independent of
+about its own axis at ``speed`` degrees per second (the thesis's 1 rad/s:
+57.3 degrees per second) independent of
 the frame rate, or exactly ``turns`` full turns spread over the frames so
 that the animation loops seamlessly.
 
-Frame k shows the model turned by ``2π * turns * k / N`` (N frames; one
+Angles are in degrees, as everywhere in toonshade. Frame k shows the
+model turned by ``360 * turns * k / N`` degrees (N frames; one
 turn unless ``turns`` says), so frame N would be frame 0 and every turntable
 loops; only when ``speed`` is given and the length is set by a frame count or
-a duration does it turn at ``speed * k / fps`` radians instead (the thesis's
-Animate, at 1 rad/s).
+a duration does it turn by ``speed * k / fps`` degrees instead (the thesis's
+Animate).
 """
 from __future__ import annotations
 
@@ -44,8 +46,9 @@ def angle_key(axis: str) -> str:
     return key
 
 
-#: the turning speed (rad/s) that sets the length of ``turns`` turns when nothing else does
-DEFAULT_SPEED = 1.0
+#: the turning speed (degrees per second: the thesis's Animate, 1 rad/s) that
+#: sets the length of ``turns`` turns when nothing else does
+DEFAULT_SPEED = math.degrees(1.0)
 
 
 #: the most frames an animation may have (an hour at 30 fps): more is refused before any is drawn
@@ -55,7 +58,7 @@ MAX_FRAMES = 108_000
 def frame_count(fps: float = 30, seconds: float | None = None, speed: float | None = None,
                 turns: float | None = None, count: int | None = None) -> int:
     """How many frames an animation has: ``count``, or ``seconds * fps``, or
-    (``turns`` alone) the frames that ``turns`` turns take at ``speed`` rad/s
+    (``turns`` alone) the frames that ``turns`` turns take at ``speed`` degrees/s
     (:data:`DEFAULT_SPEED` unless given). With none of them: one turn. At
     most :data:`MAX_FRAMES`."""
     n = _frame_count(fps, seconds, speed, turns, count)
@@ -91,13 +94,13 @@ def _frame_count(fps, seconds, speed, turns, count) -> float:
         raise AnimationError("turns must not be 0")
     if speed == 0:
         raise AnimationError("speed must not be 0 when the length comes from the number of turns")
-    n = fps * 2 * math.pi * abs(turns) / abs(speed)
+    n = fps * 360.0 * abs(turns) / abs(speed)
     return n if n > MAX_FRAMES else max(1, round(n))
 
 
 def angles(fps: float = 30, seconds: float | None = None, speed: float | None = None,
            turns: float | None = None, count: int | None = None) -> np.ndarray:
-    """The angle of every frame, in radians (float64)."""
+    """The angle of every frame, in degrees (float64)."""
     n = frame_count(fps, seconds, speed, turns, count)
     mode = _turns_mode(turns, seconds, count, speed)
     speed = DEFAULT_SPEED if speed is None else float(speed)
@@ -118,11 +121,11 @@ def _turns_mode(turns, seconds, count, speed=None):
 
 
 def frame_angle(k: int, n: int, fps: float, speed: float, turns: float | None) -> float:
-    """Angle of frame k of n: ``speed * k / fps``, or with ``turns`` (the
-    direction of ``speed``) ``2π * turns * k / n``."""
+    """Angle of frame k of n in degrees: ``speed * k / fps``, or with
+    ``turns`` (the direction of ``speed``) ``360 * turns * k / n``."""
     if turns is None:
         return speed * k / fps
-    return math.copysign(1.0, speed) * (2 * math.pi * turns * k / n)
+    return math.copysign(1.0, speed) * (360.0 * turns * k / n)
 
 
 def frames(renderer, mesh, style=None, seconds: float | None = None, fps: float = 30,

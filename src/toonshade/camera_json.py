@@ -60,7 +60,7 @@ def intrinsics(fov: float, width: int, height: int) -> np.ndarray:
 def camera_record(camera: Camera, width: int, height: int, model=None, *, yaw: float = 0.0, pitch: float = 0.0,
                   roll: float = 0.0) -> dict:
     """The camera of a frame as a JSON-ready dict (see the module doc);
-    ``yaw``/``pitch``/``roll`` in radians, as ``Renderer.render`` takes them."""
+    ``yaw``/``pitch``/``roll`` in degrees, as ``Renderer.render`` takes them."""
     model = np.eye(4) if model is None else np.asarray(model, dtype=np.float64)
     view = camera.view
     projection = camera.projection(width / height)
@@ -75,7 +75,7 @@ def camera_record(camera: Camera, width: int, height: int, model=None, *, yaw: f
         "near": float(camera.near), "far": float(camera.far),
         "width": int(width), "height": int(height),
         "framing": camera.framing or "custom",
-        "turn": {"yaw": math.degrees(yaw), "pitch": math.degrees(pitch), "roll": math.degrees(roll)},
+        "turn": {"yaw": float(yaw), "pitch": float(pitch), "roll": float(roll)},
         "model": model.tolist(),
         "opengl": {"view": view.tolist(), "projection": projection.tolist()},
         "opencv": {"K": intrinsics(camera.fov, width, height).tolist(), "R": cv[:3, :3].tolist(),
@@ -107,7 +107,7 @@ def camera_from_record(record, where: str = "camera") -> tuple[Camera, dict]:
     """(Camera, extras) from a record: ``eye`` and ``target`` are needed;
     ``up``, ``fov_y`` (or ``fov``), ``near``, ``far`` and ``framing`` are
     optional. ``extras``: ``size`` (w, h) or None, ``turn`` (yaw, pitch, roll
-    in radians) and ``name``. Raises CameraFileError naming ``where``."""
+    in degrees) and ``name``. Raises CameraFileError naming ``where``."""
     if not isinstance(record, dict):
         raise CameraFileError(f"{where}: a camera is a JSON object, not {type(record).__name__}")
     if "eye" not in record:
@@ -136,7 +136,7 @@ def camera_from_record(record, where: str = "camera") -> tuple[Camera, dict]:
     turn = record.get("turn") or {}
     if not isinstance(turn, dict):
         raise CameraFileError(f"{where}: 'turn' must be an object with yaw, pitch, roll (degrees)")
-    angles = tuple(math.radians(_number(turn, k, f"{where}: turn", 0.0)) for k in ("yaw", "pitch", "roll"))
+    angles = tuple(_number(turn, k, f"{where}: turn", 0.0) for k in ("yaw", "pitch", "roll"))
     cam = Camera(position=eye, target=target, up=up, fov=fov, near=near, far=far,
                  framing=None if framing == "custom" else framing)
     return cam, {"size": size, "turn": angles, "name": record.get("name")}

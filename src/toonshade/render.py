@@ -1,7 +1,7 @@
 """The Renderer: one headless GL context, its resources reused across frames.
 
 >>> r = Renderer(800, 700)
->>> img = r.render(mesh, style="thesis", yaw=0.5)      # (700, 800, 4) uint8, row 0 = top
+>>> img = r.render(mesh, style="thesis", yaw=30)       # (700, 800, 4) uint8, row 0 = top; angles in degrees
 
 Threads: a Renderer belongs to one thread at a time. It makes its context
 current for each call, so it may be created in one thread and then used only
@@ -10,6 +10,7 @@ threads at once.
 """
 from __future__ import annotations
 
+import math
 import weakref
 from contextlib import contextmanager
 from dataclasses import replace as _replace
@@ -148,8 +149,9 @@ class Renderer:
         ``style``: a preset name, a style file or a :class:`Style`.
         ``vertex_shader``/``fragment_shader``: GLSL ES 1.00 text in the
         thesis's three-pass protocol (both or neither); they replace the style.
-        ``yaw``/``pitch`` (radians) turn the model about its own vertical axis
-        and then about x; ``roll`` (radians) first turns it about its own z
+        ``yaw``/``pitch`` (degrees, as everywhere in toonshade: the CLI,
+        batch, camera files) turn the model about its own vertical axis and
+        then about x; ``roll`` (degrees) first turns it about its own z
         (three.js Euler order XYZ). ``camera``: ``"fit"`` (the bounding sphere fills the
         view), ``"thesis"`` (the thesis's camera, model as stored), a
         :class:`Camera`, or None for the style's default (thesis for user
@@ -275,7 +277,7 @@ class Renderer:
 
     def frames(self, mesh: Mesh, **kwargs):
         """Turntable frames rendered one at a time (the thesis's Animate: 1 rad/s,
-        or ``turns`` seamless turns): see :func:`toonshade.animation.frames`."""
+        i.e. ``speed`` 57.3 degrees per second, or ``turns`` seamless turns): see :func:`toonshade.animation.frames`."""
         from .animation import frames
         return frames(self, mesh, **kwargs)
 
@@ -297,7 +299,7 @@ class Renderer:
         pitch, yaw, roll = float(pitch), float(yaw), float(roll)
         if not all(np.isfinite((pitch, yaw, roll))):
             raise RenderError(f"yaw, pitch and roll must be finite numbers, not {yaw}, {pitch}, {roll}")
-        turn = rotation_x(pitch) @ rotation_y(yaw) @ rotation_z(roll)
+        turn = rotation_x(math.radians(pitch)) @ rotation_y(math.radians(yaw)) @ rotation_z(math.radians(roll))
         if name == "custom" and cam.framing in ("fit", "thesis"):
             name = cam.framing           # a camera read back draws exactly as the named camera that made it
         if name == "thesis":

@@ -3,6 +3,7 @@ bench/lines.py: litter, black ink and completeness against three.js r187's
 OutlineEffect, each on a toon preset's own lines at 512x512."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +69,9 @@ def measure(renderer, mesh, preset: str, reference=None, artifacts: Path | None 
 OUTLINE_FIXTURES = ["thesis/monkey.json", "classic/bunny.ply", "classic/Duck.glb", "classic/spot.obj",
                     "classic/fandisk.obj", "classic/suzanne.ply", "classic/teapot.stl", "classic/BoxTextured.glb",
                     "threejs/LeePerrySmith.js", "threejs/Suzanne.js", "threejs/WaltHeadLo.js"]
-OUTLINE_VIEWS = {"front": (0.0, 0.0), "side-above": (2.2, 0.45), "below": (0.8, -1.1)}
+#: in degrees, as render() takes them (the views were first chosen as (2.2, 0.45) and (0.8, -1.1) radians)
+OUTLINE_VIEWS = {"front": (0.0, 0.0), "side-above": (math.degrees(2.2), math.degrees(0.45)),
+                 "below": (math.degrees(0.8), math.degrees(-1.1))}
 
 
 def closure(renderer, mesh, yaw: float, pitch: float) -> tuple[dict, np.ndarray, np.ndarray]:

@@ -14,7 +14,7 @@ from toonshade.lines.preview import fit_matrices
 from toonshade.lines.topology import BOUNDARY, KINDS
 from toonshade.mesh.mesh import Mesh
 
-from . import raycast
+from . import quality, raycast
 from .conftest import front_view
 from .meshes import sphere
 from .quality import SHARED
@@ -173,9 +173,10 @@ def test_a_rim_a_footprint_behind_a_sphere_is_hidden(preview, ssaa):
 
 #: drawn length with no ray-cast visible line within 2 px, per model and view (fit camera, 512 px); the
 #: residue is where a face of the edge shows within a pixel of it (the monkey's eyeballs cut its sockets)
-HIDDEN_BARS = {("thesis/monkey.json", 0.0, 0.0): 55, ("thesis/monkey.json", 0.8, -1.1): 28,
-               ("thesis/monkey.json", 2.2, 0.45): 5, ("classic/teapot.stl", 0.0, 0.0): 4,
-               ("classic/teapot.stl", 2.2, 0.45): 16, ("classic/teapot.stl", 0.8, -1.1): 6}
+_V = quality.OUTLINE_VIEWS
+HIDDEN_BARS = {("thesis/monkey.json", *_V["front"]): 55, ("thesis/monkey.json", *_V["below"]): 28,
+               ("thesis/monkey.json", *_V["side-above"]): 5, ("classic/teapot.stl", *_V["front"]): 4,
+               ("classic/teapot.stl", *_V["side-above"]): 16, ("classic/teapot.stl", *_V["below"]): 6}
 
 
 @pytest.mark.parametrize("name,yaw,pitch", list(HIDDEN_BARS))

@@ -22,7 +22,7 @@ def _load(name):
 
 
 @pytest.mark.parametrize("name", list(MODELS))
-@pytest.mark.parametrize("yaw", [0.0, 0.7])
+@pytest.mark.parametrize("yaw", [0.0, 40.0])
 def test_model_strokes_clean_and_black(preview, artifacts, name, yaw):
     mesh = _load(name)
     strokes = preview.strokes(mesh, (512, 512), yaw, crease_angle=60.0)

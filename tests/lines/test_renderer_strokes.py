@@ -27,8 +27,8 @@ def monkey():
 
 @pytest.mark.parametrize("ssaa", [1, 2])
 def test_strokes_are_what_the_ribbons_draw(renderer, monkey, ssaa):
-    s = renderer.strokes(monkey, style="ink", yaw=0.4, pitch=0.1, ssaa=ssaa)
-    renderer.render(monkey, style="ink", yaw=0.4, pitch=0.1, ssaa=ssaa)
+    s = renderer.strokes(monkey, style="ink", yaw=23, pitch=6, ssaa=ssaa)
+    renderer.render(monkey, style="ink", yaw=23, pitch=6, ssaa=ssaa)
     drawn = renderer._pipeline(resolve_style("ink")).last_strokes
     assert len(s) > 10 and s.size == (256, 256)
     assert len(s) == len(drawn) and np.array_equal(s.offsets, drawn.offsets)
@@ -44,8 +44,8 @@ def test_strokes_are_what_the_ribbons_draw(renderer, monkey, ssaa):
 
 def test_strokes_hidden(renderer):
     mesh = cube()
-    vis = renderer.strokes(mesh, style="ink", yaw=0.6, pitch=0.5)
-    both = renderer.strokes(mesh, style="ink", yaw=0.6, pitch=0.5, hidden=True)
+    vis = renderer.strokes(mesh, style="ink", yaw=34, pitch=29)
+    both = renderer.strokes(mesh, style="ink", yaw=34, pitch=29, hidden=True)
     assert vis.stroke_visible.all()
     assert len(both) > len(vis) and not both.stroke_visible.all()
     assert np.array_equal(both.select(both.stroke_visible).points, vis.points)

@@ -108,7 +108,7 @@ def test_depth_read_as_stored_equals_float(preview):
     from .meshes import big_sphere
     mesh = big_sphere(20_000)
     size = (300, 240)
-    model, view, proj = fit_matrices(mesh, size, 0.4, 0.2)
+    model, view, proj = fit_matrices(mesh, size, 23.0, 11.5)
     frame = lines.prepare(mesh, model, view, proj, size)
     pv = preview
     pv.depth.render(mesh, frame.projector.mvp, size)

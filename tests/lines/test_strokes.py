@@ -71,8 +71,8 @@ def test_wobble_stays_with_the_model_in_a_turntable(preview):
     m = cube()
     kw = dict(wobble=2.0, wobble_scale=30.0, min_length=0)
     frames = []
-    for yaw in (0.5, 0.75):
-        model, view, proj = fit_matrices(m, (512, 512), yaw, 0.4, camera="sphere")    # a turntable's camera
+    for yaw in (28.6, 43.0):
+        model, view, proj = fit_matrices(m, (512, 512), yaw, 23.0, camera="sphere")    # a turntable's camera
         frames.append(lines.compute_strokes(m, model, view, proj, (512, 512), ctx=preview.ctx, **kw))
     a, b = frames
     # points at the cube's corners are exact model points in both frames

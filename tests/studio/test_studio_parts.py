@@ -55,14 +55,17 @@ def test_colour_and_direction_conversions_round_trip():
 
 
 def test_view_turns_at_one_radian_per_second_and_orbits_zooms_resets():
+    one_radian = math.degrees(1.0)                    # the view's angles are degrees, as render() takes them
     v = View()
     v.start(now=10.0)
-    assert v.current_yaw(now=12.5) == pytest.approx(2.5)
+    assert v.current_yaw(now=12.5) == pytest.approx(2.5 * one_radian)
     v.stop(now=13.0)
-    assert v.yaw == pytest.approx(3.0) and v.current_yaw(now=99) == pytest.approx(3.0)
+    assert v.yaw == pytest.approx(3 * one_radian) and v.current_yaw(now=99) == pytest.approx(3 * one_radian)
     assert not v.drag(100, 100, buttons=1)            # first move starts the drag
     assert v.drag(150, 80, buttons=1)
-    assert v.yaw == pytest.approx(3.5) and v.pitch == pytest.approx(-0.2)
+    assert v.yaw == pytest.approx(3 * one_radian + 25.0) and v.pitch == pytest.approx(-10.0)   # 0.5 degrees/px
+    v.drag(150, 2000, buttons=1)
+    assert v.pitch == pytest.approx(89.0)             # never over the pole
     assert not v.drag(300, 300, buttons=0)
     v.wheel(-100)
     assert v.zoom > 1

@@ -85,11 +85,11 @@ async def test_orbit_and_zoom_are_yaw_pitch_and_zoom_of_the_fit_camera(user, stu
     studio, _ = studio_app
     await user.open("/")
     s = session_of(studio)
-    frame = await studio_frame(s, yaw=0.6, pitch=-0.3, zoom=1.7)
+    frame = await studio_frame(s, yaw=34, pitch=-17, zoom=1.7)
     mesh = toonshade.examples.load("spot")
     with toonshade.Renderer(W, H) as r:
-        expected = r.render(mesh, style=s.style_obj, camera="fit", yaw=0.6, pitch=-0.3, zoom=1.7)
-        plain = r.render(mesh, style=s.style_obj, camera="fit", yaw=0.6, pitch=-0.3)
+        expected = r.render(mesh, style=s.style_obj, camera="fit", yaw=34, pitch=-17, zoom=1.7)
+        plain = r.render(mesh, style=s.style_obj, camera="fit", yaw=34, pitch=-17)
     assert np.array_equal(frame, expected)
     assert not np.array_equal(frame, plain)
 

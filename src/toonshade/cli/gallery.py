@@ -1,7 +1,6 @@
 """`toonshade gallery -o DIR`: every preset on the shipped example models, and a contact sheet."""
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import click
@@ -70,7 +69,7 @@ def command(out_dir, cell, style_names, ssaa):
             cells[name] = []
             for m, mesh in meshes.items():
                 yaw, pitch = VIEWS.get(m, (-30.0, 15.0))
-                img = r.render(mesh, style=style, yaw=math.radians(yaw), pitch=math.radians(pitch),
+                img = r.render(mesh, style=style, yaw=yaw, pitch=pitch,
                                camera="fit", ssaa=ssaa)
                 save_png(img, out_dir / f"{name}_{m}.png")
                 cells[name].append(img)

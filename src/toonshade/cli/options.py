@@ -14,7 +14,6 @@ keyword arguments, ``load_model(options)`` loads MODEL or ``--example``.
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import click
@@ -214,8 +213,8 @@ def render_kwargs(options: dict) -> dict:
         raise click.UsageError("--vertex-shader and --fragment-shader go together")
     kwargs: dict = {
         "size": options.get("size") or (800, 700),
-        "yaw": math.radians(options.get("yaw") or 0.0),
-        "pitch": math.radians(options.get("pitch") or 0.0),
+        "yaw": float(options.get("yaw") or 0.0),
+        "pitch": float(options.get("pitch") or 0.0),
         "camera": _camera(options, kwargs_turn := {}),
         "light": options.get("light"),
         "color": options.get("color"),

@@ -34,12 +34,13 @@ def progress_bar(total: int, label: str, quiet: bool, stream=None):
               help="File to write: .gif (looping), .mp4 (H.264), .webm (VP9, alpha if --transparent), "
                    ".apng, or a directory (numbered PNG frames).")
 @click.option("--frames", "count", type=int, default=None, metavar="N",
-              help=f"Number of frames. [default: one turn at {DEFAULT_SPEED:g} rad/s: "
+              help=f"Number of frames. [default: one turn at {DEFAULT_SPEED:.3g} degrees/s: "
                    f"{frame_count(fps=DEFAULT_FPS)} at {DEFAULT_FPS:g} fps]")
 @click.option("--seconds", type=float, default=None, metavar="S", help="Length in seconds (frames = S x fps).")
 @click.option("--fps", type=float, default=DEFAULT_FPS, show_default=True, help="Frames per second.")
-@click.option("--speed", type=float, default=None, metavar="RAD/S",
-              help="Turn at this speed in radians per second (the thesis's Animate: 1) instead of "
+@click.option("--speed", type=float, default=None, metavar="DEG/S",
+              help=f"Turn at this speed in degrees per second (the thesis's Animate, 1 rad/s: "
+                   f"{DEFAULT_SPEED:.3g}) instead of "
                    "one seamless turn over --frames / --seconds.")
 @click.option("--turns", type=float, default=None, metavar="T",
               help="Exactly T full turns spread over the frames, so the loop is seamless. "

@@ -12,12 +12,12 @@ from . import DepthPass, LineParams, Strokes, draw_strokes, prepare
 
 def fit_matrices(mesh, size, yaw: float = 0.0, pitch: float = 0.0, camera: str = "fit"):
     """(model, view, projection) of ``Renderer.render(mesh, camera=camera,
-    yaw=, pitch=)`` at ``size`` (w, h): ``"fit"`` frames the model as this
+    yaw=, pitch=)`` (degrees) at ``size`` (w, h): ``"fit"`` frames the model as this
     frame turns it, ``"sphere"`` (a turntable's) its bounding sphere."""
     from ..camera import CAMERAS
     aspect = size[0] / size[1]
     centre, _ = mesh.bounding_sphere()
-    model = translation(*centre) @ rotation_x(pitch) @ rotation_y(yaw) @ translation(*(-np.asarray(centre)))
+    model = translation(*centre) @ rotation_x(np.radians(pitch)) @ rotation_y(np.radians(yaw)) @ translation(*(-np.asarray(centre)))
     cam = CAMERAS[camera](mesh, aspect, model)
     return model, cam.view, cam.projection(aspect)
 

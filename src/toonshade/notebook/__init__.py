@@ -1,7 +1,7 @@
 """toonshade in Jupyter: pictures and turntables that display themselves, an
 orbiting viewer.
 
-    toonshade.show(model, style="cel", yaw=0.5)          # an Image: _repr_png_, .save(path), np.asarray
+    toonshade.show(model, style="cel", yaw=30)          # an Image: _repr_png_, .save(path), np.asarray
     toonshade.show(model, turns=1, frames=60)            # an Animation: an inline looping MP4
     toonshade.Viewer(model, style="ink", size=(480, 400))  # drag / wheel / double-click (jupyter_rfb)
 

@@ -144,8 +144,8 @@ def show(model, style="cel", *, set=None, turns: float | None = None, frames: in
     ``style``: a preset name, a style file or a Style; ``set``: parameters as
     ``--set`` takes them (``{"lines.width": 3}`` or ``["lines.width=3"]``).
     ``size``: (w, h), 512x448 for a picture and 320x320 for an animation
-    unless given. Other options go to :meth:`Renderer.render` (``yaw``,
-    ``pitch``, ``zoom``, ``camera``, ``ssaa``, ``transparent``, ``light``,
+    unless given. Other options go to :meth:`Renderer.render` (``yaw`` and
+    ``pitch`` in degrees, ``zoom``, ``camera``, ``ssaa``, ``transparent``, ``light``,
     ``background``...) or, for a path or a name, to :func:`toonshade.load`
     (``normals``, ``crease_angle``, ``up``, ``max_triangles``, ``format``)."""
     load_options = {k: options.pop(k) for k in LOAD_OPTIONS if k in options}

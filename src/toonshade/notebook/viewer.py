@@ -47,7 +47,7 @@ def _viewer_class():
         parameters), ``viewer.set(key=value)`` changes parameters as
         ``--set`` does (``viewer.set(**{"lines.width": 3})``, or
         ``lines__width=3``); both re-render. ``viewer.view`` is the
-        orbit (``yaw``, ``pitch``, ``zoom``); ``viewer.reset()``;
+        orbit (``yaw`` and ``pitch`` in degrees, ``zoom``); ``viewer.reset()``;
         ``viewer.snapshot()`` is the current picture as a toonshade Image."""
 
         def __init__(self, mesh, style, size, settings, renderer, render_options):

@@ -58,7 +58,7 @@ async def turntable(studio, session, suffix: str, progress: Callable[[int, int],
     from ..animation import frame_count
     w, h = turntable_size(*session.size)
     fps = TURNTABLE_FPS[suffix]
-    frames = frame_count(fps=fps, turns=1)          # one turn at 1 rad/s, as `toonshade turntable` counts it
+    frames = frame_count(fps=fps, turns=1)          # one turn at the thesis's speed, as `toonshade turntable` counts it
     req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",
                                 timeout=TURNTABLE_FRAME_S, budget=TURNTABLE_BUDGET_S, export={"suffix": suffix, "frames": frames, "fps": fps})
     if progress is not None:

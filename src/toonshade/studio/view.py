@@ -2,7 +2,8 @@
 
 A view is three numbers over the Renderer's own fit camera (the command line's
 ``--camera fit``): ``yaw`` and ``pitch`` turn the model, ``zoom`` dollies the
-camera (``Renderer.render(..., camera="fit", yaw=, pitch=, zoom=)``).
+camera (``Renderer.render(..., camera="fit", yaw=, pitch=, zoom=)``); the
+angles are in degrees, as ``Renderer.render`` takes them.
 """
 from __future__ import annotations
 
@@ -12,11 +13,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-ANIMATE_RAD_PER_S = 1.0            # the thesis: 1 rad/s about the model's own vertical axis
-DRAG_RAD_PER_PX = 0.01
+from ..animation import DEFAULT_SPEED as ANIMATE_DEG_PER_S   # the thesis's Animate, about the vertical axis
+
+DRAG_DEG_PER_PX = 0.5              # a drag across a 720-pixel preview turns the model once
 ZOOM_PER_WHEEL_STEP = 1.1          # one wheel notch (deltaY 100)
 ZOOM_RANGE = (0.2, 8.0)
-PITCH_LIMIT = math.radians(89.0)
+PITCH_LIMIT = 89.0                 # degrees: the view never flips over the pole
 
 
 @dataclass
@@ -48,7 +50,7 @@ class View:
         if not self.animating:
             return self.yaw
         now = time.monotonic() if now is None else now
-        return self._spin_yaw + (now - self._spin_from) * ANIMATE_RAD_PER_S
+        return self._spin_yaw + (now - self._spin_from) * ANIMATE_DEG_PER_S
 
     # -- mouse
     def press(self, x: float, y: float) -> None:
@@ -72,10 +74,10 @@ class View:
         if dx == 0 and dy == 0:
             return False
         if self.animating:
-            self._spin_yaw += dx * DRAG_RAD_PER_PX
+            self._spin_yaw += dx * DRAG_DEG_PER_PX
         else:
-            self.yaw += dx * DRAG_RAD_PER_PX
-        self.pitch = float(np.clip(self.pitch + dy * DRAG_RAD_PER_PX, -PITCH_LIMIT, PITCH_LIMIT))
+            self.yaw += dx * DRAG_DEG_PER_PX
+        self.pitch = float(np.clip(self.pitch + dy * DRAG_DEG_PER_PX, -PITCH_LIMIT, PITCH_LIMIT))
         return True
 
     def wheel(self, delta_y: float) -> None:
