@@ -259,6 +259,34 @@ def test_upload_obj_renders_it(page, screenshots, tmp_path):
     page.screenshot(path=str(screenshots / "studio-upload.png"))
 
 
+def test_at_1024_pixels_tabs_fit_a_failed_upload_is_not_ticked_and_the_summary_wraps(studio, browser, tmp_path):
+    context = browser.new_context(viewport={"width": 1024, "height": 768})
+    pg = context.new_page()
+    try:
+        pg.goto(studio.url)
+        pg.locator(".ts-image img").first.wait_for(timeout=30000)
+        pane = pg.locator(".ts-left").bounding_box()
+        for name in ("Vertex shader", "Fragment shader", "Model", "Style"):
+            box = pg.get_by_role("tab", name=name).bounding_box()
+            assert box["x"] >= pane["x"] - 0.5 and box["x"] + box["width"] <= pane["x"] + pane["width"] + 0.5, name
+        pg.get_by_role("tab", name="Model").click()
+        bad = tmp_path / "bad.obj"
+        bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 9\n")
+        pg.locator(".q-uploader input[type=file]").set_input_files(str(bad))
+        pg.locator(".ts-errors", has_text="bad.obj").wait_for(timeout=30000)
+        # the uploader's list empties: the file the studio refused is not left ticked off at 100 %
+        wait_for(lambda: pg.locator(".q-uploader__file").count() == 0, 10, what="the refused file to leave the list")
+        from conftest import shared_path
+        pg.locator(".q-uploader input[type=file]").set_input_files(str(shared_path("models", "classic", "Duck.glb")))
+        summary = pg.locator(".ts-model-summary")
+        summary.wait_for(state="visible", timeout=30000)
+        assert "bounds:" in summary.inner_text()
+        clipped = summary.evaluate("el => [...el.querySelectorAll('pre, code')].some(e => e.scrollWidth > e.clientWidth + 1)")
+        assert not clipped, "the model summary runs past the pane"
+    finally:
+        context.close()
+
+
 def pick(page, label: str, option: str) -> None:
     page.locator(".ts-model-options").get_by_label(label).click()
     page.get_by_role("option", name=option, exact=True).click()
@@ -320,7 +348,8 @@ def test_a_nested_style_parameter_changes_the_image(page, screenshots):
     wait_new_frame(page, before, timeout=30)
     page.get_by_role("tab", name="Style").click()
     before = frame_src(page)
-    page.locator(".ts-draw-mode").get_by_text("Built-in style").click()      # cel, the first built-in style
+    page.locator(".ts-top-style").click()                                  # the one style picker
+    page.get_by_role("option", name="cel", exact=True).click()
     page.locator(".ts-mode-chip", has_text="built-in style: cel").wait_for(timeout=10000)
     cel = decode(wait_new_frame(page, before, timeout=30))
     time.sleep(1.0)                                     # the frame for the final size and view
@@ -354,7 +383,7 @@ def test_a_nested_style_parameter_changes_the_image(page, screenshots):
     page.get_by_role("button", name="Reset").click()              # the preset's own values again
     wait_new_frame(page, before)
     page.locator(".ts-group-general .q-expansion-item__container > .q-item").first.click()   # the nested groups
-    page.evaluate("document.querySelector('.ts-draw-mode').scrollIntoView({block: 'start'})")
+    page.evaluate("document.querySelector('.ts-style-heading').scrollIntoView({block: 'start'})")
     time.sleep(1.0)
     try:
         page.locator(".q-notification").first.wait_for(state="detached", timeout=10000)

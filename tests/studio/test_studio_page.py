@@ -50,7 +50,7 @@ async def test_first_screen_is_the_cel_preview_with_a_style_picker_in_the_top_ba
     await until(lambda: not s.uses_style, what="the user shaders")
     assert s.frame_request().shaders == (s.vertex, s.fragment)
     await user.should_see("user shaders")
-    assert user.find(marker="draw-mode").elements.pop().value == "user", "the Style tab follows the top bar"
+    await user.should_see("Pick a built-in style in the top bar's Style")   # the Style tab follows the top bar
     top.set_value("gooch")
     await until(lambda: s.style_name == "gooch", what="gooch")
     await user.should_see("built-in style: gooch")
@@ -209,7 +209,7 @@ async def test_style_tab_switches_to_a_built_in_style_with_live_parameters(user,
     await user.open("/")
     s = session_of(studio)
     await until(lambda: s.last_image is not None, what="the first frame")
-    picker = user.find(marker="style-picker").elements.pop()
+    picker = user.find(marker="top-style").elements.pop()
     picker.set_value("thesis")
     await until(lambda: s.style_obj is not None, what="the thesis style")
     slider = user.find(marker="param-style-threshold").elements.pop()

@@ -39,11 +39,8 @@ async def open_with_style(user, studio, name: str) -> Session:
     await user.open("/")
     s = session_of(studio)
     await until(lambda: s.last_image is not None, what="the first frame")
-    one(user, "draw-mode").set_value("style")                  # "Built-in style": cel by default
-    await until(lambda: s.uses_style, what="a built-in style")
-    if s.style_name != name:
-        one(user, "style-picker").set_value(name)
-        await until(lambda: s.style_name == name, what=f"the {name} style")
+    one(user, "top-style").set_value(name)                     # the one place a style is picked
+    await until(lambda: s.uses_style and s.style_name == name, what=f"the {name} style")
     return s
 
 
@@ -52,7 +49,7 @@ async def test_every_parameter_of_every_style_has_a_control(user, studio_app):
     await user.open("/")
     s = session_of(studio)
     for name in names():
-        one(user, "style-picker").set_value(name)
+        one(user, "top-style").set_value(name)
         await until(lambda: s.style_name == name, what=name)
         style = resolve_style(name)
         from dataclasses import fields, is_dataclass
@@ -168,26 +165,28 @@ async def test_what_draws_is_plain_built_in_style_or_user_shaders(user, studio_a
     s = await draw_with_shaders(user, studio)
     await user.should_see("user shaders")
     await user.should_not_see(marker="shader-unused-fragment")
-    assert one(user, "draw-mode").value == "user"
-    one(user, "draw-mode").set_value("style")
+    await user.should_see("Pick a built-in style in the top bar's Style")
+    one(user, "top-style").set_value("cel")
     await until(lambda: s.style_name == "cel", what="cel")
     await user.should_see("built-in style: cel")
-    assert one(user, "top-style").value == "cel", "the top bar's picker follows the Style tab"
+    # one picker for one choice: the Style tab names what draws, it picks nothing
+    for marker in ("style-picker", "draw-mode"):
+        await user.should_not_see(marker=marker)
     for stage in ("vertex", "fragment"):
         banner = one(user, f"shader-unused-{stage}")
         assert banner.visible
     await user.should_see("Not used: the built-in style 'cel' draws the preview")
     await user.should_see("The Vertex and Fragment shader tabs are not used while it draws")
-    one(user, "style-picker").set_value("ink")
+    one(user, "top-style").set_value("ink")
     await until(lambda: s.style_name == "ink", what="ink")
     await user.should_see("built-in style: ink")
-    assert one(user, "top-style").value == "ink"
+    await user.should_see("Drawing with the built-in style 'ink'")
     user.find(marker="use-shaders-fragment").click()                  # back to the editors' shaders
     await until(lambda: not s.uses_style, what="the user shaders")
     assert s.frame_request().shaders is not None
     await user.should_see("user shaders")
     await user.should_not_see(marker="shader-unused-vertex")
-    assert one(user, "draw-mode").value == "user"
+    await user.should_see("Pick a built-in style in the top bar's Style")
     assert one(user, "top-style").value == "editor"
 
 

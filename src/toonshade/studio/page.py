@@ -30,6 +30,8 @@ QUICK_READ_S = 1.0
 LOCAL_LIMIT = 4 * 1024 * 1024          # browsers keep about 5 MB per origin
 _BROWSER_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 SHADERS_LABEL = "Thesis protocol shaders"
+#: after the upload's request has been answered (the browser then marks the file done)
+UPLOAD_LIST_CLEAR_S = 0.5
 
 CSS = """
 .nicegui-content { padding: 0 !important; }
@@ -49,6 +51,8 @@ CSS = """
 .ts-shader-panel { height: 100%; display: flex; flex-direction: column; }
 .ts-shader-panel > .ts-editor { flex: 1 1 auto; min-height: 0; height: auto; }
 .ts-unused .cm-editor { opacity: 0.55; }
+.ts-left .q-tab { padding: 0 10px; min-width: 0; }
+.ts-model-summary pre, .ts-model-summary code { white-space: pre-wrap; overflow-wrap: anywhere; }
 .ts-preview > .ts-mode-chip { position: absolute; inset: 6px auto auto 8px; z-index: 2; pointer-events: none; }
 """
 
@@ -150,11 +154,11 @@ class StudioPage:
             ui.label("toonshade studio").classes("text-lg font-bold mr-2 whitespace-nowrap")
             self.style_picker = ui.select(self.style_options(), label="Style", value=self._drawn_style(),
                                           on_change=lambda e: self.pick_style(e.value)) \
-                .props("dense dark outlined options-dense").classes("w-52 ts-top-style").mark("top-style")
+                .props("dense dark outlined options-dense").classes("w-52 ts-top-style").style("min-width: 11rem").mark("top-style")
             self.picker = ui.select({n: n for n in self.studio.example_names()}, label="Example model",
                                     value=self.shown_example(),
                                     on_change=lambda e: self.pick_example(e.value)) \
-                .props("dense dark outlined options-dense").classes("w-40").mark("example-picker")
+                .props("dense dark outlined options-dense").classes("w-40").style("min-width: 9rem").mark("example-picker")
             ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated dense no-caps").classes("px-2") \
                 .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
             ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated dense no-caps").classes("px-2") \
@@ -204,7 +208,8 @@ class StudioPage:
         with ui.splitter(value=42).classes("w-full ts-main") as splitter:
             with splitter.before:
                 with ui.element("div").classes("ts-left w-full"):
-                    with ui.tabs().props("dense align=left").classes("w-full") as tabs:
+                    # no capitals, narrow padding: the four tabs fit the left pane of a 1024-pixel window
+                    with ui.tabs().props("dense no-caps align=left").classes("w-full ts-tabs") as tabs:
                         t_vert = ui.tab("Vertex shader")
                         t_frag = ui.tab("Fragment shader")
                         t_model = ui.tab("Model")
@@ -220,7 +225,7 @@ class StudioPage:
                                 with ui.row().classes("w-full items-center gap-2"):
                                     self.model_label = ui.label().classes("ts-model-name text-sm text-gray-700") \
                                         .mark("model-name")
-                                    ui.upload(label=f"Upload or drop a model (up to {human_size(studio.config.max_upload)})",
+                                    self.uploader = ui.upload(label=f"Upload or drop a model (up to {human_size(studio.config.max_upload)})",
                                               auto_upload=True, max_file_size=studio.config.max_upload,
                                               on_upload=self.on_upload, on_rejected=self.rejected) \
                                         .props("dense flat bordered accept=.json,.js,.obj,.ply,.stl,.off,.gltf,.glb,.3mf") \
@@ -229,7 +234,8 @@ class StudioPage:
                                 self.model_editor = ui.codemirror("", language="JSON", on_change=lambda e: self.model_edited(e.value)) \
                                     .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0") \
                                     .mark("model-editor")
-                                self.model_summary = ui.code("", language="text").classes("w-full").mark("model-summary")
+                                self.model_summary = ui.code("", language="text").classes("w-full ts-model-summary") \
+                                    .mark("model-summary")
                         with ui.tab_panel(t_style).style("overflow-y: auto"):
                             self.style_box = ui.column().classes("w-full p-3 gap-3")
                     self.error_box = ui.label("").classes("ts-errors text-red-800 bg-red-50 border-t-2 border-red-400 "
@@ -251,7 +257,7 @@ class StudioPage:
                 .props("dense outlined options-dense").classes("w-44").mark("model-normals") \
                 .tooltip("auto: the file's normals, else smooth split at the crease angle; file: as read "
                          "(flat where none, three.js r73); smooth; flat")
-            self.crease_input = ui.number("Crease angle °", value=o.crease_angle, min=0, max=MAX_CREASE_ANGLE,
+            self.crease_input = ui.number("Crease °", value=o.crease_angle, min=0, max=MAX_CREASE_ANGLE,
                                           step=5, placeholder="default",
                                           on_change=lambda e: self.model_option("crease_angle", e.value)) \
                 .props("dense outlined clearable").classes("w-32").mark("model-crease") \
@@ -520,6 +526,9 @@ class StudioPage:
                       f"{human_size(studio.config.max_upload)}", type="negative")
             return
         data = await f.read()
+        # the uploader's list is emptied once the browser has marked the file sent: a file
+        # the studio could not read must not stay there ticked off as done at 100 %
+        ui.timer(UPLOAD_LIST_CLEAR_S, self.uploader.reset, once=True)
         try:
             model = await asyncio.to_thread(studio.read_model, data, f.name, None,     # no side files: never the disk
                                             s.load_kwargs())

@@ -1,4 +1,5 @@
-"""The Style tab: what draws (the user's shaders or a built-in style) and one control per parameter, live.
+"""The Style tab: what draws (the user's shaders or a built-in style, picked in the top bar) and one control
+per parameter, live.
 
 The controls come from :func:`~toonshade.studio.params.groups_of`: a style's
 own fields in a "General" card, each nested parameter group (``lines``,
@@ -15,8 +16,6 @@ from nicegui import ui
 from .params import (Group, Param, angles_to_direction, direction_to_angles, from_hex, groups_of, list_text,
                      to_hex)
 
-USER, BUILT_IN = "user", "style"
-DEFAULT_STYLE = "cel"
 OPEN_GROUPS = ("lines",)             # expanded when the tab is built
 
 
@@ -26,54 +25,34 @@ def css_name(name: str) -> str:
 
 
 def build(container: ui.element, session, on_mode: Callable[[], None] | None = None) -> None:
-    from .app import EDITOR, style_names
+    """The tab for what draws now. What draws is picked in one place, the top
+    bar's Style picker; this tab names it and holds its parameters."""
     container.clear()
-    names = [n for n in style_names()]
-    last = {"style": session.style_name if session.uses_style else
-            (DEFAULT_STYLE if DEFAULT_STYLE in names else (names[0] if names else EDITOR))}
-
-    def pick(name: str | None) -> None:
-        if not name or name == session.style_name:
-            return
-        session.set_style(name)
-        build(container, session, on_mode)
-        if on_mode is not None:
-            on_mode()
-
-    def mode(value: str) -> None:
-        pick(EDITOR if value == USER else last["style"])
-
     with container:
-        with ui.row().classes("w-full items-center gap-4"):
-            ui.toggle({USER: "User shaders", BUILT_IN: "Built-in style"},
-                      value=BUILT_IN if session.uses_style else USER,
-                      on_change=lambda e: mode(e.value)).props("no-caps unelevated toggle-color=primary") \
-                .classes("ts-draw-mode").mark("draw-mode")
-            ui.select({n: n for n in names}, label="Built-in style",
-                      value=session.style_name if session.uses_style else None,
-                      on_change=lambda e: pick(e.value)).props("dense outlined options-dense") \
-                .classes("w-48 ts-style-picker").mark("style-picker")
-            if session.uses_style:
-                ui.button("Reset", icon="restart_alt", on_click=lambda: reset()).props("flat dense no-caps") \
-                    .tooltip("back to the preset's own values").mark("style-reset")
         if not session.uses_style:
             ui.label("Drawing with the shaders in the Vertex and Fragment shader tabs (thesis protocol): they set "
-                     "their own colours and light. Pick a built-in style to draw without them and tune its "
-                     "parameters here.").classes("text-sm text-gray-700 ts-mode-note").mark("mode-note")
+                     "their own colours and light. Pick a built-in style in the top bar's Style to draw without "
+                     "them and tune its parameters here.").classes("text-sm text-gray-700 ts-mode-note") \
+                .mark("mode-note")
             with ui.card().classes("w-full"):
                 for p in groups_of(session.scene)[0].params:
                     control(session, "scene", p)
             return
         description = type(session.style_obj).description or session.style_name
-        ui.label(f"Drawing with the built-in style '{session.style_name}': {description}. The Vertex and "
-                 f"Fragment shader tabs are not used while it draws.") \
-            .classes("text-sm text-gray-700 ts-mode-note").mark("mode-note")
+        with ui.row().classes("w-full items-center gap-2 no-wrap ts-style-heading"):
+            ui.label(f"Drawing with the built-in style '{session.style_name}': {description}. The Vertex and "
+                     f"Fragment shader tabs are not used while it draws; the top bar's Style picks another.") \
+                .classes("text-sm text-gray-700 ts-mode-note flex-1").mark("mode-note")
+            ui.button("Reset", icon="restart_alt", on_click=lambda: reset()).props("flat dense no-caps") \
+                .tooltip("back to the preset's own values").mark("style-reset")
         for group in groups_of(session.style_obj):
             _group(session, group)
 
     def reset() -> None:
         session.set_style(session.style_name)          # the preset afresh
         build(container, session, on_mode)
+        if on_mode is not None:
+            on_mode()
 
 
 def _group(session, group: Group) -> None:
