@@ -275,3 +275,79 @@ def test_one_triangle_many_times_stays_small():
     assert np.allclose(np.abs(fan_normal[group][:, 2]), 1)
     mesh = toonshade.Mesh(positions=v, indices=f)
     assert with_smooth_normals(mesh, 40.0).triangle_count == 20_000
+
+
+# --- tone normals: relaxed over the fans, faceted files smoothed --------------
+
+def _noisy_sphere(seed=0, subdivisions=4, noise=0.02):
+    import trimesh
+    s = trimesh.creation.icosphere(subdivisions)
+    v = np.asarray(s.vertices, np.float64)
+    v *= (1.0 + noise * np.random.default_rng(seed).standard_normal(len(v)))[:, None]
+    return v.astype(np.float32), np.asarray(s.faces)
+
+
+def test_relaxed_normals_follow_the_shape_not_the_noise():
+    """A scanned-like sphere (radial noise): the loaded normals lie closer to
+    the sphere's own than the fans' area-weighted means do."""
+    v, f = _noisy_sphere()
+    mesh = toonshade.Mesh(positions=v, indices=f)
+    raw = with_smooth_normals(mesh, 180.0)
+    steps = normals.RELAX_STEPS
+    assert steps > 0
+    try:
+        normals.RELAX_STEPS = 0
+        plain = with_smooth_normals(mesh, 180.0)
+    finally:
+        normals.RELAX_STEPS = steps
+
+    def error(m):
+        truth = m.positions / np.linalg.norm(m.positions, axis=1, keepdims=True)
+        return np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", m.normals, truth), -1, 1))).mean()
+    assert error(raw) < 0.6 * error(plain), (error(raw), error(plain))
+
+
+def test_relaxing_never_crosses_a_crease():
+    import trimesh
+    box = trimesh.creation.box((1, 2, 3))
+    out = with_smooth_normals(toonshade.Mesh(positions=box.vertices, indices=box.faces), 40.0)
+    face_n = np.asarray(box.face_normals)
+    corner_n = out.normals[out.indices.reshape(-1)].reshape(-1, 3, 3)
+    assert np.allclose(corner_n, face_n[:, None, :], atol=1e-6)      # every corner keeps its face's normal
+
+
+def test_a_faceted_file_is_smoothed_by_auto_and_kept_by_file(tmp_path):
+    """An OBJ whose normals are its faces' own (a CAD export's flat shading)
+    says nothing of the surface: auto smooths it at the crease angle, as a
+    file without normals; --normals file keeps the facets."""
+    import trimesh
+    c = trimesh.creation.cylinder(radius=1.0, height=4.0, sections=24)
+    lines = [f"v {x} {y} {z}" for x, y, z in c.vertices]
+    lines += [f"vn {x} {y} {z}" for x, y, z in c.face_normals]
+    lines += [f"f {a + 1}//{k + 1} {b + 1}//{k + 1} {d + 1}//{k + 1}" for k, (a, b, d) in enumerate(c.faces)]
+    path = tmp_path / "faceted.obj"
+    path.write_text("\n".join(lines) + "\n")
+    auto = toonshade.load(path, up="z")
+    kept = toonshade.load(path, normals="file", up="z")
+    assert normals.faceted(kept) and not normals.faceted(auto)
+    assert not auto.normals_from_file and kept.normals_from_file
+    def off_radial(m):                                                # degrees from the mantle's own normal, per corner
+        c = m.indices.reshape(-1)
+        n, p = m.normals[c], m.positions[c]
+        side = np.abs(n[:, 1]) < 0.5                                  # the mantle (the caps stay flat: 90 degrees)
+        r = p[side][:, [0, 2]] / np.linalg.norm(p[side][:, [0, 2]], axis=1, keepdims=True)
+        cos = (n[side][:, [0, 2]] * r).sum(axis=1) / np.linalg.norm(n[side][:, [0, 2]], axis=1)
+        return np.degrees(np.arccos(np.clip(cos, -1, 1))), n[~side]
+    smooth_err, caps = off_radial(auto)
+    facet_err, _ = off_radial(kept)
+    assert facet_err.max() > 7.0                                      # half a 15-degree facet at its corners
+    assert smooth_err.max() < 4.0, smooth_err.max()                   # smooth round the cylinder
+    assert np.allclose(np.abs(caps[:, 1]), 1.0, atol=1e-5)
+    smooth_file = tmp_path / "smooth.obj"
+    vn = np.asarray(c.vertex_normals)
+    smooth_file.write_text("\n".join([f"v {x} {y} {z}" for x, y, z in c.vertices]
+                                     + [f"vn {x} {y} {z}" for x, y, z in vn]
+                                     + [f"f {a + 1}//{a + 1} {b + 1}//{b + 1} {d + 1}//{d + 1}" for a, b, d in c.faces])
+                           + "\n")
+    own = toonshade.load(smooth_file, up="z")
+    assert own.normals_from_file and not normals.faceted(own)        # a file's own smoothing is kept

@@ -136,8 +136,10 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
     content.
 
     ``normals``: ``"auto"`` (the default) keeps the file's normals and, where a
-    file has none, builds smooth normals split at ``crease_angle`` degrees
-    (:data:`AUTO_CREASE_ANGLE` unless given), as Blender's auto smooth does;
+    file has none or only its faces' own (a faceted export,
+    :func:`~toonshade.mesh.normals.faceted`), builds smooth normals split at
+    ``crease_angle`` degrees (:data:`AUTO_CREASE_ANGLE` unless given), as
+    Blender's auto smooth does;
     ``"file"``: as read (flat normals where the file has none, what three.js
     r73 did); ``"smooth"``: smooth normals split at ``crease_angle`` (180 unless
     given: smooth everywhere); ``"flat"``: one normal per triangle. A
@@ -201,11 +203,11 @@ def load(source: Source, format: str | None = None, *, normals: str | None = Non
         raise ModelError(name, None, "too large to be read into this process's memory") from None
     if not mesh.name:
         mesh.name = path.stem if path is not None else format
-    from .normals import with_smooth_normals
+    from .normals import faceted, with_smooth_normals
     if mesh.normals is None and normals == "file":          # a reader left them to this: flat, as r73 showed it
         from .build import flat_layout
         mesh = flat_layout(mesh)
-    if normals == "auto" and not mesh.normals_from_file:
+    if normals == "auto" and (not mesh.normals_from_file or faceted(mesh)):
         mesh = with_smooth_normals(mesh, AUTO_CREASE_ANGLE if crease_angle is None else crease_angle)
         mesh.normals_from_file = False
     elif normals == "smooth":

@@ -240,6 +240,63 @@ def check_crease_angle(value, name: str) -> float:
     return angle
 
 
+#: averaging steps of the smooth normals over each fan's neighbours (never across
+#: a crease): a scan's normals carry the noise of its surface, and a few steps let
+#: tone bands follow the shape instead (the bunny's blotches and holes)
+RELAX_STEPS = 4
+#: a file's normals are its faces' own when at least this share of the corners
+#: (of faces with an area) holds its face's normal to within FACET_COS
+FACETED_SHARE = 0.99
+FACET_COS = 0.9999
+
+
+def faceted(mesh) -> bool:
+    """Whether the mesh's normals are its faces' own (a faceted export: flat
+    shading stored per corner), so they say nothing of how smooth the surface is."""
+    if mesh.normals is None or mesh.triangle_count == 0:
+        return False
+    idx = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
+    cross = triangle_cross(mesh.positions, idx)
+    length = np.linalg.norm(cross, axis=1)
+    solid = length > 0
+    if not solid.any():
+        return False
+    unit = cross[solid] / length[solid, None]
+    n = np.asarray(mesh.normals, np.float64)[idx[solid]]                  # (S, 3, 3)
+    n /= np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-30)
+    return float((np.einsum("fcj,fj->fc", n, unit) >= FACET_COS).mean()) >= FACETED_SHARE
+
+
+def relax(group: np.ndarray, normals: np.ndarray, positions: np.ndarray, indices: np.ndarray,
+          steps: int | None = None) -> np.ndarray:
+    """Fan normals averaged ``steps`` times (:data:`RELAX_STEPS` unless
+    given) through their faces: each face takes the mean of its corners'
+    fan normals, each fan the mean of its faces' weighted by the corner's
+    angle (so a quad's split into triangles does not tilt it). A face's
+    corners on one side of a crease are fans of that side, so no step
+    crosses one. Unit float32."""
+    steps = RELAX_STEPS if steps is None else steps
+    n = len(normals)
+    if steps <= 0 or n == 0:
+        return normals
+    g = group.reshape(-1, 3)
+    p = np.asarray(positions, np.float64)[np.asarray(indices, np.int64).reshape(-1, 3)]      # (F, 3, 3)
+    e1, e2 = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    cos = np.einsum("fcj,fcj->fc", e1, e2) / np.maximum(
+        np.linalg.norm(e1, axis=2) * np.linalg.norm(e2, axis=2), 1e-300)
+    angle = np.arccos(np.clip(cos, -1.0, 1.0)).reshape(-1)                   # each corner's angle
+    corner = g.reshape(-1)
+    out = normals.astype(np.float64)
+    for _ in range(steps):
+        face = out[g].sum(axis=1)                                           # (F, 3)
+        per_corner = np.repeat(face, 3, axis=0)
+        acc = np.stack([np.bincount(corner, angle * per_corner[:, k], minlength=n) for k in range(3)], axis=1)
+        length = np.linalg.norm(acc, axis=1)
+        keep = length > 0
+        out[keep] = acc[keep] / length[keep, None]
+    return out.astype(np.float32)
+
+
 def with_smooth_normals(mesh, crease_angle_deg: float):
     """A copy of ``mesh`` whose normals are smooth across edges whose faces
     meet at less than ``crease_angle_deg`` degrees and sharp elsewhere
@@ -253,6 +310,8 @@ def with_smooth_normals(mesh, crease_angle_deg: float):
 
     angle = check_crease_angle(crease_angle_deg, mesh.name or "<mesh>")
     group, fan_normal = fan_normals(mesh.positions, mesh.indices, np.radians(min(angle, 180.0)))
+    if angle > 0:
+        fan_normal = relax(group, fan_normal, mesh.positions, mesh.indices)
     corner_vertex = mesh.indices.reshape(-1).astype(np.int64)
     # One vertex per fan (a position and the corners around it that share a
     # normal), split further where UVs or colours differ.

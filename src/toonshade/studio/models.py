@@ -149,7 +149,7 @@ def describe_normals(model: LoadedModel) -> str:
     angle = model.load.get("crease_angle")
     if normals == "auto":
         return ("from the file" if model.mesh.normals_from_file
-                else f"auto: smooth, split at {AUTO_CREASE_ANGLE if angle is None else angle:g}° (the file has none)")
+                else f"auto: smooth, split at {AUTO_CREASE_ANGLE if angle is None else angle:g}° (the file has none, or only its faces' own)")
     if normals == "smooth":
         return f"smooth, split at {180.0 if angle is None else angle:g}°"
     return {"file": "as the file has them (flat where it has none)", "flat": "flat"}.get(normals, normals)
