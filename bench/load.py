@@ -191,10 +191,18 @@ def main() -> int:
     from toonshade.mesh.normals import with_smooth_normals
     flat = toonshade.Mesh(positions=mesh.positions[mesh.indices.reshape(-1)],
                           indices=np.arange(3 * mesh.triangle_count).reshape(-1, 3))
+    from toonshade.mesh import normals as normals_module
     smooth, smoothed = best_of(args.repeat, lambda: with_smooth_normals(flat, AUTO_CREASE_ANGLE))
+    steps = normals_module.RELAX_STEPS
+    try:                                                  # the same without relaxing the fans' normals
+        normals_module.RELAX_STEPS = 0
+        unrelaxed, _ = best_of(args.repeat, lambda: with_smooth_normals(flat, AUTO_CREASE_ANGLE))
+    finally:
+        normals_module.RELAX_STEPS = steps
     print(f"smooth normals, split at {AUTO_CREASE_ANGLE:g} degrees  {smooth:8.3f} s   "
           f"({flat.triangle_count:,} triangles, unindexed as a file without normals; "
-          f"{smoothed.vertex_count:,} vertices after; goal < 1 s: {'met' if smooth < 1 else 'NOT met'})")
+          f"{smoothed.vertex_count:,} vertices after; goal < 1 s: {'met' if smooth < 1 else 'NOT met'}); "
+          f"{unrelaxed:.3f} s without the {steps} relaxing steps")
 
     if r73 is not None:
         ratio = ours / r73

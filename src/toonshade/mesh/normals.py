@@ -279,21 +279,31 @@ def relax(group: np.ndarray, normals: np.ndarray, positions: np.ndarray, indices
     n = len(normals)
     if steps <= 0 or n == 0:
         return normals
+    from scipy import sparse
     g = group.reshape(-1, 3)
-    p = np.asarray(positions, np.float64)[np.asarray(indices, np.int64).reshape(-1, 3)]      # (F, 3, 3)
-    e1, e2 = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
-    cos = np.einsum("fcj,fcj->fc", e1, e2) / np.maximum(
-        np.linalg.norm(e1, axis=2) * np.linalg.norm(e2, axis=2), 1e-300)
-    angle = np.arccos(np.clip(cos, -1.0, 1.0)).reshape(-1)                   # each corner's angle
-    corner = g.reshape(-1)
-    out = normals.astype(np.float64)
+    f = len(g)
+    pos = np.asarray(positions, np.float32)
+    idx = np.asarray(indices, np.int64).reshape(-1, 3)
+    p0, p1, p2 = pos[idx[:, 0]], pos[idx[:, 1]], pos[idx[:, 2]]
+    ea, eb, ec = p1 - p0, p2 - p1, p0 - p2                                  # the three edges, once
+    la, lb, lc = (np.sqrt(np.einsum("ij,ij->i", e, e)) for e in (ea, eb, ec))
+    cos = np.empty((f, 3), np.float32)                                      # each corner's, between its two edges
+    for k, (u, v, lu, lv) in enumerate(((ea, ec, la, lc), (eb, ea, lb, la), (ec, eb, lc, lb))):
+        cos[:, k] = -np.einsum("ij,ij->i", u, v) / np.maximum(lu * lv, 1e-30)
+    angle = np.arccos(np.clip(cos, -1.0, 1.0, out=cos), out=cos).reshape(-1)
+    # three corners a face: both matrices are laid out as they stand (no sort to build them)
+    corner, start = g.reshape(-1), np.arange(0, 3 * f + 1, 3)
+    to_fans = sparse.csc_matrix((angle, corner, start), shape=(n, f))
+    to_faces = sparse.csr_matrix((np.ones(3 * f, np.float32), corner, start), shape=(f, n))
+    out = normals.astype(np.float32)
     for _ in range(steps):
-        face = out[g].sum(axis=1)                                           # (F, 3)
-        per_corner = np.repeat(face, 3, axis=0)
-        acc = np.stack([np.bincount(corner, angle * per_corner[:, k], minlength=n) for k in range(3)], axis=1)
-        length = np.linalg.norm(acc, axis=1)
-        keep = length > 0
-        out[keep] = acc[keep] / length[keep, None]
+        acc = to_fans @ (to_faces @ out)
+        length = np.sqrt(np.einsum("ij,ij->i", acc, acc))
+        if (length > 0).all():
+            out = acc / length[:, None]
+        else:                                                               # fins: a normal that cancels keeps its own
+            keep = length > 0
+            out[keep] = acc[keep] / length[keep, None]
     return out.astype(np.float32)
 
 
