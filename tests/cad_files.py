@@ -96,3 +96,41 @@ def collada(up: str = "Z_UP", prolog: str = '<?xml version="1.0" encoding="utf-8
   <scene><instance_visual_scene url="#scene"/></scene>
 </COLLADA>
 """.encode("utf-8")
+
+
+def iges_box(size=(20.0, 10.0, 5.0), unit: tuple[int, str] = (2, "MM")) -> bytes:
+    """A box from the origin to ``size`` (millimetres) as IGES 5.3: six bilinear rational
+    B-spline surfaces (entity 128, untrimmed), what OpenCASCADE reads as six faces. The
+    fixed 80-column layout: start (S), global (G), directory entries (D, two lines an
+    entity), parameter data (P) and the terminate line (T)."""
+    sx, sy, sz = size
+    c = [(x, y, z) for z in (0.0, sz) for y in (0.0, sy) for x in (0.0, sx)]
+    quads = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 4, 5), (2, 3, 6, 7), (0, 2, 4, 6), (1, 3, 5, 7)]
+
+    start = ["toonshade test box"]
+    flag, unit_name = unit
+    glob = (f"1H,,1H;,4Higes,7Hbox.igs,9Htoonshade,3H1.0,32,38,6,308,15,4Higes,1.0,{flag},"
+            f"{len(unit_name)}H{unit_name},1,1.0,15H20261222.120000,0.001,100.0,4Hnone,4Hnone,11,0,"
+            "15H20261222.120000;")
+    params = []
+    for q in quads:
+        pts = ",".join("{:.1f},{:.1f},{:.1f}".format(*c[i]) for i in q)
+        params.append(f"128,1,1,1,1,0,0,1,0,0,0.0,0.0,1.0,1.0,0.0,0.0,1.0,1.0,1.0,1.0,1.0,1.0,{pts},0.0,1.0,0.0,1.0;")
+    p_lines: list[str] = []
+    d_lines: list[str] = []
+    for k, text in enumerate(params):
+        first = len(p_lines) + 1
+        de = 2 * k + 1
+        body = [text[i:i + 64] for i in range(0, len(text), 64)]
+        p_lines += [f"{chunk:<64}{de:>8}" for chunk in body]
+        fields1 = [128, first, 0, 0, 0, 0, 0, 0, "00000000"]
+        fields2 = [128, 0, 0, len(body), 0, "", "", "", 0]
+        d_lines.append("".join(f"{f:>8}" for f in fields1))
+        d_lines.append("".join(f"{f:>8}" for f in fields2))
+    out = []
+    for letter, rows, width in (("S", start, 72), ("G", [glob[i:i + 72] for i in range(0, len(glob), 72)], 72),
+                                ("D", d_lines, 72), ("P", p_lines, 72)):
+        out += [f"{row:<{width}}{letter}{n:>7}" for n, row in enumerate(rows, 1)]
+    counts = f"S{1:>7}G{(len(glob) + 71) // 72:>7}D{len(d_lines):>7}P{len(p_lines):>7}"
+    out.append(f"{counts:<72}T{1:>7}")
+    return ("\n".join(out) + "\n").encode("ascii")

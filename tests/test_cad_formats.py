@@ -13,7 +13,7 @@ from toonshade.cli import main
 from toonshade.mesh.errors import ModelError
 from toonshade.mesh.load import detect_format
 
-from cad_files import collada, step_box
+from cad_files import collada, iges_box, step_box
 
 
 def _without(monkeypatch, module: str) -> None:
@@ -52,6 +52,32 @@ def test_step_renders_and_bad_step_is_one_line(tmp_path):
     (tmp_path / "bad.step").write_bytes(b"ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=NONSENSE();\nENDSEC;\n")
     r = CliRunner().invoke(main, ["info", str(tmp_path / "bad.step")])
     assert r.exit_code == 2 and r.output.count("\n") == 1 and "bad.step: STEP:" in r.output, r.output
+
+
+@pytest.mark.parametrize("unit, scale", [((2, "MM"), 0.001), ((1, "INCH"), 0.0254), ((6, "M"), 1.0)])
+def test_iges_box_in_metres_whatever_its_unit(unit, scale):
+    """OpenCASCADE gives IGES in millimetres (STEP in metres): both come out in metres."""
+    pytest.importorskip("cascadio", reason="the cad extra (cascadio) is not installed")
+    mesh = toonshade.load(iges_box(unit=unit), format="iges", up="y")
+    assert mesh.source_format == "iges" and mesh.triangle_count == 12
+    lo, hi = mesh.bounds()
+    np.testing.assert_allclose(hi - lo, np.array([20.0, 10.0, 5.0]) * scale, rtol=1e-6)
+
+
+def test_iges_renders_by_extension_and_opencascade_prints_nothing(tmp_path, capfd):
+    pytest.importorskip("cascadio", reason="the cad extra (cascadio) is not installed")
+    (tmp_path / "part.igs").write_bytes(iges_box())
+    assert detect_format(b"", tmp_path / "part.igs", "part.igs") == "iges"
+    out = tmp_path / "part.png"
+    capfd.readouterr()
+    r = CliRunner().invoke(main, ["render", str(tmp_path / "part.igs"), "--style", "plotter", "-o", str(out),
+                                  "--size", "200x200"])
+    assert r.exit_code == 0, r.output
+    assert capfd.readouterr().out == ""           # OpenCASCADE's "Total number of loaded entities" silenced
+    from PIL import Image
+    ink = np.asarray(Image.open(out).convert("L")) < 128
+    ys, xs = np.nonzero(ink)
+    assert ink.sum() > 300 and xs.max() - xs.min() > 120
 
 
 def test_step_without_the_extra_says_how_to_get_it(monkeypatch):
