@@ -85,7 +85,7 @@ async def test_a_workspace_saved_before_the_cel_default_still_restores_its_shade
     await user.open("/")
     s = session_of(studio)
     assert not s.uses_style and s.style_name == "editor"
-    assert s.model.name == "tri.obj"
+    await until(lambda: s.model.name == "tri.obj", what="the saved model (read in a child process)")
     assert "0.7, 0.2, 0.2" in user.find(marker="fragment-editor").elements.pop().value
     assert user.find(marker="top-style").elements.pop().value == "editor"
     await until(lambda: s.last_image is not None, what="a frame of the old shaders")

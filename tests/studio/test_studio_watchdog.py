@@ -146,7 +146,8 @@ async def test_an_upload_from_a_page_no_browser_connects_to_is_freed(tmp_path):
     from nicegui import Client, ui
 
     from .conftest import studio_simulation
-    config = StudioConfig(workspace=tmp_path / "ws", show=False, connect_timeout_s=2.0)
+    # (the connect timeout leaves the upload's read, in a child process, time to finish first)
+    config = StudioConfig(workspace=tmp_path / "ws", show=False, connect_timeout_s=8.0)
     async with studio_simulation(config) as (studio, new_user):
         user = new_user()
         await user.open("/")                                     # a real tab, for the render process to be busy
@@ -165,7 +166,7 @@ async def test_an_upload_from_a_page_no_browser_connects_to_is_freed(tmp_path):
         ghost = next(s for s in studio.sessions if s.model.name == "big.obj")
         assert ghost.stats.frames == 0, "a page nobody looks at is not rendered"
         mesh = weakref.ref(ghost.model.mesh)
-        await until(lambda: ghost.closed and client.is_deleted, timeout=10,  # noqa: F821  (deleted below)
+        await until(lambda: ghost.closed and client.is_deleted, timeout=20,  # noqa: F821  (deleted below)
                     what="the page to be closed")
         assert studio.sessions == {tab}
         del ghost, client, upload

@@ -22,7 +22,8 @@ from .config import StudioConfig, exposure_warning, is_loopback, workspace_root
 from .guard import RequestGuard, new_token
 from .frames import ROUTE, FrameStore
 from .model_options import ModelOptions
-from .models import LoadedModel, load_model, open_server_model
+from .models import LoadedModel, open_server_model
+from .reader import ModelReader
 from .upload_limit import UploadLimit
 from .worker import RenderWorker
 from .workspace import Workspace, WorkspaceError, WorkspaceStore
@@ -85,6 +86,7 @@ class Studio:
         self.config = config
         self.store = WorkspaceStore(workspace_root(config))
         self.worker = RenderWorker(watchdog_s=config.watchdog_s)
+        self.reader = ModelReader()                          # a browser's model bytes: read in a child, limited
         self._export_worker: RenderWorker | None = None      # turntables: their own process, started on first use
         self.frames = FrameStore()
         self.sessions: set = set()
@@ -146,8 +148,9 @@ class Studio:
     def read_model(self, data: bytes, name: str, side_files=None, load_options: dict | None = None) -> LoadedModel:
         """Model bytes from a browser (upload, Model tab, saved workspace): no server path, the
         studio's triangle limit, side files only from ``side_files`` (captured by the server);
-        ``load_options``: the tab's normals / crease angle / up (ModelOptions.load_kwargs, checked)."""
-        return load_model(data, name, side_files, self.config.max_triangles, load_options)
+        ``load_options``: the tab's normals / crease angle / up (ModelOptions.load_kwargs, checked).
+        Read in a child process with CPU and memory limits (:mod:`~toonshade.studio.reader`)."""
+        return self.reader.read(data, name, side_files, self.config.max_triangles, load_options)
 
     @staticmethod
     def _read_key(digest: str, name: str, load_options: dict) -> tuple:
@@ -295,6 +298,7 @@ class Studio:
     # -- life cycle
     def startup(self) -> None:
         self.worker.start()
+        threading.Thread(target=self.reader._prepare, name="toonshade-reader", daemon=True).start()
         if self.config.watch:
             self._watch_task = asyncio.get_running_loop().create_task(self._watch())
 
@@ -304,6 +308,7 @@ class Studio:
         for session in list(self.sessions):
             session.close()
         self.worker.close()
+        self.reader.close()
         if self._export_worker is not None:
             self._export_worker.close()
 

@@ -533,9 +533,13 @@ class StudioPage:
             model = await asyncio.to_thread(studio.read_model, data, f.name, None,     # no side files: never the disk
                                             s.load_kwargs())
         except ModelError as exc:
+            if self.client.is_deleted:
+                return
             ui.notify(f"could not read the upload: {exc}", type="negative", multi_line=True, timeout=10000)
             s.model_error = str(exc)
             self.show_status()
+            return
+        if s.closed or self.client.is_deleted:      # the page went while the model was read
             return
         digest = await asyncio.to_thread(studio.store.store_model, data, model.name) if model.text is None else None
         s.use_model(model, digest)
