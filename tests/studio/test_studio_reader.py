@@ -120,3 +120,43 @@ async def test_the_studio_reads_uploads_in_the_child_not_on_its_threads(user, st
     await upload.handle_uploads([SmallFileUpload(name="tri.obj", content_type="text/plain", _data=TRI)])
     await until(lambda: s.model.name == "tri.obj", what="the upload, read in the child")
     assert s.model.mesh.triangle_count == 1 and s.model.text == TRI.decode()
+
+
+#: the corpus's amplification and nesting cases, and each format's file as it is
+BOMBS = {"unmodified", "amplified", "billion-laughs", "deep-100000", "deep-xml", "inflated-64MB", "many-nodes",
+         "node-cycle", "node-fan-1M", "placement-bomb", "huge-counts", "20MB-number", "accessor-count-1000000000000",
+         "face-count-4294967295", "vertex-count-4294967295", "huge-list", "nan-coordinate", "index-out-of-range"}
+
+
+def test_the_hostile_corpus_special_cases_as_studio_uploads():
+    """The corpus's special cases (bombs, cycles, huge numbers, deep nesting...) and each
+    format's unmodified file, uploaded: a model or a one-line ModelError naming the upload,
+    each within the reader's limits; the server's own memory stays put."""
+    import resource
+
+    import hostile_corpus
+    from concurrent.futures import ThreadPoolExecutor
+    cases = [c for c in hostile_corpus.corpus(per_base=0) if c[1] in BOMBS]
+    reader = ModelReader()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+    def upload(case):
+        base, label, files = case
+        name, data = next(iter(files.items()))
+        try:
+            reader.read(data, name)
+            return "read"
+        except ModelError as exc:
+            text = str(exc)
+            assert text.startswith(name.rsplit("/", 1)[-1]) and "\n" not in text, (base, label, text)
+            return "refused"
+    try:
+        with ThreadPoolExecutor(2) as pool:                          # two readers at a time
+            results = list(pool.map(upload, cases))
+    finally:
+        reader.close()
+    outcomes = {k: results.count(k) for k in ("read", "refused")}
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    print(len(cases), "cases", outcomes, f"server peak RSS grew {grown_mb:.0f} MB")
+    assert outcomes["read"] >= 13 and outcomes["refused"] >= 15
+    assert grown_mb < 100
