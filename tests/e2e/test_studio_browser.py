@@ -287,6 +287,36 @@ def test_at_1024_pixels_tabs_fit_a_failed_upload_is_not_ticked_and_the_summary_w
         context.close()
 
 
+def test_a_large_paste_into_the_model_tab_reads_and_a_too_large_one_is_said(studio, browser):
+    """Up to the Model tab's limit a paste reaches the server; past it (where NiceGUI's page would
+    drop the message over 1 MB) the page says so instead of losing it silently."""
+    context = browser.new_context(viewport={"width": 1280, "height": 800})
+    pg = context.new_page()
+    try:
+        pg.goto(studio.url)
+        pg.locator(".ts-image img").first.wait_for(timeout=30000)
+        pg.get_by_role("tab", name="Model").click()
+        pg.locator(".ts-model-editor .cm-content").wait_for(timeout=10000)
+        n = 130
+        rows = [f"v {x} {y} {(x * y) % 5}.123456" for y in range(n) for x in range(n)]
+        rows += [f"f {y * n + x + 1} {y * n + x + 2} {(y + 1) * n + x + 1}" for y in range(n - 1) for x in range(n - 1)]
+        text = "\n".join(rows) + "\n"
+        from toonshade.studio.models import EDITABLE_LIMIT
+        assert 0.7 * EDITABLE_LIMIT < len(text) < EDITABLE_LIMIT, len(text)
+        paste = """([t]) => { const el = document.querySelector('.ts-model-editor .cm-content'); el.focus();
+            const dt = new DataTransfer(); dt.setData('text/plain', t);
+            el.dispatchEvent(new ClipboardEvent('paste', {clipboardData: dt, bubbles: true, cancelable: true})); }"""
+        pg.locator(".ts-model-editor .cm-content").press("Control+a")
+        pg.evaluate(paste, [text])
+        triangles = f"{(n - 1) * (n - 1):,} triangles"
+        pg.locator(".ts-model-name", has_text=triangles).wait_for(timeout=60000)
+        pg.locator(".ts-model-editor .cm-content").press("Control+a")
+        pg.evaluate(paste, [text * 2])
+        pg.locator(".q-notification", has_text="more than the Model tab edits").wait_for(timeout=30000)
+    finally:
+        context.close()
+
+
 def pick(page, label: str, option: str) -> None:
     page.locator(".ts-model-options").get_by_label(label).click()
     page.get_by_role("option", name=option, exact=True).click()

@@ -13,8 +13,10 @@ from ..mesh.sidefiles import CapturedFiles, FolderFiles, no_side_files
 from .config import DEFAULT_MAX_TRIANGLES
 from .workspace import safe_model_name
 
-#: models whose text is larger than this are summarised in the Model tab, not shown
-EDITABLE_LIMIT = 2 * 1024 * 1024
+#: models whose text is larger than this are summarised in the Model tab, not shown: the
+#: editor sends its whole text in one message, and NiceGUI's page drops a message over
+#: 1 MB (the text JSON-escaped: a newline, a quote or a backslash takes two characters)
+EDITABLE_LIMIT = 800_000
 TEXT_FORMATS = {".json", ".js", ".obj", ".ply", ".stl", ".off", ".gltf"}
 LOAD_KEYS = ("normals", "crease_angle", "up")     # the toonshade.load options a model is read with
 

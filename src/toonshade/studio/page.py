@@ -234,6 +234,14 @@ class StudioPage:
                                 self.model_editor = ui.codemirror("", language="JSON", on_change=lambda e: self.model_edited(e.value)) \
                                     .classes("ts-editor ts-model-editor w-full").style("flex: 1 1 auto; min-height: 0") \
                                     .mark("model-editor")
+                                # a paste past the tab's limit is said, not lost on the way: the page
+                                # drops a message over 1 MB (the editor sends its whole text, JSON-
+                                # escaped), so the browser measures it and the server tells
+                                self.model_editor.on("paste", lambda e: self.paste_too_large(e.args),
+                                                     js_handler="(e) => { const t = (e.clipboardData && "
+                                                                "e.clipboardData.getData('text')) || ''; "
+                                                                "const n = t.length + (t.match(/[\\n\"\\\\]/g) || []).length; "
+                                                                f"if (n > {EDITABLE_LIMIT}) emit(t.length); }}")
                                 self.model_summary = ui.code("", language="text").classes("w-full ts-model-summary") \
                                     .mark("model-summary")
                         with ui.tab_panel(t_style).style("overflow-y: auto"):
@@ -475,7 +483,16 @@ class StudioPage:
     def model_edited(self, text: str) -> None:
         if self._model_updating or text == self.s.model_text:
             return
+        if not isinstance(text, str) or len(text) > EDITABLE_LIMIT:
+            self.paste_too_large(len(text) if isinstance(text, str) else None)
+            return
         self.s.set_model_text(text)
+
+    def paste_too_large(self, size: Any) -> None:
+        """Text past what the Model tab edits (a browser's number: only shown, checked)."""
+        shown = human_size(int(size)) if isinstance(size, (int, float)) and 0 < size < 1e15 else "text"
+        ui.notify(f"that paste ({shown}) is more than the Model tab edits ({human_size(EDITABLE_LIMIT)}): "
+                  "upload the file instead", type="warning", multi_line=True, timeout=10000)
 
     # -- the preview's mouse and size (numbers from the browser: checked)
     def mouse(self, e: events.MouseEventArguments) -> None:
