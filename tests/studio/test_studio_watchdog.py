@@ -181,3 +181,35 @@ async def test_an_upload_from_a_page_no_browser_connects_to_is_freed(tmp_path):
         user.client.delete()
         await until(lambda: tab.closed and key not in studio.worker._meshes, what="the tab's model dropped")
         assert not studio.sessions
+
+
+async def test_a_large_models_first_frame_is_not_the_shaders_fault():
+    """A new model's first frame moves it to the render process and uploads it: it has the
+    first-frame limit, not the watchdog's (a 2M-triangle tab was stopped and blamed on its
+    shader, then never drawn); a frame of a known-good program that overruns names the model."""
+    import numpy as np
+
+    from toonshade.mesh import Mesh
+    from toonshade.studio.models import load_model
+    from toonshade.studio.worker import FrameRequest, RenderWorker
+    vs, fs = default_shaders()
+    small = load_model(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "tri.obj")
+    n = 1_500_000
+    rng = np.random.default_rng(0)
+    big = Mesh(positions=rng.random((3 * n, 3)).astype(np.float32),
+               indices=np.arange(3 * n, dtype=np.uint32).reshape(-1, 3))
+    worker = RenderWorker(watchdog_s=1.0, first_frame_s=120).start()
+    try:
+        first = await worker.render(FrameRequest(session="tab", mesh_key=small.key, mesh=small.mesh, width=64,
+                                                 height=64, shaders=(vs, fs)))
+        assert first.ok
+        result = await worker.render(FrameRequest(session="tab", mesh_key="big", mesh=big, width=64, height=64,
+                                                  shaders=(vs, fs)))
+        print("moved, uploaded and drawn in", round(result.total_ms), "ms; the frame alone", round(result.render_ms), "ms")
+        assert result.ok, result.error                    # moved and uploaded within the first-frame limit
+        again = await worker.render(FrameRequest(session="tab", mesh_key="big", mesh=big, width=640, height=480,
+                                                 shaders=(vs, fs), yaw=30))
+        if not again.ok:                                  # over the watchdog: the model is named, not the shader
+            assert "a frame of this model (1,500,000 triangles at 640x480)" in again.error["text"], again.error
+    finally:
+        worker.close()

@@ -6,7 +6,8 @@ killing the process; the parent (``worker.py``) then starts a fresh one.
 
 Messages (dicts over a ``multiprocessing`` pipe):
 
-* ``{"op": "mesh", "key": k, "mesh": Mesh}``: keep a mesh under a key (a few are cached);
+* ``{"op": "mesh", "key": k, "mesh": Mesh}``: keep a mesh under a key (a few are cached) and
+  upload it; answers ``{"kept": k}``;
 * ``{"op": "forget", "keys": [k, ...]}``: drop these meshes (their tabs closed);
 * ``{"op": "render", ...}``: draw a frame (see :class:`~toonshade.studio.worker.FrameRequest`);
 * ``{"op": "turntable", ...}``: a whole turn, encoded; ``{"progress": k, "total": n}`` after each frame;
@@ -68,10 +69,18 @@ class Painter:
         return self.renderer
 
     def keep_mesh(self, key: str, mesh: Any) -> None:
+        """Keep ``mesh`` under ``key`` and upload it now, with what every camera asks of it
+        (its bounds and hull): its first frame is then a frame."""
         self.meshes[key] = mesh
         self.meshes.move_to_end(key)
         while len(self.meshes) > MESH_CACHE:
             self.meshes.popitem(last=False)
+        from ..gl.context import current
+        renderer = self._renderer()
+        with current(renderer.ctx):
+            renderer.meshes.get(mesh)
+        mesh.bounding_sphere()
+        mesh.hull_points()
 
     @staticmethod
     def render_kwargs(req: dict, shaders: tuple[str, str] | None) -> dict:
@@ -177,14 +186,14 @@ def main(conn) -> None:
         if op == "quit":
             return
         try:
-            if op == "mesh":
-                painter.keep_mesh(msg["key"], msg["mesh"])
-                continue                      # no answer: the render that follows answers
             if op == "forget":                # a closed tab's models
                 for key in msg.get("keys", ()):
                     painter.meshes.pop(key, None)
                 continue                      # no answer
-            if op == "render":
+            if op == "mesh":
+                painter.keep_mesh(msg["key"], msg["mesh"])
+                reply = {"kept": msg["key"]}
+            elif op == "render":
                 reply = painter.render(msg)
             elif op == "turntable":
                 reply = painter.turntable(msg, lambda k, n: conn.send({"progress": k, "total": n}))

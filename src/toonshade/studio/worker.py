@@ -35,6 +35,9 @@ log = logging.getLogger("toonshade.studio")
 #: program, which the watchdog's per-program verdicts would try every time)
 HANG_STRIKES = 3
 HANG_WINDOW_S = 120.0
+#: a model's first frame also finds what a style needs of it once (its lines' topology): the
+#: watchdog allows it this many seconds more per million triangles
+FIRST_FRAME_S_PER_MTRI = 5.0
 
 
 @dataclass
@@ -133,6 +136,7 @@ class RenderWorker:
         self._proc = proc
         self._conn = _Duplex(Connection(to_parent_r, writable=False), Connection(to_child_w, readable=False))
         self._meshes = set()
+        self._drawn: set[str] = set()           # meshes the process has drawn a frame of
         self._fresh = True
 
     def _kill(self) -> None:
@@ -248,10 +252,23 @@ class RenderWorker:
         for _attempt in range(2):
             try:
                 if req.mesh_key not in self._meshes:
+                    # moving a model into the process and uploading it (seconds for millions of
+                    # triangles) is acknowledged on its own, within the first frame's limit: it
+                    # is nobody's shader
                     self._conn.send({"op": "mesh", "key": req.mesh_key, "mesh": req.mesh})
+                    if not self._conn.poll(self.first_frame_s) or "kept" not in self._conn.recv():
+                        self._kill()
+                        self._spawn()
+                        self.restarts += 1
+                        triangles = getattr(req.mesh, "triangle_count", 0)
+                        return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={
+                            "kind": "render", "text": f"the model ({triangles:,} triangles) could not be moved into "
+                                                      f"the render process within {self.first_frame_s:g} s"})
                     self._meshes.add(req.mesh_key)
                 self._conn.send(req.message())
                 limit = self.first_frame_s if self._fresh else (req.timeout or self.watchdog_s)
+                if req.mesh_key not in self._drawn:
+                    limit += FIRST_FRAME_S_PER_MTRI * getattr(req.mesh, "triangle_count", 0) / 1e6
                 reply = self._answer(req, limit)
                 if reply is None:
                     if req.shaders is not None and req.op == "render":
@@ -261,10 +278,14 @@ class RenderWorker:
                     self._spawn()
                     self.restarts += 1
                     spent = time.perf_counter() - t0
+                    triangles = getattr(req.mesh, "triangle_count", 0)
                     text = (f"stopped after {spent:.0f} s, its budget of {req.budget:g} s (render process restarted)"
                             if req.budget is not None and spent >= req.budget else
                             f"the shader did not finish a frame within {limit:g} s and was stopped "
-                            f"(render process restarted); showing the last good program")
+                            f"(render process restarted); showing the last good program"
+                            if req.shaders is not None and req.fallback is not None and req.shaders != req.fallback else
+                            f"a frame of this model ({triangles:,} triangles at {req.width}x{req.height}) did not "
+                            f"finish within {limit:g} s and was stopped (render process restarted)")
                     return FrameResult(ok=False, total_ms=spent * 1e3, error={"kind": "watchdog", "text": text})
             except (EOFError, OSError, BrokenPipeError):
                 if req.shaders is not None and req.fallback is not None and req.op == "render":
@@ -277,7 +298,9 @@ class RenderWorker:
             self._fresh = False
             if reply.get("need_mesh"):            # the process lost it (cache eviction)
                 self._meshes.discard(req.mesh_key)
+                self._drawn.discard(req.mesh_key)
                 continue
+            self._drawn.add(req.mesh_key)
             if held is not None:
                 reply["ok"], reply["error"], reply["used"] = False, held, "fallback"
             return FrameResult(ok=bool(reply.get("ok")), image=reply.get("image"), error=reply.get("error"),
