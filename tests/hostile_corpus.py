@@ -455,7 +455,14 @@ def write_cases(cases, folder: Path) -> list[tuple[str, str, Path]]:
     return out
 
 
-def _child(path: Path, out_file: Path, err_file: Path) -> None:
+def command_args(command: str, path: Path) -> list[str]:
+    """The command line of ``command`` (info, render) on one case."""
+    if command == "render":
+        return ["render", str(path), "-o", str(path.parent / "_out.png"), "--size", "96x80"]
+    return ["info", str(path)]
+
+
+def _child(path: Path, out_file: Path, err_file: Path, command: str = "info") -> None:
     resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
     out = os.open(out_file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
     err = os.open(err_file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
@@ -465,7 +472,7 @@ def _child(path: Path, out_file: Path, err_file: Path) -> None:
     code = 70
     try:
         from toonshade.cli import main
-        main(["info", str(path)], prog_name="toonshade")
+        main(command_args(command, path), prog_name="toonshade")
         code = 0
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
@@ -481,8 +488,8 @@ def _child(path: Path, out_file: Path, err_file: Path) -> None:
             os._exit(code)
 
 
-def run(paths: list[tuple[str, str, Path]], jobs: int = 2) -> list[dict]:
-    """Fork a child per case, ``jobs`` at a time; the outcome of every case."""
+def run(paths: list[tuple[str, str, Path]], jobs: int = 2, command: str = "info") -> list[dict]:
+    """Fork a child per case, ``jobs`` at a time, running ``command``; the outcome of every case."""
     import toonshade.cli  # noqa: F401  (imported once, before forking)
     import trimesh  # noqa: F401
     from PIL import Image
@@ -499,7 +506,7 @@ def run(paths: list[tuple[str, str, Path]], jobs: int = 2) -> list[dict]:
             sys.stderr.flush()
             pid = os.fork()
             if pid == 0:
-                _child(path, path.parent / "_stdout", path.parent / "_stderr")
+                _child(path, path.parent / "_stdout", path.parent / "_stderr", command)
             running[pid] = (i, time.perf_counter())
         pid, status, usage = os.wait4(-1, 0)
         if pid not in running:
@@ -546,6 +553,8 @@ def main(argv=None) -> int:
     ap.add_argument("--dir", type=Path, default=None, help="write the cases here (default: a temporary folder)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--per-base", type=int, default=70)
+    ap.add_argument("--command", choices=("info", "render"), default="info",
+                    help="what runs on every case (render: a 96x80 PNG with the default style)")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON on the last line")
     args = ap.parse_args(argv)
     folder = args.dir or Path(tempfile.mkdtemp(prefix="toonshade-hostile-"))
@@ -556,14 +565,14 @@ def main(argv=None) -> int:
         folder.mkdir(parents=True, exist_ok=True)
         paths = write_cases(corpus(args.per_base), folder)
         built = time.perf_counter() - start
-        results = run(paths, args.jobs)
+        results = run(paths, args.jobs, args.command)
     finally:
         if args.dir is None:
             shutil.rmtree(folder, ignore_errors=True)
     facts = summary(results)
     facts["seconds"] = round(time.perf_counter() - start, 1)
     facts["build_seconds"] = round(built, 1)
-    print(f"hostile corpus: {facts['cases']} cases over {len(facts['formats'])} bases "
+    print(f"hostile corpus ({args.command}): {facts['cases']} cases over {len(facts['formats'])} bases "
           f"({', '.join(facts['formats'])}): exit 0 {facts['exit_0']}, exit 2 (one line) {facts['exit_2']}, "
           f"failures {facts['failures']}; {facts['seconds']} s with {args.jobs} jobs, slowest case "
           f"{facts['slowest_s']} s, largest peak RSS {facts['peak_mb']:.0f} MB (limit {PEAK_MB})")

@@ -27,6 +27,19 @@ def test_hostile_corpus_every_case_exits_0_or_2_with_one_line(tmp_path):
     assert len(facts["formats"]) == 13
 
 
+def test_the_corpus_special_cases_rendered_exit_0_or_2_with_one_line(tmp_path):
+    """Each format's file and every special case (bombs, cycles, huge numbers...) through
+    `toonshade render` (a PNG with the default style: the GL upload, the lines): the same bar."""
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
+                          "--jobs", "2", "--json", "--per-base", "0", "--command", "render"],
+                         capture_output=True, text=True, timeout=600)
+    print(run.stdout)
+    facts = json.loads(run.stdout.strip().splitlines()[-1])
+    assert facts["failures"] == 0, run.stdout
+    assert facts["cases"] >= 150 and facts["exit_0"] > 0 and facts["exit_2"] > 0
+    assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
+
+
 def _limited():
     resource.setrlimit(resource.RLIMIT_AS, (hostile_corpus.ADDRESS_SPACE, hostile_corpus.ADDRESS_SPACE))
 

@@ -309,6 +309,11 @@ class Renderer:
             model = translation(*c) @ turn @ translation(*(-c))   # about the vertical through its centre
         if cam is None:                  # a named camera frames the model as this frame shows it
             cam = camera(mesh, aspect, model) if callable(camera) else CAMERAS[name](mesh, aspect, model)
+            if np.array_equal(np.asarray(cam.position, np.float64), np.asarray(cam.target, np.float64)):
+                lo, hi = mesh.bounds()
+                raise RenderError(f"{mesh.name or 'the model'}: cannot be framed: it spans "
+                                  f"{float(np.linalg.norm(hi - lo)):.3g} at {float(np.abs(lo).max()):.3g} from "
+                                  f"the origin, below what floating point tells apart there")
         cam = _dolly(cam, zoom)
         if name in ("fit", "sphere"):
             cam = (fitting or type(style)).fitted_camera(cam)
