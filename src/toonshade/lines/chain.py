@@ -82,7 +82,7 @@ class Polylines:
 def _arc(q: np.ndarray) -> np.ndarray:
     """(N,) arc length (pixels) from the first point to each point of ``q``
     (N, 2), across line boundaries (callers subtract each line's start).
-    Column arithmetic: a reduction over a length-2 axis costs numpy ~5x."""
+    Column arithmetic: numpy's reductions over a length-2 axis are slow."""
     cum = np.zeros(len(q))
     if len(q) > 1:
         d = q[1:] - q[:-1]
@@ -277,7 +277,7 @@ def _group_order(node: np.ndarray, cls: np.ndarray) -> np.ndarray:
     """The order of a stable sort by (class, node): ends that may join side by
     side, each group in index order. Node ids below 2^32 (every mesh node; cut
     ends, at 2^60 and up, meet nothing) and classes below 8 pack with the
-    index into one word for a plain sort (~3x an argsort); else an argsort."""
+    index into one word for a plain sort (faster than an argsort); else an argsort."""
     n = len(node)
     if n == 0:
         return np.zeros(0, np.int64)

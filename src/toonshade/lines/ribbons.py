@@ -274,7 +274,7 @@ class RibbonRenderer:
         ctx = self.ctx
         # four vertices and six indices (two triangles) per segment, not
         # instances: llvmpipe sets up each instance of an instanced draw on its
-        # own (3x slower here); indexed, each corner is shaded once, not 1.5x
+        # own; indexed, each corner is shaded once, not once per triangle
         self._buffers(np.repeat(rec, 4, axis=0), len(rec))
         # the box the ribbons cover (target pixels), for clearing and scissoring
         r = np.maximum(rec[:, 4], rec[:, 5]) + 2.0

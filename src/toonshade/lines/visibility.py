@@ -447,7 +447,7 @@ def classify(segs: Segments, proj: Projector, depth: np.ndarray | None, *, scale
 
 def _put_rows(a: np.ndarray, rows: np.ndarray, values: np.ndarray) -> None:
     """``a[rows] = values`` for a C-contiguous (n, k) ``a``, through its flat
-    view (numpy's row scatter costs ~10x a flat put for short rows)."""
+    view (numpy's row scatter is slow for short rows; a flat put is not)."""
     k = a.shape[1]
     np.put(a, (rows[:, None] * k + np.arange(k)).reshape(-1), values)
 

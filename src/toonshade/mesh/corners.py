@@ -134,8 +134,8 @@ def value_ids(values: np.ndarray) -> tuple[np.ndarray, int]:
 def _number(h: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, int]:
     """Number rows (M, k) of integers by their hashes ``h`` (uint64, M;
     overwritten). The hash's top bits and the row number are packed into one
-    integer so that a plain sort (SIMD: five times an argsort's speed on 3M
-    rows) brings equal rows together; neighbours are then compared exactly,
+    integer so that a plain sort (SIMD, much faster than an argsort) brings
+    equal rows together; neighbours are then compared exactly,
     and a run of equal hashes holding different rows (rare) is ordered by
     the rows themselves."""
     m = len(h)

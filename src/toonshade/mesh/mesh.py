@@ -25,8 +25,8 @@ class Material:
 #: meshes with more used vertices than this frame and scissor by their convex hull's
 HULL_MIN_POINTS = 4096
 #: how many times :meth:`Mesh.hull_points` hands out every used vertex before it
-#: computes the hull: about as many uses of every point as qhull costs (10-12,
-#: measured on meshes of 12k-50k vertices; importing SciPy, 0.4 s, comes on top).
+#: computes the hull: about as many uses of every point as qhull costs (measured on
+#: meshes of 12k-50k vertices, importing SciPy on top: docs/benchmarks.md).
 #: A frame asks once or twice: a still, or a batch's 4 views in one style, never
 #: pays for a hull; a turntable or the studio buys it within its first frames.
 HULL_RENT = 12

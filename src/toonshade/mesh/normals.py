@@ -17,8 +17,8 @@ def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
 def triangle_cross(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     """(F, 3) float64 cross products (b - a) x (c - a) of the triangles: twice
     the area along the face normal. Column-wise, gathering the coordinates
-    as stored and widening only what is gathered (a fifth of ``np.cross``'s
-    time on 1M triangles), exactly the same numbers."""
+    as stored and widening only what is gathered (``np.cross`` works through
+    temporaries of every shape), exactly the same numbers."""
     p = np.asarray(positions)
     if p.dtype not in (np.float32, np.float64):
         p = p.astype(np.float64)
@@ -119,7 +119,7 @@ def _smooth_fans(corner_vertex: np.ndarray, n_vertices: int, unit: tuple, cos_li
     in the order of each fan's first corner, fan count)``.
 
     The half-edges are matched by one sort of ``edge key << b | half-edge``
-    (a plain SIMD sort, five times an argsort's speed) where that fits in
+    (a plain SIMD sort, much faster than an argsort) where that fits in
     64 bits, else by an argsort."""
     f = len(corner_vertex)
     m = 3 * f

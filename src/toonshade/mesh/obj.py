@@ -118,7 +118,7 @@ def _scan(text: str, name: str) -> _Scan:
     lines would split it (``splitlines``, then ``split``), and the errors are
     those of such a loop, the first in the file; the bookkeeping (which
     records come before each face, which material is in force) is done in
-    bulk: a third of a loop's time. Comments, o, g, s, l, p, vp, curves...
+    bulk, not per line. Comments, o, g, s, l, p, vp, curves...
     are not needed for a triangle mesh."""
     lines = text.splitlines()
     split = [line.split() for line in lines]

@@ -9,13 +9,13 @@ the visibility samples placed while llvmpipe rasterises it (that pays
 where a core is free: 0.3-1.4 ms less a frame on the monkey at 800x700 with
 the machine lightly loaded, ~0.6 ms more with both cores busy elsewhere),
 the depth read
-back in the model's box only (as stored, uint32: half the time of a float
-read), then visibility (a compare per sample), chaining and shaping, and
+back in the model's box only (as stored, uint32: no conversion to float on
+the way), then visibility (a compare per sample), chaining and shaping, and
 ribbons drawn in place over the colour (coverage kept in its alpha when the
-background is opaque: no framebuffer switch). Measured: the geometry pass
-costs no more than ``diffuse``'s (0.9x without lines); the rest is the
-engine's CPU, the part after the depth (visibility, chaining, shaping,
-ribbons) overlapping nothing. What follows describes ``lines.method =
+background is opaque: no framebuffer switch). The geometry pass costs what
+``diffuse``'s does (docs/benchmarks.md); the rest is the engine's CPU, the
+part after the depth (visibility, chaining, shaping, ribbons) overlapping
+nothing. What follows describes ``lines.method =
 "image"``:
 
 0. The background: cleared, or (paper grain) copied from a full-screen fill
@@ -46,10 +46,9 @@ same image, nothing compiled while a studio slider moves). Each parameter is
 declared once, in a table (:data:`TONE`, :data:`LINES` here,
 :data:`~toonshade.styles.base.MATERIAL`; :mod:`toonshade.gl.params`) that
 generates both builds' GLSL declarations and sets the uniforms; specular and
-rim cost 0.16x diffuse as uniforms, 0.04x as constants, and a constant "no
-texture" folds the base-colour texture path away (0.16x). The line pass
-costs per pixel it covers (4.6 ms full screen against 2.3 ms for the
-model's box at 800x700, most of it before any edge arithmetic), so it is
+rim cost a fraction as constants of what they cost as uniforms, and a
+constant "no texture" folds the base-colour texture path away. The line pass
+costs per pixel it covers (most of it before any edge arithmetic), so it is
 drawn over the projected convex hull grown by the line reach. (Binding the
 line pass's framebuffer does not start llvmpipe on the geometry pass, Mesa
 applies a binding at the next draw; a flush there measured no faster, the
@@ -350,7 +349,7 @@ class ToonPipeline(Pipeline):
         gdefs, cdefs, half = self.defines(style, ssaa, output_size, self.material_count(scene.mesh))
         # the parameters: set as uniforms, or compiled in as constants (the
         # view-space light too: it changes with the light or the camera, not
-        # as the model turns; measured 0.05-0.07x diffuse)
+        # as the model turns)
         material = material_values(scene)
         tone = TONE.values(ToneFrame(style, ssaa, np.asarray(scene.light_view, np.float32)))
         lines = LINES.values(LineFrame(style, half, ssaa, "LINE_IDS" in cdefs)) if cdefs is not None else None
@@ -474,7 +473,7 @@ class ToonPipeline(Pipeline):
         if box is None:
             box = (0, 0, *geom_fbo.size)
         frame.expect(box[:2], (box[3], box[2]), ssaa, "u4")     # where the test reads it, before it is there
-        depth, origin = engine.read_depth(geom_fbo, viewport=box, dtype="u4")   # as stored: 2x faster read
+        depth, origin = engine.read_depth(geom_fbo, viewport=box, dtype="u4")   # as stored: no conversion
         strokes = self.last_strokes = frame.finish(depth, scale=ssaa, origin=origin)
         if len(strokes):
             engine.draw_strokes(self.ctx, target.color_fbo, strokes, lp.kind_colors(), opacity=lp.opacity,
@@ -568,7 +567,7 @@ class ToonPipeline(Pipeline):
     def pixel_bounds(self, scene: Scene, margin: int) -> tuple[int, int, int, int] | None:
         """``scene.pixel_bounds`` (x, y, w, h; None = everywhere): the model's
         convex hull, turned with the model, projected (a turned bounding box's
-        can be three times its area, and the line pass costs per pixel of
+        can be several times its area, and the line pass costs per pixel of
         it); its points kept per mesh, its projection kept for
         :meth:`cover_polygon` (:func:`toonshade.camera.screen_bounds`)."""
         corners = self._boxes.get(scene.mesh)
