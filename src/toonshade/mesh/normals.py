@@ -274,12 +274,11 @@ def relax(group: np.ndarray, normals: np.ndarray, positions: np.ndarray, indices
     fan normals, each fan the mean of its faces' weighted by the corner's
     angle (so a quad's split into triangles does not tilt it). A face's
     corners on one side of a crease are fans of that side, so no step
-    crosses one. Unit float32."""
+    crosses one. numpy alone (a still imports no SciPy). Unit float32."""
     steps = RELAX_STEPS if steps is None else steps
     n = len(normals)
     if steps <= 0 or n == 0:
         return normals
-    from scipy import sparse
     g = group.reshape(-1, 3)
     f = len(g)
     pos = np.asarray(positions, np.float32)
@@ -291,19 +290,19 @@ def relax(group: np.ndarray, normals: np.ndarray, positions: np.ndarray, indices
     for k, (u, v, lu, lv) in enumerate(((ea, ec, la, lc), (eb, ea, lb, la), (ec, eb, lc, lb))):
         cos[:, k] = -np.einsum("ij,ij->i", u, v) / np.maximum(lu * lv, 1e-30)
     angle = np.arccos(np.clip(cos, -1.0, 1.0, out=cos), out=cos).reshape(-1)
-    # three corners a face: both matrices are laid out as they stand (no sort to build them)
-    corner, start = g.reshape(-1), np.arange(0, 3 * f + 1, 3)
-    to_fans = sparse.csc_matrix((angle, corner, start), shape=(n, f))
-    to_faces = sparse.csr_matrix((np.ones(3 * f, np.float32), corner, start), shape=(f, n))
-    out = normals.astype(np.float32)
+    weight = angle.reshape(f, 3).astype(np.float64)
+    slots = [np.ascontiguousarray(g[:, j], dtype=np.intp) for j in range(3)]
+    cols = [np.ascontiguousarray(normals[:, k], dtype=np.float64) for k in range(3)]   # by column: 1-D takes
     for _ in range(steps):
-        acc = to_fans @ (to_faces @ out)
-        length = np.sqrt(np.einsum("ij,ij->i", acc, acc))
-        if (length > 0).all():
-            out = acc / length[:, None]
-        else:                                                               # fins: a normal that cancels keeps its own
-            keep = length > 0
-            out[keep] = acc[keep] / length[keep, None]
+        acc = []
+        for c in cols:
+            face = c.take(slots[0]) + c.take(slots[1]) + c.take(slots[2])   # each face's corners' sum
+            acc.append(sum(np.bincount(slots[j], weight[:, j] * face, minlength=n) for j in range(3)))
+        length = np.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
+        keep = length > 0                                                   # fins: a normal that cancels keeps its own
+        inv = np.where(keep, 1.0 / np.where(keep, length, 1.0), 0.0)
+        cols = [np.where(keep, a * inv, c) for a, c in zip(acc, cols)]
+    out = np.stack(cols, axis=1)
     return out.astype(np.float32)
 
 
