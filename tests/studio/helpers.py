@@ -32,4 +32,7 @@ async def draw_with_shaders(user, studio=None, session: Session | None = None) -
     picker = user.find(marker="top-style").elements.pop()
     picker.set_value("editor")
     await until(lambda: not session.uses_style, what="the user shaders")
+    # the shaders load models as three.js r73 did: the model is read again (in a child process)
+    await until(lambda: session._model_task is None or session._model_task.done(), timeout=30,
+                what="the model read again with the shaders' normals")
     return session

@@ -45,27 +45,12 @@ class _Child:
     """One reader process and its two pipes."""
 
     def __init__(self, cpu_s: float, memory: int):
-        from multiprocessing.connection import Connection
-        to_child_r, to_child_w = os.pipe()
-        to_parent_r, to_parent_w = os.pipe()
+        from .child import spawn
         env = {**os.environ, **{k: "1" for k in _THREAD_VARS}}
-        try:
-            self.proc = subprocess.Popen(
-                [sys.executable, "-m", "toonshade.studio.reader", str(to_child_r), str(to_parent_w),
-                 str(int(cpu_s)), str(int(memory))],
-                pass_fds=(to_child_r, to_parent_w), stdin=subprocess.DEVNULL, close_fds=True, env=env)
-        finally:
-            os.close(to_child_r)
-            os.close(to_parent_w)
-        self.incoming = Connection(to_parent_r, writable=False)
-        self.outgoing = Connection(to_child_w, readable=False)
+        self.proc, self.conn = spawn("toonshade.studio.reader", str(int(cpu_s)), str(int(memory)), env=env)
 
     def close(self) -> None:
-        for conn in (self.incoming, self.outgoing):
-            try:
-                conn.close()
-            except OSError:
-                pass
+        self.conn.close()
         if self.proc.poll() is None:
             self.proc.kill()
         try:
@@ -109,10 +94,10 @@ class ModelReader:
         try:
             job = (bytes(data), name, side_files, max_triangles, load_options)
             try:
-                child.outgoing.send(job)
-                if not child.incoming.poll(self.wall_s):
+                child.conn.send(job)
+                if not child.conn.poll(self.wall_s):
                     raise ModelError(name, None, f"reading it took longer than {self.wall_s:g} s")
-                status, value = child.incoming.recv()
+                status, value = child.conn.recv()
             except (EOFError, OSError):
                 raise ModelError(name, None, self._why(child)) from None
         finally:

@@ -20,14 +20,14 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import logging
-import os
 import subprocess
-import sys
 import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
+
+from .child import spawn
 
 log = logging.getLogger("toonshade.studio")
 #: a tab whose programs the watchdog stopped this many times within HANG_WINDOW_S seconds draws
@@ -123,18 +123,7 @@ class RenderWorker:
         return self
 
     def _spawn(self) -> None:
-        # A fresh interpreter (not multiprocessing's spawn, which re-imports the
-        # caller's main module); requests and replies are pickled over two pipes.
-        from multiprocessing.connection import Connection
-        to_child_r, to_child_w = os.pipe()
-        to_parent_r, to_parent_w = os.pipe()
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "toonshade.studio.render_child", str(to_child_r), str(to_parent_w)],
-            pass_fds=(to_child_r, to_parent_w), stdin=subprocess.DEVNULL, close_fds=True)
-        os.close(to_child_r)
-        os.close(to_parent_w)
-        self._proc = proc
-        self._conn = _Duplex(Connection(to_parent_r, writable=False), Connection(to_child_w, readable=False))
+        self._proc, self._conn = spawn("toonshade.studio.render_child")
         self._meshes = set()
         self._drawn: set[str] = set()           # meshes the process has drawn a frame of
         self._fresh = True
@@ -354,29 +343,6 @@ def program_key(shaders: tuple[str, str]) -> str:
 def _hung_error() -> dict[str, Any]:
     return {"kind": "hung", "text": "this shader was stopped by the watchdog (it did not finish a frame); "
                                     "showing the last good program"}
-
-
-class _Duplex:
-    """Two one-way connections (pipes) used as one."""
-
-    def __init__(self, incoming, outgoing):
-        self.incoming, self.outgoing = incoming, outgoing
-
-    def send(self, obj) -> None:
-        self.outgoing.send(obj)
-
-    def recv(self):
-        return self.incoming.recv()
-
-    def poll(self, timeout: float) -> bool:
-        return self.incoming.poll(timeout)
-
-    def close(self) -> None:
-        for c in (self.incoming, self.outgoing):
-            try:
-                c.close()
-            except OSError:
-                pass
 
 
 def _resolve(loop: asyncio.AbstractEventLoop, fut: asyncio.Future, result: FrameResult) -> None:
