@@ -276,8 +276,9 @@ class Renderer:
         return out
 
     def frames(self, mesh: Mesh, **kwargs):
-        """Turntable frames rendered one at a time (the thesis's Animate: 1 rad/s,
-        i.e. ``speed`` 57.3 degrees per second, or ``turns`` seamless turns): see :func:`toonshade.animation.frames`."""
+        """Turntable frames rendered one at a time (the thesis's Animate,
+        :data:`toonshade.animation.DEFAULT_SPEED` degrees per second, or ``turns``
+        seamless turns): see :func:`toonshade.animation.frames`."""
         from .animation import frames
         return frames(self, mesh, **kwargs)
 

@@ -256,12 +256,11 @@ def faceted(mesh) -> bool:
     if mesh.normals is None or mesh.triangle_count == 0:
         return False
     idx = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
-    cross = triangle_cross(mesh.positions, idx)
-    length = np.linalg.norm(cross, axis=1)
-    solid = length > 0
+    unit = face_normals(mesh.positions, idx)
+    solid = unit.any(axis=1)                                              # faces with an area
     if not solid.any():
         return False
-    unit = cross[solid] / length[solid, None]
+    unit = unit[solid].astype(np.float64)
     n = np.asarray(mesh.normals, np.float64)[idx[solid]]                  # (S, 3, 3)
     n /= np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-30)
     return float((np.einsum("fcj,fj->fc", n, unit) >= FACET_COS).mean()) >= FACETED_SHARE
@@ -289,8 +288,7 @@ def relax(group: np.ndarray, normals: np.ndarray, positions: np.ndarray, indices
     cos = np.empty((f, 3), np.float32)                                      # each corner's, between its two edges
     for k, (u, v, lu, lv) in enumerate(((ea, ec, la, lc), (eb, ea, lb, la), (ec, eb, lc, lb))):
         cos[:, k] = -np.einsum("ij,ij->i", u, v) / np.maximum(lu * lv, 1e-30)
-    angle = np.arccos(np.clip(cos, -1.0, 1.0, out=cos), out=cos).reshape(-1)
-    weight = angle.reshape(f, 3).astype(np.float64)
+    weight = np.arccos(np.clip(cos, -1.0, 1.0, out=cos), out=cos).astype(np.float64)   # (F, 3) corner angles
     slots = [np.ascontiguousarray(g[:, j], dtype=np.intp) for j in range(3)]
     cols = [np.ascontiguousarray(normals[:, k], dtype=np.float64) for k in range(3)]   # by column: 1-D takes
     for _ in range(steps):
@@ -302,8 +300,7 @@ def relax(group: np.ndarray, normals: np.ndarray, positions: np.ndarray, indices
         keep = length > 0                                                   # fins: a normal that cancels keeps its own
         inv = np.where(keep, 1.0 / np.where(keep, length, 1.0), 0.0)
         cols = [np.where(keep, a * inv, c) for a, c in zip(acc, cols)]
-    out = np.stack(cols, axis=1)
-    return out.astype(np.float32)
+    return np.stack(cols, axis=1).astype(np.float32)
 
 
 def with_smooth_normals(mesh, crease_angle_deg: float):

@@ -298,7 +298,7 @@ class Studio:
     # -- life cycle
     def startup(self) -> None:
         self.worker.start()
-        threading.Thread(target=self.reader._prepare, name="toonshade-reader", daemon=True).start()
+        self.reader.prepare_soon()
         if self.config.watch:
             self._watch_task = asyncio.get_running_loop().create_task(self._watch())
 

@@ -20,6 +20,7 @@ from .model_options import DEFAULT, MAX_CREASE_ANGLE
 from .models import EDITABLE_LIMIT, language_for, summary
 from .session import Session
 from .upload_limit import human_size
+from .view import ANIMATE_DEG_PER_S
 from .workspace import Workspace, WorkspaceError
 
 log = logging.getLogger("toonshade.studio")
@@ -162,7 +163,8 @@ class StudioPage:
             ui.button("Render", icon="photo_camera", on_click=lambda: s.render_still()).props("unelevated dense no-caps").classes("px-2") \
                 .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
             ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated dense no-caps").classes("px-2") \
-                .tooltip("turn at the thesis's 57 degrees a second (1 rad/s) about the model's own axis").mark("animate")
+                .tooltip(f"turn at the thesis's {ANIMATE_DEG_PER_S:.3g} degrees a second (1 rad/s) about the "
+                         "model's own axis").mark("animate")
             ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated dense no-caps").classes("px-2").mark("stop")
             ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
                 .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")

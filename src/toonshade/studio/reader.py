@@ -77,6 +77,10 @@ class ModelReader:
             child = _Child(self.cpu_s, self.memory)
         return child
 
+    def prepare_soon(self) -> None:
+        """Start the next reader in the background (a read then starts at once)."""
+        threading.Thread(target=self._prepare, name="toonshade-reader", daemon=True).start()
+
     def _prepare(self) -> None:
         """Start the next reader, unless one waits already."""
         with self._lock:
@@ -102,7 +106,7 @@ class ModelReader:
                 raise ModelError(name, None, self._why(child)) from None
         finally:
             child.close()
-            threading.Thread(target=self._prepare, name="toonshade-reader", daemon=True).start()
+            self.prepare_soon()
         if status == "ok":
             from .models import editable_text            # what the Model tab shows is the server's choice
             value.text = editable_text(data, value.name)
@@ -162,7 +166,9 @@ def main(argv: list[str]) -> int:
         return 0
     try:
         kwargs = {} if max_triangles is None else {"max_triangles": max_triangles}
-        reply = ("ok", load_model(data, name, side_files, load_options=load_options, **kwargs))
+        model = load_model(data, name, side_files, load_options=load_options, **kwargs)
+        model.text = None                              # the Model tab's text is the server's to choose
+        reply = ("ok", model)
     except ModelError as exc:
         reply = ("error", (exc.source, exc.place, exc.detail))
     except MemoryError:

@@ -104,6 +104,7 @@ class RenderWorker:
         self._proc = None
         self._conn = None
         self._meshes: set[str] = set()
+        self._drawn: set[str] = set()           # meshes the process has drawn a frame of
         self._forget: set[str] = set()          # meshes to drop from the render process (closed tabs)
         self._fresh = True
         self._closed = False
@@ -125,8 +126,13 @@ class RenderWorker:
     def _spawn(self) -> None:
         self._proc, self._conn = spawn("toonshade.studio.render_child")
         self._meshes = set()
-        self._drawn: set[str] = set()           # meshes the process has drawn a frame of
+        self._drawn = set()
         self._fresh = True
+
+    def _restart(self) -> None:
+        self._kill()
+        self._spawn()
+        self.restarts += 1
 
     def _kill(self) -> None:
         proc, conn = self._proc, self._conn
@@ -235,9 +241,8 @@ class RenderWorker:
         if held is not None:
             req.shaders, req.fallback = req.fallback, None
         if self._proc is None or self._proc.poll() is not None:
-            self._kill()
-            self._spawn()
-            self.restarts += 1
+            self._restart()
+        triangles = getattr(req.mesh, "triangle_count", 0)
         for _attempt in range(2):
             try:
                 if req.mesh_key not in self._meshes:
@@ -246,10 +251,7 @@ class RenderWorker:
                     # is nobody's shader
                     self._conn.send({"op": "mesh", "key": req.mesh_key, "mesh": req.mesh})
                     if not self._conn.poll(self.first_frame_s) or "kept" not in self._conn.recv():
-                        self._kill()
-                        self._spawn()
-                        self.restarts += 1
-                        triangles = getattr(req.mesh, "triangle_count", 0)
+                        self._restart()
                         return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={
                             "kind": "render", "text": f"the model ({triangles:,} triangles) could not be moved into "
                                                       f"the render process within {self.first_frame_s:g} s"})
@@ -257,17 +259,14 @@ class RenderWorker:
                 self._conn.send(req.message())
                 limit = self.first_frame_s if self._fresh else (req.timeout or self.watchdog_s)
                 if req.mesh_key not in self._drawn:
-                    limit += FIRST_FRAME_S_PER_MTRI * getattr(req.mesh, "triangle_count", 0) / 1e6
+                    limit += FIRST_FRAME_S_PER_MTRI * triangles / 1e6
                 reply = self._answer(req, limit)
                 if reply is None:
                     if req.shaders is not None and req.op == "render":
                         self.hung.add(req.verdict_key())
                         self.hangs.setdefault(req.session.split(":", 1)[0], []).append(time.monotonic())
-                    self._kill()
-                    self._spawn()
-                    self.restarts += 1
+                    self._restart()
                     spent = time.perf_counter() - t0
-                    triangles = getattr(req.mesh, "triangle_count", 0)
                     text = (f"stopped after {spent:.0f} s, its budget of {req.budget:g} s (render process restarted)"
                             if req.budget is not None and spent >= req.budget else
                             f"the shader did not finish a frame within {limit:g} s and was stopped "
@@ -279,9 +278,7 @@ class RenderWorker:
             except (EOFError, OSError, BrokenPipeError):
                 if req.shaders is not None and req.fallback is not None and req.op == "render":
                     self.hung.add(req.verdict_key())   # a new program that kills the process: not again
-                self._kill()
-                self._spawn()
-                self.restarts += 1
+                self._restart()
                 return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={
                     "kind": "crash", "text": "the render process stopped unexpectedly and was restarted"})
             self._fresh = False
