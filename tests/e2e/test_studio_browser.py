@@ -51,13 +51,33 @@ def not_background(img: np.ndarray) -> float:
     return float((np.abs(img.astype(int) - img[0, 0].astype(int)).sum(axis=2) > 30).mean())
 
 
+def watch_reloads(pg) -> list[str]:
+    """The reasons NiceGUI's page gives (on its console) each time it reloads itself: a lost
+    connection it could not resume, which loses the page's unsaved edits."""
+    reasons: list[str] = []
+    pg.on("console", lambda m: m.text.startswith("reloading because") and reasons.append(m.text))
+    return reasons
+
+
 @pytest.fixture(scope="module")
 def page(studio, browser):
     context = browser.new_context(viewport={"width": 1280, "height": 800})
     pg = context.new_page()
+    pg.reloads = watch_reloads(pg)
     pg.goto(studio.url)
     yield pg
     context.close()
+
+
+@pytest.fixture(autouse=True)
+def _the_page_never_reloads_itself(request, studio):
+    """The steps share one page: one that reloaded itself midway fails here, with its reason
+    (not three tests later, on state the reload lost)."""
+    yield
+    if "page" in request.fixturenames:
+        pg = request.getfixturevalue("page")
+        reasons, pg.reloads[:] = list(pg.reloads), []
+        assert not reasons, f"the page reloaded itself: {reasons}; the server said:\n{studio.output()[-3000:]}"
 
 
 def fragment_editor(page):
@@ -283,6 +303,51 @@ def test_at_1024_pixels_tabs_fit_a_failed_upload_is_not_ticked_and_the_summary_w
         assert "bounds:" in summary.inner_text()
         clipped = summary.evaluate("el => [...el.querySelectorAll('pre, code')].some(e => e.scrollWidth > e.clientWidth + 1)")
         assert not clipped, "the model summary runs past the pane"
+    finally:
+        context.close()
+
+
+def test_without_a_websocket_fast_typing_reaches_the_server_and_the_page_stays(studio, browser):
+    """A browser whose WebSocket is refused (a proxy that blocks it; socket.io's own fallback
+    after a failed connect) talks over HTTP long-polling, which batches the keystrokes typed
+    while a request is under way: engine.io refused more than 16 packets in one request, the
+    server dropped the connection and the page reloaded, losing the edits."""
+    context = browser.new_context(viewport={"width": 1280, "height": 800})
+    context.route_web_socket(re.compile(".*"), lambda ws: ws.close())
+    pg = context.new_page()
+    reloads = watch_reloads(pg)
+    try:
+        pg.goto(studio.url)
+        wait_for(lambda: frame_src(pg).startswith("data:"), 30, what="the first frame over polling")
+        assert pg.evaluate("window.socket.io.engine.transport.name") == "polling"
+        pg.locator(".ts-top-style").click()
+        pg.get_by_role("option", name="Thesis protocol shaders").click()
+        pg.locator(".ts-mode-chip", has_text="user shaders").wait_for(timeout=20000)
+        fragment_editor(pg)
+        line = pg.locator(".ts-fragment .cm-line", has_text="baseColor = vec3").first
+        line.click()
+        pg.keyboard.press("Home")
+        pg.keyboard.type("// typed fast, a packet a key: " + "x" * 200 + "\n")
+        line = pg.locator(".ts-fragment .cm-line", has_text="baseColor = vec3").first
+        text = line.inner_text()
+        line.click()
+        pg.keyboard.press("End")
+        for _ in range(len(text) - text.index("vec3(") - len("vec3(")):
+            pg.keyboard.press("Backspace")
+        time.sleep(1.0)                               # (the half-typed line's error, then the blue)
+        before = frame_src(pg)
+        pg.keyboard.type("0.1, 0.1, 1.0);")           # blue: neither the shipped colour nor the other tests'
+
+        # the server compiled what the browser shows: every keystroke arrived, in order
+        def blue():
+            img = decode(wait_new_frame(pg, before, timeout=30))
+            model = np.abs(img.astype(int) - (0xEE, 0xEE, 0xFA)).sum(axis=2) > 30
+            r, g, b = img[model].mean(axis=0)
+            return b > r + 40 and b > g + 40
+        wait_for(blue, 60, what="the blue base colour typed over polling")
+        assert not pg.locator(".ts-errors").is_visible()
+        assert not reloads, reloads
+        assert "Too many packets" not in studio.output()
     finally:
         context.close()
 

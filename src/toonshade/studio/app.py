@@ -30,6 +30,17 @@ from .workspace import Workspace, WorkspaceError, WorkspaceStore
 
 log = logging.getLogger("toonshade.studio")
 WATCH_INTERVAL_S = 0.25
+#: seconds the server waits for a browser that lost its connection before its page is gone
+#: (NiceGUI's pings follow from it: every 0.8x, answered within 0.4x). A page whose
+#: connection drops for longer reloads and loses its unsaved edits, so a browser busy for
+#: a few seconds on a loaded machine must not count as gone.
+RECONNECT_S = 20.0
+#: packets one HTTP long-polling request may carry (engine.io's own default is 16). A
+#: browser without a WebSocket (a proxy that blocks it, or socket.io's fallback after a
+#: failed connect) sends each editor keystroke as a packet and batches those typed while
+#: the previous request was under way; past the limit the server drops the connection
+#: and the page reloads. The request's bytes stay capped by engine.io's buffer size.
+POLLING_PACKETS = 4096
 
 
 class StudioError(ToonshadeError):
@@ -366,6 +377,8 @@ def run(config: StudioConfig) -> None:
         click.echo(warning, err=True)
     if config.token is None and not is_loopback(config.host):
         config.token = new_token()             # beyond loopback a token is required (printed in the URL)
+    from engineio.payload import Payload
+    Payload.max_decode_packets = POLLING_PACKETS
     from nicegui import app
     from nicegui.storage import Storage
     Storage.path = Path(config.workspace).expanduser().resolve() / ".nicegui"   # never the current directory
@@ -380,4 +393,4 @@ def run(config: StudioConfig) -> None:
     click.echo(f"toonshade studio on http://{shown}:{config.port}/{query} (workspace {studio.store.root}; Ctrl+C stops)")
     ui.run(host=config.host, port=config.port, show=config.show, reload=False, title="toonshade studio",
            storage_secret=studio.store.secret(), show_welcome_message=False, favicon="🎨",
-           reconnect_timeout=10.0)
+           reconnect_timeout=RECONNECT_S)
