@@ -117,7 +117,7 @@ def main() -> None:
 
 def _register() -> None:
     import importlib
-    for name in ("info", "render", "turntable", "studio", "styles", "gallery", "batch"):
+    for name in ("info", "render", "turntable", "animate", "studio", "styles", "gallery", "batch"):
         try:
             module = importlib.import_module(f"{__name__}.{name}")
         except ModuleNotFoundError as exc:

@@ -58,6 +58,9 @@ class Mesh:
     up: Any = None
     #: whether ``load`` turned it half round to face the camera, and why (a :class:`~toonshade.mesh.orient.Front`)
     front: Any = None
+    #: the mesh this one is a pose of (:mod:`toonshade.motion`): the same vertices in the same
+    #: order and the same index array, moved; the line engine reuses its welding and edge table
+    rest: Mesh | None = None
 
     def __post_init__(self) -> None:
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)

@@ -1,0 +1,70 @@
+"""`toonshade animate MODEL -o OUT`: a glTF's animation clip (skins, morph targets, moving
+nodes) played in a style, to GIF, MP4, WebM, APNG or a directory of numbered PNGs."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .options import png_level_option, render_kwargs, render_options
+from .turntable import DEFAULT_FPS, progress_bar
+
+#: the render options that mean nothing to a clip, and why
+_NOT_FOR_CLIPS = {
+    "example": "the shipped examples do not move: give a glTF / GLB file",
+    "normals": "a clip's normals are the file's, posed (smooth ones where it has none)",
+    "crease_angle": "a clip's normals are the file's, posed (smooth ones where it has none)",
+    "up": "glTF is Y up, as the file's clip moves it",
+    "strict": "the glTF reader refuses every fault",
+    "yaw": "the clip's camera holds still: choose the side with --view AZ,EL",
+    "pitch": "the clip's camera holds still: choose the side with --view AZ,EL",
+}
+
+
+@click.command("animate")
+@click.argument("model", required=False)
+@click.option("--output", "-o", required=True, type=click.Path(path_type=Path),
+              help="File to write: .gif (looping), .mp4 (H.264), .webm (VP9, alpha if --transparent), "
+                   ".apng, or a directory (numbered PNG frames).")
+@click.option("--clip", default=None, metavar="NAME|N",
+              help="The clip to play, by name or number. [default: the file's first]")
+@click.option("--fps", type=float, default=DEFAULT_FPS, show_default=True, help="Frames per second.")
+@click.option("--loop", is_flag=True,
+              help="Leave out the clip's last frame (the same pose as its first in a looping clip), "
+                   "so the written loop does not stutter.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary line.")
+@png_level_option
+@render_options
+def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
+    """Play MODEL's animation clip (a glTF / GLB with skins, morph targets or moving
+    nodes), frame by frame, into OUT, under one camera that frames the whole clip."""
+    from ..export import make_writer, writer_class
+    from ..motion import frames, load_animation
+    from ..render import Renderer
+    for key, why in _NOT_FOR_CLIPS.items():
+        if options.get(key):
+            raise click.UsageError(f"--{key.replace('_', '-')} is not for animate: {why}")
+    if model is None:
+        raise click.UsageError("give a MODEL file (a glTF / GLB with an animation clip)")
+    if png_level is not None and not writer_class(output).writes_png:
+        raise click.UsageError("--png-level is for PNG frames and .apng")
+    kwargs = render_kwargs(options)
+    kwargs.pop("yaw"), kwargs.pop("pitch")
+    width, height = kwargs.pop("size")
+    anim = load_animation(model)
+    times = anim.times(clip, fps, loop)                         # the clip and the timing checked first
+    png = {"png_level": png_level} if png_level is not None else {}
+    writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto", **png)
+    try:
+        with Renderer(width, height) as renderer:
+            with progress_bar(len(times), output.name, quiet) as bar:
+                for frame in frames(renderer, anim, clip=clip, fps=fps, loop=loop, size=(width, height), **kwargs):
+                    writer.write(frame)
+                    bar.update(1)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+    if not quiet:
+        name = anim.clip(clip).name
+        click.echo(f"{output}: clip {name!r}, {len(times)} frames, {width}x{height}, {fps:g} fps")
