@@ -61,18 +61,18 @@ def cylinder(rings: int = 9, segments: int = 12, height: float = 2.0, radius: fl
     return pos, nor, np.array(tri)
 
 
-def bent_cylinder(interpolation: str = "LINEAR", degrees: float = 90.0) -> bytes:
+def bent_cylinder(interpolation: str = "LINEAR", degrees: float = 90.0, rings: int = 9, segments: int = 12) -> bytes:
     """A tube on two joints (the root at the origin, the second at y = 1, its child);
     the second turns about Z from 0 to ``degrees`` over one second (keys at 0, 0.5, 1).
     Weights blend linearly from the root's below y = 0.5 to the second's above y = 1.5."""
-    pos, nor, tri = cylinder()
+    pos, nor, tri = cylinder(rings, segments)
     b = Builder()
     w1 = np.clip(pos[:, 1] - 0.5, 0.0, 1.0)
     weights = np.stack([1 - w1, w1, np.zeros_like(w1), np.zeros_like(w1)], axis=1)
     joints = np.tile([0, 1, 0, 0], (len(pos), 1))
     attrs = {"POSITION": b.accessor(pos), "NORMAL": b.accessor(nor),
              "JOINTS_0": b.accessor(joints, UBYTE), "WEIGHTS_0": b.accessor(weights)}
-    idx = b.accessor(tri.reshape(-1, 1), USHORT)
+    idx = b.accessor(tri.reshape(-1, 1), USHORT if len(pos) < 65536 else UINT)
     ibm = np.stack([np.eye(4), np.array([[1, 0, 0, 0], [0, 1, 0, -1], [0, 0, 1, 0], [0, 0, 0, 1.0]])])
     ibm_acc = b.accessor(ibm.transpose(0, 2, 1).reshape(2, 16))               # column-major
     times = np.array([0.0, 0.5, 1.0])

@@ -108,14 +108,25 @@ def trs_matrices(t: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
     return m
 
 
-def _cofactor_apply(a: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """Normals ``n`` (V, 3) through the inverse transpose of matrices ``a`` (V, 3, 3) or (3, 3),
-    up to length: the cofactor matrix (columns a1 x a2, a2 x a0, a0 x a1), signed by the determinant."""
-    a0, a1, a2 = a[..., :, 0], a[..., :, 1], a[..., :, 2]
-    c0, c1, c2 = np.cross(a1, a2), np.cross(a2, a0), np.cross(a0, a1)
-    out = c0 * n[:, :1] + c1 * n[:, 1:2] + c2 * n[:, 2:3]
-    det = np.einsum("...i,...i->...", a0, c0)
-    return out * np.where(det < 0, -1.0, 1.0)[..., None] if np.ndim(det) else out * (-1.0 if det < 0 else 1.0)
+def _apply(m, p: np.ndarray, n: np.ndarray | None):
+    """Points ``p`` (3, V) through 3x4 matrices ``m`` (12 rows, row-major: each an array of V
+    or a number) and normals ``n`` (3, V) through their inverse transposes, up to length: the
+    cofactor matrix (columns c1 x c2, c2 x c0, c0 x c1 of the columns c), signed by the
+    determinant. Component rows throughout: every operation runs along contiguous memory."""
+    rows = [[m[4 * r + c] for c in range(4)] for r in range(3)]
+    out = np.stack([rows[r][0] * p[0] + rows[r][1] * p[1] + rows[r][2] * p[2] + rows[r][3] for r in range(3)])
+    if n is None:
+        return out, None
+    col = [[rows[r][c] for r in range(3)] for c in range(3)]
+
+    def cross(u, v):
+        return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+
+    c0, c1, c2 = cross(col[1], col[2]), cross(col[2], col[0]), cross(col[0], col[1])
+    det = col[0][0] * c0[0] + col[0][1] * c0[1] + col[0][2] * c0[2]
+    sign = np.where(np.asarray(det) < 0, -1.0, 1.0)
+    nn = np.stack([(c0[r] * n[0] + c1[r] * n[1] + c2[r] * n[2]) * sign for r in range(3)])
+    return out, nn
 
 
 @dataclass
@@ -132,6 +143,10 @@ class Animation:
         self.name = name or rig.name
         if not rig.parts:
             raise ModelError(self.name, None, "has no triangles to draw")
+        for p in rig.parts:                                      # influence rows, contiguous (see _posed)
+            if p.joints is not None:
+                p.joints_t = np.ascontiguousarray(p.joints.T, np.intp)
+                p.weights_t = np.ascontiguousarray(p.weights.T, np.float32)
         starts = np.cumsum([0] + [len(p.positions) for p in rig.parts])
         self._starts = starts
         self._depth_levels = self._levels()
@@ -219,42 +234,45 @@ class Animation:
             world[level] = world[parent[level]] @ local[level]
         return Pose(world, weights)
 
-    def _posed(self, pose: Pose) -> tuple[np.ndarray, np.ndarray | None]:
+    def _posed(self, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
         rig = self.rig
         total = int(self._starts[-1])
-        positions = np.empty((total, 3))
-        normals = np.empty((total, 3)) if self._has_normals else None
+        positions = np.empty((3, total))                       # component rows (see _apply)
+        normals = np.empty((3, total)) if self._has_normals else None
         for part, s in zip(rig.parts, self._starts[:-1]):
-            p, n = part.positions, part.normals
+            p, n = part.positions.T, None if part.normals is None else part.normals.T
             if part.targets:
                 node = rig.nodes[part.node]
                 w = pose.weights.get(part.node)
                 if w is None:
                     w = node.weights if node.weights is not None else rig.mesh_weights[part.mesh]
                 if np.any(w):
-                    p = p + sum(wk * d for wk, (d, _) in zip(w, part.targets) if wk)
+                    p = p + sum(wk * d.T for wk, (d, _) in zip(w, part.targets) if wk)
                     if n is not None:
-                        n = n + sum(wk * dn for wk, (_, dn) in zip(w, part.targets) if wk and dn is not None)
+                        n = n + sum(wk * dn.T for wk, (_, dn) in zip(w, part.targets) if wk and dn is not None)
             skin = rig.nodes[part.node].skin
             if part.joints is not None and skin is not None:
                 sk = rig.skins[skin]
-                joint = (pose.world[sk.joints] @ sk.inverse_bind)[:, :3, :]          # (J, 3, 4)
-                blend = np.einsum("nk,nkij->nij", part.weights, joint[part.joints])  # (n, 3, 4)
-                out = np.einsum("nij,nj->ni", blend[:, :, :3], p) + blend[:, :, 3]
-                a = blend[:, :, :3]
+                joint = np.ascontiguousarray((pose.world[sk.joints] @ sk.inverse_bind)[:, :3, :].reshape(-1, 12).T,
+                                             np.float32)          # (float32 as a GPU skins: half the memory)
+                m = np.zeros((12, len(part.positions)), np.float32)
+                for k in range(part.joints.shape[1]):                # influence by influence
+                    m += part.weights_t[k] * joint.take(part.joints_t[k], axis=1)
             else:
-                m = pose.world[part.node]
-                out = p @ m[:3, :3].T + m[:3, 3]
-                a = m[:3, :3]
-            positions[s:s + len(p)] = out
+                m = pose.world[part.node][:3, :].reshape(-1)
+            out, nn = _apply(m, p, n)
+            positions[:, s:s + out.shape[1]] = out
             if normals is not None:
-                normals[s:s + len(p)] = _cofactor_apply(a, n)
+                normals[:, s:s + out.shape[1]] = nn
+        positions = positions.T
         if normals is None:
             from .mesh.normals import smooth_normals
             corner = smooth_normals(positions, self._indices)
             normals = np.zeros((total, 3))
             normals[self._indices.reshape(-1)] = corner.reshape(-1, 3)
-        length = np.linalg.norm(normals, axis=1, keepdims=True)
+        else:
+            normals = normals.T
+        length = np.sqrt(np.einsum("ij,ij->i", normals, normals))[:, None]
         normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
         return positions, normals
 

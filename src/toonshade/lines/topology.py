@@ -102,6 +102,8 @@ class _Base:
     dihedral: np.ndarray
     border: np.ndarray
     material_ids: np.ndarray
+    rep: np.ndarray                     # (Vw,) a mesh vertex of each welded vertex
+    double_area: np.ndarray             # (F,) twice each face's area
 
 
 #: vertices closer than this share of the bounding box's diagonal (per axis) are one
@@ -138,10 +140,7 @@ def _base(mesh) -> _Base:
     wpos = pos[rep]
     corners = welded[idx] if f else np.zeros((0, 3), np.int64)
     cross = triangle_cross(wpos, corners) if f else np.zeros((0, 3))
-    length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        fn = np.where(length[:, None] > 0, cross / length[:, None], 0.0)
-    face_d = np.einsum("ij,ij->i", fn, wpos[corners[:, 0]]) if f else np.zeros(0)
+    length = np.sqrt(np.einsum("ij,ij->i", cross, cross))           # (degenerate faces: no edges of theirs)
 
     # half-edges: side k of face i runs corner k -> corner k+1
     a = corners.reshape(-1)
@@ -183,15 +182,39 @@ def _base(mesh) -> _Base:
     degenerate = edge_vertices[:, 0] == edge_vertices[:, 1]
     edge_half[degenerate] = -1
     edge_faces = np.where(edge_half >= 0, edge_half // 3, -1)
-    f0, f1 = edge_faces[:, 0].clip(0), edge_faces[:, 1].clip(0)
-    cos = sum(fn[:, k][f0] * fn[:, k][f1] for k in range(3))
-    dihedral = np.where(edge_faces[:, 1] >= 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.nan)
+    fn, face_d, dihedral, _ = _face_geometry(wpos, corners, edge_faces, cross, length)
     mids = np.asarray(mesh.material_ids, dtype=np.int32).reshape(-1)
     if len(mids) != f:
         mids = np.zeros(f, np.int32)
     border = (edge_faces[:, 1] >= 0) & (mids[edge_faces[:, 0].clip(0)] != mids[edge_faces[:, 1].clip(0)])
     return _Base(wpos, welded, corners, fn, face_d, edge_vertices, edge_faces, edge_half, inverse.reshape(f, 3),
-                 dihedral, border & ~degenerate, mids)
+                 dihedral, border & ~degenerate, mids, rep, length)
+
+
+def _face_geometry(wpos: np.ndarray, corners: np.ndarray, edge_faces: np.ndarray, cross=None, length=None):
+    """Unit face normals (0 where a face has no area), their planes' offsets, the
+    edges' dihedral angles (NaN on boundaries) and twice the faces' areas, of welded positions ``wpos`` (``cross``,
+    ``length``: the faces' cross products and their lengths, when made already)."""
+    if cross is None:
+        cross = triangle_cross(wpos, corners) if len(corners) else np.zeros((0, 3))
+        length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fn = np.where(length[:, None] > 0, cross / length[:, None], 0.0)
+    face_d = np.einsum("ij,ij->i", fn, wpos[corners[:, 0]]) if len(corners) else np.zeros(0)
+    f0, f1 = edge_faces[:, 0].clip(0), edge_faces[:, 1].clip(0)
+    cos = sum(fn[:, k][f0] * fn[:, k][f1] for k in range(3))
+    dihedral = np.where(edge_faces[:, 1] >= 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.nan)
+    return fn, face_d, dihedral, length
+
+
+def _posed(rest: _Base, mesh) -> _Base:
+    """The :class:`_Base` of ``mesh``, a pose of the mesh ``rest`` was made of (the same
+    vertices, moved): the welding and the edge table are the rest pose's, the faces'
+    normals and the dihedral angles the pose's own."""
+    wpos = np.asarray(mesh.positions, dtype=np.float64)[rest.rep]
+    fn, face_d, dihedral, length = _face_geometry(wpos, rest.corners, rest.edge_faces)
+    return _Base(wpos, rest.welded, rest.corners, fn, face_d, rest.edge_vertices, rest.edge_faces, rest.edge_half,
+                 rest.face_edges, dihedral, rest.border, rest.material_ids, rest.rep, length)
 
 
 def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
@@ -344,7 +367,7 @@ def topology(mesh, crease_angle: float) -> Topology:
     fp = _fingerprint(mesh)
     entry = _CACHE.get(key)
     if entry is None or entry[0]() is not mesh or entry[1] != fp:
-        entry = (weakref.ref(mesh), fp, _base(mesh), {})
+        entry = (weakref.ref(mesh), fp, _base_of(mesh), {})
         _CACHE[key] = entry
     angles = entry[3]
     angle = float(crease_angle)
@@ -352,8 +375,53 @@ def topology(mesh, crease_angle: float) -> Topology:
     if topo is None:
         if len(angles) >= 8:
             angles.clear()
-        topo = angles[angle] = _with_angle(entry[2], mesh, angle)
+        rest = mesh.rest if _is_pose(mesh) else None
+        topo = angles[angle] = _with_angle(entry[2], mesh, angle) if rest is None else \
+            _posed_angle(topology(rest, angle), entry[2])
     return topo
+
+
+def _is_pose(mesh) -> bool:
+    """Whether ``mesh`` is a pose of ``mesh.rest`` (the same layout)."""
+    rest = getattr(mesh, "rest", None)
+    return rest is not None and rest.positions.shape == mesh.positions.shape and \
+        rest.indices.shape == mesh.indices.shape
+
+
+def _posed_angle(rest: Topology, base: _Base) -> Topology:
+    """A pose's topology from its rest pose's: the same edges, creases, smoothing fans and
+    cracks (a bend does not make a crease of a smooth edge); the faces' and the fans'
+    normals, the planes and the dihedral angles of the pose."""
+    corners = base.corners
+    nf = len(rest.fan_normals)
+    flat = rest.fan_of_corner.reshape(-1)
+    weighted = base.face_normals * base.double_area[:, None]           # area-weighted, as the rest's fans
+    normals = np.stack([np.bincount(flat, weights=np.repeat(weighted[:, k], 3), minlength=nf) for k in range(3)],
+                       axis=1)
+    length = np.sqrt(np.einsum("ij,ij->i", normals, normals))
+    normals = np.divide(normals, length[:, None], out=np.zeros_like(normals), where=length[:, None] > 0)
+    fan_vertex = np.zeros(nf, np.int64)
+    fan_vertex[flat] = corners.reshape(-1)
+    fan_d = np.einsum("ij,ij->i", normals, base.positions[fan_vertex])
+    pos = base.positions
+    return Topology(rest.crease_angle, pos, base.welded, corners, base.face_normals, base.face_d,
+                    base.edge_vertices, base.edge_faces, base.face_edges, base.dihedral, rest.edge_smooth,
+                    rest.static_edges, rest.static_kind, rest.fan_of_corner, normals, fan_d, rest.sharp_edges,
+                    rest.sharp_fans, rest.sharp_half, base.material_ids, (base.face_normals != 0).any(axis=1),
+                    rest.cracks, 0.5 * (pos.min(axis=0) + pos.max(axis=0)) if len(pos) else np.zeros(3))
+
+
+def _base_of(mesh) -> _Base:
+    """The welding and edges of ``mesh``: a pose of a rest mesh (``mesh.rest``, the same
+    layout) reuses the rest's (cached with it), the others are made."""
+    if not _is_pose(mesh):
+        return _base(mesh)
+    rest = mesh.rest
+    key, fp = id(rest), _fingerprint(rest)
+    entry = _CACHE.get(key)
+    if entry is None or entry[0]() is not rest or entry[1] != fp:
+        entry = _CACHE[key] = (weakref.ref(rest), fp, _base(rest), {})
+    return _posed(entry[2], mesh)
 
 
 def forget(mesh) -> None:

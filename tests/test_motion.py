@@ -1,0 +1,156 @@
+"""glTF clips played (toonshade.motion, toonshade.mesh.gltf_rig): known answers on generated
+files, the interpolations, hostile files, the `animate` command, lines in motion."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gltf_files import bent_cylinder, edited, morph_box, moving_boxes
+from toonshade.mesh.errors import ModelError
+from toonshade.motion import ClipError, load_animation, sample
+from toonshade.mesh.gltf_rig import Channel
+
+
+def top(mesh):
+    return mesh.positions[-12:].astype(float).mean(axis=0)       # the tube's last ring
+
+
+@pytest.mark.parametrize("interp", ["LINEAR", "CUBICSPLINE"])
+def test_a_skinned_tube_bends_about_its_second_joint(interp):
+    anim = load_animation(bent_cylinder(interp), "tube.glb")
+    assert anim.clips == ["bend"]
+    np.testing.assert_allclose(top(anim.mesh_at(0.0)), (0, 2, 0), atol=1e-6)
+    np.testing.assert_allclose(top(anim.mesh_at(1.0)), (-1, 1, 0), atol=1e-6)   # 90 degrees about the elbow
+    half = top(anim.mesh_at(0.5))
+    np.testing.assert_allclose(half, (-math.sin(math.pi / 4), 1 + math.cos(math.pi / 4), 0), atol=1e-6)
+    low = anim.mesh_at(1.0).positions[:12].astype(float)                         # the root's ring stays
+    np.testing.assert_allclose(low, anim.rest.positions[:12], atol=1e-6)
+    n = anim.mesh_at(1.0).normals[-12:].astype(float)
+    np.testing.assert_allclose(n[0], (0, 1, 0), atol=1e-5)                       # (1, 0, 0) turned 90 degrees
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1, atol=1e-5)
+
+
+def test_a_morph_target_blends_linearly_and_a_step_clip_jumps():
+    anim = load_animation(morph_box(), "box.glb")
+    assert anim.clips == ["grow", "jump"]
+    assert anim.mesh_at(0.25, "grow").positions[:, 1].max() == pytest.approx(1.25)
+    assert anim.mesh_at(0.49, "jump").positions[:, 1].max() == pytest.approx(1.0)
+    assert anim.mesh_at(0.5, "jump").positions[:, 1].max() == pytest.approx(2.0)
+    assert anim.mesh_at(0.25, 1).positions[:, 1].max() == pytest.approx(1.0)      # by number
+    assert anim.mesh_at(0.0).positions[:, 2].min() == pytest.approx(0.5)          # its node's translation
+    with pytest.raises(ClipError, match="no clip 'walk'.*'grow', 'jump'"):
+        anim.mesh_at(0.0, "walk")
+
+
+def test_node_animation_moves_children_with_their_parent():
+    anim = load_animation(moving_boxes(), "boxes.glb")
+    m = anim.mesh_at(0.25)
+    np.testing.assert_allclose(m.positions[:8].mean(axis=0), (0.5, 0, 0), atol=1e-6)
+    np.testing.assert_allclose(m.positions[8:].mean(axis=0), (0.5, 1.5, 0), atol=1e-6)
+    turned = m.positions[8:] - m.positions[8:].mean(axis=0)
+    np.testing.assert_allclose(np.abs(turned[:, [0, 2]]).max(), math.sqrt(0.5), atol=1e-6)    # 45 of 180 degrees
+    lo, hi = anim.bounds()
+    assert lo[0] == pytest.approx(-0.5) and hi[0] == pytest.approx(2.5)
+
+
+def test_poses_share_the_rest_layout():
+    anim = load_animation(bent_cylinder(), "tube.glb")
+    m = anim.mesh_at(0.3)
+    assert m.rest is anim.rest and anim.rest.rest is None
+    assert np.array_equal(m.indices, anim.rest.indices) and m.vertex_count == anim.rest.vertex_count
+
+
+def channel(path, times, values, how):
+    return Channel(0, path, np.asarray(times, float), np.asarray(values, float), how)
+
+
+def test_sampling_holds_the_ends_and_interpolates_between():
+    c = channel("translation", [1.0, 2.0], [[0, 0, 0], [2, 4, 6]], "LINEAR")
+    np.testing.assert_allclose(sample(c, 0.0), (0, 0, 0))
+    np.testing.assert_allclose(sample(c, 1.5), (1, 2, 3))
+    np.testing.assert_allclose(sample(c, 9.0), (2, 4, 6))
+    s = channel("scale", [0.0, 1.0], [[1, 1, 1], [3, 3, 3]], "STEP")
+    np.testing.assert_allclose(sample(s, 0.99), (1, 1, 1))
+    # cubic: value 0 -> 1 with tangents 0 is smoothstep; tangents scale by the key interval
+    cs = channel("translation", [0.0, 2.0], [[[0] * 3, [0] * 3, [0] * 3], [[0] * 3, [1] * 3, [0] * 3]], "CUBICSPLINE")
+    np.testing.assert_allclose(sample(cs, 0.5), [3 * 0.25 ** 2 - 2 * 0.25 ** 3] * 3)
+    ct = channel("translation", [0.0, 2.0], [[[0] * 3, [0] * 3, [1] * 3], [[1] * 3, [2] * 3, [0] * 3]], "CUBICSPLINE")
+    np.testing.assert_allclose(sample(ct, 1.0), [1.0] * 3)                     # the line v = t (tangent 1/s)
+
+
+def test_rotations_slerp_the_shorter_way():
+    q0 = (0, 0, 0, 1)
+    q1 = (0, 0, -math.sin(math.radians(170) / 2), -math.cos(math.radians(170) / 2))   # 170 degrees, sign flipped
+    q = sample(channel("rotation", [0, 1], [q0, q1], "LINEAR"), 0.5)
+    assert abs(2 * math.degrees(math.acos(min(1.0, abs(q[3]))))) == pytest.approx(85.0, abs=1e-6)
+    assert np.linalg.norm(q) == pytest.approx(1.0)
+
+
+def skinned(change):
+    return edited(bent_cylinder(), change)
+
+
+@pytest.mark.parametrize("change, place", [
+    (lambda d: d["nodes"][2].update(children=[1]), "child of node 2"),                         # a cycle
+    (lambda d: d["nodes"][2].update(children=[2]), "its own child"),
+    (lambda d: d["skins"][0].update(joints=[1, 99]), "skins[0].joints[1]"),
+    (lambda d: d["skins"][0].update(joints=[1]), "JOINTS_0"),                                  # joint 1 of 1
+    (lambda d: d["accessors"][0].update(count=10 ** 9), "accessors[0]"),                       # past its view
+    (lambda d: d["bufferViews"][0].update(byteLength=10 ** 9), "bufferViews[0]"),
+    (lambda d: d["animations"][0]["samplers"][0].update(interpolation="BEZIER"), "samplers[0].interpolation"),
+    (lambda d: d["animations"][0]["channels"][0]["target"].update(path="colour"), "target.path"),
+    (lambda d: d["animations"][0]["channels"][0]["target"].update(node=7), "target.node"),
+    (lambda d: d["skins"][0].update(joints=list(range(3)) * 2000), "skins[0].joints"),       # past MAX_JOINTS
+    (lambda d: d["meshes"][0]["primitives"][0].update(indices=42), "indices"),
+    (lambda d: d["nodes"][0].update(translation=[0, "a", 0]), "nodes[0].translation"),
+])
+def test_hostile_files_are_one_line_naming_the_place(change, place):
+    with pytest.raises(ModelError) as err:
+        load_animation(skinned(change), "bad.glb")
+    text = str(err.value)
+    assert text.startswith("bad.glb: ") and place in text and "\n" not in text, text
+
+
+def test_nan_keys_and_times_out_of_order_are_refused():
+    def nan_time(d):
+        view = d["bufferViews"][d["accessors"][d["animations"][0]["samplers"][0]["input"]]["bufferView"]]
+        view["byteOffset"] = d["bufferViews"][0]["byteOffset"]          # the times read from the positions
+    with pytest.raises(ModelError, match="samplers\\[0\\].input"):
+        load_animation(skinned(nan_time), "bad.glb")
+    glb = bytearray(bent_cylinder())
+    out = glb.rfind(np.array([0.0, 0.0, 0.0, 1.0], "<f4").tobytes())          # the first rotation key
+    glb[out:out + 4] = np.array([np.nan], "<f4").tobytes()
+    with pytest.raises(ModelError, match="not a finite number"):
+        load_animation(bytes(glb), "nan.glb")
+
+
+def test_weights_are_normalised_and_negative_ones_refused():
+    glb = bent_cylinder()
+    anim = load_animation(glb, "tube.glb")
+    w = anim.rig.parts[0].weights
+    np.testing.assert_allclose(w.sum(axis=1), 1.0)
+    raw = bytearray(glb)
+    ones = np.array([1.0, 0.0, 0.0, 0.0], "<f4").tobytes()
+    at = raw.find(ones)
+    raw[at:at + 16] = np.array([2.0, 0.0, 0.0, 0.0], "<f4").tobytes()       # a row summing to 2
+    np.testing.assert_allclose(load_animation(bytes(raw), "t.glb").rig.parts[0].weights.sum(axis=1), 1.0)
+    raw[at:at + 16] = np.array([-1.0, 0.0, 0.0, 0.0], "<f4").tobytes()
+    with pytest.raises(ModelError, match="negative weight"):
+        load_animation(bytes(raw), "t.glb")
+
+
+def test_a_file_that_does_not_move_says_so():
+    anim = load_animation(edited(morph_box(), lambda d: d.pop("animations")), "still.glb")
+    with pytest.raises(ClipError, match="no animation clips"):
+        anim.times()
+
+
+def test_frame_times_and_the_loop():
+    anim = load_animation(bent_cylinder(), "tube.glb")
+    assert len(anim.times(fps=10)) == 11 and len(anim.times(fps=10, loop=True)) == 10
+    with pytest.raises(ClipError, match="fps"):
+        anim.times(fps=0)
+    with pytest.raises(ClipError, match="finite"):
+        anim.mesh_at(float("nan"))
