@@ -154,3 +154,112 @@ def test_frame_times_and_the_loop():
         anim.times(fps=0)
     with pytest.raises(ClipError, match="finite"):
         anim.mesh_at(float("nan"))
+
+
+def near(a: np.ndarray, b: np.ndarray) -> float:
+    """The share of ``a``'s pixels within a pixel of ``b``'s."""
+    grown = b.copy()
+    for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+        grown |= np.roll(np.roll(b, dy, axis=0), dx, axis=1)
+    return float((a & grown).sum() / max(a.sum(), 1))
+
+
+def test_a_pose_draws_the_lines_of_the_same_mesh_made_anew():
+    """Lines in motion: the topology of a pose on its rest pose's edges draws what a topology
+    made from the posed positions alone draws."""
+    from dataclasses import replace
+
+    from toonshade import Renderer
+    from toonshade.motion import clip_camera
+    anim = load_animation(bent_cylinder(degrees=100.0), "tube.glb")
+    cam = clip_camera(anim, None, 30.0, 1.0)
+    with Renderer(256, 256) as r:
+        for t in (0.0, 0.4, 1.0):
+            posed = anim.mesh_at(t)
+            a = r.render(posed, style="ink", camera=cam)[..., :3].min(axis=2) < 80
+            b = r.render(replace(posed, rest=None), style="ink", camera=cam)[..., :3].min(axis=2) < 80
+            assert a.sum() > 300
+            assert near(a, b) > 0.99 and near(b, a) > 0.99, t
+        # and they move: the bent tube's lines are where the straight tube's are not
+        first = r.render(anim.mesh_at(0.0), style="ink", camera=cam)[..., :3].min(axis=2) < 80
+        last = r.render(anim.mesh_at(1.0), style="ink", camera=cam)[..., :3].min(axis=2) < 80
+        assert (first & last).sum() < 0.5 * last.sum()
+
+
+def test_animate_writes_the_clip(tmp_path):
+    import imageio.v3 as iio
+    from click.testing import CliRunner
+
+    from toonshade.cli import main
+    model = tmp_path / "tube.glb"
+    model.write_bytes(bent_cylinder())
+    out = tmp_path / "tube.gif"
+    res = CliRunner().invoke(main, ["animate", str(model), "-o", str(out), "--fps", "5", "--size", "96x96",
+                                    "--style", "cel", "-q"])
+    assert res.exit_code == 0, res.output
+    frames = iio.imread(out)
+    assert len(frames) == 6
+    assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 1.0
+    looped = tmp_path / "loop"
+    res = CliRunner().invoke(main, ["animate", str(model), "-o", str(looped), "--fps", "5", "--size", "64x64",
+                                    "--loop", "-q"])
+    assert res.exit_code == 0, res.output
+    assert len(list(looped.glob("*.png"))) == 5
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--clip", "walk"], "no clip 'walk'"),
+    (["--example", "spot"], "--example is not for animate"),
+    (["--yaw", "30"], "--view"),
+    (["--fps", "0"], "fps must be a positive number"),
+])
+def test_animate_refuses_in_one_line(tmp_path, args, message):
+    import subprocess
+    import sys
+    model = tmp_path / "tube.glb"
+    model.write_bytes(bent_cylinder())
+    res = subprocess.run([sys.executable, "-c", "from toonshade.cli import main; main()", "animate", str(model), "-o", str(tmp_path / "x.gif"),
+                          *args], capture_output=True, text=True)
+    assert res.returncode == 2, res.stderr
+    assert message in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert not (tmp_path / "x.gif").exists()
+
+
+def test_a_poses_topology_is_the_one_made_from_its_positions():
+    """Edges, kinds and dihedral angles (compared through the mesh's own vertex numbers, the
+    welded ones being a matter of order), faces' and every corner's fan normal."""
+    import importlib
+    from dataclasses import replace
+    topo = importlib.import_module("toonshade.lines.topology")
+    anim = load_animation(bent_cylinder(degrees=100.0), "tube.glb")
+    posed = anim.mesh_at(0.6)
+    a, b = topo.topology(posed, 60.0), topo.topology(replace(posed, rest=None), 60.0)
+
+    def canon(t):
+        rep = np.zeros(t.vertex_count, np.int64)
+        rep[t.welded] = np.arange(len(t.welded))
+        ev = np.sort(rep[t.edge_vertices], axis=1)
+        order = np.lexsort((ev[:, 1], ev[:, 0]))
+        kinds = np.full(t.edge_count, -1)
+        kinds[t.static_edges] = t.static_kind
+        return ev[order], t.dihedral[order], kinds[order]
+
+    (ea, da, ka), (eb, db, kb) = canon(a), canon(b)
+    assert np.array_equal(ea, eb) and np.array_equal(ka, kb)
+    np.testing.assert_allclose(da, db, atol=1e-9)
+    np.testing.assert_allclose(a.face_normals, b.face_normals, atol=1e-9)
+    np.testing.assert_allclose(a.fan_normals[a.fan_of_corner], b.fan_normals[b.fan_of_corner], atol=1e-6)
+    assert np.allclose(a.fan_d[a.fan_of_corner], b.fan_d[b.fan_of_corner], atol=1e-6)
+
+
+def test_renderer_frames_plays_a_clip_under_one_camera():
+    import toonshade
+    anim = toonshade.load_animation(moving_boxes(), "boxes.glb")
+    with toonshade.Renderer(96, 80) as r:
+        frames = list(r.frames(anim, fps=4, style="diffuse", transparent=True))
+    assert len(frames) == 5
+    xs = [np.flatnonzero((f[..., 3] > 0).any(axis=0)).mean() for f in frames]
+    assert all(b > a for a, b in zip(xs, xs[1:])), xs          # the boxes slide right; the camera holds
+    for f in frames:                                            # and it frames the whole clip: never cut off
+        cov = f[..., 3] > 0
+        assert not (cov[0].any() or cov[-1].any() or cov[:, 0].any() or cov[:, -1].any())

@@ -9,7 +9,8 @@ __version__ = "0.1.0"
 
 #: the rest of the API, imported on first use (a render, a batch worker, the CLI start without them)
 _LAZY = {"save_svg": ("export.svg", "save_svg"), "batch": ("batching", "batch"), "Viewer": ("notebook", "Viewer"),
-         "show": ("notebook", "show"), "examples": ("examples", None)}
+         "show": ("notebook", "show"), "examples": ("examples", None),
+         "load_animation": ("motion", "load_animation"), "Animation": ("motion", "Animation")}
 
 __all__ = ["FORMATS", "GLUnavailableError", "Material", "Mesh", "ModelError", "Renderer", "ShaderError",  # noqa: PLE0604
            "ToonshadeError", "load", "save_png", "__version__", *_LAZY]              # (_LAZY's keys are names)

@@ -275,10 +275,15 @@ class Renderer:
         out.matrices = (scene.model, scene.view, scene.projection)
         return out
 
-    def frames(self, mesh: Mesh, **kwargs):
-        """Turntable frames rendered one at a time (the thesis's Animate,
-        :data:`toonshade.animation.DEFAULT_SPEED` degrees per second, or ``turns``
-        seamless turns): see :func:`toonshade.animation.frames`."""
+    def frames(self, mesh, **kwargs):
+        """Frames rendered one at a time: of a :class:`~toonshade.motion.Animation`, its clip
+        (``clip``, ``fps``, ``loop``: see :func:`toonshade.motion.frames`); of a mesh, a
+        turntable (the thesis's Animate, :data:`toonshade.animation.DEFAULT_SPEED` degrees
+        per second, or ``turns`` seamless turns: see :func:`toonshade.animation.frames`)."""
+        from .motion import Animation
+        if isinstance(mesh, Animation):
+            from .motion import frames as clip_frames
+            return clip_frames(self, mesh, **kwargs)
         from .animation import frames
         return frames(self, mesh, **kwargs)
 
