@@ -263,3 +263,19 @@ def test_renderer_frames_plays_a_clip_under_one_camera():
     for f in frames:                                            # and it frames the whole clip: never cut off
         cov = f[..., 3] > 0
         assert not (cov[0].any() or cov[-1].any() or cov[:, 0].any() or cov[:, -1].any())
+
+
+def test_info_lists_the_clips(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from toonshade.cli import main
+    path = tmp_path / "box.glb"
+    path.write_bytes(morph_box())
+    res = CliRunner().invoke(main, ["info", str(path), "--json"])
+    assert res.exit_code == 0, res.output
+    clips = json.loads(res.output)["clips"]
+    assert [(c["name"], c["end"]) for c in clips] == [("grow", 1.0), ("jump", 0.5)]
+    res = CliRunner().invoke(main, ["info", str(path)])
+    assert "clips       2: grow (0-1 s), jump (0-0.5 s)" in res.output

@@ -202,3 +202,15 @@ def test_notebook_module_does_not_import_nicegui():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1].split()[1:] == ["False", "False"]
+
+
+def test_show_plays_a_gltf_clip(tmp_path):
+    from gltf_files import morph_box
+    path = tmp_path / "box.glb"
+    path.write_bytes(morph_box())
+    anim = toonshade.show(str(path), "cel", clip="grow", fps=8, size=(64, 64))
+    assert isinstance(anim, Animation) and len(anim) == 8          # 0 .. 1 s at 8 fps, looping: the end left out
+    heights = [(np.asarray(anim[k])[..., :3].min(axis=2) < 200).any(axis=1).sum() for k in range(len(anim))]
+    assert heights[-1] > heights[0]                                  # the box grows, the camera holds
+    again = toonshade.show(toonshade.load_animation(path), clip=True, fps=8, size=(64, 64))
+    assert np.array_equal(np.asarray(again[3]), np.asarray(anim[3]))

@@ -70,7 +70,24 @@ def _text(facts: dict) -> str:
         lines.append(f"  front       {turned}: {facts['front']['why']}")
     if facts["extras"]:
         lines.append(f"  extras      {', '.join(facts['extras'])}")
+    if facts.get("clips"):
+        shown = ", ".join(f"{c['name']} ({c['start']:g}-{c['end']:g} s)" for c in facts["clips"])
+        lines.append(f"  clips       {len(facts['clips'])}: {shown} (toonshade animate plays them)")
     return "\n".join(lines)
+
+
+def _clips(model: Path) -> list[dict]:
+    """A glTF's animation clips (what `toonshade animate` plays); a rig that cannot be
+    played is a warning, the still's facts stand."""
+    from ..mesh.errors import ModelError
+    from ..motion import load_animation
+    try:
+        anim = load_animation(model)
+    except ModelError as exc:
+        click.echo(f"toonshade: warning: its animation cannot be played: {exc}", err=True)
+        return []
+    return [{"name": c.name, "start": round(c.start, 6), "end": round(c.duration, 6), "channels": len(c.channels)}
+            for c in anim.rig.clips]
 
 
 @click.command("info")
@@ -109,4 +126,6 @@ def command(model: Path | None, example: str | None, list_examples: bool, format
     for w in caught:
         click.echo(f"toonshade: warning: {w.message}", err=True)
     facts = describe(mesh, file)
+    if model is not None and mesh.source_format in ("gltf", "glb"):
+        facts["clips"] = _clips(model)
     click.echo(json.dumps(facts, indent=2) if as_json else _text(facts))

@@ -132,7 +132,7 @@ def make_style(style="cel", settings=None):
 
 def show(model, style="cel", *, set=None, turns: float | None = None, frames: int | None = None,
          seconds: float | None = None, fps: float = 30, axis: str = "y", format: str = "auto",
-         size=None, renderer=None, **options):
+         size=None, renderer=None, clip=None, **options):
     """Render ``model`` (a Mesh, a path or an example name) for a notebook.
 
     Returns an :class:`Image` (``_repr_png_``, ``.save(path)``,
@@ -147,7 +147,20 @@ def show(model, style="cel", *, set=None, turns: float | None = None, frames: in
     unless given. Other options go to :meth:`Renderer.render` (``yaw`` and
     ``pitch`` in degrees, ``zoom``, ``camera``, ``ssaa``, ``transparent``, ``light``,
     ``background``...) or, for a path or a name, to :func:`toonshade.load`
-    (``normals``, ``crease_angle``, ``up``, ``max_triangles``, ``format``)."""
+    (``normals``, ``crease_angle``, ``up``, ``max_triangles``, ``format``).
+
+    ``clip``: play a glTF's animation clip instead (its name or number, or True for the
+    file's first; ``model`` a path or a :func:`toonshade.load_animation`), at ``fps``,
+    looping, under one camera that frames the whole clip (:func:`toonshade.motion.frames`)."""
+    from ..motion import Animation as Clips
+    if clip is not None and clip is not False or isinstance(model, Clips):
+        from ..motion import load_animation
+        anim = model if isinstance(model, Clips) else load_animation(model)
+        r = renderer if renderer is not None else shared_renderer()
+        with _lock:
+            generated = list(r.frames(anim, clip=None if clip is True else clip, fps=fps, loop=True,
+                                      style=make_style(style, set), size=size or ANIMATION_SIZE, **options))
+        return Animation(generated, fps, transparent=bool(options.get("transparent", False)), format=format)
     load_options = {k: options.pop(k) for k in LOAD_OPTIONS if k in options}
     style_obj = make_style(style, set)
     mesh = as_mesh(model, style_obj, **load_options)
