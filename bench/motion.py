@@ -9,6 +9,13 @@ numpy, a new upload, the lines' features on the new positions with the rest
 pose's welding and edges). Prints medians, the ratio, and the split of an
 animated frame (posing, line topology) with the full topology for comparison.
 
+Then flicker: the clip in the `ink` and `cel` presets over 48 frames, each
+frame's line pixels (dark), and the share of line pixel-frames that blink
+(:func:`blinks`: a line there for one frame only, or gone for one frame,
+beyond what 2 pixels of motion a frame explain); beside it the same for a
+turntable of the rest pose over as many frames (a model that moves without
+deforming).
+
     .venv/bin/python bench/motion.py [--frames 20] [--style cel]
 """
 from __future__ import annotations
@@ -20,6 +27,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
@@ -27,6 +36,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 def cases():
     from gltf_files import bent_cylinder
     yield "tube 2k", bent_cylinder(rings=41, segments=24)
+    yield "tube 20k", bent_cylinder(rings=101, segments=100)
     yield "tube 200k", bent_cylinder(rings=501, segments=200)
 
 
@@ -72,6 +82,64 @@ def measure(label: str, data: bytes, style: str, frames: int) -> None:
           f"{ms(t_topo):7.2f} ms (made anew: {ms(t_full):7.2f} ms)")
 
 
+def _grown(mask, r: int):
+    """``mask`` dilated by a (2r+1)-square."""
+    out = mask.copy()
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            if dy or dx:
+                out |= np.roll(np.roll(mask, dy, axis=0), dx, axis=1)
+    return out
+
+
+def blinks(masks, reach: int = 2) -> float:
+    """The share of line pixel-frames that blink: a line pixel with no line within ``reach``
+    pixels in the frames before and after (it appears for one frame), or a line pixel of
+    the frame before whose place has a line again in the frame after but none within
+    ``reach`` in between (it vanishes for one frame). A line that moves fewer than
+    ``reach`` pixels a frame does neither: motion is not counted as flicker."""
+    grown = [_grown(m, reach) for m in masks]
+    blink = total = 0
+    for k in range(1, len(masks) - 1):
+        on = masks[k]
+        total += int(on.sum())
+        blink += int((on & ~grown[k - 1] & ~grown[k + 1]).sum())
+        blink += int((masks[k - 1] & grown[k + 1] & ~grown[k]).sum())
+    return blink / max(total, 1)
+
+
+def _pixels(points, cam, size):
+    """Screen pixels of model-space points under ``cam``."""
+    m = np.asarray(cam.projection(size[0] / size[1]), float) @ np.asarray(cam.view, float)
+    h = np.c_[points, np.ones(len(points))] @ m.T
+    return (h[:, :2] / h[:, 3:4] * 0.5 + 0.5) * np.asarray(size, float)
+
+
+def flicker(label: str, data: bytes, frames: int = 96) -> None:
+    """:func:`blinks` of the clip's line pixels, its reach the most a vertex moves on screen
+    in a frame (motion is no flicker), beside a turntable of the rest pose."""
+    from toonshade import Renderer
+    from toonshade.motion import clip_camera, load_animation
+    anim = load_animation(data, label)
+    c = anim.clip()
+    times = c.start + (c.duration - c.start) * np.arange(frames) / frames
+    size = (400, 350)
+    cam = clip_camera(anim, None, frames / max(c.duration - c.start, 1e-6), size[0] / size[1])
+    with Renderer(*size) as r:
+        drawn = r.scene_camera(anim.rest, "ink", camera=cam)[0]
+        screen = [_pixels(anim.mesh_at(t).positions, drawn, size) for t in times]
+        move = max(float(np.sqrt(((b - a) ** 2).sum(axis=1)).max()) for a, b in zip(screen, screen[1:]))
+        reach = max(2, int(np.ceil(move)) + 1)
+        out = []
+        for style in ("ink", "cel"):
+            moving = [r.render(anim.mesh_at(t), style=style, camera=cam)[..., :3].min(axis=2) < 80 for t in times]
+            turning = [f[..., :3].min(axis=2) < 80 for f in r.frames(anim.rest, style=style, count=frames)]
+            out.append(f"{style} {100 * blinks(moving, reach):.2f} % (turntable of the rest pose "
+                       f"{100 * blinks(turning, reach):.2f} %)")
+    print(f"  flicker, {frames} frames at {size[0]}x{size[1]}, vertices move up to {move:.1f} px a frame "
+          f"(reach {reach} px): " + "; ".join(out))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", type=int, default=20)
@@ -79,6 +147,11 @@ def main() -> None:
     args = ap.parse_args()
     for label, data in cases():
         measure(label, data, args.style, args.frames)
+        if "200k" not in label:
+            flicker(label, data)
+    skin = ROOT / "tests" / "data" / "gltf" / "SimpleSkin.gltf"
+    measure("SimpleSkin (Khronos)", skin.read_bytes(), args.style, args.frames)
+    flicker("SimpleSkin (Khronos)", skin.read_bytes())
 
 
 if __name__ == "__main__":
