@@ -279,3 +279,40 @@ def test_info_lists_the_clips(tmp_path):
     assert [(c["name"], c["end"]) for c in clips] == [("grow", 1.0), ("jump", 0.5)]
     res = CliRunner().invoke(main, ["info", str(path)])
     assert "clips       2: grow (0-1 s), jump (0-0.5 s)" in res.output
+
+
+def test_a_textured_clip_keeps_its_base_colour_texture_and_uvs_as_the_still_reader_does():
+    from conftest import shared_path
+    from toonshade import load
+    path = shared_path("models", "classic", "Duck.glb")
+    rig, still = load_animation(path).rest, load(path, normals="file")
+    assert rig.triangle_count == still.triangle_count
+    assert np.array_equal(rig.materials[0].texture, still.materials[0].texture)
+    np.testing.assert_allclose(rig.uv_layers[0], still.uv_layers[0], atol=1e-6)
+    np.testing.assert_allclose(rig.positions, still.positions, atol=1e-6)
+
+
+def test_a_texture_past_the_limit_is_refused_from_its_header():
+    import io
+
+    from PIL import Image
+
+    from gltf_files import Builder
+    from toonshade.mesh import limits
+    png = io.BytesIO()
+    Image.new("RGB", (8, 8), (255, 0, 0)).save(png, "PNG")
+    raw = bytearray(png.getvalue())
+    import zlib
+    raw[16:24] = (100_000).to_bytes(4, "big") + (100_000).to_bytes(4, "big")     # the IHDR claims 1e10 pixels
+    raw[29:33] = zlib.crc32(bytes(raw[12:29])).to_bytes(4, "big")
+    b = Builder()
+    b.bin += bytes(raw)
+    b.doc["bufferViews"].append({"buffer": 0, "byteOffset": 0, "byteLength": len(raw)})
+    pos = b.accessor(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]]))
+    b.doc.update({"images": [{"bufferView": 0, "mimeType": "image/png"}], "textures": [{"source": 0}],
+                  "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+                  "meshes": [{"primitives": [{"attributes": {"POSITION": pos}, "material": 0}]}],
+                  "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]})
+    with pytest.raises(ModelError, match="big.glb: images\\[0\\]: texture 0 cannot be read: .*pixels"):
+        load_animation(b.glb(), "big.glb")                 # (Pillow's own bomb guard, or ours: the header's size)
+    assert 100_000 ** 2 > limits.MAX_TEXTURE_PIXELS

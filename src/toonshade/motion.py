@@ -160,7 +160,7 @@ class Animation:
         used = np.unique(material_ids)
         remap = np.zeros(len(rig.materials), np.int32)
         remap[used] = np.arange(len(used), dtype=np.int32)
-        self._materials = [Material(rig.materials[k][0], rig.materials[k][1]) for k in used]
+        self._materials = [Material(*rig.materials[k]) for k in used]
         self._indices, self._uv, self._material_ids = indices, uv, remap[material_ids]
         self.rest = self._mesh(*self._posed(self._pose(None, 0.0)), rest=None)
 

@@ -110,6 +110,21 @@ def color_to_unit(values: np.ndarray) -> np.ndarray:
     return np.clip(rgb / 255.0 if rgb.max(initial=0) > 1.0 else rgb, 0.0, 1.0)
 
 
+def decode_image(name: str, place: str, label: str, data: bytes) -> np.ndarray:
+    """A texture's encoded bytes (PNG, JPEG...) as (H, W, 4) uint8, its size checked from the
+    header before the pixels are decoded; a ModelError naming the file and the place."""
+    import io
+
+    from PIL import Image, UnidentifiedImageError
+
+    from .errors import ModelError
+    try:
+        with Image.open(io.BytesIO(data)) as image:
+            return image_to_rgba(image)
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
+        raise ModelError(name, place, f"texture {label} cannot be read: {exc}") from None
+
+
 def image_to_rgba(image) -> np.ndarray | None:
     """A PIL image (or array) as an (H, W, 4) uint8 array."""
     if image is None:

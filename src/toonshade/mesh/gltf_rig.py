@@ -104,7 +104,7 @@ class Rig:
     skins: list[Skin]
     mesh_weights: list[np.ndarray]     # each mesh's default morph weights
     clips: list[Clip]
-    materials: list[tuple[str, tuple[float, float, float]]]
+    materials: list[tuple[str, tuple[float, float, float], np.ndarray | None]]   # name, colour, texture
 
     @property
     def moves(self) -> bool:
@@ -353,8 +353,7 @@ def read_rig(data: bytes, name: str, folder: Path | None = None) -> Rig:
                 d.fail(f"meshes[{p.mesh}] JOINTS_0", f"joint {top} out of range (skin {skin} has "
                                                     f"{len(skins[skin].joints)} joints)")
     clips = [_clip(d, i, a, nodes, mesh_weights) for i, a in enumerate(d.items("animations"))]
-    return Rig(Path(name).stem, nodes, order, parent, parts, skins, mesh_weights, clips,
-               [(m[0], m[1]) for m in materials])
+    return Rig(Path(name).stem, nodes, order, parent, parts, skins, mesh_weights, clips, materials)
 
 
 def _node(d: _Doc, i: int, n) -> Node:
@@ -406,19 +405,57 @@ def _order(d: _Doc, nodes: list[Node], roots: list[int]) -> list[int]:
     return order
 
 
-def _materials(d: _Doc) -> list[tuple[str, tuple[float, float, float]]]:
-    out = []
+def _materials(d: _Doc) -> list[tuple[str, tuple[float, float, float], np.ndarray | None]]:
+    """Each material's name, base colour and base-colour texture (decoded once however many
+    materials share it), and a last one for primitives without a material."""
+    out, images = [], {}
     items = d.items("materials")
     if len(items) > MAX_MATERIALS:
         d.fail("materials", f"{len(items):,} materials, more than the limit of {MAX_MATERIALS:,}")
     for i, m in enumerate(items):
         pbr = m.get("pbrMetallicRoughness", {}) if isinstance(m, dict) else {}
-        factor = pbr.get("baseColorFactor") if isinstance(pbr, dict) else None
-        rgba = d.numbers(factor, 4, f"materials[{i}].pbrMetallicRoughness.baseColorFactor", (1.0, 1.0, 1.0, 1.0))
+        pbr = pbr if isinstance(pbr, dict) else {}
+        rgba = d.numbers(pbr.get("baseColorFactor"), 4, f"materials[{i}].pbrMetallicRoughness.baseColorFactor",
+                         (1.0, 1.0, 1.0, 1.0))
+        texture = None
+        ref = pbr.get("baseColorTexture")
+        if isinstance(ref, dict) and "index" in ref:
+            place = f"materials[{i}].pbrMetallicRoughness.baseColorTexture"
+            tex = d.item("textures", ref["index"], f"{place}.index")
+            if "source" in tex:
+                source = d.index(tex["source"], len(d.items("images")), "image", f"textures[{ref['index']}].source")
+                if source not in images:
+                    images[source] = _image(d, source)
+                texture = images[source]
         out.append((str(m.get("name", f"material{i}")) if isinstance(m, dict) else f"material{i}",
-                    tuple(float(v) for v in np.clip(rgba[:3], 0.0, 1.0))))
-    out.append(("default", (1.0, 1.0, 1.0)))       # primitives without a material
+                    tuple(float(v) for v in np.clip(rgba[:3], 0.0, 1.0)), texture))
+    out.append(("default", (1.0, 1.0, 1.0), None))
     return out
+
+
+def _image(d: _Doc, i: int) -> np.ndarray:
+    from .build import decode_image
+    image = d.item("images", i, f"images[{i}]")
+    place = f"images[{i}]"
+    if "bufferView" in image:
+        v = image["bufferView"]
+        view = d.item("bufferViews", v, f"{place}.bufferView")
+        data = d.buffer(view.get("buffer"), f"bufferViews[{v}].buffer")
+        start, length = view.get("byteOffset", 0), view.get("byteLength")
+        if not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in (start, length)) \
+                or start + length > len(data):
+            d.fail(f"bufferViews[{v}]", "does not lie inside its buffer")
+        raw = data[start:start + length]
+    elif isinstance(image.get("uri"), str) and image["uri"].startswith("data:"):
+        try:
+            raw = base64.b64decode(image["uri"].partition(",")[2])
+        except (ValueError, TypeError):
+            d.fail(f"{place}.uri", "bad base64")
+    elif isinstance(image.get("uri"), str):
+        raw = d._side_file(image["uri"], f"{place}.uri")
+    else:
+        d.fail(place, "has neither a bufferView nor a uri")
+    return decode_image(d.name, place, str(image.get("name", i)), bytes(raw))
 
 
 def _triangles(d: _Doc, prim: dict, n: int, place: str) -> np.ndarray | None:
@@ -476,7 +513,10 @@ def _parts(d: _Doc, nodes: list[Node], order: list[int], materials) -> tuple[lis
                     d.fail(f"{_place}.attributes.{key}", f"has {len(a)} elements for {_n} vertices")
                 return a
 
-            part = Part(i, m, pos, attribute("NORMAL", ("VEC3",)), attribute("TEXCOORD_0", ("VEC2",)), tri,
+            uv = attribute("TEXCOORD_0", ("VEC2",))
+            if uv is not None:
+                uv = np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)      # glTF's v runs down the image, GL's up
+            part = Part(i, m, pos, attribute("NORMAL", ("VEC3",)), uv, tri,
                         _material(d, prim, place, len(materials)))
             sets = [k for k in range(8) if f"JOINTS_{k}" in attrs]
             if sets and node.skin is not None:

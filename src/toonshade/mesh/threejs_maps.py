@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import base64
 import binascii
-import io
 import warnings
 from pathlib import Path
 from typing import Any
@@ -23,18 +22,8 @@ import numpy as np
 from . import sidefiles
 from .errors import ModelError
 from .jsonparse import short
+from .build import decode_image as _decode
 from .mesh import Material
-
-
-def _decode(name: str, place: str, label: str, data: bytes) -> np.ndarray:
-    from PIL import Image, UnidentifiedImageError
-
-    from .build import image_to_rgba
-    try:
-        with Image.open(io.BytesIO(data)) as image:
-            return image_to_rgba(image)
-    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
-        raise ModelError(name, place, f"texture {label} cannot be read: {exc}") from None
 
 
 def read_image(name: str, place: str, folder: Path | None, url: Any) -> np.ndarray | None:
