@@ -210,7 +210,7 @@ def test_animate_writes_the_clip(tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["--clip", "walk"], "no clip 'walk'"),
     (["--example", "spot"], "--example is not for animate"),
-    (["--yaw", "30"], "--view"),
+    (["--normals", "flat"], "--normals is not for animate"),
     (["--fps", "0"], "fps must be a positive number"),
 ])
 def test_animate_refuses_in_one_line(tmp_path, args, message):

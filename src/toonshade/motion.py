@@ -300,13 +300,18 @@ class Animation:
         return (self.mesh_at(t, c.name) for t in self.times(c.name, fps, loop))
 
     def bounds(self, clip: str | int | None = None, fps: float = 30.0) -> np.ndarray:
-        """(2, 3): the box every frame of the clip lies in (its fit camera frames all of it)."""
-        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+        """(2, 3): the box every frame of the clip lies in (its fit camera frames all of it);
+        worked out once per clip and frame rate."""
         c = self.clip(clip)
-        for t in self.times(c.name, fps):
-            p = self._posed(self._pose(c, float(t)))[0]
-            lo, hi = np.minimum(lo, p.min(axis=0)), np.maximum(hi, p.max(axis=0))
-        return np.stack([lo, hi])
+        kept = self.__dict__.setdefault("_bounds", {})
+        key = (c.name, float(fps))
+        if key not in kept:
+            lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+            for t in self.times(c.name, fps):
+                p = self._posed(self._pose(c, float(t)))[0]
+                lo, hi = np.minimum(lo, p.min(axis=0)), np.maximum(hi, p.max(axis=0))
+            kept[key] = np.stack([lo, hi])
+        return kept[key].copy()
 
 
 def load_animation(source, name: str | None = None) -> Animation:
@@ -325,11 +330,14 @@ def load_animation(source, name: str | None = None) -> Animation:
     return Animation(rig, Path(label).stem)
 
 
-def clip_camera(anim: Animation, clip=None, fps: float = 30.0, aspect: float = 1.0, camera=None):
+def clip_camera(anim: Animation, clip=None, fps: float = 30.0, aspect: float = 1.0, camera=None,
+                yaw: float = 0.0, pitch: float = 0.0):
     """The camera of a whole clip: it frames the box every frame lies in, so it holds
     still while the model moves (no pumping). ``camera``: None, "fit" or "sphere" (the
-    fit camera), a factory ``(mesh, aspect, model) -> Camera`` (``--view``) given the box,
-    or a :class:`~toonshade.camera.Camera` or "thesis", used as they are."""
+    fit camera, from the model seen turned by ``yaw`` and ``pitch`` degrees: the camera
+    goes round the box instead, so nothing turns about a centre that moves), a factory
+    ``(mesh, aspect, model) -> Camera`` (``--view``) given the box, or a
+    :class:`~toonshade.camera.Camera` or "thesis", used as they are."""
     from dataclasses import replace
 
     from .camera import fit_camera
@@ -338,17 +346,23 @@ def clip_camera(anim: Animation, clip=None, fps: float = 30.0, aspect: float = 1
     lo, hi = anim.bounds(clip, fps)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     box = Mesh(positions=corners, indices=np.zeros((0, 3)), name=anim.name)
-    cam = camera(box, aspect, None) if callable(camera) else fit_camera(box, aspect)
+    if callable(camera):
+        cam = camera(box, aspect, None)
+    else:
+        from .camera import rotation_x, rotation_y
+        turn = rotation_x(math.radians(pitch)) @ rotation_y(math.radians(yaw))
+        cam = fit_camera(box, aspect, direction=tuple(turn[:3, :3].T @ np.array([0.0, 1.0, 2.5])))
     return replace(cam, framing="fit")                   # drawn as the fit camera of a still is
 
 
 def frames(renderer, anim: Animation, clip=None, fps: float = 30.0, loop: bool = False, **render_kwargs):
     """The rendered frames (each an (H, W, 4) uint8 array) of ``clip`` at ``fps``, one at
-    a time, under one camera (:func:`clip_camera` of ``camera``)."""
+    a time, under one camera (:func:`clip_camera` of ``camera``, ``yaw`` and ``pitch``)."""
     c = anim.clip(clip)
     times = anim.times(c.name, fps, loop)
     size = render_kwargs.get("size") or (renderer.width, renderer.height)
-    render_kwargs["camera"] = clip_camera(anim, c.name, fps, size[0] / size[1], render_kwargs.get("camera"))
+    turn = {k: float(render_kwargs.pop(k, 0.0) or 0.0) for k in ("yaw", "pitch")}
+    render_kwargs["camera"] = clip_camera(anim, c.name, fps, size[0] / size[1], render_kwargs.get("camera"), **turn)
     return (renderer.render(anim.mesh_at(t, c.name), **render_kwargs) for t in times)
 
 

@@ -16,8 +16,6 @@ _NOT_FOR_CLIPS = {
     "crease_angle": "a clip's normals are the file's, posed (smooth ones where it has none)",
     "up": "glTF is Y up, as the file's clip moves it",
     "strict": "the glTF reader refuses every fault",
-    "yaw": "the clip's camera holds still: choose the side with --view AZ,EL",
-    "pitch": "the clip's camera holds still: choose the side with --view AZ,EL",
 }
 
 
@@ -37,7 +35,8 @@ _NOT_FOR_CLIPS = {
 @render_options
 def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
     """Play MODEL's animation clip (a glTF / GLB with skins, morph targets or moving
-    nodes), frame by frame, into OUT, under one camera that frames the whole clip."""
+    nodes), frame by frame, into OUT, under one camera that frames the whole clip
+    (--yaw and --pitch move that camera round the model)."""
     from ..export import make_writer, writer_class
     from ..motion import frames, load_animation
     from ..render import Renderer
@@ -49,7 +48,6 @@ def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
     if png_level is not None and not writer_class(output).writes_png:
         raise click.UsageError("--png-level is for PNG frames and .apng")
     kwargs = render_kwargs(options)
-    kwargs.pop("yaw"), kwargs.pop("pitch")
     width, height = kwargs.pop("size")
     anim = load_animation(model)
     times = anim.times(clip, fps, loop)                         # the clip and the timing checked first

@@ -6,6 +6,7 @@ import io
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..mesh import Mesh, ModelError, load
 from ..mesh.load import AUTO_CREASE_ANGLE
@@ -40,6 +41,9 @@ class LoadedModel:
     #: the ``toonshade.load`` options it was read with (normals, crease_angle, up: see model_options)
     load: dict = field(default_factory=dict)
     file_up: str = "y"        # the up axis ``up=None`` gives (mesh.orient.default_up)
+    #: the file's animation clips (a :class:`toonshade.motion.Animation`: Animate plays its first, as
+    #: ``toonshade animate`` does); None when the file has none
+    animation: Any = None
 
 
 def load_model(data: bytes, name: str, side_files: CapturedFiles | None = None,
@@ -93,10 +97,28 @@ def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_tr
         raise ModelError(name, None, f"{mesh.triangle_count:,} triangles, more than the studio's limit "
                                      f"of {max_triangles:,} (--max-triangles)")
     digest = hashlib.sha256(data).hexdigest()
+    notes = [str(w.message) for w in caught]
+    animation = _clips(data, name, lookup, max_triangles, notes) if mesh.source_format in ("gltf", "glb") else None
     return LoadedModel(mesh=mesh, name=name, key=mesh_key(digest, options), size=len(data),
-                       text=editable_text(data, name), notes=[str(w.message) for w in caught],
+                       text=editable_text(data, name), notes=notes,
                        side_files=captured, digest=digest, load=options,
-                       file_up=mesh.up.default if mesh.up is not None else "y")
+                       file_up=mesh.up.default if mesh.up is not None else "y", animation=animation)
+
+
+def _clips(data: bytes, name: str, lookup, max_triangles: int, notes: list[str]):
+    """The glTF's clips as an Animation, or None; a rig that cannot be played is a note (the
+    still stands)."""
+    from ..mesh.gltf_rig import read_rig
+    from ..mesh.limits import applying
+    from ..mesh.sidefiles import serving
+    from ..motion import Animation
+    try:
+        with applying(max_triangles), serving(lookup):
+            rig = read_rig(data, name)
+        return Animation(rig, Path(name).stem) if rig.clips else None
+    except ModelError as exc:
+        notes.append(f"its animation cannot be played: {exc}")
+        return None
 
 
 def mesh_key(digest: str, options: dict) -> str:

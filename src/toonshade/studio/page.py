@@ -164,7 +164,7 @@ class StudioPage:
                 .tooltip("a still, the model facing the camera (Ctrl+Enter in an editor)").mark("render")
             ui.button("Animate", icon="play_arrow", on_click=lambda: s.animate()).props("unelevated dense no-caps").classes("px-2") \
                 .tooltip(f"turn at the thesis's {ANIMATE_DEG_PER_S:.3g} degrees a second (1 rad/s) about the "
-                         "model's own axis").mark("animate")
+                         "model's own axis; a glTF with an animation clip plays its clip").mark("animate")
             ui.button("Stop", icon="stop", on_click=lambda: s.stop()).props("unelevated dense no-caps").classes("px-2").mark("stop")
             ui.switch("Live", value=True, on_change=lambda e: s.set_live(bool(e.value))) \
                 .props("dark").tooltip("apply edits as you type; off: on Render").mark("live")
@@ -419,6 +419,10 @@ class StudioPage:
         model = self.s.model
         self._shown["model"] = model.key
         notes = "".join(f" · {n}" for n in model.notes)
+        anim = model.animation
+        if anim is not None:
+            c = anim.clip()
+            notes = f" · Animate plays its clip {c.name!r} ({c.duration - c.start:.3g} s)" + notes
         self.model_label.set_text(f"{model.name}: {model.mesh.vertex_count:,} vertices, "
                                   f"{model.mesh.triangle_count:,} triangles{notes}")
 

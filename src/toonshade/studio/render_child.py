@@ -6,8 +6,8 @@ killing the process; the parent (``worker.py``) then starts a fresh one.
 
 Messages (dicts over a ``multiprocessing`` pipe):
 
-* ``{"op": "mesh", "key": k, "mesh": Mesh}``: keep a mesh under a key (a few are cached) and
-  upload it; answers ``{"kept": k}``;
+* ``{"op": "mesh", "key": k, "mesh": Mesh, "clip": Animation | None}``: keep a mesh (and the
+  file's clips) under a key (a few are cached) and upload it; answers ``{"kept": k}``;
 * ``{"op": "forget", "keys": [k, ...]}``: drop these meshes (their tabs closed);
 * ``{"op": "render", ...}``: draw a frame (see :class:`~toonshade.studio.worker.FrameRequest`);
 * ``{"op": "turntable", ...}``: a whole turn, encoded; ``{"progress": k, "total": n}`` after each frame;
@@ -55,12 +55,15 @@ class Painter:
     Every frame is ``Renderer.render(mesh, style=..., camera="fit", yaw=, pitch=,
     zoom=, size=)`` and every turntable ``Renderer.frames``: the calls
     ``toonshade render --camera fit`` and ``toonshade turntable`` make, so the
-    studio shows what the command line writes.
+    studio shows what the command line writes; a frame of a clip (``clip_time``)
+    is its pose at that time under the clip's camera, as ``toonshade animate``
+    draws it.
     """
 
     def __init__(self) -> None:
         self.renderer = None
         self.meshes: OrderedDict[str, Any] = OrderedDict()
+        self.clips: dict[str, Any] = {}
 
     def _renderer(self):
         import toonshade
@@ -68,13 +71,15 @@ class Painter:
             self.renderer = toonshade.Renderer()
         return self.renderer
 
-    def keep_mesh(self, key: str, mesh: Any) -> None:
-        """Keep ``mesh`` under ``key`` and upload it now, with what every camera asks of it
-        (its bounds and hull): its first frame is then a frame."""
+    def keep_mesh(self, key: str, mesh: Any, clip: Any = None) -> None:
+        """Keep ``mesh`` (and its file's clips) under ``key`` and upload it now, with what every
+        camera asks of it (its bounds and hull): its first frame is then a frame."""
         self.meshes[key] = mesh
         self.meshes.move_to_end(key)
+        if clip is not None:
+            self.clips[key] = clip
         while len(self.meshes) > MESH_CACHE:
-            self.meshes.popitem(last=False)
+            self.clips.pop(self.meshes.popitem(last=False)[0], None)
         from ..gl.context import current
         renderer = self._renderer()
         with current(renderer.ctx):
@@ -92,12 +97,25 @@ class Painter:
             kwargs["vertex_shader"], kwargs["fragment_shader"] = shaders
         return kwargs
 
+    def _subject(self, req: dict, kwargs: dict) -> Any:
+        """What a request draws: its mesh, or its clip's pose at ``clip_time`` under the clip's
+        camera (the view's yaw and pitch move that camera round the model)."""
+        anim = self.clips.get(req["mesh_key"])
+        t = req.get("clip_time")
+        if anim is None or t is None:
+            return self.meshes[req["mesh_key"]]
+        from ..motion import clip_camera
+        w, h = kwargs["size"]
+        kwargs["camera"] = clip_camera(anim, None, 30.0, w / h, yaw=kwargs.pop("yaw"), pitch=kwargs.pop("pitch"))
+        return anim.mesh_at(float(t))
+
     def _draw(self, req: dict, shaders: tuple[str, str] | None, framing: list[str] | None = None) -> Any:
         """One frame; its FramingWarnings go to ``framing`` (the tab's status), not to stderr per frame."""
         from ..camera import FramingWarning
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", FramingWarning)
-            img = self._renderer().render(self.meshes[req["mesh_key"]], **self.render_kwargs(req, shaders))
+            kwargs = self.render_kwargs(req, shaders)
+            img = self._renderer().render(self._subject(req, kwargs), **kwargs)
         for w in caught:
             if issubclass(w.category, FramingWarning):
                 if framing is not None and str(w.message) not in framing:
@@ -189,9 +207,10 @@ def main(conn) -> None:
             if op == "forget":                # a closed tab's models
                 for key in msg.get("keys", ()):
                     painter.meshes.pop(key, None)
+                    painter.clips.pop(key, None)
                 continue                      # no answer
             if op == "mesh":
-                painter.keep_mesh(msg["key"], msg["mesh"])
+                painter.keep_mesh(msg["key"], msg["mesh"], msg.get("clip"))
                 reply = {"kept": msg["key"]}
             elif op == "render":
                 reply = painter.render(msg)

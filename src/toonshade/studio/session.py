@@ -299,6 +299,9 @@ class Session:
         self.apply()
 
     def animate(self) -> None:
+        """Animate: the model's clip when its file has one (as ``toonshade animate``), else the
+        thesis's turning (as ``toonshade turntable``)."""
+        self.view.clip = self.model.animation is not None
         self.view.start()
         self.apply()
 
@@ -335,9 +338,15 @@ class Session:
             style, options = self.style_obj, {}
         else:
             style, options = "thesis", {"background": self.scene.background}
+        anim = self.model.animation
+        clip_time = None
+        if anim is not None and self.view.clip:
+            c = anim.clip()
+            clip_time = self.view.clip_time(c.start, c.duration - c.start)
         req = FrameRequest(session=self.token, mesh_key=self.model.key, mesh=self.model.mesh, width=w, height=h,
                            shaders=shaders, fallback=fallback, style=style, yaw=self.view.current_yaw(),
-                           pitch=self.view.pitch, zoom=self.view.zoom, options=options, format=self.format)
+                           pitch=self.view.pitch, zoom=self.view.zoom, options=options, format=self.format,
+                           clip=anim, clip_time=clip_time)
         for key, value in overrides.items():
             setattr(req, key, value)
         return req

@@ -1,4 +1,4 @@
-"""The preview's view: orbit (drag), zoom (wheel), reset (double-click), turning (Animate).
+"""The preview's view: orbit (drag), zoom (wheel), reset (double-click), turning or a clip (Animate).
 
 A view is three numbers over the Renderer's own fit camera (the command line's
 ``--camera fit``): ``yaw`` and ``pitch`` turn the model, ``zoom`` dollies the
@@ -27,6 +27,8 @@ class View:
     pitch: float = 0.0
     zoom: float = 1.0
     animating: bool = False
+    #: Animate plays the model's clip (its time from the clock) instead of turning the model
+    clip: bool = False
     _spin_from: float = field(default=0.0, repr=False)      # clock time the turning started
     _spin_yaw: float = field(default=0.0, repr=False)       # yaw at that time
     _drag: tuple[float, float] | None = field(default=None, repr=False)
@@ -47,10 +49,18 @@ class View:
             self.animating = False
 
     def current_yaw(self, now: float | None = None) -> float:
-        if not self.animating:
+        if not self.animating or self.clip:
             return self.yaw
         now = time.monotonic() if now is None else now
         return self._spin_yaw + (now - self._spin_from) * ANIMATE_DEG_PER_S
+
+    def clip_time(self, start: float, length: float, now: float | None = None) -> float | None:
+        """The time of a clip from ``start`` lasting ``length`` seconds that Animate shows now,
+        looping; None when Animate is not playing a clip."""
+        if not (self.animating and self.clip):
+            return None
+        now = time.monotonic() if now is None else now
+        return start + ((now - self._spin_from) % length if length > 0 else 0.0)
 
     # -- mouse
     def press(self, x: float, y: float) -> None:
@@ -73,7 +83,7 @@ class View:
         self._drag = (x, y)
         if dx == 0 and dy == 0:
             return False
-        if self.animating:
+        if self.animating and not self.clip:
             self._spin_yaw += dx * DRAG_DEG_PER_PX
         else:
             self.yaw += dx * DRAG_DEG_PER_PX

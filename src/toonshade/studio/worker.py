@@ -63,6 +63,8 @@ class FrameRequest:
                                                  # frames together; the watchdog guards each frame too)
     on_start: Any = None                         # called (from the worker thread) when drawing begins
     on_progress: Any = None                      # turntable: called (worker thread) with (frames done, frames)
+    clip: Any = None                             # the model's toonshade.motion.Animation, sent with its mesh
+    clip_time: float | None = None               # draw the clip's pose at this time (Animate of a clip)
 
     def verdict_key(self) -> tuple[str, str, str, int, int] | None:
         """What a watchdog verdict on this request applies to: (tab, program, model, width, height)."""
@@ -75,7 +77,8 @@ class FrameRequest:
         return {"op": self.op, "export": self.export, "mesh_key": self.mesh_key, "width": int(self.width), "height": int(self.height),
                 "shaders": self.shaders, "fallback": self.fallback, "style": self.style,
                 "yaw": float(self.yaw), "pitch": float(self.pitch), "zoom": float(self.zoom),
-                "options": self.options, "format": self.format, "quality": int(self.quality)}
+                "options": self.options, "format": self.format, "quality": int(self.quality),
+                "clip_time": self.clip_time}
 
 
 @dataclass
@@ -249,7 +252,7 @@ class RenderWorker:
                     # moving a model into the process and uploading it (seconds for millions of
                     # triangles) is acknowledged on its own, within the first frame's limit: it
                     # is nobody's shader
-                    self._conn.send({"op": "mesh", "key": req.mesh_key, "mesh": req.mesh})
+                    self._conn.send({"op": "mesh", "key": req.mesh_key, "mesh": req.mesh, "clip": req.clip})
                     if not self._conn.poll(self.first_frame_s) or "kept" not in self._conn.recv():
                         self._restart()
                         return FrameResult(ok=False, total_ms=(time.perf_counter() - t0) * 1e3, error={

@@ -1,0 +1,74 @@
+"""Animate plays a glTF's clip in the studio, as `toonshade animate` draws it: the pose at the
+clip's time under the clip's camera (the render process poses it)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import toonshade
+from toonshade.motion import clip_camera
+
+from .helpers import session_of, until
+from .test_studio_render_path import H, W, png_pixels, studio_frame
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from gltf_files import morph_box  # noqa: E402
+
+
+@pytest.mark.asyncio
+async def test_animate_plays_the_files_clip_as_toonshade_animate_draws_it(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    model = studio.read_model(morph_box(), "box.glb")          # through the reader process
+    assert model.animation is not None and model.animation.clips == ["grow", "jump"]
+    s.use_model(model, None)
+    s.view.clip_time = lambda start, length, now=None: 0.5          # the clock stopped half way
+    s.animate()
+    assert s.view.animating and s.view.clip
+    frame = await studio_frame(s)
+    anim = toonshade.load_animation(morph_box(), "box.glb")
+    with toonshade.Renderer(W, H) as r:
+        cam = clip_camera(anim, None, 30.0, W / H)
+        expected = r.render(anim.mesh_at(0.5), style=s.style_obj, camera=cam)
+        again = r.render(anim.mesh_at(0.5), style=s.style_obj, camera=cam)
+        rest = r.render(anim.mesh_at(0.0), style=s.style_obj, camera=cam)
+    assert np.array_equal(frame, expected) or np.array_equal(frame, again)
+    assert not np.array_equal(frame, rest)
+    assert s.view.current_yaw() == 0.0                             # a clip plays; the model does not turn
+    s.stop()
+    still = await studio_frame(s)
+    assert not s.view.animating and still.shape == frame.shape
+
+
+@pytest.mark.asyncio
+async def test_the_clock_moves_the_clip(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    s.use_model(studio.read_model(morph_box(), "box.glb"), None)
+    s.format = "png"
+    s.resize(W, H)
+    s.animate()
+    seen = set()
+    for _ in range(40):
+        seq = s.seq
+        await until(lambda: s.seq > seq, timeout=30, what="a frame")
+        seen.add(png_pixels(s.last_image).tobytes())
+        if len(seen) >= 3:
+            break
+    s.stop()
+    assert len(seen) >= 3, "Animate of a clip shows one picture"
+
+
+@pytest.mark.asyncio
+async def test_the_model_tab_names_the_clip(user, studio_app):
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    s.use_model(studio.read_model(morph_box(), "box.glb"), None)
+    await until(lambda: "Animate plays its clip 'grow' (1 s)" in user.find(marker="model-name").elements.pop().text,
+                what="the clip named in the Model tab")
