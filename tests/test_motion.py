@@ -316,3 +316,17 @@ def test_a_texture_past_the_limit_is_refused_from_its_header():
     with pytest.raises(ModelError, match="big.glb: images\\[0\\]: texture 0 cannot be read: .*pixels"):
         load_animation(b.glb(), "big.glb")                 # (Pillow's own bomb guard, or ours: the header's size)
     assert 100_000 ** 2 > limits.MAX_TEXTURE_PIXELS
+
+
+def test_framing_a_long_clip_poses_it_a_bounded_number_of_times(monkeypatch):
+    from toonshade import motion
+    slow = edited(morph_box(), lambda d: d["animations"].__setitem__(1, d["animations"][0]))
+    anim = load_animation(slow, "box.glb")
+    anim.rig.clips[0].channels[0].times = np.array([0.0, 600.0])      # ten minutes: 18,001 frames at 30 fps
+    calls = []
+    real = anim._posed
+    monkeypatch.setattr(anim, "_posed", lambda pose: calls.append(1) or real(pose))
+    lo, hi = anim.bounds(fps=30.0)
+    assert len(calls) == motion.BOUNDS_POSES and hi[1] == pytest.approx(2.0)
+    anim.bounds(fps=30.0)
+    assert len(calls) == motion.BOUNDS_POSES                         # once per clip and rate

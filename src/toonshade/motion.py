@@ -38,6 +38,11 @@ from .mesh.gltf_rig import Clip, Rig, read_rig
 from .mesh.mesh import Material, Mesh
 
 
+#: the most poses the clip's box is worked out from (its frames, or this many evenly spread over
+#: a longer clip): what framing a clip costs stays bounded whatever its length
+BOUNDS_POSES = 240
+
+
 class ClipError(ToonshadeError, ValueError):
     """A clip asked for that the file does not have, or bad timing arguments."""
 
@@ -300,14 +305,17 @@ class Animation:
         return (self.mesh_at(t, c.name) for t in self.times(c.name, fps, loop))
 
     def bounds(self, clip: str | int | None = None, fps: float = 30.0) -> np.ndarray:
-        """(2, 3): the box every frame of the clip lies in (its fit camera frames all of it);
-        worked out once per clip and frame rate."""
+        """(2, 3): the box every frame of the clip lies in (its fit camera frames all of it;
+        from :data:`BOUNDS_POSES` poses at most), worked out once per clip and frame rate."""
         c = self.clip(clip)
         kept = self.__dict__.setdefault("_bounds", {})
         key = (c.name, float(fps))
         if key not in kept:
             lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-            for t in self.times(c.name, fps):
+            times = self.times(c.name, fps)
+            if len(times) > BOUNDS_POSES:
+                times = np.linspace(times[0], times[-1], BOUNDS_POSES)
+            for t in times:
                 p = self._posed(self._pose(c, float(t)))[0]
                 lo, hi = np.minimum(lo, p.min(axis=0)), np.maximum(hi, p.max(axis=0))
             kept[key] = np.stack([lo, hi])

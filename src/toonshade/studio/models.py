@@ -105,6 +105,10 @@ def _load(data: bytes, name: str, lookup, captured: CapturedFiles | None, max_tr
                        file_up=mesh.up.default if mesh.up is not None else "y", animation=animation)
 
 
+#: the frame rate the studio frames a clip at (its box of poses; the render process reuses it)
+CLIP_FPS = 30.0
+
+
 def _clips(data: bytes, name: str, lookup, max_triangles: int, notes: list[str]):
     """The glTF's clips as an Animation, or None; a rig that cannot be played is a note (the
     still stands)."""
@@ -115,7 +119,11 @@ def _clips(data: bytes, name: str, lookup, max_triangles: int, notes: list[str])
     try:
         with applying(max_triangles), serving(lookup):
             rig = read_rig(data, name)
-        return Animation(rig, Path(name).stem) if rig.clips else None
+        if not rig.clips:
+            return None
+        anim = Animation(rig, Path(name).stem)
+        anim.bounds(None, CLIP_FPS)        # framed here, in the reader's limits, not in the render process
+        return anim
     except ModelError as exc:
         notes.append(f"its animation cannot be played: {exc}")
         return None

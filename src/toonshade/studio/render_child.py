@@ -105,8 +105,9 @@ class Painter:
         if anim is None or t is None:
             return self.meshes[req["mesh_key"]]
         from ..motion import clip_camera
+        from .models import CLIP_FPS
         w, h = kwargs["size"]
-        kwargs["camera"] = clip_camera(anim, None, 30.0, w / h, yaw=kwargs.pop("yaw"), pitch=kwargs.pop("pitch"))
+        kwargs["camera"] = clip_camera(anim, None, CLIP_FPS, w / h, yaw=kwargs.pop("yaw"), pitch=kwargs.pop("pitch"))
         return anim.mesh_at(float(t))
 
     def _draw(self, req: dict, shaders: tuple[str, str] | None, framing: list[str] | None = None) -> Any:
