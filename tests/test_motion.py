@@ -226,8 +226,8 @@ def test_animate_refuses_in_one_line(tmp_path, args, message):
 
 
 def test_a_poses_topology_is_the_one_made_from_its_positions():
-    """Edges, kinds and dihedral angles (compared through the mesh's own vertex numbers, the
-    welded ones being a matter of order), faces' and every corner's fan normal."""
+    """Edges and kinds (compared through the mesh's own vertex numbers, the welded ones being
+    a matter of order), faces' and every corner's fan normal."""
     import importlib
     from dataclasses import replace
     topo = importlib.import_module("toonshade.lines.topology")
@@ -246,7 +246,9 @@ def test_a_poses_topology_is_the_one_made_from_its_positions():
 
     (ea, da, ka), (eb, db, kb) = canon(a), canon(b)
     assert np.array_equal(ea, eb) and np.array_equal(ka, kb)
-    np.testing.assert_allclose(da, db, atol=1e-9)
+    # the creases are the rest pose's, and so the dihedral angles they were judged by
+    np.testing.assert_allclose(da, canon(topo.topology(anim.rest, 60.0))[1], atol=1e-9)
+    assert not np.allclose(da, db, equal_nan=True)                    # (the pose's own differ: it bends)
     np.testing.assert_allclose(a.face_normals, b.face_normals, atol=1e-9)
     np.testing.assert_allclose(a.fan_normals[a.fan_of_corner], b.fan_normals[b.fan_of_corner], atol=1e-6)
     assert np.allclose(a.fan_d[a.fan_of_corner], b.fan_d[b.fan_of_corner], atol=1e-6)

@@ -33,6 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..camera import column_bounds
+
 from ..mesh.corners import float_bits, row_ids
 from ..mesh.normals import fan_normals, triangle_cross
 
@@ -191,16 +193,19 @@ def _base(mesh) -> _Base:
                  dihedral, border & ~degenerate, mids, rep, length)
 
 
-def _face_geometry(wpos: np.ndarray, corners: np.ndarray, edge_faces: np.ndarray, cross=None, length=None):
+def _face_geometry(wpos: np.ndarray, corners: np.ndarray, edge_faces: np.ndarray | None, cross=None, length=None):
     """Unit face normals (0 where a face has no area), their planes' offsets, the
-    edges' dihedral angles (NaN on boundaries) and twice the faces' areas, of welded positions ``wpos`` (``cross``,
-    ``length``: the faces' cross products and their lengths, when made already)."""
+    edges' dihedral angles (NaN on boundaries; None without ``edge_faces``) and twice the
+    faces' areas, of welded positions ``wpos`` (``cross``, ``length``: the faces' cross
+    products and their lengths, when made already)."""
     if cross is None:
         cross = triangle_cross(wpos, corners) if len(corners) else np.zeros((0, 3))
         length = np.sqrt(np.einsum("ij,ij->i", cross, cross))
     with np.errstate(invalid="ignore", divide="ignore"):
         fn = np.where(length[:, None] > 0, cross / length[:, None], 0.0)
     face_d = np.einsum("ij,ij->i", fn, wpos[corners[:, 0]]) if len(corners) else np.zeros(0)
+    if edge_faces is None:
+        return fn, face_d, None, length
     f0, f1 = edge_faces[:, 0].clip(0), edge_faces[:, 1].clip(0)
     cos = sum(fn[:, k][f0] * fn[:, k][f1] for k in range(3))
     dihedral = np.where(edge_faces[:, 1] >= 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.nan)
@@ -210,11 +215,12 @@ def _face_geometry(wpos: np.ndarray, corners: np.ndarray, edge_faces: np.ndarray
 def _posed(rest: _Base, mesh) -> _Base:
     """The :class:`_Base` of ``mesh``, a pose of the mesh ``rest`` was made of (the same
     vertices, moved): the welding and the edge table are the rest pose's, the faces'
-    normals and the dihedral angles the pose's own."""
-    wpos = np.asarray(mesh.positions, dtype=np.float64)[rest.rep]
-    fn, face_d, dihedral, length = _face_geometry(wpos, rest.corners, rest.edge_faces)
+    normals the pose's own; the dihedral angles stay the rest's, which its creases were
+    judged by (a pose keeps its rest's creases: :func:`_posed_angle`)."""
+    wpos = np.asarray(mesh.positions, dtype=np.float64).take(rest.rep, axis=0)
+    fn, face_d, _, length = _face_geometry(wpos, rest.corners, None)
     return _Base(wpos, rest.welded, rest.corners, fn, face_d, rest.edge_vertices, rest.edge_faces, rest.edge_half,
-                 rest.face_edges, dihedral, rest.border, rest.material_ids, rest.rep, length)
+                 rest.face_edges, rest.dihedral, rest.border, rest.material_ids, rest.rep, length)
 
 
 def _with_angle(base: _Base, mesh, crease_angle: float) -> Topology:
@@ -389,9 +395,9 @@ def _is_pose(mesh) -> bool:
 
 
 def _posed_angle(rest: Topology, base: _Base) -> Topology:
-    """A pose's topology from its rest pose's: the same edges, creases, smoothing fans and
-    cracks (a bend does not make a crease of a smooth edge); the faces' and the fans'
-    normals, the planes and the dihedral angles of the pose."""
+    """A pose's topology from its rest pose's: the same edges, creases (and the dihedral
+    angles they were judged by), smoothing fans and cracks (a bend does not make a crease
+    of a smooth edge); the faces' and the fans' normals and planes of the pose."""
     corners = base.corners
     nf = len(rest.fan_normals)
     flat = rest.fan_of_corner.reshape(-1)
@@ -408,7 +414,7 @@ def _posed_angle(rest: Topology, base: _Base) -> Topology:
                     base.edge_vertices, base.edge_faces, base.face_edges, base.dihedral, rest.edge_smooth,
                     rest.static_edges, rest.static_kind, rest.fan_of_corner, normals, fan_d, rest.sharp_edges,
                     rest.sharp_fans, rest.sharp_half, base.material_ids, (base.face_normals != 0).any(axis=1),
-                    rest.cracks, 0.5 * (pos.min(axis=0) + pos.max(axis=0)) if len(pos) else np.zeros(3))
+                    rest.cracks, 0.5 * np.add(*column_bounds(pos)) if len(pos) else np.zeros(3))
 
 
 def _base_of(mesh) -> _Base:
