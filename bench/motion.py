@@ -14,7 +14,8 @@ frame's line pixels (dark), and the share of line pixel-frames that blink
 (:func:`blinks`: a line there for one frame only, or gone for one frame,
 beyond what 2 pixels of motion a frame explain); beside it the same for a
 turntable of the rest pose over as many frames (a model that moves without
-deforming).
+deforming). Last, the coverage against three.js r187 (GLTFLoader + AnimationMixer)
+at 13 times of each of tests/test_motion_peer.py's clips.
 
     .venv/bin/python bench/motion.py [--frames 20] [--style cel]
 """
@@ -140,6 +141,39 @@ def flicker(label: str, data: bytes, frames: int = 96) -> None:
           f"(reach {reach} px): " + "; ".join(out))
 
 
+def peer() -> None:
+    """Coverage IoU against three.js r187 (tests/test_motion_peer.py's cases), the worst
+    sampled time of each; skipped with the reason where Chromium or three.js is missing."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from r73_reference import R73Unavailable
+    try:
+        from clip_reference import ClipReference
+        ref = ClipReference()
+    except R73Unavailable as exc:
+        print(f"three.js r187 peer skipped: {exc}")
+        return
+    import test_motion_peer as cases
+    from toonshade import Renderer
+    from toonshade.motion import clip_camera, load_animation
+    size = cases.SIZE
+    with ref, Renderer(*size) as r:
+        for case, (make, clip) in cases.CASES.items():
+            data = make()
+            anim = load_animation(data, "case.glb")
+            c = anim.clip(clip)
+            times = np.linspace(c.start, c.duration, 13)
+            cam = clip_camera(anim, c.name, 30.0, size[0] / size[1])
+            drawn = r.scene_camera(anim.mesh_at(times[0], c.name), "diffuse", camera=cam)[0]
+            theirs = ref.coverage(data, c.name, times, drawn.view, drawn.projection(size[0] / size[1]), *size,
+                                  index=anim.clips.index(c.name))
+            ious = []
+            for t, mask in zip(times, theirs):
+                ours = r.render(anim.mesh_at(t, c.name), style="diffuse", camera=cam, transparent=True)[..., 3] > 0
+                ious.append((ours & mask).sum() / max((ours | mask).sum(), 1))
+            print(f"  three.js r{ref.revision} coverage IoU, {case}: worst {min(ious):.4f}, median "
+                  f"{statistics.median(ious):.4f} over {len(times)} times")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", type=int, default=20)
@@ -152,6 +186,7 @@ def main() -> None:
     skin = ROOT / "tests" / "data" / "gltf" / "SimpleSkin.gltf"
     measure("SimpleSkin (Khronos)", skin.read_bytes(), args.style, args.frames)
     flicker("SimpleSkin (Khronos)", skin.read_bytes())
+    peer()
 
 
 if __name__ == "__main__":
