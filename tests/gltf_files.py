@@ -154,3 +154,17 @@ def edited(glb: bytes, change) -> bytes:
     rest = glb[20 + n:]
     body = struct.pack("<I4s", len(text), b"JSON") + text + rest
     return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body
+
+
+def filmed_boxes() -> bytes:
+    """:func:`moving_boxes` with a camera ("dolly") on a node under a crane at (0, 0.5, 6),
+    looking down -Z, that tracks +X by 2 over the clip, as the base box slides (its
+    translation channel is the base's sampler)."""
+    def add(doc):
+        doc["cameras"] = [{"type": "perspective", "name": "dolly",
+                           "perspective": {"yfov": 0.6, "znear": 0.5, "zfar": 50.0}}]
+        doc["nodes"] += [{"name": "crane", "translation": [0.0, 0.5, 6.0], "children": [3]},
+                         {"name": "rig", "camera": 0}]
+        doc["scenes"][0]["nodes"].append(2)
+        doc["animations"][0]["channels"].append({"sampler": 0, "target": {"node": 3, "path": "translation"}})
+    return edited(moving_boxes(), add)

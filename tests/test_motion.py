@@ -332,3 +332,49 @@ def test_framing_a_long_clip_poses_it_a_bounded_number_of_times(monkeypatch):
     assert len(calls) == motion.BOUNDS_POSES and hi[1] == pytest.approx(2.0)
     anim.bounds(fps=30.0)
     assert len(calls) == motion.BOUNDS_POSES                         # once per clip and rate
+
+
+def test_a_camera_of_the_file_follows_its_node():
+    from gltf_files import filmed_boxes
+    anim = load_animation(filmed_boxes(), "filmed.glb")
+    assert anim.cameras == ["dolly"]
+    cam = anim.camera_at("dolly", 0.5)
+    np.testing.assert_allclose(cam.position, (1.0, 0.5, 6.0), atol=1e-9)
+    np.testing.assert_allclose(np.subtract(cam.target, cam.position), (0, 0, -1), atol=1e-9)
+    assert cam.fov == pytest.approx(math.degrees(0.6)) and (cam.near, cam.far) == (0.5, 50.0)
+    with pytest.raises(ClipError, match="no camera 'crane'.*'dolly'"):
+        anim.camera_at("crane")
+    from toonshade import Renderer
+    with Renderer(96, 80) as r:
+        frames = list(r.frames(anim, fps=4, camera="dolly", style="diffuse", transparent=True))
+    xs = [np.flatnonzero((f[..., 3] > 0).any(axis=0)).mean() for f in frames]
+    assert max(xs) - min(xs) < 3.0, xs              # the camera tracks the sliding box: it stays put on screen
+
+
+@pytest.mark.parametrize("change, place", [
+    (lambda d: d["cameras"][0]["perspective"].update(yfov=-1), "cameras[0].perspective.yfov"),
+    (lambda d: d["cameras"][0]["perspective"].update(zfar=0.1), "cameras[0].perspective.zfar"),
+    (lambda d: d["cameras"][0].update(type="fisheye"), "cameras[0]"),
+    (lambda d: d["nodes"][3].update(camera=5), "nodes[3].camera"),
+])
+def test_bad_cameras_are_one_line(change, place):
+    from gltf_files import filmed_boxes
+    with pytest.raises(ModelError) as err:
+        load_animation(edited(filmed_boxes(), change), "bad.glb")
+    assert place in str(err.value) and "\n" not in str(err.value)
+
+
+def test_animate_draws_through_the_files_camera(tmp_path):
+    from click.testing import CliRunner
+
+    from gltf_files import filmed_boxes
+    from toonshade.cli import main
+    model = tmp_path / "filmed.glb"
+    model.write_bytes(filmed_boxes())
+    res = CliRunner().invoke(main, ["animate", str(model), "-o", str(tmp_path / "f"), "--fps", "2", "--size",
+                                    "64x64", "--camera", "dolly", "-q"])
+    assert res.exit_code == 0, res.output
+    res = CliRunner().invoke(main, ["animate", str(model), "-o", str(tmp_path / "g"), "--camera", "crane"])
+    assert res.exit_code == 2 and "a camera of filmed.glb (it has: 'dolly')" in res.output
+    res = CliRunner().invoke(main, ["info", str(model)])
+    assert "cameras     dolly (animate --camera NAME" in res.output

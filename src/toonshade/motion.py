@@ -202,6 +202,39 @@ class Animation:
                             f"more than the limit of {MAX_FRAMES:,}")
         return c.start + np.arange(n) / fps
 
+    # -- the file's cameras
+    @property
+    def cameras(self) -> list[str]:
+        """The names of the cameras the file places in its scene (``camera=NAME`` draws through one)."""
+        return [c.name for c in self.rig.cameras]
+
+    def camera_at(self, name: str, t: float = 0.0, clip: str | int | None = None):
+        """The file's camera ``name`` as a :class:`~toonshade.camera.Camera` at time ``t`` of
+        ``clip`` (a camera on an animated node follows it): it looks down its node's -Z with
+        the node's +Y up, the file's vertical field of view and near plane; far, where the
+        file leaves it infinite, past the clip's box."""
+        from .camera import Camera
+        cam = next((c for c in self.rig.cameras if c.name == name), None)
+        if cam is None:
+            have = ", ".join(repr(n) for n in self.cameras) or "none"
+            raise ClipError(f"{self.name}: no camera {name!r} in the file (it has: {have})")
+        if cam.kind != "perspective":
+            raise ClipError(f"{self.name}: camera {name!r} is orthographic, which toonshade does not draw yet")
+        c = self.clip(clip) if self.rig.clips else None
+        m = self._pose(c, float(t)).world[cam.node]
+        eye = m[:3, 3]
+        forward = m[:3, :3] @ np.array([0.0, 0.0, -1.0])
+        up = m[:3, :3] @ np.array([0.0, 1.0, 0.0])
+        if not (np.linalg.norm(forward) > 0 and np.linalg.norm(up) > 0 and np.isfinite(m).all()):
+            raise ClipError(f"{self.name}: camera {name!r} has no direction at {t:g} s (its node is scaled to 0)")
+        forward, up = forward / np.linalg.norm(forward), up / np.linalg.norm(up)
+        far = cam.zfar
+        if far is None:
+            lo, hi = self.bounds(c.name if c is not None else None) if c is not None else self.rest.bounds()
+            far = max(float(np.linalg.norm(np.maximum(np.abs(lo - eye), np.abs(hi - eye)))) * 2.0, cam.znear * 10.0)
+        return Camera(position=tuple(eye), target=tuple(eye + forward), up=tuple(up),
+                      fov=math.degrees(cam.yfov), near=cam.znear, far=far)
+
     # -- posing
     def _levels(self) -> list[np.ndarray]:
         """The scene's nodes by depth (roots first): a level's world matrices are one product."""
@@ -365,12 +398,18 @@ def clip_camera(anim: Animation, clip=None, fps: float = 30.0, aspect: float = 1
 
 def frames(renderer, anim: Animation, clip=None, fps: float = 30.0, loop: bool = False, **render_kwargs):
     """The rendered frames (each an (H, W, 4) uint8 array) of ``clip`` at ``fps``, one at
-    a time, under one camera (:func:`clip_camera` of ``camera``, ``yaw`` and ``pitch``)."""
+    a time, under one camera (:func:`clip_camera` of ``camera``, ``yaw`` and ``pitch``), or
+    through the file's camera called ``camera`` (:meth:`Animation.camera_at`, following its node)."""
     c = anim.clip(clip)
     times = anim.times(c.name, fps, loop)
+    camera = render_kwargs.get("camera")
+    if isinstance(camera, str) and camera not in ("fit", "sphere", "thesis"):       # the file's own camera
+        anim.camera_at(camera, float(times[0]), c.name)                            # (checked before a frame)
+        return (renderer.render(anim.mesh_at(t, c.name), **{**render_kwargs, "camera": anim.camera_at(camera, t, c.name)})
+                for t in times)
     size = render_kwargs.get("size") or (renderer.width, renderer.height)
     turn = {k: float(render_kwargs.pop(k, 0.0) or 0.0) for k in ("yaw", "pitch")}
-    render_kwargs["camera"] = clip_camera(anim, c.name, fps, size[0] / size[1], render_kwargs.get("camera"), **turn)
+    render_kwargs["camera"] = clip_camera(anim, c.name, fps, size[0] / size[1], camera, **turn)
     return (renderer.render(anim.mesh_at(t, c.name), **render_kwargs) for t in times)
 
 

@@ -36,7 +36,8 @@ _NOT_FOR_CLIPS = {
 def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
     """Play MODEL's animation clip (a glTF / GLB with skins, morph targets or moving
     nodes), frame by frame, into OUT, under one camera that frames the whole clip
-    (--yaw and --pitch move that camera round the model)."""
+    (--yaw and --pitch move that camera round the model), or through a camera the
+    file places in its scene (--camera NAME, following its node)."""
     from ..export import make_writer, writer_class
     from ..motion import frames, load_animation
     from ..render import Renderer
@@ -47,9 +48,17 @@ def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
         raise click.UsageError("give a MODEL file (a glTF / GLB with an animation clip)")
     if png_level is not None and not writer_class(output).writes_png:
         raise click.UsageError("--png-level is for PNG frames and .apng")
-    kwargs = render_kwargs(options)
+    named = options.get("camera")
+    own = named is not None and named not in ("fit", "thesis") and not Path(named).is_file()
+    kwargs = render_kwargs({**options, "camera": None} if own else options)
     width, height = kwargs.pop("size")
     anim = load_animation(model)
+    if own:                                                     # a camera of the file's, by name
+        if named not in anim.cameras:
+            have = ", ".join(repr(n) for n in anim.cameras) or "none"
+            raise click.BadParameter(f"{named!r} is not fit, thesis, a camera file or a camera of "
+                                     f"{Path(model).name} (it has: {have})", param_hint="--camera")
+        kwargs["camera"] = named
     times = anim.times(clip, fps, loop)                         # the clip and the timing checked first
     png = {"png_level": png_level} if png_level is not None else {}
     writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto", **png)

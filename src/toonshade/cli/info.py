@@ -73,21 +73,23 @@ def _text(facts: dict) -> str:
     if facts.get("clips"):
         shown = ", ".join(f"{c['name']} ({c['start']:g}-{c['end']:g} s)" for c in facts["clips"])
         lines.append(f"  clips       {len(facts['clips'])}: {shown} (toonshade animate plays them)")
+    if facts.get("cameras"):
+        lines.append(f"  cameras     {', '.join(facts['cameras'])} (animate --camera NAME draws through one)")
     return "\n".join(lines)
 
 
-def _clips(model: Path) -> list[dict]:
-    """A glTF's animation clips (what `toonshade animate` plays); a rig that cannot be
-    played is a warning, the still's facts stand."""
+def _clips(model: Path) -> tuple[list[dict], list[str]]:
+    """A glTF's animation clips (what `toonshade animate` plays) and its cameras; a rig that
+    cannot be played is a warning, the still's facts stand."""
     from ..mesh.errors import ModelError
     from ..motion import load_animation
     try:
         anim = load_animation(model)
     except ModelError as exc:
         click.echo(f"toonshade: warning: its animation cannot be played: {exc}", err=True)
-        return []
+        return [], []
     return [{"name": c.name, "start": round(c.start, 6), "end": round(c.duration, 6), "channels": len(c.channels)}
-            for c in anim.rig.clips]
+            for c in anim.rig.clips], anim.cameras
 
 
 @click.command("info")
@@ -127,5 +129,5 @@ def command(model: Path | None, example: str | None, list_examples: bool, format
         click.echo(f"toonshade: warning: {w.message}", err=True)
     facts = describe(mesh, file)
     if model is not None and mesh.source_format in ("gltf", "glb"):
-        facts["clips"] = _clips(model)
+        facts["clips"], facts["cameras"] = _clips(model)
     click.echo(json.dumps(facts, indent=2) if as_json else _text(facts))

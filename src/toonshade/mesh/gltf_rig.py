@@ -15,6 +15,7 @@ the place (``animations[0].samplers[2].output``).
 from __future__ import annotations
 
 import base64
+import math
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,6 +48,7 @@ class Node:
     mesh: int | None = None
     skin: int | None = None
     weights: np.ndarray | None = None  # the node's own morph weights (else the mesh's)
+    camera: int | None = None
 
 
 @dataclass(eq=False)
@@ -95,6 +97,18 @@ class Clip:
 
 
 @dataclass(eq=False)
+class FileCamera:
+    """A camera the file places on a node: it looks down the node's -Z, its up the node's +Y."""
+
+    name: str
+    node: int
+    kind: str                          # "perspective" or "orthographic"
+    yfov: float                        # radians (perspective)
+    znear: float
+    zfar: float | None                 # None: infinite (the spec allows it)
+
+
+@dataclass(eq=False)
 class Rig:
     name: str
     nodes: list[Node]
@@ -105,6 +119,7 @@ class Rig:
     mesh_weights: list[np.ndarray]     # each mesh's default morph weights
     clips: list[Clip]
     materials: list[tuple[str, tuple[float, float, float], np.ndarray | None]]   # name, colour, texture
+    cameras: list[FileCamera] = field(default_factory=list)
 
     @property
     def moves(self) -> bool:
@@ -353,7 +368,40 @@ def read_rig(data: bytes, name: str, folder: Path | None = None) -> Rig:
                 d.fail(f"meshes[{p.mesh}] JOINTS_0", f"joint {top} out of range (skin {skin} has "
                                                     f"{len(skins[skin].joints)} joints)")
     clips = [_clip(d, i, a, nodes, mesh_weights) for i, a in enumerate(d.items("animations"))]
-    return Rig(Path(name).stem, nodes, order, parent, parts, skins, mesh_weights, clips, materials)
+    cameras = _cameras(d, nodes, order)
+    return Rig(Path(name).stem, nodes, order, parent, parts, skins, mesh_weights, clips, materials, cameras)
+
+
+def _cameras(d: _Doc, nodes: list[Node], order: list[int]) -> list[FileCamera]:
+    """The scene's cameras (on its nodes, in scene order), named by their node or camera."""
+    out, items = [], d.items("cameras")
+    for i in order:
+        c = nodes[i].camera
+        if c is None:
+            continue
+        d.index(c, len(items), "camera", f"nodes[{i}].camera")
+        cam = items[c] if isinstance(items[c], dict) else {}
+        kind = cam.get("type")
+        params = cam.get(kind) if kind in ("perspective", "orthographic") else None
+        if not isinstance(params, dict):
+            d.fail(f"cameras[{c}]", f"unknown camera type {kind!r} (known: perspective, orthographic)")
+        place = f"cameras[{c}].{kind}"
+        yfov = params.get("yfov", 0.0) if kind == "perspective" else 0.0
+        znear, zfar = params.get("znear"), params.get("zfar")
+        for value, key in ((yfov, "yfov"), (znear, "znear")):
+            if not _positive(value) and not (key == "yfov" and kind == "orthographic"):
+                d.fail(f"{place}.{key}", f"must be a positive number, not {value!r}")
+        if zfar is not None and (not _positive(zfar) or zfar <= znear):
+            d.fail(f"{place}.zfar", f"must be a number past znear ({znear}), not {zfar!r}")
+        if kind == "perspective" and not yfov < math.pi:
+            d.fail(f"{place}.yfov", f"{yfov} radians is not a field of view (under pi)")
+        name = cam.get("name") or nodes[i].name
+        out.append(FileCamera(str(name), i, kind, float(yfov), float(znear), None if zfar is None else float(zfar)))
+    return out
+
+
+def _positive(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
 
 
 def _node(d: _Doc, i: int, n) -> Node:
@@ -369,7 +417,7 @@ def _node(d: _Doc, i: int, n) -> Node:
                 d.numbers(n.get("translation"), 3, f"nodes[{i}].translation", (0.0, 0.0, 0.0)),
                 d.numbers(n.get("rotation"), 4, f"nodes[{i}].rotation", (0.0, 0.0, 0.0, 1.0)),
                 d.numbers(n.get("scale"), 3, f"nodes[{i}].scale", (1.0, 1.0, 1.0)),
-                matrix, list(children), n.get("mesh"), n.get("skin"))
+                matrix, list(children), n.get("mesh"), n.get("skin"), camera=n.get("camera"))
     if "weights" in n:
         w = n["weights"]
         node.weights = d.numbers(w, len(w) if isinstance(w, list) else -1, f"nodes[{i}].weights", None)
@@ -640,5 +688,5 @@ def read_rig_file(path, name: str | None = None) -> Rig:
     return read_rig(data, name or path.name, path.parent)
 
 
-__all__ = ["Channel", "Clip", "MAX_JOINTS", "MAX_TARGETS", "Node", "Part", "Rig", "Skin", "read_rig",
+__all__ = ["Channel", "Clip", "FileCamera", "MAX_JOINTS", "MAX_TARGETS", "Node", "Part", "Rig", "Skin", "read_rig",
            "read_rig_file", "split_glb"]
