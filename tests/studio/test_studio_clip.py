@@ -72,3 +72,24 @@ async def test_the_model_tab_names_the_clip(user, studio_app):
     s.use_model(studio.read_model(morph_box(), "box.glb"), None)
     await until(lambda: "Animate plays its clip 'grow' (1 s)" in user.find(marker="model-name").elements.pop().text,
                 what="the clip named in the Model tab")
+
+
+@pytest.mark.asyncio
+async def test_export_of_a_clip_model_is_its_clip(user, studio_app):
+    import io
+
+    import imageio.v3 as iio
+
+    from toonshade.studio import exports
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    s.use_model(studio.read_model(morph_box(), "box.glb"), None)
+    s.resize(W, H)
+    out = await exports.turntable(studio, s, ".gif")
+    assert out.filename == "box-clip.gif"
+    frames = iio.imread(io.BytesIO(out.data))
+    assert len(frames) == 15                                       # 1 s at 15 fps, looping: the end left out
+    heights = [(f[..., :3].min(axis=2) < 200).any(axis=1).sum() for f in frames]
+    widths = [(f[..., :3].min(axis=2) < 200).any(axis=0).sum() for f in frames]
+    assert heights[-1] - heights[0] > 2 * abs(widths[-1] - widths[0])         # it grows up: the morph, not a turn

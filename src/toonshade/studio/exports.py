@@ -1,4 +1,4 @@
-"""Export from the page: the current view as PNG, one turn as GIF or MP4 (written by toonshade.export)."""
+"""Export from the page: the current view as PNG, one turn (or the file's clip) as GIF or MP4 (written by toonshade.export)."""
 from __future__ import annotations
 
 import asyncio
@@ -47,7 +47,8 @@ def turntable_size(width: int, height: int) -> tuple[int, int]:
 
 
 async def turntable(studio, session, suffix: str, progress: Callable[[int, int], None] | None = None) -> Export:
-    """One full turn at 1 rad/s (2 pi seconds) from the current view, drawn by ``Renderer.frames``.
+    """One full turn at 1 rad/s (2 pi seconds) from the current view, drawn by ``Renderer.frames``;
+    of a model whose file has a clip, that clip, looping (``toonshade animate --loop``).
 
     It is drawn by the studio's export process (``studio.export_worker``), so
     every tab's preview keeps its frames meanwhile; ``progress(done, frames)``
@@ -58,13 +59,18 @@ async def turntable(studio, session, suffix: str, progress: Callable[[int, int],
     from ..animation import frame_count
     w, h = turntable_size(*session.size)
     fps = TURNTABLE_FPS[suffix]
-    frames = frame_count(fps=fps, turns=1)          # one turn at the thesis's speed, as `toonshade turntable` counts it
+    anim = session.model.animation
+    if anim is not None:                            # a file with a clip exports its clip, looping, as Animate plays it
+        frames, what = len(anim.times(None, fps, loop=True)), "clip"
+    else:                                           # one turn at the thesis's speed, as `toonshade turntable` counts it
+        frames, what = frame_count(fps=fps, turns=1), "turntable"
     req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",
-                                timeout=TURNTABLE_FRAME_S, budget=TURNTABLE_BUDGET_S, export={"suffix": suffix, "frames": frames, "fps": fps})
+                                timeout=TURNTABLE_FRAME_S, budget=TURNTABLE_BUDGET_S,
+                                export={"suffix": suffix, "frames": frames, "fps": fps, "clip": anim is not None})
     if progress is not None:
         loop = asyncio.get_running_loop()
         req.on_progress = lambda done, total: loop.call_soon_threadsafe(progress, done, total)
     result = await studio.export_worker.render(req)
     if result.image is None:
-        raise ExportFailed("turntable failed: " + ((result.error or {}).get("text") or "no frames"))
-    return Export(result.image, f"{_stem(session)}-turntable{suffix}", MIME[suffix])
+        raise ExportFailed(f"{what} failed: " + ((result.error or {}).get("text") or "no frames"))
+    return Export(result.image, f"{_stem(session)}-{what}{suffix}", MIME[suffix])

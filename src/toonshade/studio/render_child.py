@@ -171,7 +171,13 @@ class Painter:
                     raise
                 shaders = req["fallback"]            # the editors' program does not compile: the last good one
         kwargs = self.render_kwargs(req, shaders)
-        turning = r.frames(self.meshes[req["mesh_key"]], count=n, turns=1, fps=fps, **kwargs)
+        anim = self.clips.get(req["mesh_key"]) if spec.get("clip") else None
+        if anim is not None:                      # the file's clip, looping, as `toonshade animate --loop`
+            self._subject({**req, "clip_time": 0.0}, kwargs)          # the preview's clip camera
+            turning = r.frames(anim, fps=fps, loop=True, **kwargs)
+            n = len(anim.times(None, fps, loop=True))
+        else:
+            turning = r.frames(self.meshes[req["mesh_key"]], count=n, turns=1, fps=fps, **kwargs)
         t0 = time.perf_counter()
 
         def frames():
