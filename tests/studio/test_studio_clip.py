@@ -93,3 +93,30 @@ async def test_export_of_a_clip_model_is_its_clip(user, studio_app):
     heights = [(f[..., :3].min(axis=2) < 200).any(axis=1).sum() for f in frames]
     widths = [(f[..., :3].min(axis=2) < 200).any(axis=0).sum() for f in frames]
     assert heights[-1] - heights[0] > 2 * abs(widths[-1] - widths[0])         # it grows up: the morph, not a turn
+
+
+@pytest.mark.asyncio
+async def test_the_clip_picker_lists_the_files_clips_and_picks_what_animate_plays(user, studio_app):
+    from nicegui import ui
+    from nicegui.elements.upload_files import SmallFileUpload
+    studio, _ = studio_app
+    await user.open("/")
+    s = session_of(studio)
+    with pytest.raises(AssertionError):
+        user.find(marker="model-clip")                              # hidden: spot.obj has no clips
+    upload = user.find(ui.upload).elements.pop()
+    await upload.handle_uploads([SmallFileUpload(name="box.glb", content_type="model/gltf-binary", _data=morph_box())])
+    await until(lambda: s.model.name == "box.glb", timeout=30, what="the uploaded clip")
+    picker = user.find(marker="model-clip").elements.pop()
+    assert list(picker.options) == ["grow", "jump"] and picker.value == "grow"
+    picker.set_value("jump")
+    await until(lambda: s.clip_name == "jump", what="the picked clip")
+    assert s.set_clip("../../etc/passwd") is False and s.set_clip(["grow"]) is False and s.clip_name == "jump"
+    s.view.clip_time = lambda start, length, now=None: 0.25
+    s.animate()
+    frame = await studio_frame(s)
+    anim = toonshade.load_animation(morph_box(), "box.glb")
+    with toonshade.Renderer(W, H) as r:
+        cam = clip_camera(anim, "jump", 30.0, W / H)
+        jump = [r.render(anim.mesh_at(0.25, "jump"), style=s.style_obj, camera=cam) for _ in range(2)]
+    assert any(np.array_equal(frame, j) for j in jump)

@@ -61,7 +61,7 @@ async def turntable(studio, session, suffix: str, progress: Callable[[int, int],
     fps = TURNTABLE_FPS[suffix]
     anim = session.model.animation
     if anim is not None:                            # a file with a clip exports its clip, looping, as Animate plays it
-        frames, what = len(anim.times(None, fps, loop=True)), "clip"
+        frames, what = len(anim.times(session.clip_name, fps, loop=True)), "clip"
     else:                                           # one turn at the thesis's speed, as `toonshade turntable` counts it
         frames, what = frame_count(fps=fps, turns=1), "turntable"
     req = session.frame_request(op="turntable", width=w, height=h, session=session.token + ":export",

@@ -122,7 +122,8 @@ def _clips(data: bytes, name: str, lookup, max_triangles: int, notes: list[str])
         if not rig.clips:
             return None
         anim = Animation(rig, Path(name).stem)
-        anim.bounds(None, CLIP_FPS)        # framed here, in the reader's limits, not in the render process
+        for clip in range(len(rig.clips)):     # framed here, in the reader's limits, not in the render process
+            anim.bounds(clip, CLIP_FPS)
         return anim
     except ModelError as exc:
         notes.append(f"its animation cannot be played: {exc}")

@@ -277,6 +277,28 @@ class StudioPage:
                                        on_change=lambda e: self.model_option("up", e.value)) \
                 .props("dense outlined options-dense").classes("w-40").mark("model-up") \
                 .tooltip("the model's up axis (3MF, and Blender's STL and PLY, are Z up)")
+            self.clip_select = ui.select(self._clip_choices(), label="Clip", value=self._clip_value(),
+                                         on_change=lambda e: self.pick_clip(e.value)) \
+                .props("dense outlined options-dense").classes("w-40").mark("model-clip") \
+                .tooltip("the file's animation clip that Animate plays (and Export writes)")
+            self.clip_select.set_visibility(bool(self._clip_choices()))
+
+    def _clip_choices(self) -> dict[str, str]:
+        anim = self.s.model.animation
+        if anim is None:
+            return {}
+        return {c.name: f"{c.name} ({c.duration - c.start:.3g} s)" for c in anim.rig.clips}
+
+    def _clip_value(self) -> str | None:
+        anim = self.s.model.animation
+        return None if anim is None else (self.s.clip_name or anim.clips[0])
+
+    def pick_clip(self, value: Any) -> None:
+        """The Clip picker (a browser's value: the Session checks it)."""
+        if self._options_updating:
+            return
+        if self.s.set_clip(value):
+            self.show_model_label()
 
     def _normals_choices(self) -> dict[str, str]:
         s = self.s
@@ -304,6 +326,10 @@ class StudioPage:
                                   (self.crease_input, o.crease_angle)):
                 if widget.value != value:
                     widget.set_value(value)
+            clips = self._clip_choices()
+            if self.clip_select.options != clips:
+                self.clip_select.set_options(clips, value=self._clip_value())
+            self.clip_select.set_visibility(bool(clips))
         finally:
             self._options_updating = False
 
@@ -421,7 +447,7 @@ class StudioPage:
         notes = "".join(f" · {n}" for n in model.notes)
         anim = model.animation
         if anim is not None:
-            c = anim.clip()
+            c = anim.clip(self.s.clip_name)
             notes = f" · Animate plays its clip {c.name!r} ({c.duration - c.start:.3g} s)" + notes
         self.model_label.set_text(f"{model.name}: {model.mesh.vertex_count:,} vertices, "
                                   f"{model.mesh.triangle_count:,} triangles{notes}")
@@ -447,6 +473,7 @@ class StudioPage:
         self._model_updating = True
         try:
             self.show_model()
+            self.show_model_options()                  # (the Clip picker follows the model)
             shown = self.shown_example()
             if self.picker.value != shown:
                 self.picker.set_value(shown)           # (pick_example ignores the example already shown)

@@ -107,8 +107,9 @@ class Painter:
         from ..motion import clip_camera
         from .models import CLIP_FPS
         w, h = kwargs["size"]
-        kwargs["camera"] = clip_camera(anim, None, CLIP_FPS, w / h, yaw=kwargs.pop("yaw"), pitch=kwargs.pop("pitch"))
-        return anim.mesh_at(float(t))
+        name = req.get("clip_name")
+        kwargs["camera"] = clip_camera(anim, name, CLIP_FPS, w / h, yaw=kwargs.pop("yaw"), pitch=kwargs.pop("pitch"))
+        return anim.mesh_at(float(t), name)
 
     def _draw(self, req: dict, shaders: tuple[str, str] | None, framing: list[str] | None = None) -> Any:
         """One frame; its FramingWarnings go to ``framing`` (the tab's status), not to stderr per frame."""
@@ -174,8 +175,8 @@ class Painter:
         anim = self.clips.get(req["mesh_key"]) if spec.get("clip") else None
         if anim is not None:                      # the file's clip, looping, as `toonshade animate --loop`
             self._subject({**req, "clip_time": 0.0}, kwargs)          # the preview's clip camera
-            turning = r.frames(anim, fps=fps, loop=True, **kwargs)
-            n = len(anim.times(None, fps, loop=True))
+            turning = r.frames(anim, clip=req.get("clip_name"), fps=fps, loop=True, **kwargs)
+            n = len(anim.times(req.get("clip_name"), fps, loop=True))
         else:
             turning = r.frames(self.meshes[req["mesh_key"]], count=n, turns=1, fps=fps, **kwargs)
         t0 = time.perf_counter()

@@ -67,6 +67,7 @@ class Session:
         self.framing: str | None = None         # the last frame's FramingWarning, shown once in the status
         self.export_progress: tuple[str, int, int] | None = None   # (what, frames done, frames) while exporting
         self.view = View()
+        self.clip_name: str | None = None          # the file's clip Animate plays (None: its first)
         self.size = (640, 480)
         self.live = True
         self.format = studio.config.frame_format
@@ -245,6 +246,7 @@ class Session:
             return
         self.model_choices += 1
         self.model = model
+        self.clip_name = None
         self.model_text = model.text
         self.model_hash = stored_hash if model.text is None else None
         self.model_error = None
@@ -298,6 +300,16 @@ class Session:
         self.view.yaw = self.view.pitch = 0.0
         self.apply()
 
+    def set_clip(self, name: Any) -> bool:
+        """Which of the file's clips Animate plays (a browser's value: one of the model's clip
+        names, else refused)."""
+        anim = self.model.animation
+        if anim is None or not isinstance(name, str) or name not in anim.clips:
+            return False
+        self.clip_name = name
+        self.request()
+        return True
+
     def animate(self) -> None:
         """Animate: the model's clip when its file has one (as ``toonshade animate``), else the
         thesis's turning (as ``toonshade turntable``)."""
@@ -341,12 +353,12 @@ class Session:
         anim = self.model.animation
         clip_time = None
         if anim is not None and self.view.clip:
-            c = anim.clip()
+            c = anim.clip(self.clip_name)
             clip_time = self.view.clip_time(c.start, c.duration - c.start)
         req = FrameRequest(session=self.token, mesh_key=self.model.key, mesh=self.model.mesh, width=w, height=h,
                            shaders=shaders, fallback=fallback, style=style, yaw=self.view.current_yaw(),
                            pitch=self.view.pitch, zoom=self.view.zoom, options=options, format=self.format,
-                           clip=anim, clip_time=clip_time)
+                           clip=anim, clip_time=clip_time, clip_name=self.clip_name)
         for key, value in overrides.items():
             setattr(req, key, value)
         return req

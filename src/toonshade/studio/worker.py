@@ -65,6 +65,7 @@ class FrameRequest:
     on_progress: Any = None                      # turntable: called (worker thread) with (frames done, frames)
     clip: Any = None                             # the model's toonshade.motion.Animation, sent with its mesh
     clip_time: float | None = None               # draw the clip's pose at this time (Animate of a clip)
+    clip_name: str | None = None                 # which of the file's clips (None: its first)
 
     def verdict_key(self) -> tuple[str, str, str, int, int] | None:
         """What a watchdog verdict on this request applies to: (tab, program, model, width, height)."""
@@ -78,7 +79,7 @@ class FrameRequest:
                 "shaders": self.shaders, "fallback": self.fallback, "style": self.style,
                 "yaw": float(self.yaw), "pitch": float(self.pitch), "zoom": float(self.zoom),
                 "options": self.options, "format": self.format, "quality": int(self.quality),
-                "clip_time": self.clip_time}
+                "clip_time": self.clip_time, "clip_name": self.clip_name}
 
 
 @dataclass
