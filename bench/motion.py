@@ -153,25 +153,16 @@ def peer() -> None:
         print(f"three.js r187 peer skipped: {exc}")
         return
     import test_motion_peer as cases
+    from clip_reference import coverage_ious
     from toonshade import Renderer
-    from toonshade.motion import clip_camera, load_animation
-    size = cases.SIZE
-    with ref, Renderer(*size) as r:
+    from toonshade.motion import load_animation
+    with ref, Renderer(*cases.SIZE) as r:
         for case, (make, clip) in cases.CASES.items():
             data = make()
-            anim = load_animation(data, "case.glb")
-            c = anim.clip(clip)
-            times = np.linspace(c.start, c.duration, 13)
-            cam = clip_camera(anim, c.name, 30.0, size[0] / size[1])
-            drawn = r.scene_camera(anim.mesh_at(times[0], c.name), "diffuse", camera=cam)[0]
-            theirs = ref.coverage(data, c.name, times, drawn.view, drawn.projection(size[0] / size[1]), *size,
-                                  index=anim.clips.index(c.name))
-            ious = []
-            for t, mask in zip(times, theirs):
-                ours = r.render(anim.mesh_at(t, c.name), style="diffuse", camera=cam, transparent=True)[..., 3] > 0
-                ious.append((ours & mask).sum() / max((ours | mask).sum(), 1))
+            c = load_animation(data, "case.glb").clip(clip)
+            ious = coverage_ious(ref, r, data, c.name, np.linspace(c.start, c.duration, 13))
             print(f"  three.js r{ref.revision} coverage IoU, {case}: worst {min(ious):.4f}, median "
-                  f"{statistics.median(ious):.4f} over {len(times)} times")
+                  f"{statistics.median(ious):.4f} over {len(ious)} times")
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """The line peer: three.js r187's OutlineEffect in headless Chromium.
 
-``tests/js/outline_app/`` draws a mesh flat white on white with
+``tests/js/r187/outline.js`` draws a mesh flat white on white with
 ``OutlineEffect`` (three@0.187.0, the npm alias ``three187``) from the model,
 view and projection matrices toonshade used, so the dark pixels of its image
 are three.js's lines, comparable pixel for pixel with toonshade's.
@@ -31,7 +31,7 @@ def _column_major(m: np.ndarray) -> list[float]:
 
 
 class OutlineReference(BrowserPage):
-    page_path = "outline_app/index.html"
+    page_path = "r187/index.html?app=outline"
     ready = "() => window.outlineApp && window.outlineApp.ready === true"
     revision_expr = "() => window.outlineApp.revision"
     needs = ((THREE_187, "three@0.187.0 (npm alias three187)"),)

@@ -45,21 +45,11 @@ CASES = {
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_coverage_agrees_with_threejs_at_every_sampled_time(case, peer, renderer):
-    from toonshade.motion import clip_camera, load_animation
+    from clip_reference import coverage_ious
+    from toonshade.motion import load_animation
     make, clip = CASES[case]
     data = make()
-    anim = load_animation(data, "case.glb")
-    c = anim.clip(clip)
+    c = load_animation(data, "case.glb").clip(clip)
     times = list(np.linspace(c.start, c.duration, 7)) + [c.start + 0.37 * (c.duration - c.start)]
-    cam = clip_camera(anim, c.name, 30.0, SIZE[0] / SIZE[1])
-    drawn, model, _ = renderer.scene_camera(anim.mesh_at(times[0], c.name), "diffuse", camera=cam)
-    np.testing.assert_allclose(model, np.eye(4), atol=1e-9)          # the posed mesh is in world space
-    theirs = peer.coverage(data, c.name, times, drawn.view, drawn.projection(SIZE[0] / SIZE[1]), *SIZE,
-                           index=anim.clips.index(c.name))
-    for t, mask in zip(times, theirs):
-        img = renderer.render(anim.mesh_at(t, c.name), style="diffuse", camera=cam, transparent=True)
-        ours = img[..., 3] > 0
-        union = (ours | mask).sum()
-        iou = (ours & mask).sum() / max(union, 1)
-        assert mask.sum() > 200, f"{case} at {t:.3f} s: three.js drew almost nothing"
+    for t, iou in zip(times, coverage_ious(peer, renderer, data, c.name, times)):
         assert iou >= MIN_IOU, f"{case} at {t:.3f} s: coverage IoU {iou:.4f} against three.js r{peer.revision}"

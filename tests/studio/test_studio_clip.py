@@ -18,14 +18,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from gltf_files import morph_box  # noqa: E402
 
 
+async def with_box(user, studio):
+    """The open page's tab, showing the morphing box (read through the reader process)."""
+    await user.open("/")
+    s = session_of(studio)
+    model = studio.read_model(morph_box(), "box.glb")
+    assert model.animation is not None and model.animation.clips == ["grow", "jump"]
+    s.use_model(model, None)
+    return s
+
+
 @pytest.mark.asyncio
 async def test_animate_plays_the_files_clip_as_toonshade_animate_draws_it(user, studio_app):
     studio, _ = studio_app
-    await user.open("/")
-    s = session_of(studio)
-    model = studio.read_model(morph_box(), "box.glb")          # through the reader process
-    assert model.animation is not None and model.animation.clips == ["grow", "jump"]
-    s.use_model(model, None)
+    s = await with_box(user, studio)
     s.view.clip_time = lambda start, length, now=None: 0.5          # the clock stopped half way
     s.animate()
     assert s.view.animating and s.view.clip
@@ -47,9 +53,7 @@ async def test_animate_plays_the_files_clip_as_toonshade_animate_draws_it(user, 
 @pytest.mark.asyncio
 async def test_the_clock_moves_the_clip(user, studio_app):
     studio, _ = studio_app
-    await user.open("/")
-    s = session_of(studio)
-    s.use_model(studio.read_model(morph_box(), "box.glb"), None)
+    s = await with_box(user, studio)
     s.format = "png"
     s.resize(W, H)
     s.animate()
@@ -67,9 +71,7 @@ async def test_the_clock_moves_the_clip(user, studio_app):
 @pytest.mark.asyncio
 async def test_the_model_tab_names_the_clip(user, studio_app):
     studio, _ = studio_app
-    await user.open("/")
-    s = session_of(studio)
-    s.use_model(studio.read_model(morph_box(), "box.glb"), None)
+    await with_box(user, studio)
     await until(lambda: "Animate plays its clip 'grow' (1 s)" in user.find(marker="model-name").elements.pop().text,
                 what="the clip named in the Model tab")
 
@@ -82,9 +84,7 @@ async def test_export_of_a_clip_model_is_its_clip(user, studio_app):
 
     from toonshade.studio import exports
     studio, _ = studio_app
-    await user.open("/")
-    s = session_of(studio)
-    s.use_model(studio.read_model(morph_box(), "box.glb"), None)
+    s = await with_box(user, studio)
     s.resize(W, H)
     out = await exports.turntable(studio, s, ".gif")
     assert out.filename == "box-clip.gif"

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from .options import png_level_option, render_kwargs, render_options
-from .turntable import DEFAULT_FPS, progress_bar
+from .turntable import DEFAULT_FPS, write_drawn
 
 #: the render options that mean nothing to a clip, and why
 _NOT_FOR_CLIPS = {
@@ -40,7 +40,6 @@ def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
     file places in its scene (--camera NAME, following its node)."""
     from ..export import make_writer, writer_class
     from ..motion import frames, load_animation
-    from ..render import Renderer
     for key, why in _NOT_FOR_CLIPS.items():
         if options.get(key):
             raise click.UsageError(f"--{key.replace('_', '-')} is not for animate: {why}")
@@ -62,16 +61,8 @@ def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
     times = anim.times(clip, fps, loop)                         # the clip and the timing checked first
     png = {"png_level": png_level} if png_level is not None else {}
     writer = make_writer(output, fps=fps, transparent=kwargs["transparent"], background="auto", **png)
-    try:
-        with Renderer(width, height) as renderer:
-            with progress_bar(len(times), output.name, quiet) as bar:
-                for frame in frames(renderer, anim, clip=clip, fps=fps, loop=loop, size=(width, height), **kwargs):
-                    writer.write(frame)
-                    bar.update(1)
-        writer.close()
-    except BaseException:
-        writer.abort()
-        raise
+    write_drawn(writer, len(times), output, quiet, (width, height),
+                lambda renderer: frames(renderer, anim, clip=clip, fps=fps, loop=loop, size=(width, height), **kwargs))
     if not quiet:
         name = anim.clip(clip).name
         click.echo(f"{output}: clip {name!r}, {len(times)} frames, {width}x{height}, {fps:g} fps")

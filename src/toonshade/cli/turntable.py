@@ -83,15 +83,20 @@ def command(model, output, count, seconds, fps, speed, turns, axis, quiet, fmt, 
 
 
 def _write_frames(writer, n, output, quiet, model, options, kwargs, size, frames_of) -> None:
-    """Load the model, draw its ``n`` frames (``frames_of(renderer, mesh)``)
-    into ``writer`` with a progress bar; the writer is closed when every
-    frame is in, aborted (nothing half-written) on any failure."""
+    """Load the model and draw its ``n`` frames (``frames_of(renderer, mesh)``) into ``writer``."""
+    write_drawn(writer, n, output, quiet, size,
+                lambda renderer: frames_of(renderer, load_model(model, options, kwargs)))
+
+
+def write_drawn(writer, n, output, quiet, size, frames_of) -> None:
+    """Draw ``n`` frames (``frames_of(renderer)``) into ``writer`` with a progress bar; the
+    writer is closed when every frame is in, aborted (nothing half-written) on any failure,
+    the loading of what is drawn included."""
     from ..render import Renderer
     try:
-        mesh = load_model(model, options, kwargs)
         with Renderer(*size) as renderer:
             with progress_bar(n, output.name, quiet) as bar:
-                for frame in frames_of(renderer, mesh):
+                for frame in frames_of(renderer):
                     writer.write(frame)
                     bar.update(1)
         writer.close()

@@ -12,21 +12,8 @@
  * tests/clip_reference.py drives it.
  */
 import * as THREE from 'three';
+import { base64, bytes, cameraFrom } from './common.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
-
-function bytes(b64) {
-	const s = atob(b64);
-	const out = new Uint8Array(s.length);
-	for (let i = 0; i < s.length; i++) out[i] = s.charCodeAt(i);
-	return out.buffer;
-}
-
-function base64(u8) {
-	let s = '';
-	const step = 0x8000;
-	for (let i = 0; i < u8.length; i += step) s += String.fromCharCode.apply(null, u8.subarray(i, i + step));
-	return btoa(s);
-}
 
 const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
 renderer.setPixelRatio(1);
@@ -50,14 +37,7 @@ window.clipApp = {
 			action.setLoop(THREE.LoopOnce, 1);           // a time past the end holds the last pose, as toonshade's
 			action.clampWhenFinished = true;
 			action.play();
-			const camera = new THREE.PerspectiveCamera();
-			camera.matrixAutoUpdate = false;
-			camera.matrixWorldAutoUpdate = false;
-			camera.matrixWorldInverse.fromArray(o.view);
-			camera.matrixWorld.copy(camera.matrixWorldInverse).invert();
-			camera.matrix.copy(camera.matrixWorld);
-			camera.projectionMatrix.fromArray(o.projection);
-			camera.projectionMatrixInverse.copy(camera.projectionMatrix).invert();
+			const camera = cameraFrom(o.view, o.projection);
 			const gl = renderer.getContext();
 			const images = [];
 			for (const t of o.times) {
