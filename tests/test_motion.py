@@ -378,3 +378,44 @@ def test_animate_draws_through_the_files_camera(tmp_path):
     assert res.exit_code == 2 and "a camera of filmed.glb (it has: 'dolly')" in res.output
     res = CliRunner().invoke(main, ["info", str(model)])
     assert "cameras     dolly (animate --camera NAME" in res.output
+
+
+def test_mutated_rigs_are_read_or_refused_in_one_line():
+    """Values of the wrong type, range or size anywhere in a glTF's document: a clip, or a
+    ModelError / ClipError; never another exception (the CLI's exit 70)."""
+    import json
+    import random
+    import struct
+
+    from gltf_files import filmed_boxes
+    bases = [bent_cylinder(), bent_cylinder("CUBICSPLINE"), morph_box(), filmed_boxes()]
+    odd = [None, -1, 0, 1, 3, 10 ** 12, -10 ** 12, 1.5, float("nan"), "x", [], {}, [1, 2], {"a": 1}, True,
+           [0.0] * 16, 5126, "VEC4", "MAT4"]
+    rng = random.Random(25)
+
+    def places(o, at=()):
+        items = o.items() if isinstance(o, dict) else enumerate(o[:12]) if isinstance(o, list) else ()
+        for k, v in items:
+            yield at + (k,)
+            yield from places(v, at + (k,))
+
+    for _ in range(400):
+        base = rng.choice(bases)
+        doc = json.loads(base[20:20 + struct.unpack_from("<I", base, 12)[0]])
+        spots = list(places(doc))
+
+        def change(d):
+            for _ in range(rng.randint(1, 3)):
+                *path, last = rng.choice(spots)
+                o = d
+                for k in path:
+                    o = o[k] if isinstance(o, (dict, list)) and (k in o if isinstance(o, dict) else k < len(o)) else None
+                if isinstance(o, dict) or (isinstance(o, list) and last < len(o)):
+                    o[last] = rng.choice(odd)
+        try:
+            anim = load_animation(edited(base, change), "m.glb")
+            if anim.clips:
+                anim.mesh_at(0.4)
+                anim.bounds()
+        except (ModelError, ClipError) as exc:
+            assert "\n" not in str(exc)

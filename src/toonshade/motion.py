@@ -167,7 +167,9 @@ class Animation:
         remap[used] = np.arange(len(used), dtype=np.int32)
         self._materials = [Material(*rig.materials[k]) for k in used]
         self._indices, self._uv, self._material_ids = indices, uv, remap[material_ids]
-        self.rest = self._mesh(*self._posed(self._pose(None, 0.0)), rest=None)
+        with np.errstate(over="ignore", invalid="ignore"):
+            rest = self._posed(self._pose(None, 0.0))
+        self.rest = self._mesh(*rest, rest=None)
 
     # -- clips
     @property
@@ -330,7 +332,9 @@ class Animation:
         t = float(t)
         if not math.isfinite(t):
             raise ClipError(f"a time must be finite, not {t}")
-        return self._mesh(*self._posed(self._pose(self.clip(clip), t)), rest=self.rest)
+        with np.errstate(over="ignore", invalid="ignore"):          # (a pose off to infinity is refused whole)
+            posed = self._posed(self._pose(self.clip(clip), t))
+        return self._mesh(*posed, rest=self.rest)
 
     def meshes(self, clip: str | int | None = None, fps: float = 30.0, loop: bool = False):
         """The posed meshes of a clip's frames, one at a time."""
@@ -349,7 +353,10 @@ class Animation:
             if len(times) > BOUNDS_POSES:
                 times = np.linspace(times[0], times[-1], BOUNDS_POSES)
             for t in times:
-                p = self._posed(self._pose(c, float(t)))[0]
+                with np.errstate(over="ignore", invalid="ignore"):
+                    p = self._posed(self._pose(c, float(t)))[0]
+                if not np.isfinite(p).all():
+                    raise ModelError(self.name, None, f"clip {c.name!r} moves vertices to infinity or NaN at {t:g} s")
                 lo, hi = np.minimum(lo, p.min(axis=0)), np.maximum(hi, p.max(axis=0))
             kept[key] = np.stack([lo, hi])
         return kept[key].copy()

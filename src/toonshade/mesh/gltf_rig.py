@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ModelError
-from .limits import MAX_DEPTH, MAX_MATERIALS, MAX_PLACEMENTS, check_triangles
+from .limits import MAX_DEPTH, MAX_MATERIALS, MAX_PLACEMENTS, check_triangles, max_triangles
 
 COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -32,6 +32,8 @@ WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "M
 MAX_JOINTS = 4096
 #: the most morph targets one mesh may blend
 MAX_TARGETS = 256
+#: the most numbers an accessor without a buffer view (all zeros, but for a sparse few) may hold
+MAX_ZERO_NUMBERS = 2 ** 24
 PATHS = {"translation": 3, "rotation": 4, "scale": 3, "weights": None}
 INTERPOLATIONS = ("LINEAR", "STEP", "CUBICSPLINE")
 _GLB_MAGIC = b"glTF"
@@ -168,9 +170,9 @@ class _Doc:
         return a
 
     def buffer(self, i: int, place: str) -> bytes:
+        buf = self.item("buffers", i, place)                 # (i checked: a whole number in range)
         if i in self._buffers:
             return self._buffers[i]
-        buf = self.item("buffers", i, place)
         uri = buf.get("uri")
         if uri is None:
             if i != 0 or self.binary is None:
@@ -220,11 +222,11 @@ class _Doc:
         the spec says) when ``floats``, else int64."""
         acc = self.item("accessors", i, place)
         where = f"accessors[{i}]"
-        ctype = COMPONENTS.get(acc.get("componentType"))
+        ctype = _lookup(COMPONENTS, acc.get("componentType"))
         if ctype is None:
             self.fail(f"{where}.componentType", f"unknown component type {acc.get('componentType')!r}")
         kind = acc.get("type")
-        if kind not in WIDTHS:
+        if _lookup(WIDTHS, kind) is None:
             self.fail(f"{where}.type", f"unknown accessor type {kind!r}")
         if kinds is not None and kind not in kinds:
             self.fail(where, f"is {kind}, expected {' or '.join(kinds)} ({place})")
@@ -236,8 +238,9 @@ class _Doc:
         if "bufferView" in acc:
             out = self._view(acc, where, dtype, width, count)
         else:
-            if count > 16 * MAX_PLACEMENTS * 100:
-                self.fail(f"{where}.count", f"{count:,} elements with no data behind them")
+            if count * width > MAX_ZERO_NUMBERS:             # zeros (and a sparse few): nothing in the file bounds them
+                self.fail(f"{where}.count", f"{count:,} elements with no data behind them (at most "
+                                            f"{MAX_ZERO_NUMBERS // width:,})")
             out = np.zeros((count, width), dtype)
         if "sparse" in acc:
             out = self._sparse(acc["sparse"], where, out, dtype, width)
@@ -286,7 +289,7 @@ class _Doc:
         ind, val = sparse.get("indices"), sparse.get("values")
         if not isinstance(ind, dict) or not isinstance(val, dict):
             self.fail(f"{where}.sparse", "needs indices and values")
-        itype = COMPONENTS.get(ind.get("componentType"))
+        itype = _lookup(COMPONENTS, ind.get("componentType"))
         if itype not in (np.uint8, np.uint16, np.uint32):
             self.fail(f"{where}.sparse.indices.componentType", "must be an unsigned integer type")
         rows = self._view({"bufferView": ind.get("bufferView"), "byteOffset": ind.get("byteOffset", 0)},
@@ -298,6 +301,14 @@ class _Doc:
         out = out.copy()
         out[rows.astype(np.int64)] = values
         return out
+
+
+def _lookup(table: dict, key):
+    """``table[key]``, or None for a key it lacks or cannot hold (a list, a dict: a file's JSON)."""
+    try:
+        return table.get(key)
+    except TypeError:
+        return None
 
 
 def split_glb(data: bytes, name: str) -> tuple[bytes, bytes | None]:
@@ -363,6 +374,8 @@ def read_rig(data: bytes, name: str, folder: Path | None = None) -> Rig:
         skin = nodes[p.node].skin
         if skin is not None and p.joints is not None:
             d.index(skin, len(skins), "skin", f"nodes[{p.node}].skin")
+            if p.joints.size and int(p.joints.min()) < 0:
+                d.fail(f"meshes[{p.mesh}] JOINTS_0", f"joint {int(p.joints.min())} is negative")
             top = int(p.joints.max()) if p.joints.size else 0
             if top >= len(skins[skin].joints):
                 d.fail(f"meshes[{p.mesh}] JOINTS_0", f"joint {top} out of range (skin {skin} has "
@@ -533,13 +546,15 @@ def _parts(d: _Doc, nodes: list[Node], order: list[int], materials) -> tuple[lis
     for m, mesh in enumerate(meshes):
         w = mesh.get("weights") if isinstance(mesh, dict) else None
         weights.append(d.numbers(w, len(w), f"meshes[{m}].weights", None) if isinstance(w, list) else np.zeros(0))
-    parts, triangles = [], 0
+    parts, triangles, vertices = [], 0, 0
     for i in order:
         node = nodes[i]
         if node.mesh is None:
             continue
         m = d.index(node.mesh, len(meshes), "mesh", f"nodes[{i}].mesh")
         prims = meshes[m].get("primitives", []) if isinstance(meshes[m], dict) else []
+        if not isinstance(prims, list):
+            d.fail(f"meshes[{m}].primitives", "must be a list")
         for p, prim in enumerate(prims):
             place = f"meshes[{m}].primitives[{p}]"
             attrs = prim.get("attributes", {}) if isinstance(prim, dict) else {}
@@ -551,7 +566,11 @@ def _parts(d: _Doc, nodes: list[Node], order: list[int], materials) -> tuple[lis
             if tri is None:
                 continue
             triangles += len(tri)
+            vertices += n
             check_triangles(triangles, d.name, place)
+            if vertices > max_triangles():            # (many primitives on one accessor: each a copy)
+                d.fail(place, f"{vertices:,} vertices in the scene's primitives, more than the limit of "
+                              f"{max_triangles():,}")
 
             def attribute(key, kinds, floats=True, _attrs=attrs, _place=place, _n=n):
                 if key not in _attrs:
@@ -644,12 +663,14 @@ def _clip(d: _Doc, i: int, a, nodes: list[Node], mesh_weights: list[np.ndarray])
     out = []
     for c, ch in enumerate(channels):
         cp = f"{where}.channels[{c}]"
-        target = ch.get("target", {}) if isinstance(ch, dict) else {}
+        target = ch.get("target", {}) if isinstance(ch, dict) else None
+        if not isinstance(target, dict):
+            d.fail(cp, "needs a target object")
         node, path = target.get("node"), target.get("path")
         if node is None:
             continue                                            # (an extension's target: nothing of ours moves)
         d.index(node, len(nodes), "node", f"{cp}.target.node")
-        if path not in PATHS:
+        if not isinstance(path, str) or path not in PATHS:
             d.fail(f"{cp}.target.path", f"unknown path {path!r} (known: {', '.join(PATHS)})")
         s = d.index(ch.get("sampler"), len(samplers), "sampler", f"{cp}.sampler")
         sp = f"{where}.samplers[{s}]"
