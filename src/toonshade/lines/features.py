@@ -135,6 +135,9 @@ def _kept(topo: Topology, key, make):
 def _flat(topo: Topology) -> tuple:
     """The corners' fans as three contiguous columns, and the fans, welded
     vertices and edges of the corners flat (face f's corner k at 3f + k)."""
+    if topo.rest is not None:                  # a pose: the rest's corners, fans and edges
+        return _flat(topo.rest)
+
     def make():
         fc = topo.fan_of_corner
         return (np.ascontiguousarray(fc[:, 0]), np.ascontiguousarray(fc[:, 1]), np.ascontiguousarray(fc[:, 2]),
@@ -261,6 +264,12 @@ def _face_table(topo: Topology) -> tuple:
     where the edge is sharp or has a static kind, else ``FACE``); and the
     cracks (open edges on others), ``RIM`` whatever the view (one face given
     twice): where they make the outline, they are it."""
+    rest = topo.rest
+    if rest is not None and np.array_equal(topo.solid, rest.solid):     # a pose whose faces all keep an area
+        e, f0, f1, v0, v1, _, _, role = _face_table(rest)
+        return _kept(topo, "face contour edges", lambda: (e, f0, f1, v0, v1, topo.positions.take(v0, axis=0),
+                                                          topo.positions.take(v1, axis=0), role))
+
     def make():
         ef = topo.edge_faces
         ok = (ef[:, 1] >= 0) & topo.solid.take(ef[:, 0].clip(0)) & topo.solid.take(ef[:, 1].clip(0))

@@ -70,6 +70,9 @@ class Topology:
     solid: np.ndarray | None = None     # (F,) bool: the face has an area (a normal)
     cracks: np.ndarray | None = None    # (C,) open edges that are no boundary as they lie on others (:func:`_cracks`), one side each
     centre: np.ndarray | None = None    # (3,) the centre of the bounding box
+    #: the rest pose's topology, for a pose's (:func:`_posed_angle`): the same edges, fans and
+    #: welded vertices, so what depends on them alone is the rest's
+    rest: Topology | None = None
 
     @property
     def vertex_count(self) -> int:
@@ -414,7 +417,7 @@ def _posed_angle(rest: Topology, base: _Base) -> Topology:
                     base.edge_vertices, base.edge_faces, base.face_edges, base.dihedral, rest.edge_smooth,
                     rest.static_edges, rest.static_kind, rest.fan_of_corner, normals, fan_d, rest.sharp_edges,
                     rest.sharp_fans, rest.sharp_half, base.material_ids, (base.face_normals != 0).any(axis=1),
-                    rest.cracks, 0.5 * np.add(*column_bounds(pos)) if len(pos) else np.zeros(3))
+                    rest.cracks, 0.5 * np.add(*column_bounds(pos)) if len(pos) else np.zeros(3), rest)
 
 
 def _base_of(mesh) -> _Base:

@@ -116,12 +116,17 @@ class Mesh:
             value = (box, box[0].copy(), 1.0)
         else:
             used = self._used_positions()
-            box = np.stack([used.min(axis=0), used.max(axis=0)])
+            cols = [used[:, k] for k in range(3)]              # by columns: a reduction across rows strides
+            box = np.array([[c.min() for c in cols], [c.max() for c in cols]], dtype=used.dtype)
             centre = (box[0] + box[1]) / 2.0
+
+            def farthest(p) -> float:
+                d = [p[:, k] - centre[k] for k in range(3)]
+                return float(np.sqrt((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).max()))
             with np.errstate(over="ignore"):
-                radius = float(np.sqrt(((self.positions - centre) ** 2).sum(axis=1).max()))
+                radius = farthest(self.positions)
             if not np.isfinite(radius):            # float32 squares overflow past 1.8e19: again in float64
-                radius = float(np.sqrt(((self.positions.astype(np.float64) - centre) ** 2).sum(axis=1).max()))
+                radius = farthest(self.positions.astype(np.float64))
             value = (box, centre, radius if radius > 0 else 1.0)
         self.__dict__["_bounds_cache"] = (key, value)
         return value
