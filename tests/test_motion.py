@@ -419,3 +419,33 @@ def test_mutated_rigs_are_read_or_refused_in_one_line():
                 anim.bounds()
         except (ModelError, ClipError) as exc:
             assert "\n" not in str(exc)
+
+
+@pytest.mark.parametrize("weight", [0.5, 1.0])
+def test_a_poses_feature_tables_are_the_ones_its_own_topology_gives(weight):
+    """The rest's edge tables, re-positioned, where every face keeps its area (0.5); where a
+    face loses it (1.0: a corner moved onto another), the pose's own."""
+    import importlib
+    from dataclasses import replace
+
+    from gltf_files import Builder
+    topo = importlib.import_module("toonshade.lines.topology")
+    features = importlib.import_module("toonshade.lines.features")
+    b = Builder()
+    quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]])
+    move = np.zeros((4, 3))
+    move[3] = (0, -1, 0)                                    # corner 3 onto corner 0
+    prim = {"attributes": {"POSITION": b.accessor(quad)}, "indices": b.accessor(np.array([[0], [1], [2], [0], [2], [3]]), 5123),
+            "targets": [{"POSITION": b.accessor(move)}]}
+    b.doc.update({"scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}], "meshes": [{"primitives": [prim], "weights": [0.0]}],
+                  "animations": [{"samplers": [{"input": b.accessor(np.array([[0.0], [1.0]])),
+                                                "output": b.accessor(np.array([[0.0], [1.0]]))}],
+                                  "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}]})
+    anim = load_animation(b.glb(), "quad.glb")
+    pose = topo.topology(anim.mesh_at(weight), 60.0)
+    assert pose.rest is not None and pose.solid.all() == (weight < 1.0)
+    own = replace(pose, rest=None)
+    for a, b_ in zip(features._face_table(pose), features._face_table(own)):
+        np.testing.assert_array_equal(a, b_)
+    for a, b_ in zip(features._flat(pose), features._flat(own)):
+        np.testing.assert_array_equal(a, b_)
