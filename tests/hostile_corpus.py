@@ -1,8 +1,8 @@
 """A hostile corpus: deterministic mutations of small models in every format
-the loaders read, each run through `toonshade info` under a 3 GB
-address-space limit and a timeout.
+the loaders read, each run through `toonshade info` (or render, batch,
+animate: ``--command``) under a 3 GB address-space limit and a timeout.
 
-    .venv/bin/python tests/hostile_corpus.py [--dir DIR] [--jobs 2] [--json]
+    .venv/bin/python tests/hostile_corpus.py [--dir DIR] [--jobs 2] [--json] [--command C] [--bases A,B]
 
 Every case must end with exit 0, or exit 2 and exactly one line on stderr:
 no traceback, no hang, no crash, no internal error (exit 70). Prints the
@@ -12,7 +12,7 @@ object on its last line. Exit status 0 when there is no failure.
 Bases (written here, no fixture needed): three.js JSON format 3 (with
 materials), BufferGeometry, Object JSON; OBJ + MTL + a PNG texture; PLY
 ASCII, binary little and big endian; OFF; STL ASCII and binary; glTF
-(embedded buffer) and GLB (embedded PNG texture); 3MF. Mutations: bit
+(embedded buffer), GLB (embedded PNG texture) and a skinned GLB with a clip; 3MF. Mutations: bit
 flips, truncations, byte runs inserted, deleted or overwritten, number
 tokens replaced by huge or odd ones (20 MB of digits, 20-digit integers,
 1e400, 3.9e24, nan...), declared counts made huge, PLY list count types
@@ -168,6 +168,9 @@ def base_files() -> dict[str, dict[str, bytes]]:
     name = next(k for k in files if k.endswith(".gltf"))
     out["gltf"] = {"m.gltf": files[name] if isinstance(files[name], bytes) else files[name].encode()}
     out["3mf"] = {"m.3mf": trimesh.Trimesh(pos, tris, process=False).export(file_type="3mf")}
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from gltf_files import bent_cylinder
+    out["glb-skinned"] = {"m.glb": bent_cylinder(rings=5, segments=6)}   # a skin and a clip (toonshade animate)
     return out
 
 
@@ -455,11 +458,28 @@ def write_cases(cases, folder: Path) -> list[tuple[str, str, Path]]:
     return out
 
 
+COMMANDS = ("info", "render", "batch", "animate")
+
+
 def command_args(command: str, path: Path) -> list[str]:
-    """The command line of ``command`` (info, render) on one case."""
+    """The command line of ``command`` (see :data:`COMMANDS`) on one case: batch in this process
+    (``--workers 0``: the case's limits and its peak RSS are the batch's own)."""
     if command == "render":
         return ["render", str(path), "-o", str(path.parent / "_out.png"), "--size", "96x80"]
+    if command == "batch":
+        return ["batch", str(path), "-o", str(path.parent / "_batch"), "--size", "96x80", "--views", "1",
+                "--workers", "0", "--no-progress"]
+    if command == "animate":
+        return ["animate", str(path), "-o", str(path.parent / "_clip.gif"), "--size", "64x64", "--fps", "4", "-q"]
     return ["info", str(path)]
+
+
+def refused(command: str, code: int, lines: list[str]) -> bool:
+    """Whether a case ended as a clean refusal: exit 2 and one line; a batch's failed image is
+    exit 1 and its two summary lines (the batch goes on, the manifest holds the row's error)."""
+    if code == 2 and len(lines) == 1:
+        return True
+    return command == "batch" and code == 1 and len(lines) <= 2 and "images failed" in lines[-1]
 
 
 def _child(path: Path, out_file: Path, err_file: Path, command: str = "info") -> None:
@@ -529,7 +549,7 @@ def run(paths: list[tuple[str, str, Path]], jobs: int = 2, command: str = "info"
                 entry["outcome"] = f"peak RSS {entry['peak_mb']:.0f} MB (over {PEAK_MB})"
             elif code == 0:
                 entry["outcome"] = "ok"
-            elif code == 2 and len(lines) == 1:
+            elif refused(command, code, lines):
                 entry["outcome"] = "refused"
             else:
                 entry["outcome"] = f"exit {code} with {len(lines)} lines on stderr"
@@ -553,8 +573,10 @@ def main(argv=None) -> int:
     ap.add_argument("--dir", type=Path, default=None, help="write the cases here (default: a temporary folder)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--per-base", type=int, default=70)
-    ap.add_argument("--command", choices=("info", "render"), default="info",
-                    help="what runs on every case (render: a 96x80 PNG with the default style)")
+    ap.add_argument("--command", choices=COMMANDS, default="info",
+                    help="what runs on every case (render: a 96x80 PNG with the default style; batch: one "
+                         "view in this process; animate: a 64x64 GIF of the file's clip)")
+    ap.add_argument("--bases", default=None, metavar="NAME,...", help="only the cases of these bases")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON on the last line")
     args = ap.parse_args(argv)
     folder = args.dir or Path(tempfile.mkdtemp(prefix="toonshade-hostile-"))
@@ -563,7 +585,10 @@ def main(argv=None) -> int:
         if folder.exists() and any(folder.iterdir()):
             shutil.rmtree(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        paths = write_cases(corpus(args.per_base), folder)
+        cases = corpus(args.per_base)
+        if args.bases:
+            cases = [c for c in cases if c[0] in args.bases.split(",")]
+        paths = write_cases(cases, folder)
         built = time.perf_counter() - start
         results = run(paths, args.jobs, args.command)
     finally:

@@ -24,7 +24,7 @@ def test_hostile_corpus_every_case_exits_0_or_2_with_one_line(tmp_path):
     assert run.returncode == 0, run.stderr
     assert facts["cases"] >= 1000 and facts["exit_0"] > 0 and facts["exit_2"] > 0
     assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
-    assert len(facts["formats"]) == 13
+    assert len(facts["formats"]) == 14
 
 
 def test_the_corpus_special_cases_rendered_exit_0_or_2_with_one_line(tmp_path):
@@ -38,6 +38,31 @@ def test_the_corpus_special_cases_rendered_exit_0_or_2_with_one_line(tmp_path):
     assert facts["failures"] == 0, run.stdout
     assert facts["cases"] >= 150 and facts["exit_0"] > 0 and facts["exit_2"] > 0
     assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
+
+
+def test_the_corpus_special_cases_through_batch(tmp_path):
+    """Each format's file and every special case as a one-model `toonshade batch` (in its own
+    process): exit 0, or a failed row (exit 1 and the batch's two summary lines), never more."""
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
+                          "--jobs", "2", "--json", "--per-base", "0", "--command", "batch"],
+                         capture_output=True, text=True, timeout=600)
+    print(run.stdout)
+    facts = json.loads(run.stdout.strip().splitlines()[-1])
+    assert facts["failures"] == 0, run.stdout
+    assert facts["cases"] >= 150 and facts["exit_0"] > 0 and facts["exit_2"] > 0
+    assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
+
+
+def test_the_gltf_cases_through_animate(tmp_path):
+    """The glTF, GLB and skinned-GLB mutations through `toonshade animate`: a clip, or one line."""
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
+                          "--jobs", "2", "--json", "--per-base", "70", "--command", "animate",
+                          "--bases", "gltf,glb,glb-skinned"], capture_output=True, text=True, timeout=600)
+    print(run.stdout)
+    facts = json.loads(run.stdout.strip().splitlines()[-1])
+    assert facts["failures"] == 0, run.stdout
+    assert facts["cases"] >= 200 and facts["exit_0"] > 0 and facts["exit_2"] > 0
+    assert facts["formats"] == ["glb", "glb-skinned", "gltf"]
 
 
 def _limited():
