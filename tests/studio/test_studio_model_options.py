@@ -57,12 +57,12 @@ class Drawn:
 
     def __init__(self, studio, monkeypatch):
         self.requests = []
-        original = studio.worker.render
+        original = studio.workers.render
 
         async def render(req):
             self.requests.append((req.mesh_key, req.mesh))
             return await original(req)
-        monkeypatch.setattr(studio.worker, "render", render)
+        monkeypatch.setattr(studio.workers, "render", render)
 
     def mesh(self, key):
         for k, mesh in reversed(self.requests):

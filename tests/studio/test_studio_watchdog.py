@@ -213,3 +213,45 @@ async def test_a_large_models_first_frame_is_not_the_shaders_fault():
             assert "a frame of this model (1,500,000 triangles at 640x480)" in again.error["text"], again.error
     finally:
         worker.close()
+
+
+def never_ends() -> str:
+    """The default fragment shader with a loop that never ends, at every size."""
+    _, fs = default_shaders()
+    end = fs.rindex("}")
+    return fs[:end] + ("    float x = 0.0;\n    for (int i = 0; i >= 0; i++) { for (int j = 0; j >= 0; j++) "
+                       "{ x += sin(x + float(j)); } }\n    if (x < -1e30) gl_FragColor = vec4(1.0);\n}\n")
+
+
+async def test_a_hanging_shader_stalls_no_other_visitors_frames(tmp_path):
+    """An untried program is drawn in the trial process (studio/pool.py): while it hangs there
+    until the watchdog kills that process, another visitor's animation keeps its frames and
+    the preview process is never restarted; a program that drew a frame is proven."""
+    from .conftest import studio_simulation
+    config = StudioConfig(workspace=tmp_path / "ws", show=False, watchdog_s=3.0)
+    async with studio_simulation(config) as (studio, new_user):
+        alice, bob = new_user(), new_user()
+        a = await draw_with_shaders(alice, studio)
+        await until(lambda: a.last_image is not None, what="alice's first frame")
+        await bob.open("/")
+        b = next(s for s in studio.sessions if s is not a)
+        assert b.uses_style                                     # bob draws the cel preset
+        b.resize(160, 120)
+        b.animate()
+        await until(lambda: b.stats.frames > 3, timeout=30, what="bob animating")
+        start, t0 = b.stats.frames, asyncio.get_running_loop().time()
+        alice.find(marker="fragment-editor").elements.pop().set_value(never_ends())
+        await until(lambda: a.hung, timeout=30, what="the watchdog stopping alice's program")
+        seconds = asyncio.get_running_loop().time() - t0
+        assert seconds >= config.watchdog_s, "the hang was not waited out"
+        assert seconds < config.watchdog_s + 20, "a tried program waited the first frame's allowance"
+        got = b.stats.frames - start
+        assert got >= 3 * seconds, f"bob got {got} frames in the {seconds:.1f} s alice's shader hung"
+        assert studio.workers.preview.restarts == 0 and studio.workers.trial.restarts >= 1
+        b.stop()
+        assert program_key((a.vertex, never_ends())) not in studio.workers.proven
+        _, fs = default_shaders()
+        red = fs.replace("vec3(0.0, 0.6, 0.5)", "vec3(0.9, 0.1, 0.1)")
+        alice.find(marker="fragment-editor").elements.pop().set_value(red)
+        await until(lambda: program_key((a.vertex, red)) in studio.workers.proven, timeout=30,
+                    what="alice's working program proven")

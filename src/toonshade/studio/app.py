@@ -25,6 +25,7 @@ from .model_options import ModelOptions
 from .models import LoadedModel, open_server_model
 from .reader import ModelReader
 from .upload_limit import UploadLimit
+from .pool import RenderPool
 from .worker import RenderWorker
 from .workspace import Workspace, WorkspaceError, WorkspaceStore
 
@@ -96,12 +97,12 @@ class Studio:
     def __init__(self, config: StudioConfig):
         self.config = config
         self.store = WorkspaceStore(workspace_root(config))
-        self.worker = RenderWorker(watchdog_s=config.watchdog_s)
+        self.default_shaders = _shipped_shaders()
+        #: the render processes: preview (presets, proven programs), trial (untried programs), export
+        self.workers = RenderPool(config.watchdog_s, trusted=self.default_shaders)
         self.reader = ModelReader()                          # a browser's model bytes: read in a child, limited
-        self._export_worker: RenderWorker | None = None      # turntables: their own process, started on first use
         self.frames = FrameStore()
         self.sessions: set = set()
-        self.default_shaders = _shipped_shaders()
         self._watch_task: asyncio.Task | None = None
         self._watched: tuple[str, str] | None = None
         if config.watch:
@@ -115,11 +116,14 @@ class Studio:
         return style_object(name)
 
     @property
+    def worker(self) -> RenderWorker:
+        """The preview's render process (presets and proven programs: :mod:`~toonshade.studio.pool`)."""
+        return self.workers.preview
+
+    @property
     def export_worker(self) -> RenderWorker:
         """The render process for turntables, beside the preview's (an export never holds up a tab's frames)."""
-        if self._export_worker is None:
-            self._export_worker = RenderWorker(watchdog_s=self.config.watchdog_s).start()
-        return self._export_worker
+        return self.workers.export
 
     # -- models
     def _first_style(self) -> str:
@@ -308,7 +312,7 @@ class Studio:
 
     # -- life cycle
     def startup(self) -> None:
-        self.worker.start()
+        self.workers.start()
         self.reader.prepare_soon()
         if self.config.watch:
             self._watch_task = asyncio.get_running_loop().create_task(self._watch())
@@ -318,10 +322,8 @@ class Studio:
             self._watch_task.cancel()
         for session in list(self.sessions):
             session.close()
-        self.worker.close()
+        self.workers.close()
         self.reader.close()
-        if self._export_worker is not None:
-            self._export_worker.close()
 
 
 def install(config: StudioConfig) -> Studio:

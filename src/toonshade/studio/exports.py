@@ -34,7 +34,7 @@ def _stem(session) -> str:
 async def png(studio, session) -> Export:
     """The current view at the preview's size, lossless."""
     req = session.frame_request(format="png", session=session.token + ":export")
-    result = await studio.worker.render(req)
+    result = await studio.workers.render(req)
     if result.image is None:
         raise ExportFailed("nothing to export: " + "; ".join(session.status_text() or ["the frame did not render"]))
     return Export(result.image, f"{_stem(session)}.png", MIME[".png"])

@@ -107,7 +107,7 @@ class Session:
         self.studio.sessions.discard(self)
         self.studio.frames.drop(self.token)
         in_use = {s.model.key for s in self.studio.sessions}
-        self.studio.worker.forget(self.token, {self.model.key} - in_use)
+        self.studio.workers.forget(self.token, {self.model.key} - in_use)
         # whatever still refers to this tab (its widgets' handlers until NiceGUI lets go of them)
         # holds no model and no image any more
         self.model, self.model_text, self.last_image = released_model(), None, None
@@ -401,7 +401,7 @@ class Session:
 
     async def _one(self, req: FrameRequest) -> None:
         try:
-            result = await self.studio.worker.render(req)
+            result = await self.studio.workers.render(req)
         except asyncio.CancelledError:
             raise
         except Exception:                # noqa: BLE001 - the loop must survive anything

@@ -100,9 +100,12 @@ class FrameResult:
 
 
 class RenderWorker:
-    def __init__(self, *, watchdog_s: float = 5.0, first_frame_s: float = 60.0):
+    def __init__(self, *, watchdog_s: float = 5.0, first_frame_s: float = 60.0, warm: bool = False):
         self.watchdog_s = watchdog_s
         self.first_frame_s = first_frame_s      # a fresh process also creates its GL context
+        #: draw a frame of its own in every new process before any request (:meth:`_warm_up`), so
+        #: that a request's frame is judged by the watchdog, not by the first frame's allowance
+        self.warm = warm
         self._cond = threading.Condition()
         self._pending: OrderedDict[str, tuple[FrameRequest, asyncio.AbstractEventLoop, asyncio.Future]] = OrderedDict()
         self._proc = None
@@ -137,6 +140,26 @@ class RenderWorker:
         self._kill()
         self._spawn()
         self.restarts += 1
+        if self.warm:
+            self._warm_up()
+
+    def _warm_up(self) -> None:
+        """A frame of a one-triangle model in the new process (its GL context made, its
+        first program compiled): from then on every frame has the watchdog's limit."""
+        from .models import released_model
+        model = released_model()
+        try:
+            self._conn.send({"op": "mesh", "key": model.key, "mesh": model.mesh, "clip": None})
+            if not self._conn.poll(self.first_frame_s) or "kept" not in self._conn.recv():
+                return
+            self._meshes.add(model.key)
+            self._conn.send(FrameRequest(session="warm-up", mesh_key=model.key, mesh=model.mesh, width=8, height=8,
+                                         style="diffuse").message())
+            if self._conn.poll(self.first_frame_s) and self._conn.recv().get("ok"):
+                self._drawn.add(model.key)
+                self._fresh = False
+        except (EOFError, OSError, BrokenPipeError):
+            log.warning("render process %s did not warm up", self.pid)
 
     def _kill(self) -> None:
         proc, conn = self._proc, self._conn
@@ -201,6 +224,8 @@ class RenderWorker:
         return await fut
 
     def _run(self) -> None:
+        if self.warm:
+            self._warm_up()
         while True:
             with self._cond:
                 while not self._pending and not self._closed and not self._forget:
