@@ -246,6 +246,8 @@ async def test_a_hanging_shader_stalls_no_other_visitors_frames(tmp_path):
         assert seconds >= config.watchdog_s, "the hang was not waited out"
         assert seconds < config.watchdog_s + 20, "a tried program waited the first frame's allowance"
         got = b.stats.frames - start
+        print(f"bob: {got} frames in the {seconds:.1f} s alice's shader hung ({got / seconds:.1f} frames/s); "
+              f"before it {start} frames since his Animate")
         assert got >= 3 * seconds, f"bob got {got} frames in the {seconds:.1f} s alice's shader hung"
         assert studio.workers.preview.restarts == 0 and studio.workers.trial.restarts >= 1
         b.stop()
