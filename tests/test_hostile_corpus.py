@@ -15,54 +15,40 @@ ROOT = Path(__file__).resolve().parents[1]
 TOONSHADE = Path(sys.executable).with_name("toonshade")
 
 
-def test_hostile_corpus_every_case_exits_0_or_2_with_one_line(tmp_path):
+def corpus_run(tmp_path, *args: str) -> dict:
+    """tests/hostile_corpus.py with ``args`` (2 jobs): its summary, checked for no failure, the
+    cases both ending well and refused, and every case under the peak RSS and the time limit."""
     run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
-                          "--jobs", "2", "--json"], capture_output=True, text=True, timeout=600)
+                          "--jobs", "2", "--json", *args], capture_output=True, text=True, timeout=600)
     print(run.stdout)
     facts = json.loads(run.stdout.strip().splitlines()[-1])
-    assert facts["failures"] == 0, run.stdout
-    assert run.returncode == 0, run.stderr
-    assert facts["cases"] >= 1000 and facts["exit_0"] > 0 and facts["exit_2"] > 0
+    assert facts["failures"] == 0 and run.returncode == 0, run.stdout + run.stderr
+    assert facts["exit_0"] > 0 and facts["exit_2"] > 0
     assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
-    assert len(facts["formats"]) == 14
+    return facts
+
+
+def test_hostile_corpus_every_case_exits_0_or_2_with_one_line(tmp_path):
+    facts = corpus_run(tmp_path)
+    assert facts["cases"] >= 1000 and len(facts["formats"]) == 14
 
 
 def test_the_corpus_special_cases_rendered_exit_0_or_2_with_one_line(tmp_path):
     """Each format's file and every special case (bombs, cycles, huge numbers...) through
     `toonshade render` (a PNG with the default style: the GL upload, the lines): the same bar."""
-    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
-                          "--jobs", "2", "--json", "--per-base", "0", "--command", "render"],
-                         capture_output=True, text=True, timeout=600)
-    print(run.stdout)
-    facts = json.loads(run.stdout.strip().splitlines()[-1])
-    assert facts["failures"] == 0, run.stdout
-    assert facts["cases"] >= 150 and facts["exit_0"] > 0 and facts["exit_2"] > 0
-    assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
+    assert corpus_run(tmp_path, "--per-base", "0", "--command", "render")["cases"] >= 150
 
 
 def test_the_corpus_special_cases_through_batch(tmp_path):
     """Each format's file and every special case as a one-model `toonshade batch` (in its own
     process): exit 0, or a failed row (exit 1 and the batch's two summary lines), never more."""
-    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
-                          "--jobs", "2", "--json", "--per-base", "0", "--command", "batch"],
-                         capture_output=True, text=True, timeout=600)
-    print(run.stdout)
-    facts = json.loads(run.stdout.strip().splitlines()[-1])
-    assert facts["failures"] == 0, run.stdout
-    assert facts["cases"] >= 150 and facts["exit_0"] > 0 and facts["exit_2"] > 0
-    assert 0 < facts["peak_mb"] < hostile_corpus.PEAK_MB and facts["slowest_s"] < hostile_corpus.TIMEOUT_S
+    assert corpus_run(tmp_path, "--per-base", "0", "--command", "batch")["cases"] >= 150
 
 
 def test_the_gltf_cases_through_animate(tmp_path):
     """The glTF, GLB and skinned-GLB mutations through `toonshade animate`: a clip, or one line."""
-    run = subprocess.run([sys.executable, str(ROOT / "tests" / "hostile_corpus.py"), "--dir", str(tmp_path / "c"),
-                          "--jobs", "2", "--json", "--per-base", "70", "--command", "animate",
-                          "--bases", "gltf,glb,glb-skinned"], capture_output=True, text=True, timeout=600)
-    print(run.stdout)
-    facts = json.loads(run.stdout.strip().splitlines()[-1])
-    assert facts["failures"] == 0, run.stdout
-    assert facts["cases"] >= 200 and facts["exit_0"] > 0 and facts["exit_2"] > 0
-    assert facts["formats"] == ["glb", "glb-skinned", "gltf"]
+    facts = corpus_run(tmp_path, "--per-base", "70", "--command", "animate", "--bases", "gltf,glb,glb-skinned")
+    assert facts["cases"] >= 200 and facts["formats"] == ["glb", "glb-skinned", "gltf"]
 
 
 def _limited():

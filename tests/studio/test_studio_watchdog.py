@@ -62,15 +62,21 @@ async def test_a_verdict_holds_for_one_tab_program_model_and_size_only():
         worker.close()
 
 
+async def alice_and_bob(studio, new_user):
+    """Two visitors: alice draws with the shaders (her first frame in), bob's page is open on
+    the cel preset. Their users and tabs."""
+    alice, bob = new_user(), new_user()
+    a = await draw_with_shaders(alice, studio)
+    await until(lambda: a.last_image is not None, what="alice's first frame")
+    await bob.open("/")
+    return alice, bob, a, next(s for s in studio.sessions if s is not a)
+
+
 async def test_one_tab_s_slow_frame_disables_nothing_for_another_and_its_notice_is_shown(tmp_path):
     from .conftest import studio_simulation
     config = StudioConfig(workspace=tmp_path / "ws", show=False, watchdog_s=2.0)
     async with studio_simulation(config) as (studio, new_user):
-        alice, bob = new_user(), new_user()
-        a = await draw_with_shaders(alice, studio)
-        await until(lambda: a.last_image is not None, what="alice's first frame")
-        await bob.open("/")
-        b = next(s for s in studio.sessions if s is not a)
+        alice, bob, a, b = await alice_and_bob(studio, new_user)
         await draw_with_shaders(bob, session=b)
         await until(lambda: b.last_image is not None, what="bob's first frame")
         slow = slow_when_wide()
@@ -230,11 +236,7 @@ async def test_a_hanging_shader_stalls_no_other_visitors_frames(tmp_path):
     from .conftest import studio_simulation
     config = StudioConfig(workspace=tmp_path / "ws", show=False, watchdog_s=3.0)
     async with studio_simulation(config) as (studio, new_user):
-        alice, bob = new_user(), new_user()
-        a = await draw_with_shaders(alice, studio)
-        await until(lambda: a.last_image is not None, what="alice's first frame")
-        await bob.open("/")
-        b = next(s for s in studio.sessions if s is not a)
+        alice, bob, a, b = await alice_and_bob(studio, new_user)
         assert b.uses_style                                     # bob draws the cel preset
         b.resize(160, 120)
         b.animate()
