@@ -449,3 +449,29 @@ def test_a_poses_feature_tables_are_the_ones_its_own_topology_gives(weight):
         np.testing.assert_array_equal(a, b_)
     for a, b_ in zip(features._flat(pose), features._flat(own)):
         np.testing.assert_array_equal(a, b_)
+
+
+def test_render_draws_a_still_through_the_files_camera(tmp_path):
+    """`toonshade render --camera NAME` of a glTF: the file's camera at its rest pose, the model
+    as stored (no turning to face the default camera)."""
+    from click.testing import CliRunner
+    from PIL import Image
+
+    from gltf_files import filmed_boxes
+    from toonshade import Renderer, load
+    from toonshade.cli import main
+    model = tmp_path / "filmed.glb"
+    model.write_bytes(filmed_boxes())
+    out = tmp_path / "still.png"
+    res = CliRunner().invoke(main, ["render", str(model), "-o", str(out), "--size", "96x80", "--camera", "dolly"])
+    assert res.exit_code == 0, res.output
+    anim = load_animation(model)
+    cam = anim.camera_at("dolly", clip=False)
+    np.testing.assert_allclose(cam.position, (0.0, 0.5, 6.0), atol=1e-9)      # the crane's, no clip played
+    with Renderer(96, 80) as r:
+        first = r.render(load(model, up="y"), camera=cam)
+        second = r.render(load(model, up="y"), camera=cam)
+    got = np.asarray(Image.open(out).convert("RGBA"))
+    assert np.array_equal(got, first) or np.array_equal(got, second)
+    res = CliRunner().invoke(main, ["render", str(model), "-o", str(out), "--camera", "nope"])
+    assert res.exit_code == 2 and "(it has: 'dolly')" in res.output

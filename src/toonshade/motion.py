@@ -212,7 +212,8 @@ class Animation:
 
     def camera_at(self, name: str, t: float = 0.0, clip: str | int | None = None):
         """The file's camera ``name`` as a :class:`~toonshade.camera.Camera` at time ``t`` of
-        ``clip`` (a camera on an animated node follows it): it looks down its node's -Z with
+        ``clip`` (a camera on an animated node follows it; ``clip=False``: the file's rest
+        pose, no clip played): it looks down its node's -Z with
         the node's +Y up, the file's vertical field of view and near plane; far, where the
         file leaves it infinite, past the clip's box."""
         from .camera import Camera
@@ -222,7 +223,7 @@ class Animation:
             raise ClipError(f"{self.name}: no camera {name!r} in the file (it has: {have})")
         if cam.kind != "perspective":
             raise ClipError(f"{self.name}: camera {name!r} is orthographic, which toonshade does not draw yet")
-        c = self.clip(clip) if self.rig.clips else None
+        c = None if clip is False or not self.rig.clips else self.clip(clip)
         m = self._pose(c, float(t)).world[cam.node]
         eye = m[:3, 3]
         forward = m[:3, :3] @ np.array([0.0, 0.0, -1.0])
@@ -232,7 +233,7 @@ class Animation:
         forward, up = forward / np.linalg.norm(forward), up / np.linalg.norm(up)
         far = cam.zfar
         if far is None:
-            lo, hi = self.bounds(c.name if c is not None else None) if c is not None else self.rest.bounds()
+            lo, hi = self.bounds(c.name) if c is not None else self.rest.bounds()
             far = max(float(np.linalg.norm(np.maximum(np.abs(lo - eye), np.abs(hi - eye)))) * 2.0, cam.znear * 10.0)
         return Camera(position=tuple(eye), target=tuple(eye + forward), up=tuple(up),
                       fov=math.degrees(cam.yfov), near=cam.znear, far=far)

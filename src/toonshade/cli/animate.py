@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .options import png_level_option, render_kwargs, render_options
+from .options import check_file_camera, file_camera_name, png_level_option, render_kwargs, render_options
 from .turntable import DEFAULT_FPS, write_drawn
 
 #: the render options that mean nothing to a clip, and why
@@ -47,16 +47,12 @@ def command(model, output, clip, fps, loop, quiet, png_level=None, **options):
         raise click.UsageError("give a MODEL file (a glTF / GLB with an animation clip)")
     if png_level is not None and not writer_class(output).writes_png:
         raise click.UsageError("--png-level is for PNG frames and .apng")
-    named = options.get("camera")
-    own = named is not None and named not in ("fit", "thesis") and not Path(named).is_file()
-    kwargs = render_kwargs({**options, "camera": None} if own else options)
+    named = file_camera_name(model, options)
+    kwargs = render_kwargs({**options, "camera": None} if named else options)
     width, height = kwargs.pop("size")
     anim = load_animation(model)
-    if own:                                                     # a camera of the file's, by name
-        if named not in anim.cameras:
-            have = ", ".join(repr(n) for n in anim.cameras) or "none"
-            raise click.BadParameter(f"{named!r} is not fit, thesis, a camera file or a camera of "
-                                     f"{Path(model).name} (it has: {have})", param_hint="--camera")
+    if named:                                                   # a camera of the file's, by name
+        check_file_camera(anim, named, model)
         kwargs["camera"] = named
     times = anim.times(clip, fps, loop)                         # the clip and the timing checked first
     png = {"png_level": png_level} if png_level is not None else {}

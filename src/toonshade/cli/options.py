@@ -204,6 +204,23 @@ def _camera(options: dict, turn: dict):
     return cam
 
 
+def file_camera_name(model, options: dict) -> str | None:
+    """The ``--camera`` value when it names a camera of the glTF ``model`` (not fit, thesis or
+    a camera file); None otherwise."""
+    named = options.get("camera")
+    if model is None or named in (None, "fit", "thesis") or Path(named).is_file():
+        return None
+    return named if Path(str(model)).suffix.lower() in (".gltf", ".glb") else None
+
+
+def check_file_camera(anim, named: str, model) -> None:
+    """Refuse, in one line listing them, a camera name the file does not have."""
+    if named not in anim.cameras:
+        have = ", ".join(repr(n) for n in anim.cameras) or "none"
+        raise click.BadParameter(f"{named!r} is not fit, thesis, a camera file or a camera of "
+                                 f"{Path(str(model)).name} (it has: {have})", param_hint="--camera")
+
+
 def render_kwargs(options: dict) -> dict:
     """Parsed options -> keyword arguments of ``Renderer.render`` (with
     ``size`` as (w, h); the style already resolved, ``--set`` applied)."""

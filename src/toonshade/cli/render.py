@@ -5,7 +5,8 @@ from pathlib import Path
 
 import click
 
-from .options import load_model, model_stem, png_level_option, render_kwargs, render_options
+from .options import (check_file_camera, file_camera_name, load_model, model_stem, png_level_option, render_kwargs,
+                      render_options)
 
 FORMATS = ("png", "svg")
 
@@ -113,7 +114,14 @@ def command(model, output, fmt, save_camera=None, png_level=None, **options):
     check_svg_options(fmt, options)
     if png_level is not None and fmt != "png":
         raise click.UsageError("--png-level is for PNG output")
-    kwargs = render_kwargs(options)
+    named = file_camera_name(model, options)
+    kwargs = render_kwargs({**options, "camera": None} if named else options)
+    if named:                          # a camera the glTF places in its scene: the file's own space, as stored
+        from ..motion import load_animation
+        anim = load_animation(model)
+        check_file_camera(anim, named, model)
+        kwargs["camera"] = anim.camera_at(named, clip=False)
+        options = {**options, "up": options.get("up") or "y"}
     out = output if output is not None else Path(model_stem(model, options) + "." + fmt)
     from ..errors import check_replaceable
     from ..render import RenderError
