@@ -155,6 +155,11 @@ class Animation:
         starts = np.cumsum([0] + [len(p.positions) for p in rig.parts])
         self._starts = starts
         self._depth_levels = self._levels()
+        nodes = rig.nodes                  # the file's own transforms, once: a pose copies and animates them
+        self._trs = (np.array([n.translation for n in nodes]).reshape(-1, 3),
+                     np.array([n.rotation for n in nodes]).reshape(-1, 4), np.array([n.scale for n in nodes]).reshape(-1, 3))
+        self._matrix_nodes = np.array([i for i, n in enumerate(nodes) if n.matrix is not None], np.int64)
+        self._matrices = np.array([nodes[i].matrix for i in self._matrix_nodes]).reshape(-1, 4, 4)
         indices = np.concatenate([p.indices + s for p, s in zip(rig.parts, starts[:-1])]).astype(np.uint32)
         self._has_normals = all(p.normals is not None for p in rig.parts)
         uv = None
@@ -250,10 +255,7 @@ class Animation:
         return [np.asarray(levels[d], np.int64) for d in sorted(levels)]
 
     def _pose(self, clip: Clip | None, t: float) -> Pose:
-        nodes = self.rig.nodes
-        tr = np.array([n.translation for n in nodes]) if nodes else np.zeros((0, 3))
-        ro = np.array([n.rotation for n in nodes]) if nodes else np.zeros((0, 4))
-        sc = np.array([n.scale for n in nodes]) if nodes else np.zeros((0, 3))
+        tr, ro, sc = (a.copy() for a in self._trs)
         weights = {}
         for ch in (clip.channels if clip is not None else ()):
             v = sample(ch, t)
@@ -266,9 +268,8 @@ class Animation:
             else:
                 weights[ch.node] = v
         local = trs_matrices(tr, ro, sc)
-        for i, n in enumerate(nodes):
-            if n.matrix is not None:
-                local[i] = n.matrix
+        if len(self._matrix_nodes):
+            local[self._matrix_nodes] = self._matrices
         world = local.copy()
         parent = self.rig.parent
         for level in self._depth_levels[1:]:

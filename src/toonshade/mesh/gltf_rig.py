@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ModelError
-from .limits import MAX_DEPTH, MAX_MATERIALS, MAX_PLACEMENTS, check_triangles, max_triangles
+from .limits import MAX_MATERIALS, MAX_PLACEMENTS, check_triangles, max_triangles
 
 COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -333,16 +333,6 @@ def split_glb(data: bytes, name: str) -> tuple[bytes, bytes | None]:
     return chunks[0][1], binary
 
 
-def _depth_ok(value, depth: int = 0) -> bool:
-    if depth > MAX_DEPTH:
-        return False
-    if isinstance(value, dict):
-        return all(_depth_ok(v, depth + 1) for v in value.values())
-    if isinstance(value, list):
-        return all(_depth_ok(v, depth + 1) for v in value)
-    return True
-
-
 def read_rig(data: bytes, name: str, folder: Path | None = None) -> Rig:
     """The :class:`Rig` of a glTF (``.gltf`` JSON or ``.glb`` bytes)."""
     binary = None
@@ -352,8 +342,8 @@ def read_rig(data: bytes, name: str, folder: Path | None = None) -> Rig:
         text = data
     from .jsonparse import parse_json
     doc = parse_json(bytes(text), name)
-    if not isinstance(doc, dict) or not _depth_ok(doc):
-        raise ModelError(name, None, "not a glTF document (a JSON object) or nested too deeply")
+    if not isinstance(doc, dict):                        # (parse_json bounds the nesting already)
+        raise ModelError(name, None, "not a glTF document (a JSON object)")
     d = _Doc(doc, binary, name, folder)
     nodes = [_node(d, i, n) for i, n in enumerate(d.items("nodes"))]
     if len(nodes) > MAX_PLACEMENTS:
@@ -700,14 +690,5 @@ def _clip(d: _Doc, i: int, a, nodes: list[Node], mesh_weights: list[np.ndarray])
     return Clip(str(a.get("name", f"animation{i}")), out)
 
 
-def read_rig_file(path, name: str | None = None) -> Rig:
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ModelError(str(path), None, exc.strerror or str(exc)) from None
-    return read_rig(data, name or path.name, path.parent)
-
-
 __all__ = ["Channel", "Clip", "FileCamera", "MAX_JOINTS", "MAX_TARGETS", "Node", "Part", "Rig", "Skin", "read_rig",
-           "read_rig_file", "split_glb"]
+           "split_glb"]

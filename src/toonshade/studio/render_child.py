@@ -104,12 +104,17 @@ class Painter:
         t = req.get("clip_time")
         if anim is None or t is None:
             return self.meshes[req["mesh_key"]]
+        self._clip_camera(anim, req, kwargs)
+        return anim.mesh_at(float(t), req.get("clip_name"))
+
+    @staticmethod
+    def _clip_camera(anim, req: dict, kwargs: dict) -> None:
+        """The clip's camera in ``kwargs`` (the view's yaw and pitch moving it round the model)."""
         from ..motion import clip_camera
         from .models import CLIP_FPS
         w, h = kwargs["size"]
-        name = req.get("clip_name")
-        kwargs["camera"] = clip_camera(anim, name, CLIP_FPS, w / h, yaw=kwargs.pop("yaw"), pitch=kwargs.pop("pitch"))
-        return anim.mesh_at(float(t), name)
+        kwargs["camera"] = clip_camera(anim, req.get("clip_name"), CLIP_FPS, w / h, yaw=kwargs.pop("yaw"),
+                                       pitch=kwargs.pop("pitch"))
 
     def _draw(self, req: dict, shaders: tuple[str, str] | None, framing: list[str] | None = None) -> Any:
         """One frame; its FramingWarnings go to ``framing`` (the tab's status), not to stderr per frame."""
@@ -174,7 +179,7 @@ class Painter:
         kwargs = self.render_kwargs(req, shaders)
         anim = self.clips.get(req["mesh_key"]) if spec.get("clip") else None
         if anim is not None:                      # the file's clip, looping, as `toonshade animate --loop`
-            self._subject({**req, "clip_time": 0.0}, kwargs)          # the preview's clip camera
+            self._clip_camera(anim, req, kwargs)                      # the preview's clip camera
             turning = r.frames(anim, clip=req.get("clip_name"), fps=fps, loop=True, **kwargs)
             n = len(anim.times(req.get("clip_name"), fps, loop=True))
         else:
